@@ -1,0 +1,33 @@
+# Serpentine — focus+context illustrations along snaking paths.
+# SPDX-License-Identifier: GPL-3.0-or-later
+cmake_minimum_required(VERSION 3.25)
+project(serpentine VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Focus+context illustrations along snaking paths")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SERPENTINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SERPENTINE_WERROR "Treat warnings in Serpentine's own targets as errors" ON)
+option(SERPENTINE_TESTS "Build the tests" ON)
+option(SERPENTINE_BENCHMARKS "Build the benchmarks in tests/bench" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(SerpentineCompiler)
+include(SerpentineDependencies)
+# Static stage libraries linked into one program (a dependency pre-seeds BUILD_SHARED_LIBS).
+set(BUILD_SHARED_LIBS OFF)
+
+add_subdirectory(src)
+add_subdirectory(exporters)
+
+# Our own switch: a dependency's CMake code pre-seeds BUILD_TESTING=OFF in the cache.
+if(SERPENTINE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

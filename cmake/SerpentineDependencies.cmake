@@ -1,0 +1,37 @@
+# Finds every library Serpentine builds on. The Debian packages that provide them are listed in
+# cmake/debian-packages.txt and installed by cmake/setup.sh. All five mandated geometry libraries are
+# found from the start, each to be linked only by the stage that needs it (STYLE.md).
+
+# Light, shared by every stage.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+
+# stb (image writing): Debian ships the implementations prebuilt in libstb.
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
+add_library(serpentine_stb INTERFACE)
+target_include_directories(serpentine_stb SYSTEM INTERFACE "${STB_INCLUDE_DIR}")
+target_link_libraries(serpentine_stb INTERFACE "${STB_LIBRARY}")
+
+# CGAL (skeleton stage): mean curvature flow skeletons.
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL 5.5 REQUIRED)
+
+# OpenMesh (deform stage). CONFIG: CGAL's FindOpenMesh module would shadow it otherwise.
+find_package(OpenMesh CONFIG REQUIRED)
+
+# OpenVDB (volume stage). Debian installs its find module outside CMake's default module path;
+# it needs Boost.Iostreams (libboost-iostreams-dev).
+list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB"
+     "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+find_package(OpenVDB REQUIRED)
+
+# Embree 3 (render stage): target `embree`.
+find_package(embree 3 REQUIRED)
+
+# tinygltf (exporters): prebuilt; never define TINYGLTF_IMPLEMENTATION.
+find_package(TinyGLTF REQUIRED)

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// The pinhole camera of a scene: rays through image pixels and projection back to pixels.
+
+#include "serpentine/core/geometry.h"
+
+namespace serpentine {
+
+/// Image size in pixels.
+struct ImageSize {
+  int width = 1280;
+  int height = 960;
+};
+
+/// A perspective camera. The image plane spans `fov_deg` vertically; pixels are continuous
+/// coordinates with (0,0) the top-left corner of the image and (width,height) the bottom-right.
+struct Camera {
+  Vec3 position{0, 0, 800};  ///< eye position, world units
+  Vec3 look_at{0, 0, 0};     ///< a point the camera looks at, world units
+  Vec3 up{0, 1, 0};          ///< approximate up vector (need not be orthogonal to the view)
+  double fov_deg = 40;       ///< vertical field of view, degrees, in (0, 180)
+
+  /// Unit view direction (towards look_at).
+  Vec3 forward() const;
+  /// Unit right vector (forward × up, normalized).
+  Vec3 right() const;
+  /// Unit true-up vector (right × forward).
+  Vec3 true_up() const;
+
+  /// Direction of the ray through pixel `px`, scaled so that its component along forward() is 1:
+  /// the point at view depth `z` (distance along forward()) is `position + z * ray_direction(px)`.
+  Vec3 ray_direction(const Vec2& px, const ImageSize& image) const;
+
+  /// Pixel position of world point `p` (which must lie in front of the camera).
+  Vec2 project(const Vec3& p, const ImageSize& image) const;
+
+  /// Distance of `p` in front of the camera along forward(), world units.
+  double view_depth(const Vec3& p) const { return (p - position).dot(forward()); }
+};
+
+}  // namespace serpentine

@@ -1,0 +1,39 @@
+# One library target per pipeline stage; each heavy dependency stays inside its stage (STYLE.md).
+
+# core: types, errors, logging, progress, atomic output. Eigen, spdlog only.
+add_library(serpentine_core
+  core/error.cpp core/camera.cpp core/log.cpp core/progress.cpp core/atomic_write.cpp)
+target_include_directories(serpentine_core PUBLIC "${PROJECT_SOURCE_DIR}/include")
+target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt)
+serpentine_target_defaults(serpentine_core)
+
+# curve: grid, min-turn path, depth, NURBS, arc length, frames, sections, metrics.
+add_library(serpentine_curve
+  curve/grid.cpp curve/path.cpp curve/path_check.cpp curve/depth.cpp curve/nurbs.cpp
+  curve/arc_length.cpp curve/frames.cpp curve/snaking_curve.cpp curve/metrics.cpp)
+target_link_libraries(serpentine_curve PUBLIC serpentine_core)
+serpentine_target_defaults(serpentine_curve)
+
+# model: the scene file; later tubes and sweeps.
+add_library(serpentine_model model/scene.cpp)
+target_link_libraries(serpentine_model PUBLIC serpentine_curve PRIVATE nlohmann_json::nlohmann_json)
+serpentine_target_defaults(serpentine_model)
+
+# Stages still to come link their library already, so the build proves it is found and usable.
+add_library(serpentine_volume volume/library_version.cpp)
+target_link_libraries(serpentine_volume PUBLIC serpentine_core PRIVATE OpenVDB::openvdb)
+serpentine_target_defaults(serpentine_volume)
+
+add_library(serpentine_skeleton skeleton/library_version.cpp)
+target_link_libraries(serpentine_skeleton PUBLIC serpentine_core PRIVATE CGAL::CGAL)
+serpentine_target_defaults(serpentine_skeleton)
+
+add_library(serpentine_deform deform/library_version.cpp)
+target_link_libraries(serpentine_deform PUBLIC serpentine_core PRIVATE OpenMeshCore)
+serpentine_target_defaults(serpentine_deform)
+
+add_library(serpentine_render render/library_version.cpp)
+target_link_libraries(serpentine_render PUBLIC serpentine_core PRIVATE embree)
+serpentine_target_defaults(serpentine_render)
+
+add_subdirectory(cli)

@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/core/camera.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace serpentine {
+
+Vec3 Camera::forward() const { return (look_at - position).normalized(); }
+Vec3 Camera::right() const { return forward().cross(up).normalized(); }
+Vec3 Camera::true_up() const { return right().cross(forward()); }
+
+Vec3 Camera::ray_direction(const Vec2& px, const ImageSize& image) const {
+  const double half_h = std::tan(deg_to_rad(fov_deg) / 2);
+  const double aspect = double(image.width) / double(image.height);
+  const double sx = (2.0 * px.x() / image.width - 1.0) * half_h * aspect;
+  const double sy = (1.0 - 2.0 * px.y() / image.height) * half_h;
+  return forward() + sx * right() + sy * true_up();
+}
+
+Vec2 Camera::project(const Vec3& p, const ImageSize& image) const {
+  const Vec3 d = p - position;
+  const double z = d.dot(forward());
+  const double half_h = std::tan(deg_to_rad(fov_deg) / 2);
+  const double aspect = double(image.width) / double(image.height);
+  const double sx = d.dot(right()) / z / (half_h * aspect);
+  const double sy = d.dot(true_up()) / z / half_h;
+  return {(sx + 1.0) * image.width / 2.0, (1.0 - sy) * image.height / 2.0};
+}
+
+}  // namespace serpentine

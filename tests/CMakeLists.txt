@@ -1,0 +1,5 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(test_curve curve/test_path.cpp)
+target_link_libraries(test_curve PRIVATE serpentine_curve GTest::gtest_main)
+gtest_discover_tests(test_curve PROPERTIES LABELS unit)
