@@ -1,1 +1,171 @@
-// placeholder
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/model/scene.h"
+
+#include <Eigen/Geometry>
+
+#include "json_reader.h"
+#include "serpentine/core/atomic_write.h"
+
+namespace serpentine {
+namespace {
+
+Cell read_cell(const JsonField& f, const CurveParams& c) {
+  f.array(2, 2);
+  return {f[0].integer(0, c.rows - 1), f[1].integer(0, c.cols - 1)};
+}
+
+Camera read_camera(const JsonField& f) {
+  f.object({"position", "look_at", "up", "fov_deg"});
+  Camera cam;
+  if (f.has("position")) cam.position = f["position"].vec3();
+  if (f.has("look_at")) cam.look_at = f["look_at"].vec3();
+  if (f.has("up")) cam.up = f["up"].vec3();
+  if (f.has("fov_deg")) cam.fov_deg = f["fov_deg"].number(1, 179);
+  if (!((cam.look_at - cam.position).norm() > 0)) f["look_at"].fail("a point other than camera.position expected");
+  if (!(cam.forward().cross(cam.up).norm() > 1e-6)) f["up"].fail("a direction not parallel to the view direction expected");
+  return cam;
+}
+
+void read_depth(const JsonField& f, CurveParams& c) {
+  f.object({"spacing", "change", "offset"});
+  if (f.has("spacing")) c.spacing = f["spacing"].one_of({"log", "uniform"}) == "log" ? DepthSpacing::log : DepthSpacing::uniform;
+  if (f.has("change")) c.depth_change = f["change"].number(0, 1e9, true);
+  if (f.has("offset")) c.depth_offset = f["offset"].number(0, 1e9, true);
+  if (c.spacing == DepthSpacing::log && !(c.depth_change > 1))
+    f["change"].fail("> 1 expected for logarithmic spacing");
+}
+
+std::optional<Vec3> read_tangent(const JsonField& f) {
+  if (f.is_null()) return std::nullopt;
+  const Vec3 t = f.vec3();
+  if (!(t.norm() > 0)) f.fail("a non-zero direction [x, y, z] or null expected");
+  return t;
+}
+
+CurveParams read_curve(const JsonField& f) {
+  f.object({"box", "grid", "start", "end", "exclude", "move", "depth", "degree", "turn_weight_135", "weights",
+            "start_tangent", "end_tangent"});
+  CurveParams c;
+  const JsonField box = f["box"];
+  box.array(4, 4);
+  c.box = {box[0].number(-1e7, 1e7), box[1].number(-1e7, 1e7), box[2].number(-1e7, 1e7), box[3].number(-1e7, 1e7)};
+  if (!(c.box.x1 > c.box.x0 && c.box.y1 > c.box.y0)) box.fail("[x0, y0, x1, y1] with x0 < x1 and y0 < y1 expected");
+  const JsonField grid = f["grid"];
+  grid.array(2, 2);
+  c.rows = grid[0].integer(1, 64);
+  c.cols = grid[1].integer(1, 64);
+  c.start_px = f["start"].vec2();
+  c.end_px = f["end"].vec2();
+  if (f.has("exclude"))
+    for (std::size_t i = 0, n = f["exclude"].array(0, 4096); i < n; ++i) c.exclude.push_back(read_cell(f["exclude"][i], c));
+  if (f.has("move"))
+    for (std::size_t i = 0, n = f["move"].array(0, 4096); i < n; ++i) {
+      const JsonField m = f["move"][i];
+      m.object({"node", "to"});
+      c.moves.push_back({read_cell(m["node"], c), m["to"].vec2()});
+    }
+  if (f.has("depth")) read_depth(f["depth"], c);
+  if (f.has("degree")) c.degree = f["degree"].integer(1, 5);
+  if (f.has("turn_weight_135")) c.turn_weight_135 = f["turn_weight_135"].number(0, 1e6, true);
+  if (f.has("weights"))
+    for (std::size_t i = 0, n = f["weights"].array(0, 4096); i < n; ++i) {
+      const JsonField w = f["weights"][i];
+      w.object({"node", "weight"});
+      c.weights.push_back({read_cell(w["node"], c), w["weight"].number(0, 1e6, true)});
+    }
+  if (f.has("start_tangent")) c.start_tangent = read_tangent(f["start_tangent"]);
+  if (f.has("end_tangent")) c.end_tangent = read_tangent(f["end_tangent"]);
+  return c;
+}
+
+SectionParams read_section(const JsonField& f) {
+  f.object({"length", "source", "radius", "cap"});
+  SectionParams s;
+  if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
+  if (f.has("source")) s.source = f["source"].one_of({"tube"});
+  if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
+  if (f.has("cap")) {
+    const JsonField cap = f["cap"];
+    cap.object({"scale", "tilt_deg"});
+    if (cap.has("scale")) s.cap.scale = cap["scale"].number(1, 100);
+    if (cap.has("tilt_deg")) s.cap.tilt_deg = cap["tilt_deg"].number(0, 90);
+  }
+  return s;
+}
+
+OutputParams read_output(const JsonField& f) {
+  f.object({"gltf", "glb", "obj", "still"});
+  OutputParams o;
+  if (f.has("gltf")) o.gltf = f["gltf"].boolean();
+  if (f.has("glb")) o.glb = f["glb"].boolean();
+  if (f.has("obj")) o.obj = f["obj"].boolean();
+  if (f.has("still")) {
+    const JsonField st = f["still"];
+    if (st.json().is_boolean()) {
+      o.still = st.boolean();
+    } else {
+      st.object({"spp"});
+      if (st.has("spp")) o.spp = st["spp"].integer(1, 4096);
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
+std::vector<double> Scene::section_lengths() const {
+  std::vector<double> l;
+  for (const auto& s : sections) l.push_back(s.length);
+  return l;
+}
+
+Scene parse_scene(const std::string& text, const std::string& source) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // Byte offset to line and column.
+    std::size_t line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') ++line, col = 1;
+      else ++col;
+    }
+    throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(col),
+                     "valid JSON expected");
+  }
+  const JsonField root(doc, "", source);
+  root.object({"camera", "image", "curve", "sections", "output"});
+  Scene scene;
+  scene.source = source;
+  if (root.has("camera")) scene.camera = read_camera(root["camera"]);
+  if (root.has("image")) {
+    const JsonField im = root["image"];
+    im.object({"width", "height"});
+    if (im.has("width")) scene.image.width = im["width"].integer(1, 16384);
+    if (im.has("height")) scene.image.height = im["height"].integer(1, 16384);
+  }
+  scene.curve = read_curve(root["curve"]);
+  if (root.has("sections"))
+    for (std::size_t i = 0, n = root["sections"].array(1, 256); i < n; ++i)
+      scene.sections.push_back(read_section(root["sections"][i]));
+  if (scene.sections.empty()) scene.sections.emplace_back();
+  if (root.has("output")) scene.output = read_output(root["output"]);
+  return scene;
+}
+
+SnakingCurve make_scene_curve(const Scene& scene, Progress* progress) {
+  auto qualified = [](const std::string& field) {
+    return field.rfind("sections", 0) == 0 ? field : "curve." + field;
+  };
+  try {
+    return build_snaking_curve(scene.curve, scene.camera, scene.image, scene.section_lengths(), progress);
+  } catch (const InfeasibleError& e) {
+    throw InfeasibleError(scene.source, qualified(e.field()), e.expected());
+  } catch (const InputError& e) {
+    throw InputError(scene.source, qualified(e.field()), e.expected());
+  }
+}
+
+Scene load_scene(const std::filesystem::path& path) { return parse_scene(read_file(path), path.string()); }
+
+}  // namespace serpentine

@@ -1,1 +1,8 @@
-// placeholder
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/volume/library_version.h"
+
+#include <openvdb/version.h>
+
+namespace serpentine {
+std::string volume_library_version() { return std::string("OpenVDB ") + openvdb::getLibraryVersionString(); }
+}  // namespace serpentine

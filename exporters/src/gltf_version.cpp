@@ -1,0 +1,12 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <tiny_gltf.h>
+
+#include "serpentine/exporters/curve_files.h"
+
+namespace serpentine {
+std::string gltf_library_version() {
+  tinygltf::Model probe;  // proves the prebuilt library links
+  probe.asset.version = "2.0";
+  return std::string("tinygltf ") + SERPENTINE_TINYGLTF_VERSION;
+}
+}  // namespace serpentine

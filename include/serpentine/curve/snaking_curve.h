@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// From the curve parameters of a scene to the 3D NURBS snaking curve (thesis Algorithm 3.1):
+/// grid → min-turn path → moved nodes → depths → control points, weights, tangents → sections.
+
+#include <optional>
+#include <vector>
+
+#include "serpentine/core/camera.h"
+#include "serpentine/curve/depth.h"
+#include "serpentine/curve/grid.h"
+#include "serpentine/curve/nurbs.h"
+#include "serpentine/curve/path.h"
+
+namespace serpentine {
+
+class Progress;
+
+/// A node moved in 2D after the path is found (Figures 6.5, 6.6).
+struct NodeMove {
+  Cell node;
+  Vec2 to;  ///< new pixel position
+};
+
+/// A control-point weight override for the node of a cell (Figure 3.14).
+struct NodeWeight {
+  Cell node;
+  double weight = 1;  ///< > 0
+};
+
+/// The `curve` block of a scene (SPEC section 7); pixels, world units, degrees.
+struct CurveParams {
+  Box2 box{200, 150, 1080, 810};  ///< bounding area B, pixels
+  int rows = 3, cols = 4;         ///< grid size
+  Vec2 start_px{220, 170};        ///< the start node is the node nearest to this pixel
+  Vec2 end_px{1060, 790};         ///< the end node is the node nearest to this pixel
+  std::vector<Cell> exclude;
+  std::vector<NodeMove> moves;
+  DepthSpacing spacing = DepthSpacing::log;
+  double depth_change = 500;      ///< D_change, world units
+  double depth_offset = 150;      ///< distance from the viewpoint to the nearest node's plane
+  int degree = 3;
+  double turn_weight_135 = 0.75;  ///< weight of control points where the path turns by 135°
+  std::vector<NodeWeight> weights;
+  std::optional<Vec3> start_tangent, end_tangent;  ///< forced tangents, world directions
+};
+
+/// One section of the curve, as fractions of its arc length.
+struct CurveSection {
+  double start = 0, end = 1;
+};
+
+/// The snaking curve and everything it was made from.
+struct SnakingCurve {
+  Grid grid;
+  Cell start, end;
+  PathResult path;
+  std::vector<Vec2> pixels;        ///< #path nodes, pixel positions after moves
+  std::vector<double> depths;      ///< #path nodes, d_i, world units
+  std::vector<Vec3> node_points;   ///< #path nodes, lifted to 3D, world units
+  NurbsCurve nurbs;
+  std::vector<int> control_node;   ///< #control points: index into path nodes, -1 if injected
+  std::vector<CurveSection> sections;
+};
+
+/// Builds the snaking curve.
+/// @param section_lengths relative section lengths (> 0), normalized to sum to one
+/// @throw InputError for invalid parameters (fields relative to the `curve` block, e.g. `grid`)
+/// @throw InfeasibleError when no path exists
+SnakingCurve build_snaking_curve(const CurveParams& params, const Camera& camera, const ImageSize& image,
+                                 const std::vector<double>& section_lengths, Progress* progress = nullptr);
+
+/// Whether the path turns by 135° at interior node `i` in grid terms (index directions, so that
+/// non-square cells keep the thesis's classification).
+bool turns_135(const std::vector<Cell>& nodes, std::size_t i);
+
+}  // namespace serpentine

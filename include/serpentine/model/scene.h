@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// The scene file (SPEC section 7, docs/scene.md): camera, image, curve, sections and outputs.
+/// Every field is validated; unknown keys are an error.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "serpentine/core/camera.h"
+#include "serpentine/curve/snaking_curve.h"
+
+namespace serpentine {
+
+/// The focal cap at the end of a section: an enlarged cross-section facing the viewer.
+struct CapParams {
+  double scale = 1.6;     ///< cap radius / tube radius, >= 1
+  double tilt_deg = 25;   ///< tilt of the cap towards the viewer, degrees in [0, 90]
+};
+
+/// One section of the curve (SPEC section 4, hybrid sections).
+struct SectionParams {
+  double length = 1;           ///< relative arc length (> 0); normalized over all sections
+  std::string source = "tube"; ///< what fills the section; "tube" (a generalized cylinder)
+  double radius = 14;          ///< tube radius, world units, > 0
+  CapParams cap;
+};
+
+/// Which files `run` writes.
+struct OutputParams {
+  bool gltf = true, glb = true, obj = true;
+  bool still = true;  ///< ray-traced PNG
+  int spp = 16;       ///< still: samples per pixel
+};
+
+/// A parsed scene.
+struct Scene {
+  std::string source;  ///< the file it came from (for error messages)
+  Camera camera;
+  ImageSize image;
+  CurveParams curve;
+  std::vector<SectionParams> sections;
+  OutputParams output;
+
+  /// Relative section lengths, in order.
+  std::vector<double> section_lengths() const;
+};
+
+/// Parses scene JSON text. @param source names the text in errors (a file path).
+/// @throw InputError `<source>: <field>: <expected>` for malformed JSON, wrong types, values out of
+///        range and unknown keys
+Scene parse_scene(const std::string& text, const std::string& source);
+
+/// Builds the scene's snaking curve; errors name the scene file and the `curve.`/`sections` field.
+/// @throw InputError, InfeasibleError
+SnakingCurve make_scene_curve(const Scene& scene, Progress* progress = nullptr);
+
+/// Reads and parses a scene file. @throw InputError as parse_scene, or when it cannot be read
+Scene load_scene(const std::filesystem::path& path);
+
+}  // namespace serpentine

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <cmath>
+#include <sstream>
+
+#include "command.h"
+#include "serpentine/core/error.h"
+
+namespace serpentine::cli {
+namespace {
+
+/// Splits "a<sep>b<sep>..." into exactly `count` numbers; false when it does not parse.
+bool split_numbers(const std::string& text, char sep, std::size_t count, std::vector<double>& out) {
+  std::stringstream ss(text);
+  std::string item;
+  out.clear();
+  while (std::getline(ss, item, sep)) {
+    std::size_t used = 0;
+    try {
+      out.push_back(std::stod(item, &used));
+    } catch (const std::exception&) {
+      return false;
+    }
+    if (used != item.size() || !std::isfinite(out.back())) return false;
+  }
+  return out.size() == count && (text.empty() || text.back() != sep);
+}
+
+bool is_integer(double x) { return std::floor(x) == x && std::abs(x) < 1e6; }
+
+}  // namespace
+
+std::pair<int, int> parse_grid_size(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  if (!split_numbers(text, 'x', 2, v) || !is_integer(v[0]) || !is_integer(v[1]) || v[0] < 1 || v[1] < 1)
+    throw InputError("command line", option, "ROWSxCOLS with whole numbers >= 1 expected (e.g. 3x4), got '" + text + "'");
+  return {int(v[0]), int(v[1])};
+}
+
+Cell parse_cell(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  if (!split_numbers(text, ',', 2, v) || !is_integer(v[0]) || !is_integer(v[1]) || v[0] < 0 || v[1] < 0)
+    throw InputError("command line", option, "ROW,COL with whole numbers >= 0 expected (e.g. 2,3), got '" + text + "'");
+  return {int(v[0]), int(v[1])};
+}
+
+Box2 parse_box(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  if (!split_numbers(text, ',', 4, v) || !(v[2] > v[0]) || !(v[3] > v[1]))
+    throw InputError("command line", option, "X0,Y0,X1,Y1 pixels with X0 < X1 and Y0 < Y1 expected, got '" + text + "'");
+  return {v[0], v[1], v[2], v[3]};
+}
+
+}  // namespace serpentine::cli

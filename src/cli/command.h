@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The command registry: every subcommand is declared once, with its options, defaults and help;
+// `--help` and docs/cli.md (`serpentine help-markdown`) are both generated from it.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "serpentine/core/geometry.h"
+#include "serpentine/curve/grid.h"
+
+namespace serpentine::cli {
+
+/// What a subcommand does once its options are parsed. Throws InputError for bad input.
+using Action = std::function<void()>;
+
+/// A registered subcommand: it adds itself (options bound to its own state) to `app` and returns
+/// the action to run when it is chosen.
+struct CommandSpec {
+  const char* name;
+  const char* summary;
+  std::function<Action(CLI::App& sub)> define;
+};
+
+/// The one list of subcommands, in the order --help shows them.
+const std::vector<CommandSpec>& commands();
+
+/// docs/cli.md, generated from the registered app.
+std::string help_markdown(const CLI::App& app);
+
+// Parsers for option values; errors name the option (`--grid`) and the expected form.
+std::pair<int, int> parse_grid_size(const std::string& text, const std::string& option);
+Cell parse_cell(const std::string& text, const std::string& option);
+Box2 parse_box(const std::string& text, const std::string& option);
+
+}  // namespace serpentine::cli

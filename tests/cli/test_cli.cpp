@@ -1,0 +1,159 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// End-to-end runs of the serpentine program: outputs, exit codes, one-line errors, nothing
+// half-written, and docs/cli.md in step with the command registry.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "brute_force_path.h"
+#include "serpentine/curve/path.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Cli : public testing::Test {
+protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("serpentine_cli_" + std::to_string(::getpid()) + "_" +
+                                        testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result run(const std::string& args) const {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(SERPENTINE_BIN) + " " + args + " 2>" + err.string();
+    Result r;
+    FILE* pipe = popen(cmd.c_str(), "r");
+    char buf[4096];
+    std::size_t n;
+    while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+    const int status = pclose(pipe);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.err = slurp(err);
+    return r;
+  }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, PathJsonIsTheProvenOptimum) {
+  const Result r = run("path --grid 3x4 --start 0,0 --end 2,3 --box 0,0,400,200 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("optimal").get<bool>());
+  std::vector<serpentine::Cell> nodes;
+  for (const auto& n : j.at("nodes")) nodes.push_back({n[0].get<int>(), n[1].get<int>()});
+  const serpentine::Grid g = serpentine::make_grid({0, 0, 400, 200}, 3, 4);
+  EXPECT_EQ(serpentine::check_path(g, nodes, {0, 0}, {2, 3}), "");
+  const double best = serpentine::test::brute_force_min_turn(g, {0, 0})[std::size_t(g.id({2, 3}))];
+  EXPECT_NEAR(j.at("total_turn_deg").get<double>(), serpentine::rad_to_deg(best), 1e-9);
+}
+
+TEST_F(Cli, PathDrawingShowsTheOrder) {
+  const Result r = run("path --grid 2x3 --start 0,0 --end 0,2 --exclude 1,2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("   0   3   4\n   1   2   x\n"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, InfeasiblePathExitsTwoWithOneLine) {
+  const Result r = run("path --grid 3x3 --start 0,0 --end 2,2 --exclude 0,1 --exclude 1,1 --exclude 2,1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err,
+            "serpentine: error: command line: --exclude: the excluded nodes cut the grid into 2 pieces; no path can "
+            "visit them all\n");
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(run("path --grid 3x3 --start 0,0 --end 2,5").err,
+            "serpentine: error: command line: --end: node 2,5 is outside the grid\n");
+  EXPECT_EQ(run("path --grid 3 --start 0,0 --end 2,2").code, 2);
+  EXPECT_EQ(run("path --grid 3x3 --end 2,2").code, 2);
+}
+
+TEST_F(Cli, CurveWritesItsThreeFiles) {
+  const fs::path out = dir_ / "out";
+  const Result r = run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_1_four_sections.json -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // -q
+  const auto j = nlohmann::json::parse(slurp(out / "curve.json"));
+  EXPECT_EQ(j.at("sections").size(), 4u);
+  EXPECT_EQ(j.at("nurbs").at("degree"), 3);
+  EXPECT_TRUE(j.at("path").at("optimal").get<bool>());
+  EXPECT_EQ(j.at("nurbs").at("knots").size(), j.at("nurbs").at("control_points").size() + 4);
+  for (const char* key : {"snaking", "sweep", "orientation"}) EXPECT_TRUE(j.at("metrics").contains(key)) << key;
+  const std::string svg = slurp(out / "path.svg");
+  EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
+  EXPECT_NE(svg.find("id=\"cap_4\""), std::string::npos);
+  const std::string obj = slurp(out / "curve.obj");
+  EXPECT_NE(obj.find("o snaking_curve"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(out))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary left behind: " << e.path();
+  // Deterministic: a second run writes the same bytes.
+  ASSERT_EQ(run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_1_four_sections.json -o " +
+                (dir_ / "again").string()).code, 0);
+  EXPECT_EQ(slurp(out / "curve.json"), slurp(dir_ / "again" / "curve.json"));
+  EXPECT_EQ(slurp(out / "path.svg"), slurp(dir_ / "again" / "path.svg"));
+}
+
+TEST_F(Cli, BadSceneExitsTwoAndWritesNothing) {
+  const fs::path scene = write("bad.json", R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0],
+    "end": [1, 1], "exclude": [[0, 0]]}})");
+  const fs::path out = dir_ / "never";
+  const Result r = run("curve " + scene.string() + " -o " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "serpentine: error: " + scene.string() + ": curve.start: node 0,0 is excluded\n");
+  EXPECT_FALSE(fs::exists(out));
+  const Result missing = run("curve " + (dir_ / "nope.json").string() + " -o " + out.string());
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_EQ(missing.err, "serpentine: error: " + (dir_ / "nope.json").string() + ": file: cannot be read\n");
+}
+
+TEST_F(Cli, UnwritableOutputFailsWithoutLeavingTemporaries) {
+  const fs::path blocker = write("blocker", "a file where a directory should go");
+  const Result r = run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7a_grid_3x3.json -o " + (blocker / "sub").string());
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(Cli, HelpAndVersion) {
+  const Result v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  for (const char* lib : {"OpenVDB", "CGAL", "OpenMesh", "Embree", "tinygltf"}) EXPECT_NE(v.out.find(lib), std::string::npos) << lib;
+  for (const char* cmd : {"path", "curve"}) {
+    const Result h = run(std::string(cmd) + " --help");
+    EXPECT_EQ(h.code, 0);
+    EXPECT_NE(h.out.find("Usage: serpentine " + std::string(cmd)), std::string::npos);
+  }
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("frobnicate").code, 2);
+}
+
+TEST_F(Cli, DocsCliMdMatchesTheRegistry) {
+  const Result r = run("help-markdown");
+  ASSERT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, slurp(fs::path(SERPENTINE_SOURCE_DIR) / "docs" / "cli.md"))
+      << "docs/cli.md is stale: regenerate it with `serpentine help-markdown > docs/cli.md`";
+}
+
+}  // namespace

@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Scene parsing: every sample parses and builds; every kind of bad input names its field.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "serpentine/core/error.h"
+#include "serpentine/model/scene.h"
+
+namespace serpentine {
+namespace {
+
+const char* kMinimal = R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [400, 300]}})";
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_scene(text, "scene.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Scene, EverySampleParsesAndBuildsItsCurve) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(SERPENTINE_SAMPLES_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Scene s = load_scene(entry.path());
+    const SnakingCurve c = make_scene_curve(s);
+    EXPECT_EQ(c.sections.size(), s.sections.size());
+    ++count;
+  }
+  EXPECT_GE(count, 8);
+}
+
+TEST(Scene, DefaultsFillWhatIsLeftOut) {
+  const Scene s = parse_scene(kMinimal, "x.json");
+  EXPECT_EQ(s.image.width, 1280);
+  EXPECT_EQ(s.curve.rows, 3);
+  EXPECT_EQ(s.curve.spacing, DepthSpacing::log);
+  EXPECT_EQ(s.sections.size(), 1u);
+  EXPECT_TRUE(s.output.gltf);
+}
+
+TEST(Scene, ReadsEveryFieldOfTheSpecExample) {
+  const Scene s = parse_scene(R"({
+    "camera": {"position": [0, 0, 800], "look_at": [0, 0, 0], "up": [0, 1, 0], "fov_deg": 40},
+    "image": {"width": 1280, "height": 960},
+    "curve": {
+      "box": [200, 150, 1080, 810], "grid": [3, 4],
+      "start": [220, 170], "end": [1060, 790],
+      "exclude": [[2, 3]], "move": [{"node": [0, 1], "to": [400, 160]}],
+      "depth": {"spacing": "log", "change": 500, "offset": 150},
+      "degree": 3, "turn_weight_135": 0.75, "weights": [{"node": [1, 1], "weight": 5}],
+      "start_tangent": null, "end_tangent": [1, 0, 0]
+    },
+    "sections": [{"length": 0.25, "source": "tube", "radius": 14, "cap": {"scale": 1.6, "tilt_deg": 25}}],
+    "output": {"gltf": true, "glb": true, "obj": true, "still": {"spp": 16}}
+  })", "spec.json");
+  EXPECT_EQ(s.curve.exclude.size(), 1u);
+  EXPECT_EQ(s.curve.moves[0].to, Vec2(400, 160));
+  EXPECT_EQ(s.curve.weights[0].weight, 5);
+  EXPECT_FALSE(s.curve.start_tangent.has_value());
+  EXPECT_EQ(*s.curve.end_tangent, Vec3(1, 0, 0));
+  EXPECT_EQ(s.sections[0].cap.tilt_deg, 25);
+  EXPECT_EQ(s.output.spp, 16);
+}
+
+TEST(Scene, ErrorsNameTheFileTheFieldAndWhatWasExpected) {
+  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "colour": 1}})"),
+            "scene.json: curve.colour: unknown key (allowed: box, degree, depth, end, end_tangent, exclude, grid, move, "
+            "start, start_tangent, turn_weight_135, weights)");
+  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 0], "start": [0, 0], "end": [1, 1]}})"),
+            "scene.json: curve.grid[1]: an integer in [1, 64] expected, got 0");
+  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0]}})"),
+            "scene.json: curve.end: required field is missing");
+  EXPECT_EQ(error_of(R"({"curve": {"box": [400, 0, 0, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1]}})"),
+            "scene.json: curve.box: [x0, y0, x1, y1] with x0 < x1 and y0 < y1 expected");
+  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "exclude": [[3, 0]]}})"),
+            "scene.json: curve.exclude[0][0]: an integer in [0, 2] expected, got 3");
+  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1],
+                         "depth": {"spacing": "cubic"}}})"),
+            "scene.json: curve.depth.spacing: \"log\" or \"uniform\" expected");
+  EXPECT_EQ(error_of(R"({"camera": {"fov_deg": "wide"}, "curve": {}})"),
+            "scene.json: camera.fov_deg: a number expected, got string");
+  EXPECT_EQ(error_of("{\n  \"curve\": {\n    \"grid\": [3, 4],,\n"), "scene.json: line 3, column 20: valid JSON expected");
+  EXPECT_EQ(error_of(std::string(R"({"sections": [{"length": -1}], )") + (kMinimal + 1)),
+            "scene.json: sections[0].length: a number in (0, 1000000000] expected, got -1");
+  EXPECT_EQ(error_of(R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 5]}, "curve": {}})"),
+            "scene.json: camera.look_at: a point other than camera.position expected");
+}
+
+TEST(Scene, CurveErrorsAreAttributedToTheSceneFile) {
+  Scene s = parse_scene(kMinimal, "scene.json");
+  s.curve.exclude = {{0, 0}};
+  try {
+    make_scene_curve(s);
+    FAIL();
+  } catch (const InfeasibleError& e) {
+    EXPECT_EQ(std::string(e.what()), "scene.json: curve.start: node 0,0 is excluded");
+  }
+}
+
+}  // namespace
+}  // namespace serpentine
