@@ -15,7 +15,10 @@ json arr(const Cell& c) { return json::array({c.row, c.col}); }
 json metrics_json(const CurveMetrics& m) {
   return {
       {"snaking", {{"switchbacks", m.switchbacks}, {"sweep_axis", m.sweep_axis}, {"snakes", m.snakes}}},
-      {"sweep", {{"cells_visited", m.cells_visited}, {"cells_crossed", m.cells_crossed}, {"box_covered", m.box_covered}}},
+      {"sweep",
+       {{"cells_visited", m.cells_visited},
+        {"cells_crossed", m.cells_crossed},
+        {"box_covered", m.box_covered}}},
       {"orientation",
        {{"toward_viewer", m.toward_viewer},
         {"cap_view_angle_deg", m.cap_view_angle_deg},
@@ -28,7 +31,8 @@ json metrics_json(const CurveMetrics& m) {
 }
 }  // namespace
 
-std::string curve_json(const SnakingCurve& c, const CurveMetrics& m, const Camera& camera, const ImageSize& image) {
+std::string curve_json(const SnakingCurve& c, const CurveMetrics& m, const Camera& camera,
+                       const ImageSize& image) {
   json nodes = json::array(), pixels = json::array(), excluded = json::array(), cps = json::array();
   for (const Cell& n : c.path.nodes) nodes.push_back(arr(n));
   for (const Vec2& p : c.pixels) pixels.push_back(arr(p));
@@ -61,7 +65,10 @@ std::string curve_json(const SnakingCurve& c, const CurveMetrics& m, const Camer
         {"excluded", excluded}}},
       {"depths", c.depths},
       {"camera",
-       {{"position", arr(camera.position)}, {"look_at", arr(camera.look_at)}, {"up", arr(camera.up)}, {"fov_deg", camera.fov_deg}}},
+       {{"position", arr(camera.position)},
+        {"look_at", arr(camera.look_at)},
+        {"up", arr(camera.up)},
+        {"fov_deg", camera.fov_deg}}},
       {"image", {{"width", image.width}, {"height", image.height}}},
   };
   return doc.dump(2) + "\n";

@@ -19,9 +19,11 @@ std::string curve_obj(const SnakingCurve& c, int samples) {
   out += "l";
   for (int i = 1; i <= samples; ++i) out += fmt::format(" {}", i);
   out += "\no control_polygon\n";
-  for (const Vec3& p : c.nurbs.control_points) out += fmt::format("v {:.9g} {:.9g} {:.9g}\n", p.x(), p.y(), p.z());
+  for (const Vec3& p : c.nurbs.control_points)
+    out += fmt::format("v {:.9g} {:.9g} {:.9g}\n", p.x(), p.y(), p.z());
   out += "l";
-  for (std::size_t i = 1; i <= c.nurbs.control_points.size(); ++i) out += fmt::format(" {}", std::size_t(samples) + i);
+  for (std::size_t i = 1; i <= c.nurbs.control_points.size(); ++i)
+    out += fmt::format(" {}", std::size_t(samples) + i);
   return out + "\n";
 }
 

@@ -15,7 +15,8 @@
 namespace serpentine {
 namespace {
 
-constexpr std::array<const char*, 6> kSectionFill{"#2a6f97", "#e07a5f", "#81b29a", "#f2cc8f", "#6d597a", "#3d405b"};
+constexpr std::array<const char*, 6> kSectionFill{"#2a6f97", "#e07a5f", "#81b29a",
+                                                  "#f2cc8f", "#6d597a", "#3d405b"};
 
 std::string points_attr(const std::vector<Vec2>& pts) {
   std::string s;
@@ -29,11 +30,13 @@ void draw_grid(std::string& svg, const Grid& g) {
   svg += "<g id=\"grid\" stroke=\"#d9d6cf\" stroke-width=\"1\">\n";
   for (int c = 1; c < g.cols; ++c) {
     const double x = b.x0 + b.width() * c / g.cols;
-    svg += fmt::format("  <line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\"/>\n", x, b.y0, x, b.y1);
+    svg +=
+        fmt::format("  <line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\"/>\n", x, b.y0, x, b.y1);
   }
   for (int r = 1; r < g.rows; ++r) {
     const double y = b.y0 + b.height() * r / g.rows;
-    svg += fmt::format("  <line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\"/>\n", b.x0, y, b.x1, y);
+    svg +=
+        fmt::format("  <line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\"/>\n", b.x0, y, b.x1, y);
   }
   svg += "</g>\n";
   svg += fmt::format(
@@ -44,9 +47,10 @@ void draw_grid(std::string& svg, const Grid& g) {
 
 void draw_nodes(std::string& svg, const SnakingCurve& c) {
   const Grid& g = c.grid;
-  svg += fmt::format("<polyline id=\"path\" points=\"{}\" fill=\"none\" stroke=\"#7a869a\" stroke-width=\"1.5\" "
-                     "stroke-dasharray=\"6 4\"/>\n",
-                     points_attr(c.pixels));
+  svg += fmt::format(
+      "<polyline id=\"path\" points=\"{}\" fill=\"none\" stroke=\"#7a869a\" stroke-width=\"1.5\" "
+      "stroke-dasharray=\"6 4\"/>\n",
+      points_attr(c.pixels));
   svg += "<g id=\"nodes\" font-family=\"sans-serif\" font-size=\"12\" fill=\"#37474f\">\n";
   for (int id = 0; id < g.size(); ++id) {
     const Vec2 p = g.position[std::size_t(id)];
@@ -59,19 +63,24 @@ void draw_nodes(std::string& svg, const SnakingCurve& c) {
     const Vec2 grid_p = g.position[std::size_t(g.id(c.path.nodes[i]))];
     const Vec2 p = c.pixels[i];
     if ((grid_p - p).norm() > 1e-9) {  // a moved node: where it was, an arrow, where it is
-      svg += fmt::format("  <circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"5\" fill=\"none\" stroke=\"#2e7d32\" stroke-width=\"2\"/>\n",
-                         grid_p.x(), grid_p.y());
-      svg += fmt::format("  <line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"#d32f2f\" "
-                         "stroke-width=\"1.5\" marker-end=\"url(#arrow)\"/>\n",
-                         grid_p.x(), grid_p.y(), p.x(), p.y());
+      svg += fmt::format(
+          "  <circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"5\" fill=\"none\" stroke=\"#2e7d32\" "
+          "stroke-width=\"2\"/>\n",
+          grid_p.x(), grid_p.y());
+      svg += fmt::format(
+          "  <line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"#d32f2f\" "
+          "stroke-width=\"1.5\" marker-end=\"url(#arrow)\"/>\n",
+          grid_p.x(), grid_p.y(), p.x(), p.y());
     }
     svg += fmt::format("  <circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"4\"/>\n", p.x(), p.y());
     svg += fmt::format("  <text x=\"{:.2f}\" y=\"{:.2f}\">{}</text>\n", p.x() + 7, p.y() - 7, i);
   }
   for (const auto& [cell, name] : {std::pair{c.start, "s"}, std::pair{c.end, "t"}}) {
     const Vec2 p = c.pixels[cell == c.start ? 0 : c.pixels.size() - 1];
-    svg += fmt::format("  <circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"10\" fill=\"none\" stroke=\"#37474f\" stroke-width=\"2\"/>\n",
-                       p.x(), p.y());
+    svg += fmt::format(
+        "  <circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"10\" fill=\"none\" stroke=\"#37474f\" "
+        "stroke-width=\"2\"/>\n",
+        p.x(), p.y());
     svg += fmt::format("  <text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"16\" font-weight=\"bold\">{}</text>\n",
                        p.x() - 22, p.y() + 20, name);
   }
@@ -86,13 +95,16 @@ void draw_curve(std::string& svg, const SnakingCurve& c, const Camera& cam, cons
   double z_far = 0;
   for (const Vec3& p : c.node_points) z_far = std::max(z_far, cam.view_depth(p));
   const double base = 0.005 * image.height;
-  auto width_at = [&](const Vec3& p) { return std::min(base * z_far / cam.view_depth(p), 0.06 * image.height); };
+  auto width_at = [&](const Vec3& p) {
+    return std::min(base * z_far / cam.view_depth(p), 0.06 * image.height);
+  };
   svg += "<g id=\"curve\" stroke-linejoin=\"round\">\n";
   for (std::size_t k = 0; k < c.sections.size(); ++k) {
     const int n = 240;
     std::vector<Vec2> left, right;
     for (int j = 0; j <= n; ++j) {
-      const double s = (c.sections[k].start + (c.sections[k].end - c.sections[k].start) * j / n) * arc.total();
+      const double s =
+          (c.sections[k].start + (c.sections[k].end - c.sections[k].start) * j / n) * arc.total();
       const auto d = c.nurbs.derivatives(arc.param_at(s), 1);
       const Vec2 p = cam.project(d[0], image);
       const Vec2 q = cam.project(d[0] + d[1].normalized() * 1e-3 * arc.total(), image);
@@ -106,8 +118,9 @@ void draw_curve(std::string& svg, const SnakingCurve& c, const Camera& cam, cons
     std::reverse(right.begin(), right.end());
     left.insert(left.end(), right.begin(), right.end());
     const char* fill = kSectionFill[k % kSectionFill.size()];
-    svg += fmt::format("  <polygon id=\"section_{}\" points=\"{}\" fill=\"{}\" stroke=\"#1d2630\" stroke-width=\"0.8\"/>\n",
-                       k + 1, points_attr(left), fill);
+    svg += fmt::format(
+        "  <polygon id=\"section_{}\" points=\"{}\" fill=\"{}\" stroke=\"#1d2630\" stroke-width=\"0.8\"/>\n",
+        k + 1, points_attr(left), fill);
     // Focal cap: a disc of 1.6x the ribbon's half-width, orthogonal to the tangent.
     const auto d = c.nurbs.derivatives(arc.param_at(c.sections[k].end * arc.total()), 1);
     const Vec3 T = d[1].normalized(), N = orthogonal_to(T, cam.true_up()), B = T.cross(N);
@@ -117,24 +130,29 @@ void draw_curve(std::string& svg, const SnakingCurve& c, const Camera& cam, cons
       const double a = 2 * kPi * j / 48;
       disc.push_back(cam.project(d[0] + radius_world * (std::cos(a) * N + std::sin(a) * B), image));
     }
-    svg += fmt::format("  <polygon id=\"cap_{}\" points=\"{}\" fill=\"{}\" fill-opacity=\"0.85\" stroke=\"#1d2630\" stroke-width=\"1.2\"/>\n",
-                       k + 1, points_attr(disc), fill);
+    svg += fmt::format(
+        "  <polygon id=\"cap_{}\" points=\"{}\" fill=\"{}\" fill-opacity=\"0.85\" stroke=\"#1d2630\" "
+        "stroke-width=\"1.2\"/>\n",
+        k + 1, points_attr(disc), fill);
     const Vec2 label = cam.project(d[0], image);
-    svg += fmt::format("  <text x=\"{:.2f}\" y=\"{:.2f}\" font-family=\"sans-serif\" font-size=\"14\" font-weight=\"bold\" "
-                       "fill=\"#1d2630\" stroke=\"#fbfaf7\" stroke-width=\"3\" paint-order=\"stroke\">{}</text>\n",
-                       label.x() + 1.6 * width_at(d[0]) / 2 + 4, label.y() + 5, k + 1);
+    svg += fmt::format(
+        "  <text x=\"{:.2f}\" y=\"{:.2f}\" font-family=\"sans-serif\" font-size=\"14\" font-weight=\"bold\" "
+        "fill=\"#1d2630\" stroke=\"#fbfaf7\" stroke-width=\"3\" paint-order=\"stroke\">{}</text>\n",
+        label.x() + 1.6 * width_at(d[0]) / 2 + 4, label.y() + 5, k + 1);
   }
   svg += "</g>\n";
 }
 
 }  // namespace
 
-std::string path_svg(const SnakingCurve& c, const CurveMetrics& m, const Camera& cam, const ImageSize& image) {
+std::string path_svg(const SnakingCurve& c, const CurveMetrics& m, const Camera& cam,
+                     const ImageSize& image) {
   std::string svg = fmt::format(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\">\n"
       "<title>Serpentine snaking path</title>\n"
-      "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"7\" markerHeight=\"7\" "
+      "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"7\" "
+      "markerHeight=\"7\" "
       "orient=\"auto-start-reverse\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#d32f2f\"/></marker></defs>\n"
       "<rect id=\"image\" width=\"{0}\" height=\"{1}\" fill=\"#fbfaf7\" stroke=\"#9e9e9e\"/>\n",
       image.width, image.height);

@@ -32,21 +32,24 @@ bool is_integer(double x) { return std::floor(x) == x && std::abs(x) < 1e6; }
 std::pair<int, int> parse_grid_size(const std::string& text, const std::string& option) {
   std::vector<double> v;
   if (!split_numbers(text, 'x', 2, v) || !is_integer(v[0]) || !is_integer(v[1]) || v[0] < 1 || v[1] < 1)
-    throw InputError("command line", option, "ROWSxCOLS with whole numbers >= 1 expected (e.g. 3x4), got '" + text + "'");
+    throw InputError("command line", option,
+                     "ROWSxCOLS with whole numbers >= 1 expected (e.g. 3x4), got '" + text + "'");
   return {int(v[0]), int(v[1])};
 }
 
 Cell parse_cell(const std::string& text, const std::string& option) {
   std::vector<double> v;
   if (!split_numbers(text, ',', 2, v) || !is_integer(v[0]) || !is_integer(v[1]) || v[0] < 0 || v[1] < 0)
-    throw InputError("command line", option, "ROW,COL with whole numbers >= 0 expected (e.g. 2,3), got '" + text + "'");
+    throw InputError("command line", option,
+                     "ROW,COL with whole numbers >= 0 expected (e.g. 2,3), got '" + text + "'");
   return {int(v[0]), int(v[1])};
 }
 
 Box2 parse_box(const std::string& text, const std::string& option) {
   std::vector<double> v;
   if (!split_numbers(text, ',', 4, v) || !(v[2] > v[0]) || !(v[3] > v[1]))
-    throw InputError("command line", option, "X0,Y0,X1,Y1 pixels with X0 < X1 and Y0 < Y1 expected, got '" + text + "'");
+    throw InputError("command line", option,
+                     "X0,Y0,X1,Y1 pixels with X0 < X1 and Y0 < Y1 expected, got '" + text + "'");
   return {v[0], v[1], v[2], v[3]};
 }
 

@@ -23,10 +23,10 @@ void run_curve(const CurveOptionsCli& o) {
   const SnakingCurve curve = make_scene_curve(scene, &progress);
   const CurveMetrics m = measure_curve(curve, scene.camera, scene.image);
   logger().info("{}x{} grid: path of {} nodes, total turn {:.1f} deg (optimal), {} switchbacks across {}",
-                curve.grid.rows, curve.grid.cols, curve.path.nodes.size(), rad_to_deg(curve.path.total_turn_rad),
-                m.switchbacks, m.sweep_axis);
-  logger().info("curve length {:.1f}, {:.0f}% oriented toward the viewer, {}/{} caps facing the camera", m.length,
-                100 * m.toward_viewer, m.caps_facing_camera, curve.sections.size());
+                curve.grid.rows, curve.grid.cols, curve.path.nodes.size(),
+                rad_to_deg(curve.path.total_turn_rad), m.switchbacks, m.sweep_axis);
+  logger().info("curve length {:.1f}, {:.0f}% oriented toward the viewer, {}/{} caps facing the camera",
+                m.length, 100 * m.toward_viewer, m.caps_facing_camera, curve.sections.size());
   const std::filesystem::path dir(o.out);
   OutputSet out;
   out.add(dir / "curve.json", curve_json(curve, m, scene.camera, scene.image));
@@ -39,19 +39,23 @@ void run_curve(const CurveOptionsCli& o) {
 }  // namespace
 
 CommandSpec curve_command() {
-  return {"curve", "the snaking curve of a scene: curve.json, curve.obj, path.svg", [](CLI::App& sub) {
-            auto o = std::make_shared<CurveOptionsCli>();
-            sub.footer(
-                "Reads a scene file (docs/scene.md), finds the minimum-turn path on its grid, moves nodes, lifts "
-                "them to 3D by reverse projection onto view-aligned planes (uniform or logarithmic depth spacing), "
-                "and fits the cubic clamped NURBS snaking curve with its weights and forced tangents (thesis "
-                "chapter 3). Writes DIR/curve.json (path, NURBS in world coordinates, sections, metrics), "
-                "DIR/curve.obj (the evaluated curve and its control polygon as OBJ lines) and DIR/path.svg (box, "
-                "grid, nodes, path, projected curve and focal caps). All three are written or none.");
-            sub.add_option("SCENE", o->scene, "scene file (JSON)")->required()->type_name("FILE");
-            sub.add_option("-o,--output", o->out, "output directory (created if missing)")->required()->type_name("DIR");
-            return [o] { run_curve(*o); };
-          }};
+  return {
+      "curve", "the snaking curve of a scene: curve.json, curve.obj, path.svg", [](CLI::App& sub) {
+        auto o = std::make_shared<CurveOptionsCli>();
+        sub.footer(
+            "Reads a scene file (docs/scene.md), finds the minimum-turn path on its grid, moves nodes, lifts "
+            "them to 3D by reverse projection onto view-aligned planes (uniform or logarithmic depth "
+            "spacing), "
+            "and fits the cubic clamped NURBS snaking curve with its weights and forced tangents (thesis "
+            "chapter 3). Writes DIR/curve.json (path, NURBS in world coordinates, sections, metrics), "
+            "DIR/curve.obj (the evaluated curve and its control polygon as OBJ lines) and DIR/path.svg (box, "
+            "grid, nodes, path, projected curve and focal caps). All three are written or none.");
+        sub.add_option("SCENE", o->scene, "scene file (JSON)")->required()->type_name("FILE");
+        sub.add_option("-o,--output", o->out, "output directory (created if missing)")
+            ->required()
+            ->type_name("DIR");
+        return [o] { run_curve(*o); };
+      }};
 }
 
 }  // namespace serpentine::cli

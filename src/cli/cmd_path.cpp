@@ -44,18 +44,21 @@ void run_path(const PathOptionsCli& o) {
     Progress progress("path", std::size_t(grid.size()));
     p = min_turn_path(grid, parse_cell(o.start, "--start"), parse_cell(o.end, "--end"), {}, &progress);
   } catch (const InfeasibleError& e) {
-    throw InfeasibleError("command line", "--" + (e.field().rfind("exclude", 0) == 0 ? std::string("exclude") : e.field()),
+    throw InfeasibleError("command line",
+                          "--" + (e.field().rfind("exclude", 0) == 0 ? std::string("exclude") : e.field()),
                           e.expected());
   } catch (const InputError& e) {
     if (e.source() == "command line") throw;
-    throw InputError("command line", "--" + (e.field().rfind("exclude", 0) == 0 ? std::string("exclude") : e.field()),
+    throw InputError("command line",
+                     "--" + (e.field().rfind("exclude", 0) == 0 ? std::string("exclude") : e.field()),
                      e.expected());
   }
   const double turn_deg = rad_to_deg(p.total_turn_rad);
   if (o.json) {
     nlohmann::json nodes = nlohmann::json::array();
     for (const Cell& c : p.nodes) nodes.push_back({c.row, c.col});
-    std::cout << nlohmann::json{{"nodes", nodes}, {"total_turn_deg", turn_deg}, {"optimal", p.optimal}}.dump() << "\n";
+    std::cout << nlohmann::json{{"nodes", nodes}, {"total_turn_deg", turn_deg}, {"optimal", p.optimal}}.dump()
+              << "\n";
     return;
   }
   std::cout << fmt::format("{}x{} grid, {} nodes, total turn {:.3f} deg ({}), {} states\n", rows, cols,
@@ -66,26 +69,29 @@ void run_path(const PathOptionsCli& o) {
 }  // namespace
 
 CommandSpec path_command() {
-  return {"path", "the minimum-turn Hamiltonian path through a grid, alone", [](CLI::App& sub) {
-            auto o = std::make_shared<PathOptionsCli>();
-            sub.footer(
-                "Finds the Hamiltonian path from --start to --end through every non-excluded node of an 8-connected "
-                "grid with the least total turning angle, never using both diagonals of one square (thesis "
-                "section 3.2). The solver is exact: a frontier dynamic program over the grid's narrower side "
-                "(at most 9 nodes). Rows and columns count from 0 at the top left. Prints the node order as a "
-                "grid, or with --json one object {\"nodes\": [[r,c],...], \"total_turn_deg\": X, \"optimal\": true}. "
-                "An infeasible request exits with code 2 and says why.");
-            sub.add_option("--grid", o->grid, "grid size ROWSxCOLS, e.g. 3x4")->required()->type_name("RxC");
-            sub.add_option("--start", o->start, "start node ROW,COL")->required()->type_name("R,C");
-            sub.add_option("--end", o->end, "end node ROW,COL")->required()->type_name("R,C");
-            sub.add_option("--exclude", o->exclude, "a node ROW,COL left out of the path")->type_name("R,C");
-            sub.add_option("--box", o->box,
-                           "bounding area X0,Y0,X1,Y1 in pixels; turning angles use the real node positions of "
-                           "non-square cells (default: 100-pixel square cells)")
-                ->type_name("X0,Y0,X1,Y1");
-            sub.add_flag("--json", o->json, "print one JSON object instead of the drawing");
-            return [o] { run_path(*o); };
-          }};
+  return {
+      "path", "the minimum-turn Hamiltonian path through a grid, alone", [](CLI::App& sub) {
+        auto o = std::make_shared<PathOptionsCli>();
+        sub.footer(
+            "Finds the Hamiltonian path from --start to --end through every non-excluded node of an "
+            "8-connected "
+            "grid with the least total turning angle, never using both diagonals of one square (thesis "
+            "section 3.2). The solver is exact: a frontier dynamic program over the grid's narrower side "
+            "(at most 9 nodes). Rows and columns count from 0 at the top left. Prints the node order as a "
+            "grid, or with --json one object {\"nodes\": [[r,c],...], \"total_turn_deg\": X, \"optimal\": "
+            "true}. "
+            "An infeasible request exits with code 2 and says why.");
+        sub.add_option("--grid", o->grid, "grid size ROWSxCOLS, e.g. 3x4")->required()->type_name("RxC");
+        sub.add_option("--start", o->start, "start node ROW,COL")->required()->type_name("R,C");
+        sub.add_option("--end", o->end, "end node ROW,COL")->required()->type_name("R,C");
+        sub.add_option("--exclude", o->exclude, "a node ROW,COL left out of the path")->type_name("R,C");
+        sub.add_option("--box", o->box,
+                       "bounding area X0,Y0,X1,Y1 in pixels; turning angles use the real node positions of "
+                       "non-square cells (default: 100-pixel square cells)")
+            ->type_name("X0,Y0,X1,Y1");
+        sub.add_flag("--json", o->json, "print one JSON object instead of the drawing");
+        return [o] { run_path(*o); };
+      }};
 }
 
 }  // namespace serpentine::cli

@@ -46,8 +46,10 @@ std::string help_markdown(const CLI::App& app) {
     std::string usage = "serpentine " + sub->get_name();
     for (const CLI::Option* opt : sub->get_options()) {
       if (opt->get_group().empty() || opt->get_name() == "--help") continue;
-      std::string part = opt->get_positional() ? opt->get_name() : opt->get_name(false, false) +
-                                                                      (opt->get_type_name().empty() ? "" : " " + opt->get_type_name());
+      std::string part = opt->get_positional()
+                             ? opt->get_name()
+                             : opt->get_name(false, false) +
+                                   (opt->get_type_name().empty() ? "" : " " + opt->get_type_name());
       usage += opt->get_required() ? " " + part : " [" + part + "]";
     }
     md += fmt::format("\n## serpentine {}\n\n```\n{}\n```\n\n{}\n\n{}", sub->get_name(), usage,

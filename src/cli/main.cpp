@@ -38,9 +38,10 @@ void print_version() {
 
 int main(int argc, char** argv) {
   using namespace serpentine;
-  CLI::App app{"Serpentine builds focus+context illustrations along snaking paths: a tubular structure laid "
-               "along a generated 3D snaking curve that travels toward the viewer.",
-               "serpentine"};
+  CLI::App app{
+      "Serpentine builds focus+context illustrations along snaking paths: a tubular structure laid "
+      "along a generated 3D snaking curve that travels toward the viewer.",
+      "serpentine"};
   app.fallthrough();
   app.require_subcommand(0, 1);
   int verbosity = 0;

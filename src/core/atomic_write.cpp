@@ -12,9 +12,7 @@ namespace serpentine {
 namespace fs = std::filesystem;
 
 namespace {
-fs::path temporary_for(const fs::path& path) {
-  return path.string() + ".tmp-" + std::to_string(getpid());
-}
+fs::path temporary_for(const fs::path& path) { return path.string() + ".tmp-" + std::to_string(getpid()); }
 
 void remove_quietly(const fs::path& p) {
   std::error_code ec;

@@ -13,7 +13,6 @@ InputError InputError::with_source(const std::string& source) const {
   return InputError(source, field_, expected_);
 }
 
-IoError::IoError(const std::string& path, const std::string& what)
-    : std::runtime_error(path + ": " + what) {}
+IoError::IoError(const std::string& path, const std::string& what) : std::runtime_error(path + ": " + what) {}
 
 }  // namespace serpentine

@@ -7,8 +7,8 @@ namespace serpentine {
 
 spdlog::logger& logger() {
   static std::shared_ptr<spdlog::logger> log = [] {
-    auto l = std::make_shared<spdlog::logger>("serpentine",
-                                              std::make_shared<spdlog::sinks::stderr_sink_mt>());
+    auto l =
+        std::make_shared<spdlog::logger>("serpentine", std::make_shared<spdlog::sinks::stderr_sink_mt>());
     l->set_pattern("serpentine: %l: %v");
     l->set_level(spdlog::level::info);
     return l;

@@ -17,7 +17,8 @@ constexpr std::array<double, 5> kWeights{0.5688888888888889, 0.4786286704993665,
 ArcLength::ArcLength(const NurbsCurve& curve, int per_span) : curve_(curve) {
   u_.push_back(curve.u_min());
   s_.push_back(0.0);
-  for (std::size_t i = std::size_t(curve.degree); i + 1 < curve.knots.size() - std::size_t(curve.degree); ++i) {
+  for (std::size_t i = std::size_t(curve.degree); i + 1 < curve.knots.size() - std::size_t(curve.degree);
+       ++i) {
     const double a = curve.knots[i], b = curve.knots[i + 1];
     if (!(b > a)) continue;
     for (int j = 1; j <= per_span; ++j) {
@@ -55,8 +56,10 @@ double ArcLength::param_at(double s) const {
   for (int iter = 0; iter < 50; ++iter) {
     const double f = s_[i] + integrate(u_[i], u) - s;
     if (std::abs(f) < tol) break;
-    if (f > 0) hi = u;
-    else lo = u;
+    if (f > 0)
+      hi = u;
+    else
+      lo = u;
     const double speed = curve_.derivatives(u, 1)[1].norm();
     double next = speed > 0 ? u - f / speed : (lo + hi) / 2;
     if (!(next > lo && next < hi)) next = (lo + hi) / 2;

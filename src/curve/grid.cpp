@@ -15,10 +15,10 @@ int Grid::included_count() const {
 
 Grid make_grid(const Box2& box, int rows, int cols) {
   if (rows < 1 || cols < 1)
-    throw InputError("", "grid", "rows and columns must be at least 1, got " + std::to_string(rows) +
-                                     "x" + std::to_string(cols));
-  if (!(box.x1 > box.x0) || !(box.y1 > box.y0))
-    throw InputError("", "box", "x0 < x1 and y0 < y1 expected");
+    throw InputError(
+        "", "grid",
+        "rows and columns must be at least 1, got " + std::to_string(rows) + "x" + std::to_string(cols));
+  if (!(box.x1 > box.x0) || !(box.y1 > box.y0)) throw InputError("", "box", "x0 < x1 and y0 < y1 expected");
   Grid g;
   g.rows = rows;
   g.cols = cols;

@@ -54,7 +54,8 @@ std::vector<std::vector<double>> basis_derivatives(const std::vector<double>& U,
         d += a[std::size_t(s2)][std::size_t(j)] * ndu[std::size_t(rk + j)][std::size_t(pk)];
       }
       if (r <= pk) {
-        a[std::size_t(s2)][std::size_t(k)] = -a[std::size_t(s1)][std::size_t(k - 1)] / ndu[std::size_t(pk + 1)][std::size_t(r)];
+        a[std::size_t(s2)][std::size_t(k)] =
+            -a[std::size_t(s1)][std::size_t(k - 1)] / ndu[std::size_t(pk + 1)][std::size_t(r)];
         d += a[std::size_t(s2)][std::size_t(k)] * ndu[std::size_t(r)][std::size_t(pk)];
       }
       ders[std::size_t(k)][std::size_t(r)] = d;
@@ -80,7 +81,8 @@ double binomial(int n, int k) {
 void NurbsCurve::validate() const {
   const std::size_t n1 = control_points.size();
   if (degree < 1) throw InputError("", "nurbs.degree", "at least 1 expected");
-  if (n1 < std::size_t(degree + 1)) throw InputError("", "nurbs.control_points", "at least degree+1 points expected");
+  if (n1 < std::size_t(degree + 1))
+    throw InputError("", "nurbs.control_points", "at least degree+1 points expected");
   if (weights.size() != n1) throw InputError("", "nurbs.weights", "one weight per control point expected");
   for (double w : weights)
     if (!(w > 0)) throw InputError("", "nurbs.weights", "weights > 0 expected");
@@ -158,10 +160,13 @@ NurbsCurve insert_knot(const NurbsCurve& c, double u) {
   };
   std::vector<Vec4> q;
   for (int i = 0; i <= n + 1; ++i) {
-    if (i <= k - p) q.push_back(hom(i));
-    else if (i > k) q.push_back(hom(i - 1));
+    if (i <= k - p)
+      q.push_back(hom(i));
+    else if (i > k)
+      q.push_back(hom(i - 1));
     else {
-      const double a = (u - c.knots[std::size_t(i)]) / (c.knots[std::size_t(i + p)] - c.knots[std::size_t(i)]);
+      const double a =
+          (u - c.knots[std::size_t(i)]) / (c.knots[std::size_t(i + p)] - c.knots[std::size_t(i)]);
       q.push_back(a * hom(i) + (1 - a) * hom(i - 1));
     }
   }

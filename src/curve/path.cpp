@@ -25,7 +25,7 @@ namespace {
 
 __extension__ typedef unsigned __int128 Key;
 constexpr unsigned kTerminal = 15;
-constexpr int kMaxWidth = 9;       // 3*9+2 = 29 slots of 4 bits, bit 127 is the "done" flag
+constexpr int kMaxWidth = 9;  // 3*9+2 = 29 slots of 4 bits, bit 127 is the "done" flag
 constexpr int kDoneBit = 127;
 
 unsigned get(Key k, int slot) { return unsigned(k >> (4 * slot)) & 15u; }
@@ -58,7 +58,7 @@ struct Entry {
 constexpr std::array<int, 4> kOutDir{0, 1, 2, 3};  // E, SE, S, SW
 
 class FrontierSolver {
-public:
+ public:
   FrontierSolver(const Grid& g, int s, int t, const PathOptions& options, Progress* progress)
       : g_(g), s_(s), t_(t), options_(options), progress_(progress), W_(g.cols) {
     last_included_ = -1;
@@ -85,7 +85,7 @@ public:
     return {};
   }
 
-private:
+ private:
   int slot(int col, int k) const { return 3 * col + k; }
   int west() const { return 3 * W_; }
   int hold() const { return 3 * W_ + 1; }
@@ -181,7 +181,8 @@ private:
         std::array<unsigned, 2> labels{};
         int n = 0;
         for (int j = 0; j < 4; ++j)
-          if (in[std::size_t(j)]) dirs[std::size_t(n)] = in_dir[std::size_t(j)], labels[std::size_t(n++)] = in[std::size_t(j)];
+          if (in[std::size_t(j)])
+            dirs[std::size_t(n)] = in_dir[std::size_t(j)], labels[std::size_t(n++)] = in[std::size_t(j)];
         const int n_in = n;
         for (int j = 0; j < 4; ++j)
           if (mask & (1u << j)) dirs[std::size_t(n++)] = kOutDir[std::size_t(j)];
@@ -191,15 +192,21 @@ private:
         bool completes = false;
         if (n_in == 2) {
           const unsigned a = labels[0], b = labels[1];
-          if (a == kTerminal && b == kTerminal) completes = true;
-          else if (a == kTerminal || b == kTerminal) k = replace_label(k, hold() + 1, a == kTerminal ? b : a, kTerminal);
-          else if (a == b) continue;  // would close a cycle
-          else k = replace_label(k, hold() + 1, b, a);
+          if (a == kTerminal && b == kTerminal)
+            completes = true;
+          else if (a == kTerminal || b == kTerminal)
+            k = replace_label(k, hold() + 1, a == kTerminal ? b : a, kTerminal);
+          else if (a == b)
+            continue;  // would close a cycle
+          else
+            k = replace_label(k, hold() + 1, b, a);
         } else if (n_in == 1 && need == 1) {
           out_label = labels[0];
         } else if (n_in == 1 && need == 0) {  // v is s or t, entered by its only edge
-          if (labels[0] == kTerminal) completes = true;
-          else k = replace_label(k, hold() + 1, labels[0], kTerminal);
+          if (labels[0] == kTerminal)
+            completes = true;
+          else
+            k = replace_label(k, hold() + 1, labels[0], kTerminal);
         } else if (n_in == 0 && need == 2) {
           out_label = fresh_label(k);
         } else if (n_in == 0 && need == 1) {
@@ -300,8 +307,9 @@ void check_request(const Grid& grid, Cell s, Cell t) {
   if (grid.is_excluded(s)) throw InfeasibleError("", "start", "node " + describe(s) + " is excluded");
   if (grid.is_excluded(t)) throw InfeasibleError("", "end", "node " + describe(t) + " is excluded");
   if (s == t && grid.included_count() > 1)
-    throw InfeasibleError("", "end", "start and end are the same node " + describe(s) +
-                                         "; a Hamiltonian path needs two distinct ends");
+    throw InfeasibleError(
+        "", "end",
+        "start and end are the same node " + describe(s) + "; a Hamiltonian path needs two distinct ends");
   const int parts = count_components(grid);
   if (parts > 1)
     throw InfeasibleError("", "exclude",
@@ -322,8 +330,9 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   const Grid g = flip ? transposed(grid) : grid;
   auto map_in = [&](Cell c) { return flip ? g.id({c.col, c.row}) : g.id(c); };
   if (g.cols > kMaxWidth)
-    throw InputError("", "grid", "the narrow side may be at most " + std::to_string(kMaxWidth) +
-                                     " nodes for the exact solver, got " + std::to_string(g.cols));
+    throw InputError("", "grid",
+                     "the narrow side may be at most " + std::to_string(kMaxWidth) +
+                         " nodes for the exact solver, got " + std::to_string(g.cols));
   FrontierSolver solver(g, map_in(s), map_in(t), options, progress);
   const std::vector<int> ids = solver.solve(result.total_turn_rad, result.states, result.peak_states);
   if (progress) progress->finish();

@@ -19,7 +19,8 @@ std::size_t path_index(const std::vector<Cell>& nodes, Cell c) {
 }
 
 /// Moved pixel positions of the path nodes.
-std::vector<Vec2> moved_pixels(const Grid& grid, const std::vector<Cell>& nodes, const std::vector<NodeMove>& moves) {
+std::vector<Vec2> moved_pixels(const Grid& grid, const std::vector<Cell>& nodes,
+                               const std::vector<NodeMove>& moves) {
   std::vector<Vec2> px;
   for (const Cell& c : nodes) px.push_back(grid.position[std::size_t(grid.id(c))]);
   for (std::size_t k = 0; k < moves.size(); ++k) {
@@ -71,12 +72,16 @@ void make_control_points(const CurveParams& p, SnakingCurve& sc) {
 void check_params(const CurveParams& p) {
   if (p.degree < 1 || p.degree > 5) throw InputError("", "degree", "an integer from 1 to 5 expected");
   if (!(p.turn_weight_135 > 0)) throw InputError("", "turn_weight_135", "a weight > 0 expected");
-  if (!(p.depth_offset > 0)) throw InputError("", "depth.offset", "a distance > 0 expected (the curve must stay in front of the camera)");
+  if (!(p.depth_offset > 0))
+    throw InputError("", "depth.offset",
+                     "a distance > 0 expected (the curve must stay in front of the camera)");
   for (std::size_t k = 0; k < p.weights.size(); ++k)
-    if (!(p.weights[k].weight > 0)) throw InputError("", "weights[" + std::to_string(k) + "].weight", "a weight > 0 expected");
+    if (!(p.weights[k].weight > 0))
+      throw InputError("", "weights[" + std::to_string(k) + "].weight", "a weight > 0 expected");
   for (const auto* t : {&p.start_tangent, &p.end_tangent})
     if (*t && !((**t).norm() > 0))
-      throw InputError("", t == &p.start_tangent ? "start_tangent" : "end_tangent", "a non-zero direction or null expected");
+      throw InputError("", t == &p.start_tangent ? "start_tangent" : "end_tangent",
+                       "a non-zero direction or null expected");
 }
 
 }  // namespace
@@ -118,7 +123,8 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
   const std::vector<double> lengths = section_lengths.empty() ? std::vector<double>{1.0} : section_lengths;
   const double sum = std::accumulate(lengths.begin(), lengths.end(), 0.0);
   for (std::size_t k = 0; k < lengths.size(); ++k)
-    if (!(lengths[k] > 0)) throw InputError("", "sections[" + std::to_string(k) + "].length", "a length > 0 expected");
+    if (!(lengths[k] > 0))
+      throw InputError("", "sections[" + std::to_string(k) + "].length", "a length > 0 expected");
   double at = 0;
   for (double len : lengths) {
     sc.sections.push_back({at / sum, (at + len) / sum});

@@ -13,7 +13,7 @@ namespace serpentine {
 
 /// A JSON value with its path in the document (`curve.depth.change`, `curve.exclude[2]`).
 class JsonField {
-public:
+ public:
   JsonField(const nlohmann::json& value, std::string path, const std::string& source)
       : v_(value), path_(std::move(path)), source_(source) {}
 
@@ -38,26 +38,32 @@ public:
     if (!has(key)) JsonField(nullptr, child_path(key), source_).fail("required field is missing");
     return JsonField(v_.at(key), child_path(key), source_);
   }
-  JsonField operator[](std::size_t i) const { return JsonField(v_.at(i), path_ + "[" + std::to_string(i) + "]", source_); }
+  JsonField operator[](std::size_t i) const {
+    return JsonField(v_.at(i), path_ + "[" + std::to_string(i) + "]", source_);
+  }
 
   std::size_t array(std::size_t min_size, std::size_t max_size) const {
     if (!v_.is_array()) fail("an array expected, got " + type_name());
     if (v_.size() < min_size || v_.size() > max_size)
       fail(min_size == max_size ? "an array of " + std::to_string(min_size) + " values expected"
-                                : "an array of " + std::to_string(min_size) + " to " + std::to_string(max_size) + " values expected");
+                                : "an array of " + std::to_string(min_size) + " to " +
+                                      std::to_string(max_size) + " values expected");
     return v_.size();
   }
   double number(double lo, double hi, bool open_lo = false) const {
     if (!v_.is_number()) fail("a number expected, got " + type_name());
     const double x = v_.get<double>();
     if (!(open_lo ? x > lo : x >= lo) || !(x <= hi))
-      fail("a number in " + std::string(open_lo ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "] expected, got " + fmt(x));
+      fail("a number in " + std::string(open_lo ? "(" : "[") + fmt(lo) + ", " + fmt(hi) + "] expected, got " +
+           fmt(x));
     return x;
   }
   int integer(int lo, int hi) const {
     if (!v_.is_number_integer()) fail("an integer expected, got " + type_name());
     const long long x = v_.get<long long>();
-    if (x < lo || x > hi) fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] expected, got " + std::to_string(x));
+    if (x < lo || x > hi)
+      fail("an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] expected, got " +
+           std::to_string(x));
     return int(x);
   }
   bool boolean() const {
@@ -79,7 +85,7 @@ public:
     return {(*this)[0].number(-lim, lim), (*this)[1].number(-lim, lim), (*this)[2].number(-lim, lim)};
   }
 
-private:
+ private:
   std::string child_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   std::string type_name() const { return v_.is_null() ? "null" : v_.type_name(); }
   static std::string fmt(double x) {

@@ -3,11 +3,35 @@
 
 #include <Eigen/Geometry>
 
+#include <map>
+
 #include "json_reader.h"
 #include "serpentine/core/atomic_write.h"
 
 namespace serpentine {
 namespace {
+
+/// Every object of the scene file and the keys it accepts; `[]` marks the elements of an array.
+const std::map<std::string, std::set<std::string>>& blocks() {
+  static const std::map<std::string, std::set<std::string>> table{
+      {"", {"camera", "image", "curve", "sections", "output"}},
+      {"camera", {"position", "look_at", "up", "fov_deg"}},
+      {"image", {"width", "height"}},
+      {"curve",
+       {"box", "grid", "start", "end", "exclude", "move", "depth", "degree", "turn_weight_135", "weights",
+        "start_tangent", "end_tangent"}},
+      {"curve.move[]", {"node", "to"}},
+      {"curve.depth", {"spacing", "change", "offset"}},
+      {"curve.weights[]", {"node", "weight"}},
+      {"sections[]", {"length", "source", "radius", "cap"}},
+      {"sections[].cap", {"scale", "tilt_deg"}},
+      {"output", {"gltf", "glb", "obj", "still"}},
+      {"output.still", {"spp"}},
+  };
+  return table;
+}
+
+const std::set<std::string>& keys(const std::string& block) { return blocks().at(block); }
 
 Cell read_cell(const JsonField& f, const CurveParams& c) {
   f.array(2, 2);
@@ -15,20 +39,23 @@ Cell read_cell(const JsonField& f, const CurveParams& c) {
 }
 
 Camera read_camera(const JsonField& f) {
-  f.object({"position", "look_at", "up", "fov_deg"});
+  f.object(keys("camera"));
   Camera cam;
   if (f.has("position")) cam.position = f["position"].vec3();
   if (f.has("look_at")) cam.look_at = f["look_at"].vec3();
   if (f.has("up")) cam.up = f["up"].vec3();
   if (f.has("fov_deg")) cam.fov_deg = f["fov_deg"].number(1, 179);
-  if (!((cam.look_at - cam.position).norm() > 0)) f["look_at"].fail("a point other than camera.position expected");
-  if (!(cam.forward().cross(cam.up).norm() > 1e-6)) f["up"].fail("a direction not parallel to the view direction expected");
+  if (!((cam.look_at - cam.position).norm() > 0))
+    f["look_at"].fail("a point other than camera.position expected");
+  if (!(cam.forward().cross(cam.up).norm() > 1e-6))
+    f["up"].fail("a direction not parallel to the view direction expected");
   return cam;
 }
 
 void read_depth(const JsonField& f, CurveParams& c) {
-  f.object({"spacing", "change", "offset"});
-  if (f.has("spacing")) c.spacing = f["spacing"].one_of({"log", "uniform"}) == "log" ? DepthSpacing::log : DepthSpacing::uniform;
+  f.object(keys("curve.depth"));
+  if (f.has("spacing"))
+    c.spacing = f["spacing"].one_of({"log", "uniform"}) == "log" ? DepthSpacing::log : DepthSpacing::uniform;
   if (f.has("change")) c.depth_change = f["change"].number(0, 1e9, true);
   if (f.has("offset")) c.depth_offset = f["offset"].number(0, 1e9, true);
   if (c.spacing == DepthSpacing::log && !(c.depth_change > 1))
@@ -43,13 +70,14 @@ std::optional<Vec3> read_tangent(const JsonField& f) {
 }
 
 CurveParams read_curve(const JsonField& f) {
-  f.object({"box", "grid", "start", "end", "exclude", "move", "depth", "degree", "turn_weight_135", "weights",
-            "start_tangent", "end_tangent"});
+  f.object(keys("curve"));
   CurveParams c;
   const JsonField box = f["box"];
   box.array(4, 4);
-  c.box = {box[0].number(-1e7, 1e7), box[1].number(-1e7, 1e7), box[2].number(-1e7, 1e7), box[3].number(-1e7, 1e7)};
-  if (!(c.box.x1 > c.box.x0 && c.box.y1 > c.box.y0)) box.fail("[x0, y0, x1, y1] with x0 < x1 and y0 < y1 expected");
+  c.box = {box[0].number(-1e7, 1e7), box[1].number(-1e7, 1e7), box[2].number(-1e7, 1e7),
+           box[3].number(-1e7, 1e7)};
+  if (!(c.box.x1 > c.box.x0 && c.box.y1 > c.box.y0))
+    box.fail("[x0, y0, x1, y1] with x0 < x1 and y0 < y1 expected");
   const JsonField grid = f["grid"];
   grid.array(2, 2);
   c.rows = grid[0].integer(1, 64);
@@ -57,11 +85,12 @@ CurveParams read_curve(const JsonField& f) {
   c.start_px = f["start"].vec2();
   c.end_px = f["end"].vec2();
   if (f.has("exclude"))
-    for (std::size_t i = 0, n = f["exclude"].array(0, 4096); i < n; ++i) c.exclude.push_back(read_cell(f["exclude"][i], c));
+    for (std::size_t i = 0, n = f["exclude"].array(0, 4096); i < n; ++i)
+      c.exclude.push_back(read_cell(f["exclude"][i], c));
   if (f.has("move"))
     for (std::size_t i = 0, n = f["move"].array(0, 4096); i < n; ++i) {
       const JsonField m = f["move"][i];
-      m.object({"node", "to"});
+      m.object(keys("curve.move[]"));
       c.moves.push_back({read_cell(m["node"], c), m["to"].vec2()});
     }
   if (f.has("depth")) read_depth(f["depth"], c);
@@ -70,7 +99,7 @@ CurveParams read_curve(const JsonField& f) {
   if (f.has("weights"))
     for (std::size_t i = 0, n = f["weights"].array(0, 4096); i < n; ++i) {
       const JsonField w = f["weights"][i];
-      w.object({"node", "weight"});
+      w.object(keys("curve.weights[]"));
       c.weights.push_back({read_cell(w["node"], c), w["weight"].number(0, 1e6, true)});
     }
   if (f.has("start_tangent")) c.start_tangent = read_tangent(f["start_tangent"]);
@@ -79,14 +108,14 @@ CurveParams read_curve(const JsonField& f) {
 }
 
 SectionParams read_section(const JsonField& f) {
-  f.object({"length", "source", "radius", "cap"});
+  f.object(keys("sections[]"));
   SectionParams s;
   if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
   if (f.has("source")) s.source = f["source"].one_of({"tube"});
   if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
   if (f.has("cap")) {
     const JsonField cap = f["cap"];
-    cap.object({"scale", "tilt_deg"});
+    cap.object(keys("sections[].cap"));
     if (cap.has("scale")) s.cap.scale = cap["scale"].number(1, 100);
     if (cap.has("tilt_deg")) s.cap.tilt_deg = cap["tilt_deg"].number(0, 90);
   }
@@ -94,7 +123,7 @@ SectionParams read_section(const JsonField& f) {
 }
 
 OutputParams read_output(const JsonField& f) {
-  f.object({"gltf", "glb", "obj", "still"});
+  f.object(keys("output"));
   OutputParams o;
   if (f.has("gltf")) o.gltf = f["gltf"].boolean();
   if (f.has("glb")) o.glb = f["glb"].boolean();
@@ -104,7 +133,7 @@ OutputParams read_output(const JsonField& f) {
     if (st.json().is_boolean()) {
       o.still = st.boolean();
     } else {
-      st.object({"spp"});
+      st.object(keys("output.still"));
       if (st.has("spp")) o.spp = st["spp"].integer(1, 4096);
     }
   }
@@ -127,20 +156,22 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     // Byte offset to line and column.
     std::size_t line = 1, col = 1;
     for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') ++line, col = 1;
-      else ++col;
+      if (text[i] == '\n')
+        ++line, col = 1;
+      else
+        ++col;
     }
     throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(col),
                      "valid JSON expected");
   }
   const JsonField root(doc, "", source);
-  root.object({"camera", "image", "curve", "sections", "output"});
+  root.object(keys(""));
   Scene scene;
   scene.source = source;
   if (root.has("camera")) scene.camera = read_camera(root["camera"]);
   if (root.has("image")) {
     const JsonField im = root["image"];
-    im.object({"width", "height"});
+    im.object(keys("image"));
     if (im.has("width")) scene.image.width = im["width"].integer(1, 16384);
     if (im.has("height")) scene.image.height = im["height"].integer(1, 16384);
   }
@@ -164,6 +195,13 @@ SnakingCurve make_scene_curve(const Scene& scene, Progress* progress) {
   } catch (const InputError& e) {
     throw InputError(scene.source, qualified(e.field()), e.expected());
   }
+}
+
+std::vector<std::string> scene_fields() {
+  std::vector<std::string> out;
+  for (const auto& [block, names] : blocks())
+    for (const auto& k : names) out.push_back(block.empty() ? k : block + "." + k);
+  return out;
 }
 
 Scene load_scene(const std::filesystem::path& path) { return parse_scene(read_file(path), path.string()); }

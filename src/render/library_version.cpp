@@ -10,7 +10,8 @@ std::string render_library_version() {
   std::string v = "Embree (unavailable)";
   if (device) {
     const long n = long(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION));
-    v = "Embree " + std::to_string(n / 10000) + "." + std::to_string((n / 100) % 100) + "." + std::to_string(n % 100);
+    v = "Embree " + std::to_string(n / 10000) + "." + std::to_string((n / 100) % 100) + "." +
+        std::to_string(n % 100);
     rtcReleaseDevice(device);
   }
   return v;

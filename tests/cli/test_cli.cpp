@@ -30,7 +30,7 @@ std::string slurp(const fs::path& p) {
 }
 
 class Cli : public testing::Test {
-protected:
+ protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("serpentine_cli_" + std::to_string(::getpid()) + "_" +
                                         testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -82,7 +82,8 @@ TEST_F(Cli, InfeasiblePathExitsTwoWithOneLine) {
   const Result r = run("path --grid 3x3 --start 0,0 --end 2,2 --exclude 0,1 --exclude 1,1 --exclude 2,1");
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err,
-            "serpentine: error: command line: --exclude: the excluded nodes cut the grid into 2 pieces; no path can "
+            "serpentine: error: command line: --exclude: the excluded nodes cut the grid into 2 pieces; no "
+            "path can "
             "visit them all\n");
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(run("path --grid 3x3 --start 0,0 --end 2,5").err,
@@ -93,7 +94,8 @@ TEST_F(Cli, InfeasiblePathExitsTwoWithOneLine) {
 
 TEST_F(Cli, CurveWritesItsThreeFiles) {
   const fs::path out = dir_ / "out";
-  const Result r = run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_1_four_sections.json -o " + out.string());
+  const Result r = run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_1_four_sections.json -o " +
+                       out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // -q
   const auto j = nlohmann::json::parse(slurp(out / "curve.json"));
@@ -101,7 +103,8 @@ TEST_F(Cli, CurveWritesItsThreeFiles) {
   EXPECT_EQ(j.at("nurbs").at("degree"), 3);
   EXPECT_TRUE(j.at("path").at("optimal").get<bool>());
   EXPECT_EQ(j.at("nurbs").at("knots").size(), j.at("nurbs").at("control_points").size() + 4);
-  for (const char* key : {"snaking", "sweep", "orientation"}) EXPECT_TRUE(j.at("metrics").contains(key)) << key;
+  for (const char* key : {"snaking", "sweep", "orientation"})
+    EXPECT_TRUE(j.at("metrics").contains(key)) << key;
   const std::string svg = slurp(out / "path.svg");
   EXPECT_EQ(svg.rfind("<?xml", 0), 0u);
   EXPECT_NE(svg.find("id=\"cap_4\""), std::string::npos);
@@ -111,13 +114,16 @@ TEST_F(Cli, CurveWritesItsThreeFiles) {
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << "temporary left behind: " << e.path();
   // Deterministic: a second run writes the same bytes.
   ASSERT_EQ(run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_1_four_sections.json -o " +
-                (dir_ / "again").string()).code, 0);
+                (dir_ / "again").string())
+                .code,
+            0);
   EXPECT_EQ(slurp(out / "curve.json"), slurp(dir_ / "again" / "curve.json"));
   EXPECT_EQ(slurp(out / "path.svg"), slurp(dir_ / "again" / "path.svg"));
 }
 
 TEST_F(Cli, BadSceneExitsTwoAndWritesNothing) {
-  const fs::path scene = write("bad.json", R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0],
+  const fs::path scene =
+      write("bad.json", R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0],
     "end": [1, 1], "exclude": [[0, 0]]}})");
   const fs::path out = dir_ / "never";
   const Result r = run("curve " + scene.string() + " -o " + out.string());
@@ -131,7 +137,8 @@ TEST_F(Cli, BadSceneExitsTwoAndWritesNothing) {
 
 TEST_F(Cli, UnwritableOutputFailsWithoutLeavingTemporaries) {
   const fs::path blocker = write("blocker", "a file where a directory should go");
-  const Result r = run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7a_grid_3x3.json -o " + (blocker / "sub").string());
+  const Result r = run("-q curve " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7a_grid_3x3.json -o " +
+                       (blocker / "sub").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
@@ -139,7 +146,8 @@ TEST_F(Cli, UnwritableOutputFailsWithoutLeavingTemporaries) {
 TEST_F(Cli, HelpAndVersion) {
   const Result v = run("--version");
   EXPECT_EQ(v.code, 0);
-  for (const char* lib : {"OpenVDB", "CGAL", "OpenMesh", "Embree", "tinygltf"}) EXPECT_NE(v.out.find(lib), std::string::npos) << lib;
+  for (const char* lib : {"OpenVDB", "CGAL", "OpenMesh", "Embree", "tinygltf"})
+    EXPECT_NE(v.out.find(lib), std::string::npos) << lib;
   for (const char* cmd : {"path", "curve"}) {
     const Result h = run(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0);

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <set>
 
 #include "serpentine/core/error.h"
 #include "serpentine/model/scene.h"
@@ -10,7 +12,8 @@
 namespace serpentine {
 namespace {
 
-const char* kMinimal = R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [400, 300]}})";
+const char* kMinimal =
+    R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [400, 300]}})";
 
 std::string error_of(const std::string& text) {
   try {
@@ -57,7 +60,8 @@ TEST(Scene, ReadsEveryFieldOfTheSpecExample) {
     },
     "sections": [{"length": 0.25, "source": "tube", "radius": 14, "cap": {"scale": 1.6, "tilt_deg": 25}}],
     "output": {"gltf": true, "glb": true, "obj": true, "still": {"spp": 16}}
-  })", "spec.json");
+  })",
+                              "spec.json");
   EXPECT_EQ(s.curve.exclude.size(), 1u);
   EXPECT_EQ(s.curve.moves[0].to, Vec2(400, 160));
   EXPECT_EQ(s.curve.weights[0].weight, 5);
@@ -68,23 +72,31 @@ TEST(Scene, ReadsEveryFieldOfTheSpecExample) {
 }
 
 TEST(Scene, ErrorsNameTheFileTheFieldAndWhatWasExpected) {
-  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "colour": 1}})"),
-            "scene.json: curve.colour: unknown key (allowed: box, degree, depth, end, end_tangent, exclude, grid, move, "
-            "start, start_tangent, turn_weight_135, weights)");
-  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 0], "start": [0, 0], "end": [1, 1]}})"),
-            "scene.json: curve.grid[1]: an integer in [1, 64] expected, got 0");
+  EXPECT_EQ(
+      error_of(
+          R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "colour": 1}})"),
+      "scene.json: curve.colour: unknown key (allowed: box, degree, depth, end, end_tangent, exclude, grid, "
+      "move, "
+      "start, start_tangent, turn_weight_135, weights)");
+  EXPECT_EQ(
+      error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 0], "start": [0, 0], "end": [1, 1]}})"),
+      "scene.json: curve.grid[1]: an integer in [1, 64] expected, got 0");
   EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0]}})"),
             "scene.json: curve.end: required field is missing");
-  EXPECT_EQ(error_of(R"({"curve": {"box": [400, 0, 0, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1]}})"),
-            "scene.json: curve.box: [x0, y0, x1, y1] with x0 < x1 and y0 < y1 expected");
-  EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "exclude": [[3, 0]]}})"),
-            "scene.json: curve.exclude[0][0]: an integer in [0, 2] expected, got 3");
+  EXPECT_EQ(
+      error_of(R"({"curve": {"box": [400, 0, 0, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1]}})"),
+      "scene.json: curve.box: [x0, y0, x1, y1] with x0 < x1 and y0 < y1 expected");
+  EXPECT_EQ(
+      error_of(
+          R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "exclude": [[3, 0]]}})"),
+      "scene.json: curve.exclude[0][0]: an integer in [0, 2] expected, got 3");
   EXPECT_EQ(error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1],
                          "depth": {"spacing": "cubic"}}})"),
             "scene.json: curve.depth.spacing: \"log\" or \"uniform\" expected");
   EXPECT_EQ(error_of(R"({"camera": {"fov_deg": "wide"}, "curve": {}})"),
             "scene.json: camera.fov_deg: a number expected, got string");
-  EXPECT_EQ(error_of("{\n  \"curve\": {\n    \"grid\": [3, 4],,\n"), "scene.json: line 3, column 20: valid JSON expected");
+  EXPECT_EQ(error_of("{\n  \"curve\": {\n    \"grid\": [3, 4],,\n"),
+            "scene.json: line 3, column 20: valid JSON expected");
   EXPECT_EQ(error_of(std::string(R"({"sections": [{"length": -1}], )") + (kMinimal + 1)),
             "scene.json: sections[0].length: a number in (0, 1000000000] expected, got -1");
   EXPECT_EQ(error_of(R"({"camera": {"position": [0, 0, 5], "look_at": [0, 0, 5]}, "curve": {}})"),
@@ -100,6 +112,25 @@ TEST(Scene, CurveErrorsAreAttributedToTheSceneFile) {
   } catch (const InfeasibleError& e) {
     EXPECT_EQ(std::string(e.what()), "scene.json: curve.start: node 0,0 is excluded");
   }
+}
+
+}  // namespace
+}  // namespace serpentine
+
+namespace serpentine {
+namespace {
+
+TEST(Scene, DocsListEveryFieldTheParserAccepts) {
+  std::ifstream in(std::string(SERPENTINE_SOURCE_DIR) + "/docs/scene.md");
+  ASSERT_TRUE(in) << "docs/scene.md is missing";
+  std::set<std::string> documented;
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("| `", 0) == 0) documented.insert(line.substr(3, line.find('`', 3) - 3));
+  const std::vector<std::string> fields = scene_fields();
+  const std::set<std::string> parsed(fields.begin(), fields.end());
+  for (const auto& f : parsed) EXPECT_TRUE(documented.count(f)) << f << " is accepted but not in docs/scene.md";
+  for (const auto& f : documented) EXPECT_TRUE(parsed.count(f)) << f << " is in docs/scene.md but not accepted";
 }
 
 }  // namespace

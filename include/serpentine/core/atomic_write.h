@@ -18,7 +18,7 @@ namespace serpentine {
 ///   out.commit();  // creates dir if needed; throws IoError and removes every temporary on failure
 /// \endcode
 class OutputSet {
-public:
+ public:
   /// Queues `contents` (bytes) for `path`.
   void add(std::filesystem::path path, std::string contents);
   /// Writes every queued file to `<path>.tmp-<pid>`, then renames each into place.
@@ -27,7 +27,7 @@ public:
   /// The paths queued, in order.
   std::vector<std::filesystem::path> paths() const;
 
-private:
+ private:
   std::vector<std::pair<std::filesystem::path, std::string>> files_;
 };
 

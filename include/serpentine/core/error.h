@@ -12,7 +12,7 @@ namespace serpentine {
 /// Bad input: a file, a field in it, and what was expected. `what()` is
 /// `<source>: <field>: <expected>`, the line the program prints after `serpentine: error: `.
 class InputError : public std::runtime_error {
-public:
+ public:
   /// @param source the file (or `command line`) the bad value came from
   /// @param field  the field, as a JSON-pointer-like path (`curve.grid[1]`) or option (`--grid`)
   /// @param expected what was expected, or what is wrong, in a few words
@@ -26,20 +26,20 @@ public:
   /// knows the file).
   InputError with_source(const std::string& source) const;
 
-private:
+ private:
   std::string source_, field_, expected_;
 };
 
 /// A request that is well-formed but has no solution (no Hamiltonian path, a grid cut in two).
 /// It is bad input: exit code 2.
 class InfeasibleError : public InputError {
-public:
+ public:
   using InputError::InputError;
 };
 
 /// Reading or writing a file failed (permissions, disk full, missing directory).
 class IoError : public std::runtime_error {
-public:
+ public:
   /// @param path the file; @param what what failed
   IoError(const std::string& path, const std::string& what);
 };

@@ -13,7 +13,7 @@ namespace serpentine {
 /// Reports `done / total` steps of a named task. Cheap to call often: it redraws at most ten times
 /// a second. Long operations take a `Progress*` (may be null) in the manner of OpenVDB's interrupter.
 class Progress {
-public:
+ public:
   /// @param task shown before the counter; @param total number of steps (> 0)
   Progress(std::string task, std::size_t total);
   ~Progress();
@@ -30,7 +30,7 @@ public:
   /// Turns progress off globally (`-q`).
   static void set_quiet(bool quiet);
 
-private:
+ private:
   std::string task_;
   std::size_t total_;
   bool drawn_ = false;

@@ -12,7 +12,7 @@ namespace serpentine {
 /// A table of arc length against parameter, built by Gauss–Legendre quadrature of |C'(u)| on
 /// `per_span` sub-intervals of every knot span; lookups refine inside a sub-interval.
 class ArcLength {
-public:
+ public:
   /// @param curve must outlive this object
   explicit ArcLength(const NurbsCurve& curve, int per_span = 32);
 
@@ -26,7 +26,7 @@ public:
   /// `count` parameters at equal arc-length steps, from u_min to u_max inclusive (count >= 2).
   std::vector<double> uniform_params(int count) const;
 
-private:
+ private:
   double integrate(double a, double b) const;
   const NurbsCurve& curve_;
   std::vector<double> u_, s_;

@@ -22,7 +22,6 @@ std::vector<double> depth_spacing(int count, DepthSpacing spacing, double change
 
 /// Eq. 3.2: the point where the camera ray through pixel `px` meets the view-aligned plane through
 /// `camera.position + (depth + offset) * forward` (normal = -forward). World units.
-Vec3 lift_to_depth(const Camera& camera, const ImageSize& image, const Vec2& px, double depth,
-                   double offset);
+Vec3 lift_to_depth(const Camera& camera, const ImageSize& image, const Vec2& px, double depth, double offset);
 
 }  // namespace serpentine

@@ -20,8 +20,8 @@ struct Cell {
 
 /// The eight neighbour directions of the 8-connected grid, clockwise from east.
 /// Indices: 0 E, 1 SE, 2 S, 3 SW, 4 W, 5 NW, 6 N, 7 NE.
-constexpr std::array<Cell, 8> kDirections{{{0, 1}, {1, 1}, {1, 0}, {1, -1},
-                                           {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}}};
+constexpr std::array<Cell, 8> kDirections{
+    {{0, 1}, {1, 1}, {1, 0}, {1, -1}, {0, -1}, {-1, -1}, {-1, 0}, {-1, 1}}};
 
 /// rows × cols cells cut from the box B; a node sits at each cell centre. Nodes may be excluded
 /// (irregular bounding areas). Node ids are row-major: `id = row * cols + col`.

@@ -23,11 +23,11 @@ struct PathOptions {
 
 /// A solved path.
 struct PathResult {
-  std::vector<Cell> nodes;       ///< s ... t, every non-excluded node once
-  double total_turn_rad = 0;     ///< sum of turning angles at the interior nodes, radians
-  bool optimal = true;           ///< proven optimum (the frontier DP is exact)
-  std::size_t states = 0;        ///< frontier states created over the whole run
-  std::size_t peak_states = 0;   ///< largest number of states kept for one node
+  std::vector<Cell> nodes;      ///< s ... t, every non-excluded node once
+  double total_turn_rad = 0;    ///< sum of turning angles at the interior nodes, radians
+  bool optimal = true;          ///< proven optimum (the frontier DP is exact)
+  std::size_t states = 0;       ///< frontier states created over the whole run
+  std::size_t peak_states = 0;  ///< largest number of states kept for one node
 };
 
 /// Turning angle at `b` between the edges a→b and b→c, radians in [0, π] (0 = straight on).

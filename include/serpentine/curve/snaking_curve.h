@@ -38,8 +38,8 @@ struct CurveParams {
   std::vector<Cell> exclude;
   std::vector<NodeMove> moves;
   DepthSpacing spacing = DepthSpacing::log;
-  double depth_change = 500;      ///< D_change, world units
-  double depth_offset = 150;      ///< distance from the viewpoint to the nearest node's plane
+  double depth_change = 500;  ///< D_change, world units
+  double depth_offset = 150;  ///< distance from the viewpoint to the nearest node's plane
   int degree = 3;
   double turn_weight_135 = 0.75;  ///< weight of control points where the path turns by 135°
   std::vector<NodeWeight> weights;
@@ -56,11 +56,11 @@ struct SnakingCurve {
   Grid grid;
   Cell start, end;
   PathResult path;
-  std::vector<Vec2> pixels;        ///< #path nodes, pixel positions after moves
-  std::vector<double> depths;      ///< #path nodes, d_i, world units
-  std::vector<Vec3> node_points;   ///< #path nodes, lifted to 3D, world units
+  std::vector<Vec2> pixels;       ///< #path nodes, pixel positions after moves
+  std::vector<double> depths;     ///< #path nodes, d_i, world units
+  std::vector<Vec3> node_points;  ///< #path nodes, lifted to 3D, world units
   NurbsCurve nurbs;
-  std::vector<int> control_node;   ///< #control points: index into path nodes, -1 if injected
+  std::vector<int> control_node;  ///< #control points: index into path nodes, -1 if injected
   std::vector<CurveSection> sections;
 };
 

@@ -16,15 +16,15 @@ namespace serpentine {
 
 /// The focal cap at the end of a section: an enlarged cross-section facing the viewer.
 struct CapParams {
-  double scale = 1.6;     ///< cap radius / tube radius, >= 1
-  double tilt_deg = 25;   ///< tilt of the cap towards the viewer, degrees in [0, 90]
+  double scale = 1.6;    ///< cap radius / tube radius, >= 1
+  double tilt_deg = 25;  ///< tilt of the cap towards the viewer, degrees in [0, 90]
 };
 
 /// One section of the curve (SPEC section 4, hybrid sections).
 struct SectionParams {
-  double length = 1;           ///< relative arc length (> 0); normalized over all sections
-  std::string source = "tube"; ///< what fills the section; "tube" (a generalized cylinder)
-  double radius = 14;          ///< tube radius, world units, > 0
+  double length = 1;            ///< relative arc length (> 0); normalized over all sections
+  std::string source = "tube";  ///< what fills the section; "tube" (a generalized cylinder)
+  double radius = 14;           ///< tube radius, world units, > 0
   CapParams cap;
 };
 
@@ -56,6 +56,10 @@ Scene parse_scene(const std::string& text, const std::string& source);
 /// Builds the scene's snaking curve; errors name the scene file and the `curve.`/`sections` field.
 /// @throw InputError, InfeasibleError
 SnakingCurve make_scene_curve(const Scene& scene, Progress* progress = nullptr);
+
+/// Every field the parser accepts, as dotted paths (`curve.depth.spacing`, `sections[].cap.scale`):
+/// docs/scene.md is tested against this list.
+std::vector<std::string> scene_fields();
 
 /// Reads and parses a scene file. @throw InputError as parse_scene, or when it cannot be read
 Scene load_scene(const std::filesystem::path& path);
