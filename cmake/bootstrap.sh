@@ -31,12 +31,12 @@ demo)
   echo "demo: wrote out/demo/curve.json, out/demo/curve.obj, out/demo/path.svg" >&2
   ;;
 test)
-  configure_and_build build
-  ctest --test-dir build --output-on-failure -j "$jobs"
+  configure_and_build build -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=ON
+  ctest --test-dir build --output-on-failure --no-tests=error -j "$jobs"
   ;;
 asan)
-  configure_and_build build-asan -DSERPENTINE_SANITIZE=ON -DSERPENTINE_BENCHMARKS=OFF
+  configure_and_build build-asan -DSERPENTINE_SANITIZE=ON -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir build-asan --output-on-failure -j "$jobs" -L unit
+    ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$jobs" -L unit
   ;;
 esac

@@ -129,8 +129,10 @@ TEST(Scene, DocsListEveryFieldTheParserAccepts) {
     if (line.rfind("| `", 0) == 0) documented.insert(line.substr(3, line.find('`', 3) - 3));
   const std::vector<std::string> fields = scene_fields();
   const std::set<std::string> parsed(fields.begin(), fields.end());
-  for (const auto& f : parsed) EXPECT_TRUE(documented.count(f)) << f << " is accepted but not in docs/scene.md";
-  for (const auto& f : documented) EXPECT_TRUE(parsed.count(f)) << f << " is in docs/scene.md but not accepted";
+  for (const auto& f : parsed)
+    EXPECT_TRUE(documented.count(f)) << f << " is accepted but not in docs/scene.md";
+  for (const auto& f : documented)
+    EXPECT_TRUE(parsed.count(f)) << f << " is in docs/scene.md but not accepted";
 }
 
 }  // namespace
