@@ -2,7 +2,7 @@
 
 # core: types, errors, logging, progress, atomic output. Eigen, spdlog only.
 add_library(serpentine_core
-  core/error.cpp core/camera.cpp core/log.cpp core/progress.cpp core/atomic_write.cpp)
+  core/error.cpp core/camera.cpp core/log.cpp core/progress.cpp core/atomic_write.cpp core/mesh.cpp)
 target_include_directories(serpentine_core PUBLIC "${PROJECT_SOURCE_DIR}/include")
 target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt)
 serpentine_target_defaults(serpentine_core)
@@ -15,8 +15,8 @@ target_link_libraries(serpentine_curve PUBLIC serpentine_core)
 serpentine_target_defaults(serpentine_curve)
 
 # model: the scene file; later tubes and sweeps.
-add_library(serpentine_model model/scene.cpp)
-target_link_libraries(serpentine_model PUBLIC serpentine_curve PRIVATE nlohmann_json::nlohmann_json)
+add_library(serpentine_model model/scene.cpp model/tube.cpp model/assembly.cpp)
+target_link_libraries(serpentine_model PUBLIC serpentine_curve PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 serpentine_target_defaults(serpentine_model)
 
 # Stages still to come link their library already, so the build proves it is found and usable.
@@ -32,8 +32,9 @@ add_library(serpentine_deform deform/library_version.cpp)
 target_link_libraries(serpentine_deform PUBLIC serpentine_core PRIVATE OpenMeshCore)
 serpentine_target_defaults(serpentine_deform)
 
-add_library(serpentine_render render/library_version.cpp)
-target_link_libraries(serpentine_render PUBLIC serpentine_core PRIVATE embree)
+# render: Embree stills.
+add_library(serpentine_render render/library_version.cpp render/still.cpp)
+target_link_libraries(serpentine_render PUBLIC serpentine_core PRIVATE embree TBB::tbb)
 serpentine_target_defaults(serpentine_render)
 
 add_subdirectory(cli)

@@ -53,4 +53,11 @@ Box2 parse_box(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2], v[3]};
 }
 
+Vec3 parse_vec3(const std::string& text, const std::string& option) {
+  std::vector<double> v;
+  if (!split_numbers(text, ',', 3, v))
+    throw InputError("command line", option, "X,Y,Z expected (three numbers), got '" + text + "'");
+  return {v[0], v[1], v[2]};
+}
+
 }  // namespace serpentine::cli

@@ -33,5 +33,6 @@ std::string help_markdown(const CLI::App& app);
 std::pair<int, int> parse_grid_size(const std::string& text, const std::string& option);
 Cell parse_cell(const std::string& text, const std::string& option);
 Box2 parse_box(const std::string& text, const std::string& option);
+Vec3 parse_vec3(const std::string& text, const std::string& option);
 
 }  // namespace serpentine::cli

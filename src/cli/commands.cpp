@@ -6,9 +6,14 @@ namespace serpentine::cli {
 
 CommandSpec path_command();
 CommandSpec curve_command();
+CommandSpec tube_command();
+CommandSpec render_command();
+CommandSpec run_command();
+CommandSpec demo_command();
 
 const std::vector<CommandSpec>& commands() {
-  static const std::vector<CommandSpec> list{path_command(), curve_command()};
+  static const std::vector<CommandSpec> list{path_command(),   curve_command(), tube_command(),
+                                             render_command(), run_command(),   demo_command()};
   return list;
 }
 

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <map>
 
 #include "json_reader.h"
@@ -14,7 +15,7 @@ namespace {
 /// Every object of the scene file and the keys it accepts; `[]` marks the elements of an array.
 const std::map<std::string, std::set<std::string>>& blocks() {
   static const std::map<std::string, std::set<std::string>> table{
-      {"", {"camera", "image", "curve", "sections", "output"}},
+      {"", {"camera", "image", "curve", "layers", "sections", "tube", "output"}},
       {"camera", {"position", "look_at", "up", "fov_deg"}},
       {"image", {"width", "height"}},
       {"curve",
@@ -23,8 +24,10 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"curve.move[]", {"node", "to"}},
       {"curve.depth", {"spacing", "change", "offset"}},
       {"curve.weights[]", {"node", "weight"}},
-      {"sections[]", {"length", "source", "radius", "cap"}},
+      {"layers[]", {"name", "radius", "color", "metallic", "roughness"}},
+      {"sections[]", {"length", "source", "radius", "color", "strip", "cap"}},
       {"sections[].cap", {"scale", "tilt_deg"}},
+      {"tube", {"segments", "on_overlap"}},
       {"output", {"gltf", "glb", "obj", "still"}},
       {"output.still", {"spp"}},
   };
@@ -107,12 +110,49 @@ CurveParams read_curve(const JsonField& f) {
   return c;
 }
 
-SectionParams read_section(const JsonField& f) {
+/// A colour: "#rrggbb" (sRGB, as colour pickers show it) or [r, g, b] linear factors in [0, 1].
+Color read_color(const JsonField& f) {
+  Color c;
+  if (f.json().is_string()) {
+    const std::string hex = f.json().get<std::string>();
+    if (hex.size() != 7 || hex[0] != '#' || hex.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
+      f.fail("\"#rrggbb\" or [r, g, b] expected");
+    auto channel = [&](int i) {
+      const double v = std::stoi(hex.substr(std::size_t(1 + 2 * i), 2), nullptr, 16) / 255.0;
+      return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);  // sRGB to linear
+    };
+    c.r = channel(0), c.g = channel(1), c.b = channel(2);
+    return c;
+  }
+  f.array(3, 3);
+  c.r = f[0].number(0, 1), c.g = f[1].number(0, 1), c.b = f[2].number(0, 1);
+  return c;
+}
+
+LayerParams read_layer(const JsonField& f) {
+  f.object(keys("layers[]"));
+  LayerParams l;
+  if (!f["name"].json().is_string() || f["name"].json().get<std::string>().empty())
+    f["name"].fail("a non-empty name expected");
+  l.name = l.material.name = f["name"].json().get<std::string>();
+  l.radius = f["radius"].number(0, 1e9, true);
+  if (f.has("color")) l.material.base_color = read_color(f["color"]);
+  if (f.has("metallic")) l.material.metallic = f["metallic"].number(0, 1);
+  if (f.has("roughness")) l.material.roughness = f["roughness"].number(0, 1);
+  return l;
+}
+
+SectionParams read_section(const JsonField& f, bool layered) {
   f.object(keys("sections[]"));
   SectionParams s;
   if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
   if (f.has("source")) s.source = f["source"].one_of({"tube"});
+  if (layered && (f.has("radius") || f.has("color")))
+    f[f.has("radius") ? "radius" : "color"].fail("not used when the scene has layers (each layer has its own)");
+  if (!layered && f.has("strip")) f["strip"].fail("only used when the scene has layers");
   if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
+  if (f.has("color")) s.color = read_color(f["color"]);
+  if (f.has("strip")) s.strip = f["strip"].integer(0, 255);
   if (f.has("cap")) {
     const JsonField cap = f["cap"];
     cap.object(keys("sections[].cap"));
@@ -176,10 +216,28 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     if (im.has("height")) scene.image.height = im["height"].integer(1, 16384);
   }
   scene.curve = read_curve(root["curve"]);
+  if (root.has("layers"))
+    for (std::size_t i = 0, n = root["layers"].array(1, 64); i < n; ++i) {
+      scene.layers.push_back(read_layer(root["layers"][i]));
+      if (i > 0 && !(scene.layers[i].radius < scene.layers[i - 1].radius))
+        root["layers"][i]["radius"].fail("a radius smaller than the layer outside it expected (layers are listed outermost first)");
+      for (std::size_t j = 0; j < i; ++j)
+        if (scene.layers[j].name == scene.layers[i].name) root["layers"][i]["name"].fail("a name not used by another layer expected");
+    }
   if (root.has("sections"))
-    for (std::size_t i = 0, n = root["sections"].array(1, 256); i < n; ++i)
-      scene.sections.push_back(read_section(root["sections"][i]));
+    for (std::size_t i = 0, n = root["sections"].array(1, 256); i < n; ++i) {
+      scene.sections.push_back(read_section(root["sections"][i], !scene.layers.empty()));
+      const auto& strip = scene.sections.back().strip;
+      if (strip && *strip >= int(scene.layers.size()))
+        root["sections"][i]["strip"].fail("fewer than the " + std::to_string(scene.layers.size()) + " layers expected");
+    }
   if (scene.sections.empty()) scene.sections.emplace_back();
+  if (root.has("tube")) {
+    const JsonField t = root["tube"];
+    t.object(keys("tube"));
+    if (t.has("segments")) scene.tube.segments = t["segments"].integer(8, 512);
+    if (t.has("on_overlap")) scene.tube.on_overlap = t["on_overlap"].one_of({"fail", "shrink", "warn"});
+  }
   if (root.has("output")) scene.output = read_output(root["output"]);
   return scene;
 }

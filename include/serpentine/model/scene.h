@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "serpentine/core/camera.h"
+#include "serpentine/core/mesh.h"
 #include "serpentine/curve/snaking_curve.h"
 
 namespace serpentine {
@@ -20,12 +21,27 @@ struct CapParams {
   double tilt_deg = 25;  ///< tilt of the cap towards the viewer, degrees in [0, 90]
 };
 
+/// One concentric layer of a nested tube (the coaxial cable of Figures 6.12–6.14).
+struct LayerParams {
+  std::string name;
+  double radius = 1;  ///< world units, > 0; layers are listed outermost first, radii decreasing
+  Material material;
+};
+
 /// One section of the curve (SPEC section 4, hybrid sections).
 struct SectionParams {
   double length = 1;            ///< relative arc length (> 0); normalized over all sections
   std::string source = "tube";  ///< what fills the section; "tube" (a generalized cylinder)
-  double radius = 14;           ///< tube radius, world units, > 0
+  double radius = 14;           ///< tube radius when the scene has no layers, world units, > 0
+  std::optional<Color> color;   ///< colour when the scene has no layers
+  std::optional<int> strip;     ///< outer layers removed here (default: the section's index)
   CapParams cap;
+};
+
+/// How tubes are tessellated and what happens when they would fold or touch.
+struct TubeParams {
+  int segments = 48;                ///< vertices around each ring
+  std::string on_overlap = "fail";  ///< "fail", "shrink" (scale all radii until clear) or "warn"
 };
 
 /// Which files `run` writes.
@@ -41,7 +57,9 @@ struct Scene {
   Camera camera;
   ImageSize image;
   CurveParams curve;
+  std::vector<LayerParams> layers;  ///< outermost first; empty for plain tubes
   std::vector<SectionParams> sections;
+  TubeParams tube;
   OutputParams output;
 
   /// Relative section lengths, in order.

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// Ray-traced stills with Embree 3: base colours from the materials, three directional lights (two
+/// casting shadows), ambient occlusion, stratified anti-aliasing. Deterministic for a fixed seed,
+/// whatever the number of threads.
+
+#include <cstdint>
+#include <optional>
+
+#include "serpentine/core/assembly.h"
+#include "serpentine/core/image.h"
+
+namespace serpentine {
+
+class Progress;
+
+/// How a still is rendered.
+struct StillOptions {
+  int width = 0, height = 0;        ///< pixels; 0 takes the assembly's image size
+  int spp = 16;                     ///< samples per pixel, stratified on a ceil(sqrt(spp))^2 grid
+  std::uint32_t seed = 1;           ///< the only source of randomness
+  std::optional<Color> background = Color{1, 1, 1, 1};  ///< linear; nullopt renders transparent
+  double ambient_occlusion = 1.0;   ///< strength of the AO term in [0, 1]
+};
+
+/// Counters of one render.
+struct StillStats {
+  double seconds = 0;
+  std::uint64_t rays = 0;  ///< primary, shadow and occlusion rays
+  std::size_t triangles = 0;
+};
+
+/// Renders `assembly` from its camera. Lines are not drawn.
+/// @throw InputError (field `render`) for a bad size or spp; std::runtime_error when Embree fails
+RgbaImage render_still(const Assembly& assembly, const StillOptions& options, StillStats* stats = nullptr,
+                       Progress* progress = nullptr);
+
+}  // namespace serpentine

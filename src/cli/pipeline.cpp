@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "pipeline.h"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "demo_scene.h"
+#include "serpentine/core/atomic_write.h"
+#include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
+#include "serpentine/curve/metrics.h"
+#include "serpentine/exporters/curve_files.h"
+#include "serpentine/exporters/gltf.h"
+#include "serpentine/exporters/obj.h"
+#include "serpentine/exporters/png.h"
+#include "serpentine/model/assembly.h"
+#include "serpentine/render/still.h"
+
+namespace serpentine::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+nlohmann::json parts_report(const Assembly& a) {
+  nlohmann::json parts = nlohmann::json::array();
+  for (const Part& p : a.parts) {
+    const MeshTopology t = inspect_topology(p.mesh, 1e-6);
+    parts.push_back({{"name", p.name},
+                     {"material", p.material.name},
+                     {"vertices", p.mesh.positions.size()},
+                     {"triangles", p.mesh.triangles.size()},
+                     {"watertight", t.watertight()},
+                     {"volume", signed_volume(p.mesh)}});
+  }
+  return parts;
+}
+
+}  // namespace
+
+const char* demo_scene_text() { return kDemoScene; }
+
+void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base) {
+  const auto t_start = Clock::now();
+  nlohmann::json timings;
+  // Step 1: the snaking curve.
+  auto t = Clock::now();
+  Progress path_progress("path", std::size_t(scene.curve.rows * scene.curve.cols));
+  const SnakingCurve curve = make_scene_curve(scene, &path_progress);
+  const CurveMetrics metrics = measure_curve(curve, scene.camera, scene.image);
+  timings["curve_s"] = since(t);
+  logger().info("{}x{} grid: total turn {:.1f} deg (optimal), {} switchbacks, {:.0f}% toward the viewer", curve.grid.rows,
+                curve.grid.cols, rad_to_deg(curve.path.total_turn_rad), metrics.switchbacks, 100 * metrics.toward_viewer);
+  // Step 2: the tubes.
+  t = Clock::now();
+  const TubeAssembly tubes = make_tube_assembly(scene, curve);
+  const Assembly& a = tubes.assembly;
+  timings["tube_s"] = since(t);
+  logger().info("{} parts, {} triangles; clearance: {}", a.parts.size(), a.triangle_count(), tubes.clearance.describe());
+  // Step 3: the files, in memory.
+  t = Clock::now();
+  OutputSet out;
+  const std::string glb = write_glb(a);
+  if (scene.output.gltf) {
+    const GltfFiles g = write_gltf(a, base + ".bin");
+    out.add(dir / (base + ".gltf"), g.json);
+    out.add(dir / (base + ".bin"), g.bin);
+  }
+  if (scene.output.glb) out.add(dir / (base + ".glb"), glb);
+  if (scene.output.obj) {
+    const ObjFiles o = write_obj(a, base + ".mtl");
+    out.add(dir / (base + ".obj"), o.obj);
+    out.add(dir / (base + ".mtl"), o.mtl);
+  }
+  out.add(dir / "path.svg", path_svg(curve, metrics, scene.camera, scene.image));
+  timings["export_s"] = since(t);
+  // Step 4: the still, from the glTF model exactly as written.
+  nlohmann::json render;
+  if (scene.output.still) {
+    const Assembly written = read_gltf_bytes(glb, base + ".glb");
+    StillOptions so;
+    so.width = scene.image.width;
+    so.height = scene.image.height;
+    so.spp = scene.output.spp;
+    StillStats stats;
+    Progress progress("render", std::size_t(so.height));
+    const RgbaImage img = render_still(written, so, &stats, &progress);
+    progress.finish();
+    out.add(dir / (base + ".png"), encode_png(img));
+    render = {{"width", so.width}, {"height", so.height}, {"spp", so.spp}, {"seconds", stats.seconds},
+              {"rays", stats.rays}, {"rays_per_second", double(stats.rays) / std::max(stats.seconds, 1e-9)}};
+    timings["render_s"] = stats.seconds;
+    logger().info("still {}x{} at {} spp: {:.2f} s, {:.1f} Mrays/s", so.width, so.height, so.spp, stats.seconds,
+                  double(stats.rays) / stats.seconds / 1e6);
+  }
+  // Step 5: the report, then everything at once.
+  timings["total_s"] = since(t_start);
+  nlohmann::json files = nlohmann::json::array();
+  for (const auto& p : out.paths()) files.push_back(p.filename().string());
+  files.push_back("report.json");
+  const CurveMetrics& m = metrics;
+  nlohmann::json report = {
+      {"scene", scene.source},
+      {"curve",
+       {{"grid", {curve.grid.rows, curve.grid.cols}},
+        {"path_nodes", curve.path.nodes.size()},
+        {"total_turn_deg", rad_to_deg(curve.path.total_turn_rad)},
+        {"optimal", curve.path.optimal},
+        {"length", m.length},
+        {"metrics",
+         {{"snaking", {{"switchbacks", m.switchbacks}, {"sweep_axis", m.sweep_axis}, {"snakes", m.snakes}}},
+          {"sweep", {{"cells_visited", m.cells_visited}, {"cells_crossed", m.cells_crossed}, {"box_covered", m.box_covered}}},
+          {"orientation",
+           {{"toward_viewer", m.toward_viewer},
+            {"cap_view_angle_deg", m.cap_view_angle_deg},
+            {"caps_facing_camera", m.caps_facing_camera}}},
+          {"min_radius_of_curvature", m.min_radius_of_curvature}}}}},
+      {"tube",
+       {{"clearance",
+         {{"clear", tubes.clearance.clear()},
+          {"min_curvature_ratio", tubes.clearance.min_curvature_ratio},
+          {"min_gap_ratio", tubes.clearance.min_gap_ratio},
+          {"describe", tubes.clearance.describe()}}},
+        {"shrink_factor", tubes.shrink_factor},
+        {"parts", parts_report(a)}}},
+      {"counts", {{"parts", a.parts.size()}, {"vertices", a.vertex_count()}, {"triangles", a.triangle_count()}}},
+      {"render", render},
+      {"timings", timings},
+      {"files", files},
+  };
+  out.add(dir / "report.json", report.dump(2) + "\n");
+  out.commit();
+  for (const auto& p : out.paths()) logger().info("wrote {}", p.string());
+}
+
+}  // namespace serpentine::cli

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/core/mesh.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+
+namespace serpentine {
+
+void TriangleMesh::append(const TriangleMesh& other) {
+  const int base = int(positions.size());
+  positions.insert(positions.end(), other.positions.begin(), other.positions.end());
+  normals.insert(normals.end(), other.normals.begin(), other.normals.end());
+  uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
+  for (const auto& t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+namespace {
+
+/// Welded vertex ids: positions are bucketed on a grid of `tol` and merged with their neighbours' buckets.
+std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
+  std::map<std::tuple<long long, long long, long long>, std::vector<int>> buckets;
+  std::vector<int> id(p.size(), -1);
+  int next = 0;
+  auto key = [&](const Vec3& v) {
+    return std::make_tuple(std::llround(v.x() / tol), std::llround(v.y() / tol), std::llround(v.z() / tol));
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto [kx, ky, kz] = key(p[i]);
+    for (long long dx = -1; dx <= 1 && id[i] < 0; ++dx)
+      for (long long dy = -1; dy <= 1 && id[i] < 0; ++dy)
+        for (long long dz = -1; dz <= 1 && id[i] < 0; ++dz) {
+          const auto it = buckets.find({kx + dx, ky + dy, kz + dz});
+          if (it == buckets.end()) continue;
+          for (int j : it->second)
+            if ((p[std::size_t(j)] - p[i]).norm() <= tol) {
+              id[i] = id[std::size_t(j)];
+              break;
+            }
+        }
+    if (id[i] < 0) id[i] = next++;
+    buckets[{kx, ky, kz}].push_back(int(i));
+  }
+  return id;
+}
+
+}  // namespace
+
+MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
+  MeshTopology t;
+  const std::vector<int> id = weld(mesh.positions, tol);
+  for (int v : id) t.vertices = std::max(t.vertices, v + 1);
+  // Per undirected edge: count of a->b (a < b) and b->a traversals.
+  std::map<std::pair<int, int>, std::pair<int, int>> edges;
+  for (const auto& tri : mesh.triangles) {
+    const std::array<int, 3> w{id[std::size_t(tri[0])], id[std::size_t(tri[1])], id[std::size_t(tri[2])]};
+    const Vec3 &a = mesh.positions[std::size_t(tri[0])], &b = mesh.positions[std::size_t(tri[1])],
+               &c = mesh.positions[std::size_t(tri[2])];
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || (b - a).cross(c - a).norm() == 0) {
+      ++t.degenerate_triangles;
+      continue;
+    }
+    ++t.faces;
+    for (int k = 0; k < 3; ++k) {
+      const int u = w[std::size_t(k)], v = w[std::size_t((k + 1) % 3)];
+      auto& e = edges[{std::min(u, v), std::max(u, v)}];
+      (u < v ? e.first : e.second)++;
+    }
+  }
+  t.edges = int(edges.size());
+  for (const auto& [key, count] : edges) {
+    const int n = count.first + count.second;
+    if (n == 1) ++t.boundary_edges;
+    else if (n > 2) ++t.non_manifold_edges;
+    else if (count.first != 1) ++t.inconsistent_edges;
+  }
+  return t;
+}
+
+double signed_volume(const TriangleMesh& mesh) {
+  double v = 0;
+  for (const auto& tri : mesh.triangles)
+    v += mesh.positions[std::size_t(tri[0])].dot(
+        mesh.positions[std::size_t(tri[1])].cross(mesh.positions[std::size_t(tri[2])]));
+  return v / 6;
+}
+
+std::pair<Vec3, Vec3> bounds(const TriangleMesh& mesh) {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& p : mesh.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  return {lo, hi};
+}
+
+}  // namespace serpentine
+
+#include "serpentine/core/assembly.h"
+
+namespace serpentine {
+
+std::size_t Assembly::triangle_count() const {
+  std::size_t n = 0;
+  for (const Part& p : parts) n += p.mesh.triangles.size();
+  return n;
+}
+
+std::size_t Assembly::vertex_count() const {
+  std::size_t n = 0;
+  for (const Part& p : parts) n += p.mesh.positions.size();
+  return n;
+}
+
+}  // namespace serpentine

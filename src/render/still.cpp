@@ -1,0 +1,268 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/render/still.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "serpentine/core/error.h"
+#include "serpentine/core/progress.h"
+
+namespace serpentine {
+namespace {
+
+/// Embree reports errors through one callback, registered once per device; the first is kept
+/// and turned into an exception at the next check.
+struct Device {
+  RTCDevice handle = nullptr;
+  std::string error;
+  Device() {
+    handle = rtcNewDevice(nullptr);
+    if (!handle) throw std::runtime_error("Embree: cannot create a device");
+    rtcSetDeviceErrorFunction(
+        handle, [](void* self, RTCError, const char* msg) {
+          auto* d = static_cast<Device*>(self);
+          if (d->error.empty()) d->error = msg ? msg : "unknown error";
+        },
+        this);
+  }
+  ~Device() { rtcReleaseDevice(handle); }
+  Device(const Device&) = delete;
+  Device& operator=(const Device&) = delete;
+  void check() const {
+    if (!error.empty()) throw std::runtime_error("Embree: " + error);
+  }
+};
+
+struct Scene {
+  RTCScene handle = nullptr;
+  ~Scene() {
+    if (handle) rtcReleaseScene(handle);
+  }
+};
+
+/// Small, fast, reproducible random numbers (PCG32).
+struct Rng {
+  std::uint64_t state;
+  explicit Rng(std::uint64_t seed) : state(seed * 6364136223846793005ULL + 1442695040888963407ULL) { next(); }
+  std::uint32_t next() {
+    const std::uint64_t old = state;
+    state = old * 6364136223846793005ULL + 1442695040888963407ULL;
+    const auto xorshifted = std::uint32_t(((old >> 18u) ^ old) >> 27u);
+    const auto rot = std::uint32_t(old >> 59u);
+    return (xorshifted >> rot) | (xorshifted << ((32 - rot) & 31));
+  }
+  double uniform() { return next() * (1.0 / 4294967296.0); }
+};
+
+struct Light {
+  Vec3 direction;  ///< towards the light, unit
+  double intensity;
+  bool shadows;
+};
+
+double to_srgb(double c) {
+  c = std::clamp(c, 0.0, 1.0);
+  return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+}
+
+/// Key, fill and rim lights fixed to the camera, so a still reads the same from any viewpoint.
+std::vector<Light> camera_lights(const Camera& cam) {
+  const Vec3 r = cam.right(), u = cam.true_up(), b = -cam.forward();
+  return {{(-0.45 * r + 0.75 * u + 0.5 * b).normalized(), 0.85, true},
+          {(0.7 * r + 0.15 * u + 0.7 * b).normalized(), 0.30, true},
+          {(0.1 * r + 0.6 * u - 0.8 * b).normalized(), 0.30, false}};
+}
+
+Vec3 cosine_hemisphere(const Vec3& n, Rng& rng) {
+  const double r1 = rng.uniform(), r2 = rng.uniform();
+  const double phi = 2 * kPi * r1, sr = std::sqrt(r2);
+  const Vec3 t = std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()).normalized() : n.cross(Vec3::UnitY()).normalized();
+  const Vec3 bt = n.cross(t);
+  return (std::cos(phi) * sr * t + std::sin(phi) * sr * bt + std::sqrt(1 - r2) * n).normalized();
+}
+
+RTCRay make_ray(const Vec3& o, const Vec3& d, double tnear, double tfar) {
+  RTCRay ray{};
+  ray.org_x = float(o.x()), ray.org_y = float(o.y()), ray.org_z = float(o.z());
+  ray.dir_x = float(d.x()), ray.dir_y = float(d.y()), ray.dir_z = float(d.z());
+  ray.tnear = float(tnear);
+  ray.tfar = float(tfar);
+  ray.mask = 0xFFFFFFFF;
+  return ray;
+}
+
+class Renderer {
+public:
+  Renderer(const Assembly& a, const StillOptions& o) : a_(a), o_(o) {
+    scene_.handle = rtcNewScene(device_.handle);
+    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
+    for (const Part& p : a.parts) {
+      if (p.mesh.triangles.empty()) continue;
+      RTCGeometry g = rtcNewGeometry(device_.handle, RTC_GEOMETRY_TYPE_TRIANGLE);
+      auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), p.mesh.positions.size()));
+      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                               3 * sizeof(unsigned), p.mesh.triangles.size()));
+      device_.check();
+      for (std::size_t i = 0; i < p.mesh.positions.size(); ++i) {
+        const Vec3& q = p.mesh.positions[i];
+        v[3 * i] = float(q.x()), v[3 * i + 1] = float(q.y()), v[3 * i + 2] = float(q.z());
+        lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      }
+      for (std::size_t i = 0; i < p.mesh.triangles.size(); ++i)
+        for (int k = 0; k < 3; ++k) t[3 * i + std::size_t(k)] = unsigned(p.mesh.triangles[i][std::size_t(k)]);
+      rtcCommitGeometry(g);
+      geometry_part_.push_back(&p);
+      rtcAttachGeometryByID(scene_.handle, g, unsigned(geometry_part_.size() - 1));
+      rtcReleaseGeometry(g);
+      triangles_ += p.mesh.triangles.size();
+    }
+    rtcCommitScene(scene_.handle);
+    device_.check();
+    scale_ = (hi - lo).norm();
+    lights_ = camera_lights(a.camera);
+  }
+
+  RgbaImage render(StillStats* stats, Progress* progress) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int w = o_.width ? o_.width : a_.image.width, h = o_.height ? o_.height : a_.image.height;
+    RgbaImage img;
+    img.width = w;
+    img.height = h;
+    img.pixels.assign(std::size_t(w) * std::size_t(h) * 4, 0);
+    std::atomic<std::uint64_t> rays{0};
+    std::atomic<int> rows_done{0};
+    std::mutex progress_mutex;
+    const ImageSize size{w, h};
+    tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
+      std::uint64_t local_rays = 0;
+      for (int y = range.begin(); y != range.end(); ++y) {
+        for (int x = 0; x < w; ++x) shade_pixel(img, size, x, y, local_rays);
+        const int done = ++rows_done;
+        if (progress) {
+          std::lock_guard<std::mutex> lock(progress_mutex);
+          progress->update(std::size_t(done));
+        }
+      }
+      rays += local_rays;
+    });
+    device_.check();
+    if (stats) {
+      stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      stats->rays = rays;
+      stats->triangles = triangles_;
+    }
+    return img;
+  }
+
+private:
+  void shade_pixel(RgbaImage& img, const ImageSize& size, int x, int y, std::uint64_t& rays) const {
+    Rng rng((std::uint64_t(o_.seed) << 32) ^ (std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x)));
+    const int n = std::max(1, int(std::ceil(std::sqrt(double(o_.spp)))));
+    Vec3 sum = Vec3::Zero();
+    double alpha = 0;
+    for (int s = 0; s < o_.spp; ++s) {
+      // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
+      const double jx = (s % n + rng.uniform()) / n, jy = ((s / n) % n + rng.uniform()) / n;
+      const Vec3 dir = a_.camera.ray_direction({x + jx, y + jy}, size).normalized();
+      RTCRayHit rh{};
+      rh.ray = make_ray(a_.camera.position, dir, 0, 1e30);
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      rtcIntersect1(scene_.handle, &ctx, &rh);
+      ++rays;
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      sum += shade(rh, dir, rng, rays);
+      alpha += 1;
+    }
+    sum /= o_.spp;
+    alpha /= o_.spp;
+    std::uint8_t* px = img.at(x, y);
+    if (o_.background) {
+      const Vec3 bg(o_.background->r, o_.background->g, o_.background->b);
+      const Vec3 c = sum + (1 - alpha) * bg;
+      for (int k = 0; k < 3; ++k) px[k] = std::uint8_t(std::lround(255 * to_srgb(c[k])));
+      px[3] = 255;
+    } else {
+      for (int k = 0; k < 3; ++k) px[k] = std::uint8_t(std::lround(255 * to_srgb(alpha > 0 ? sum[k] / alpha : 0)));
+      px[3] = std::uint8_t(std::lround(255 * alpha));
+    }
+  }
+
+  bool occluded(const Vec3& o, const Vec3& d, double tfar, std::uint64_t& rays) const {
+    RTCRay ray = make_ray(o, d, 1e-4 * scale_, tfar);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rtcOccluded1(scene_.handle, &ctx, &ray);
+    ++rays;
+    return ray.tfar < 0;
+  }
+
+  /// Linear radiance of a hit: ambient (with occlusion) plus diffuse and a soft highlight per light.
+  Vec3 shade(const RTCRayHit& rh, const Vec3& dir, Rng& rng, std::uint64_t& rays) const {
+    const Part& part = *geometry_part_[rh.hit.geomID];
+    const auto& tri = part.mesh.triangles[rh.hit.primID];
+    const double u = rh.hit.u, v = rh.hit.v;
+    const Vec3 p = a_.camera.position + double(rh.ray.tfar) * dir;
+    Vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    if (!part.mesh.normals.empty())
+      n = (1 - u - v) * part.mesh.normals[std::size_t(tri[0])] + u * part.mesh.normals[std::size_t(tri[1])] +
+          v * part.mesh.normals[std::size_t(tri[2])];
+    n.normalize();
+    if (n.dot(dir) > 0) n = -n;
+    const Vec3 origin = p + 1e-4 * scale_ * n;
+    const Material& m = part.material;
+    const Vec3 albedo(m.base_color.r, m.base_color.g, m.base_color.b);
+    double ao = 1;
+    if (o_.ambient_occlusion > 0) ao = 1 - o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, rng), 0.08 * scale_, rays);
+    // Ambient from a sky above and a darker ground below the camera's up, occluded.
+    const double sky = 0.5 + 0.5 * n.dot(a_.camera.true_up());
+    Vec3 c = (0.18 + 0.14 * sky) * ao * albedo;
+    // Metals keep part of the diffuse term: with no environment to reflect they would go flat.
+    const double diffuse = 1 - 0.6 * m.metallic;
+    const double shininess = 8 + 160 * (1 - m.roughness) * (1 - m.roughness);
+    const Vec3 specular_colour = (1 - m.metallic) * Vec3::Constant(0.04) + m.metallic * albedo;
+    for (const Light& l : lights_) {
+      const double ndl = n.dot(l.direction);
+      if (ndl <= 0) continue;
+      if (l.shadows && occluded(origin, l.direction, 1e30, rays)) continue;
+      const Vec3 half = (l.direction - dir).normalized();
+      const double spec = (shininess + 2) / 8 * std::pow(std::max(0.0, n.dot(half)), shininess);
+      c += l.intensity * ndl * (diffuse * albedo + spec * specular_colour);
+    }
+    return c;
+  }
+
+  const Assembly& a_;
+  StillOptions o_;
+  Device device_;
+  Scene scene_;
+  std::vector<const Part*> geometry_part_;
+  std::vector<Light> lights_;
+  std::size_t triangles_ = 0;
+  double scale_ = 1;
+};
+
+}  // namespace
+
+RgbaImage render_still(const Assembly& assembly, const StillOptions& options, StillStats* stats, Progress* progress) {
+  const int w = options.width ? options.width : assembly.image.width;
+  const int h = options.height ? options.height : assembly.image.height;
+  if (w < 1 || h < 1 || w > 16384 || h > 16384) throw InputError("", "size", "width and height in [1, 16384] expected");
+  if (options.spp < 1 || options.spp > 4096) throw InputError("", "spp", "samples per pixel in [1, 4096] expected");
+  Renderer r(assembly, options);
+  return r.render(stats, progress);
+}
+
+}  // namespace serpentine
