@@ -16,11 +16,21 @@ endfunction()
 serpentine_test(test_curve LABEL unit
   SOURCES curve/test_path.cpp curve/test_nurbs.cpp curve/test_depth_frames.cpp curve/test_snaking_curve.cpp
   LIBS serpentine_curve)
-serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp LIBS serpentine_model)
-serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curve nlohmann_json::nlohmann_json)
+serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
+serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
+  LIBS serpentine_exporters serpentine_model nlohmann_json::nlohmann_json)
+serpentine_test(test_render LABEL unit SOURCES render/test_still.cpp
+  LIBS serpentine_render serpentine_exporters serpentine_model TBB::tbb)
+serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curve serpentine_exporters nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
 add_dependencies(test_cli serpentine)
 
 if(SERPENTINE_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The Khronos glTF validator (npm gltf-validator, installed by cmake/setup.sh) on everything we write.
+add_test(NAME gltf_validator
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/exporters/validate_outputs.sh" "$<TARGET_FILE:serpentine>"
+                 "${CMAKE_CURRENT_BINARY_DIR}/validator_out")
+set_tests_properties(gltf_validator PROPERTIES LABELS cli TIMEOUT 300)

@@ -22,7 +22,8 @@ Mat4 local_transform(const tinygltf::Node& n) {
   }
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
   if (n.translation.size() == 3) t.translate(Vec3(n.translation[0], n.translation[1], n.translation[2]));
-  if (n.rotation.size() == 4) t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+  if (n.rotation.size() == 4)
+    t.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
   if (n.scale.size() == 3) t.scale(Vec3(n.scale[0], n.scale[1], n.scale[2]));
   return t.matrix();
 }
@@ -44,11 +45,30 @@ std::vector<double> read_accessor(const tinygltf::Model& m, int index, int width
     for (int k = 0; k < width; ++k) {
       const unsigned char* p = data.data() + start + i * stride + std::size_t(k * comp);
       switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); out.push_back(f); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { std::uint32_t u; std::memcpy(&u, p, 4); out.push_back(u); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { std::uint16_t u; std::memcpy(&u, p, 2); out.push_back(u); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out.push_back(*p); break;
-        default: throw InputError(file, "glTF", "unsupported accessor component type " + std::to_string(a.componentType));
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+          float f;
+          std::memcpy(&f, p, 4);
+          out.push_back(f);
+          break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+          std::uint32_t u;
+          std::memcpy(&u, p, 4);
+          out.push_back(u);
+          break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+          std::uint16_t u;
+          std::memcpy(&u, p, 2);
+          out.push_back(u);
+          break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+          out.push_back(*p);
+          break;
+        default:
+          throw InputError(file, "glTF",
+                           "unsupported accessor component type " + std::to_string(a.componentType));
       }
     }
   return out;
@@ -66,12 +86,14 @@ Material read_material(const tinygltf::Model& m, int index) {
   return mat;
 }
 
-void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, const std::string& name, const Mat4& world,
-                    Assembly& out, const std::string& file) {
+void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, const std::string& name,
+                    const Mat4& world, Assembly& out, const std::string& file) {
   const auto pos_it = prim.attributes.find("POSITION");
   if (pos_it == prim.attributes.end()) return;
   const std::vector<double> pos = read_accessor(m, pos_it->second, 3, file);
-  auto point = [&](std::size_t i) { return Vec3((world * Eigen::Vector4d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1)).head<3>()); };
+  auto point = [&](std::size_t i) {
+    return Vec3((world * Eigen::Vector4d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1)).head<3>());
+  };
   const std::size_t n = pos.size() / 3;
   if (prim.mode == TINYGLTF_MODE_LINE_STRIP) {
     Line line{name, {}, read_material(m, prim.material)};
@@ -88,7 +110,9 @@ void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, c
   const auto nrm = prim.attributes.find("NORMAL");
   if (nrm != prim.attributes.end()) {
     const std::vector<double> nv = read_accessor(m, nrm->second, 3, file);
-    for (std::size_t i = 0; i < n; ++i) part.mesh.normals.push_back((normal_matrix * Vec3(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2])).normalized());
+    for (std::size_t i = 0; i < n; ++i)
+      part.mesh.normals.push_back(
+          (normal_matrix * Vec3(nv[3 * i], nv[3 * i + 1], nv[3 * i + 2])).normalized());
   }
   const auto uv = prim.attributes.find("TEXCOORD_0");
   if (uv != prim.attributes.end()) {
@@ -96,8 +120,10 @@ void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, c
     for (std::size_t i = 0; i < n; ++i) part.mesh.uvs.emplace_back(t[2 * i], t[2 * i + 1]);
   }
   std::vector<double> idx;
-  if (prim.indices >= 0) idx = read_accessor(m, prim.indices, 1, file);
-  else for (std::size_t i = 0; i < n; ++i) idx.push_back(double(i));
+  if (prim.indices >= 0)
+    idx = read_accessor(m, prim.indices, 1, file);
+  else
+    for (std::size_t i = 0; i < n; ++i) idx.push_back(double(i));
   for (std::size_t i = 0; i + 2 < idx.size(); i += 3) {
     const std::array<int, 3> t{int(idx[i]), int(idx[i + 1]), int(idx[i + 2])};
     for (int v : t)
@@ -130,9 +156,11 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
   tinygltf::Model m;
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                       unsigned(bytes.size()), base)
-                         : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
+  const bool ok =
+      binary
+          ? loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                        unsigned(bytes.size()), base)
+          : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
   if (!ok) {
     std::string first = err.empty() ? "cannot be loaded" : err.substr(0, err.find('\n'));
     throw InputError(path.string(), "glTF", first);
@@ -153,7 +181,8 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
     const Mat4 world = parent * local_transform(node);
     if (node.mesh >= 0)
       for (const auto& prim : m.meshes.at(std::size_t(node.mesh)).primitives)
-        read_primitive(m, prim, node.name.empty() ? m.meshes[std::size_t(node.mesh)].name : node.name, world, out, path.string());
+        read_primitive(m, prim, node.name.empty() ? m.meshes[std::size_t(node.mesh)].name : node.name, world,
+                       out, path.string());
     if (node.camera >= 0 && !have_camera) read_camera(m, node, world, out), have_camera = true;
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.emplace_back(*it, world);
   }

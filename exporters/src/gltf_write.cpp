@@ -16,7 +16,7 @@ constexpr int kArrayBuffer = 34962, kElementArrayBuffer = 34963;
 
 /// Appends packed little-endian data to the single buffer and returns a new buffer view.
 class BufferBuilder {
-public:
+ public:
   explicit BufferBuilder(tinygltf::Model& m) : m_(m) {
     if (m_.buffers.empty()) m_.buffers.emplace_back();
   }
@@ -34,7 +34,7 @@ public:
     return int(m_.bufferViews.size()) - 1;
   }
 
-private:
+ private:
   tinygltf::Model& m_;
 };
 
@@ -52,8 +52,8 @@ int add_accessor(tinygltf::Model& m, int view, int component, std::size_t count,
 }
 
 /// VEC3 float accessor of points scaled by `scale`, with exact float min/max when `bounds`.
-int vec3_accessor(tinygltf::Model& m, BufferBuilder& b, const std::vector<Vec3>& pts, double scale, bool bounds,
-                  bool unit) {
+int vec3_accessor(tinygltf::Model& m, BufferBuilder& b, const std::vector<Vec3>& pts, double scale,
+                  bool bounds, bool unit) {
   std::vector<float> f;
   f.reserve(pts.size() * 3);
   for (const Vec3& p : pts) {
@@ -63,7 +63,8 @@ int vec3_accessor(tinygltf::Model& m, BufferBuilder& b, const std::vector<Vec3>&
   std::vector<double> lo, hi;
   if (bounds) {
     lo.assign(3, 1e300), hi.assign(3, -1e300);
-    for (std::size_t i = 0; i < f.size(); ++i) lo[i % 3] = std::min(lo[i % 3], double(f[i])), hi[i % 3] = std::max(hi[i % 3], double(f[i]));
+    for (std::size_t i = 0; i < f.size(); ++i)
+      lo[i % 3] = std::min(lo[i % 3], double(f[i])), hi[i % 3] = std::max(hi[i % 3], double(f[i]));
   }
   const int view = b.view(f.data(), f.size() * sizeof(float), kArrayBuffer);
   return add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, pts.size(), TINYGLTF_TYPE_VEC3, lo, hi);
@@ -74,7 +75,8 @@ int material_index(tinygltf::Model& m, std::map<std::string, int>& by_name, cons
   if (it != by_name.end()) return it->second;
   tinygltf::Material g;
   g.name = mat.name;
-  g.pbrMetallicRoughness.baseColorFactor = {mat.base_color.r, mat.base_color.g, mat.base_color.b, mat.base_color.a};
+  g.pbrMetallicRoughness.baseColorFactor = {mat.base_color.r, mat.base_color.g, mat.base_color.b,
+                                            mat.base_color.a};
   g.pbrMetallicRoughness.metallicFactor = mat.metallic;
   g.pbrMetallicRoughness.roughnessFactor = mat.roughness;
   m.materials.push_back(g);
@@ -138,12 +140,15 @@ tinygltf::Model build_model(const Assembly& a) {
       std::vector<float> uv;
       for (const Vec2& t : mesh.uvs) uv.insert(uv.end(), {float(t.x()), float(t.y())});
       const int view = b.view(uv.data(), uv.size() * sizeof(float), kArrayBuffer);
-      prim.attributes["TEXCOORD_0"] = add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, mesh.uvs.size(), TINYGLTF_TYPE_VEC2);
+      prim.attributes["TEXCOORD_0"] =
+          add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, mesh.uvs.size(), TINYGLTF_TYPE_VEC2);
     }
     std::vector<std::uint32_t> idx;
-    for (const auto& t : mesh.triangles) idx.insert(idx.end(), {std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
+    for (const auto& t : mesh.triangles)
+      idx.insert(idx.end(), {std::uint32_t(t[0]), std::uint32_t(t[1]), std::uint32_t(t[2])});
     const int view = b.view(idx.data(), idx.size() * sizeof(std::uint32_t), kElementArrayBuffer);
-    prim.indices = add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, idx.size(), TINYGLTF_TYPE_SCALAR);
+    prim.indices =
+        add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, idx.size(), TINYGLTF_TYPE_SCALAR);
     root.children.push_back(add_mesh_node(m, part.name, std::move(prim)));
   }
   for (const Line& line : a.lines) {

@@ -18,20 +18,24 @@ std::string token(std::string s) {
 ObjFiles write_obj(const Assembly& a, const std::string& mtl_name) {
   ObjFiles f;
   const double s = a.metres_per_unit;
-  f.obj = fmt::format("# Serpentine {}: {} parts, units: metres\nmtllib {}\n", SERPENTINE_VERSION_STRING, a.parts.size(), mtl_name);
+  f.obj = fmt::format("# Serpentine {}: {} parts, units: metres\nmtllib {}\n", SERPENTINE_VERSION_STRING,
+                      a.parts.size(), mtl_name);
   f.mtl = "# Serpentine materials (linear base colour, PBR roughness/metallic)\n";
   std::set<std::string> written;
   auto material = [&](const Material& m) {
     if (!written.insert(token(m.name)).second) return;
-    f.mtl += fmt::format("newmtl {}\nKd {:.6f} {:.6f} {:.6f}\nKs 0.04 0.04 0.04\nd {:.6f}\nPr {:.4f}\nPm {:.4f}\n\n", token(m.name),
-                         m.base_color.r, m.base_color.g, m.base_color.b, m.base_color.a, m.roughness, m.metallic);
+    f.mtl += fmt::format(
+        "newmtl {}\nKd {:.6f} {:.6f} {:.6f}\nKs 0.04 0.04 0.04\nd {:.6f}\nPr {:.4f}\nPm {:.4f}\n\n",
+        token(m.name), m.base_color.r, m.base_color.g, m.base_color.b, m.base_color.a, m.roughness,
+        m.metallic);
   };
   std::size_t v_base = 1;
   for (const Part& p : a.parts) {
     const TriangleMesh& m = p.mesh;
     material(p.material);
     f.obj += fmt::format("o {}\nusemtl {}\n", token(p.name), token(p.material.name));
-    for (const Vec3& v : m.positions) f.obj += fmt::format("v {:.9g} {:.9g} {:.9g}\n", v.x() * s, v.y() * s, v.z() * s);
+    for (const Vec3& v : m.positions)
+      f.obj += fmt::format("v {:.9g} {:.9g} {:.9g}\n", v.x() * s, v.y() * s, v.z() * s);
     for (const Vec2& t : m.uvs) f.obj += fmt::format("vt {:.7g} {:.7g}\n", t.x(), t.y());
     for (const Vec3& n : m.normals) f.obj += fmt::format("vn {:.6f} {:.6f} {:.6f}\n", n.x(), n.y(), n.z());
     const bool uv = !m.uvs.empty(), nrm = !m.normals.empty();
@@ -39,7 +43,9 @@ ObjFiles write_obj(const Assembly& a, const std::string& mtl_name) {
       f.obj += "f";
       for (int i : t) {
         const std::size_t k = v_base + std::size_t(i);
-        f.obj += uv && nrm ? fmt::format(" {0}/{0}/{0}", k) : nrm ? fmt::format(" {0}//{0}", k) : fmt::format(" {}", k);
+        f.obj += uv && nrm ? fmt::format(" {0}/{0}/{0}", k)
+                 : nrm     ? fmt::format(" {0}//{0}", k)
+                           : fmt::format(" {}", k);
       }
       f.obj += "\n";
     }
@@ -48,7 +54,8 @@ ObjFiles write_obj(const Assembly& a, const std::string& mtl_name) {
   for (const Line& l : a.lines) {
     material(l.material);
     f.obj += fmt::format("o {}\nusemtl {}\n", token(l.name), token(l.material.name));
-    for (const Vec3& v : l.points) f.obj += fmt::format("v {:.9g} {:.9g} {:.9g}\n", v.x() * s, v.y() * s, v.z() * s);
+    for (const Vec3& v : l.points)
+      f.obj += fmt::format("v {:.9g} {:.9g} {:.9g}\n", v.x() * s, v.y() * s, v.z() * s);
     f.obj += "l";
     for (std::size_t i = 0; i < l.points.size(); ++i) f.obj += fmt::format(" {}", v_base + i);
     f.obj += "\n";

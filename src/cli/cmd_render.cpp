@@ -24,8 +24,10 @@ struct RenderOptionsCli {
 
 std::optional<Color> parse_background(const std::string& text) {
   if (text == "transparent") return std::nullopt;
-  if (text.size() != 7 || text[0] != '#' || text.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
-    throw InputError("command line", "--background", "\"#rrggbb\" or \"transparent\" expected, got '" + text + "'");
+  if (text.size() != 7 || text[0] != '#' ||
+      text.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
+    throw InputError("command line", "--background",
+                     "\"#rrggbb\" or \"transparent\" expected, got '" + text + "'");
   auto channel = [&](int i) {
     const double v = std::stoi(text.substr(std::size_t(1 + 2 * i), 2), nullptr, 16) / 255.0;
     return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
@@ -60,36 +62,47 @@ void run_render(const RenderOptionsCli& o) {
     throw InputError("command line", "--" + e.field(), e.expected());
   }
   write_file_atomically(o.out, encode_png(img));
-  logger().info("{}x{} at {} spp, {} triangles: {:.2f} s, {:.1f} Mrays/s; wrote {}", img.width, img.height, so.spp,
-                stats.triangles, stats.seconds, double(stats.rays) / stats.seconds / 1e6, o.out);
+  logger().info("{}x{} at {} spp, {} triangles: {:.2f} s, {:.1f} Mrays/s; wrote {}", img.width, img.height,
+                so.spp, stats.triangles, stats.seconds, double(stats.rays) / stats.seconds / 1e6, o.out);
 }
 
 }  // namespace
 
 CommandSpec render_command() {
-  return {"render", "the Embree still of a glTF or GLB file", [](CLI::App& sub) {
-            auto o = std::make_shared<RenderOptionsCli>();
-            sub.footer(
-                "Reads FILE back (what a user opens is what is rendered) and ray-traces it with Embree 3 from the "
-                "file's first camera (or, with none, from +Z framing the model): base colours from the materials, "
-                "a key, fill and rim light fixed to the camera (key and fill cast shadows), ambient occlusion, "
-                "stratified anti-aliasing. Multi-threaded and deterministic: the same seed gives the same bytes.");
-            sub.add_option("FILE", o->input, "a .gltf or .glb file")->required()->type_name("FILE");
-            sub.add_option("-o,--output", o->out, "the PNG to write")->required()->type_name("FILE.png");
-            sub.add_option("--width", o->width, "image width in pixels (default: from the camera's aspect ratio)")
-                ->check(CLI::Range(1, 16384));
-            sub.add_option("--height", o->height, "image height in pixels (default 960)")->check(CLI::Range(1, 16384));
-            sub.add_option("--spp", o->spp, "samples per pixel")->check(CLI::Range(1, 4096))->capture_default_str();
-            sub.add_option("--seed", o->seed, "random seed")->capture_default_str();
-            sub.add_option("--background", o->background, "background colour #rrggbb, or transparent")
-                ->capture_default_str()
-                ->type_name("COLOUR");
-            sub.add_option("--eye", o->eye, "camera position X,Y,Z in the file's units (metres)")->type_name("X,Y,Z");
-            sub.add_option("--look-at", o->look_at, "point the camera looks at, X,Y,Z (metres)")->type_name("X,Y,Z");
-            sub.add_option("--fov", o->fov, "vertical field of view, degrees")->check(CLI::Range(1.0, 179.0));
-            sub.add_option("--ao", o->ao, "ambient occlusion strength")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-            return [o] { run_render(*o); };
-          }};
+  return {
+      "render", "the Embree still of a glTF or GLB file", [](CLI::App& sub) {
+        auto o = std::make_shared<RenderOptionsCli>();
+        sub.footer(
+            "Reads FILE back (what a user opens is what is rendered) and ray-traces it with Embree 3 from "
+            "the "
+            "file's first camera (or, with none, from +Z framing the model): base colours from the "
+            "materials, "
+            "a key, fill and rim light fixed to the camera (key and fill cast shadows), ambient occlusion, "
+            "stratified anti-aliasing. Multi-threaded and deterministic: the same seed gives the same "
+            "bytes.");
+        sub.add_option("FILE", o->input, "a .gltf or .glb file")->required()->type_name("FILE");
+        sub.add_option("-o,--output", o->out, "the PNG to write")->required()->type_name("FILE.png");
+        sub.add_option("--width", o->width, "image width in pixels (default: from the camera's aspect ratio)")
+            ->check(CLI::Range(1, 16384));
+        sub.add_option("--height", o->height, "image height in pixels (default 960)")
+            ->check(CLI::Range(1, 16384));
+        sub.add_option("--spp", o->spp, "samples per pixel")
+            ->check(CLI::Range(1, 4096))
+            ->capture_default_str();
+        sub.add_option("--seed", o->seed, "random seed")->capture_default_str();
+        sub.add_option("--background", o->background, "background colour #rrggbb, or transparent")
+            ->capture_default_str()
+            ->type_name("COLOUR");
+        sub.add_option("--eye", o->eye, "camera position X,Y,Z in the file's units (metres)")
+            ->type_name("X,Y,Z");
+        sub.add_option("--look-at", o->look_at, "point the camera looks at, X,Y,Z (metres)")
+            ->type_name("X,Y,Z");
+        sub.add_option("--fov", o->fov, "vertical field of view, degrees")->check(CLI::Range(1.0, 179.0));
+        sub.add_option("--ao", o->ao, "ambient occlusion strength")
+            ->check(CLI::Range(0.0, 1.0))
+            ->capture_default_str();
+        return [o] { run_render(*o); };
+      }};
 }
 
 }  // namespace serpentine::cli

@@ -21,11 +21,12 @@ void run_tube(const TubeOptionsCli& o) {
   const std::filesystem::path out(o.out);
   const std::string ext = out.extension().string();
   if (ext != ".obj" && ext != ".glb" && ext != ".gltf")
-    throw InputError("command line", "--output", "a file ending in .obj, .glb or .gltf expected, got '" + o.out + "'");
+    throw InputError("command line", "--output",
+                     "a file ending in .obj, .glb or .gltf expected, got '" + o.out + "'");
   const Scene scene = load_scene(o.scene);
   const TubeAssembly tubes = make_tube_assembly(scene, make_scene_curve(scene));
-  logger().info("{} parts, {} triangles; clearance: {}", tubes.assembly.parts.size(), tubes.assembly.triangle_count(),
-                tubes.clearance.describe());
+  logger().info("{} parts, {} triangles; clearance: {}", tubes.assembly.parts.size(),
+                tubes.assembly.triangle_count(), tubes.clearance.describe());
   OutputSet files;
   const std::string stem = out.stem().string();
   if (ext == ".glb") files.add(out, write_glb(tubes.assembly));
@@ -46,20 +47,26 @@ void run_tube(const TubeOptionsCli& o) {
 }  // namespace
 
 CommandSpec tube_command() {
-  return {"tube", "the tube models of a scene alone, as OBJ, glTF or GLB", [](CLI::App& sub) {
-            auto o = std::make_shared<TubeOptionsCli>();
-            sub.footer(
-                "Builds the snaking curve of SCENE and sweeps a generalized cylinder along it, section by section: "
-                "rotation-minimizing frames, the radius of each section (or its nested layers, the outermost "
-                "stripped in each following section), rings spaced for the curvature, UVs (u around, v along the "
-                "arc length), normals, and a focal cap at each section's end, flared and tilted toward the viewer. "
-                "Every part is a closed, manifold mesh. Tubes that would fold over at a bend or touch another row "
-                "of the snake stop the command unless the scene's tube.on_overlap says \"shrink\" or \"warn\". "
-                "OUT's extension picks the format: .obj (+ .mtl), .gltf (+ .bin) or .glb, in metres.");
-            sub.add_option("SCENE", o->scene, "scene file (JSON, docs/scene.md)")->required()->type_name("FILE");
-            sub.add_option("-o,--output", o->out, "output file: .obj, .gltf or .glb")->required()->type_name("OUT");
-            return [o] { run_tube(*o); };
-          }};
+  return {
+      "tube", "the tube models of a scene alone, as OBJ, glTF or GLB", [](CLI::App& sub) {
+        auto o = std::make_shared<TubeOptionsCli>();
+        sub.footer(
+            "Builds the snaking curve of SCENE and sweeps a generalized cylinder along it, section by "
+            "section: "
+            "rotation-minimizing frames, the radius of each section (or its nested layers, the outermost "
+            "stripped in each following section), rings spaced for the curvature, UVs (u around, v along the "
+            "arc length), normals, and a focal cap at each section's end, flared and tilted toward the "
+            "viewer. "
+            "Every part is a closed, manifold mesh. Tubes that would fold over at a bend or touch another "
+            "row "
+            "of the snake stop the command unless the scene's tube.on_overlap says \"shrink\" or \"warn\". "
+            "OUT's extension picks the format: .obj (+ .mtl), .gltf (+ .bin) or .glb, in metres.");
+        sub.add_option("SCENE", o->scene, "scene file (JSON, docs/scene.md)")->required()->type_name("FILE");
+        sub.add_option("-o,--output", o->out, "output file: .obj, .gltf or .glb")
+            ->required()
+            ->type_name("OUT");
+        return [o] { run_tube(*o); };
+      }};
 }
 
 }  // namespace serpentine::cli

@@ -49,14 +49,16 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   const SnakingCurve curve = make_scene_curve(scene, &path_progress);
   const CurveMetrics metrics = measure_curve(curve, scene.camera, scene.image);
   timings["curve_s"] = since(t);
-  logger().info("{}x{} grid: total turn {:.1f} deg (optimal), {} switchbacks, {:.0f}% toward the viewer", curve.grid.rows,
-                curve.grid.cols, rad_to_deg(curve.path.total_turn_rad), metrics.switchbacks, 100 * metrics.toward_viewer);
+  logger().info("{}x{} grid: total turn {:.1f} deg (optimal), {} switchbacks, {:.0f}% toward the viewer",
+                curve.grid.rows, curve.grid.cols, rad_to_deg(curve.path.total_turn_rad), metrics.switchbacks,
+                100 * metrics.toward_viewer);
   // Step 2: the tubes.
   t = Clock::now();
   const TubeAssembly tubes = make_tube_assembly(scene, curve);
   const Assembly& a = tubes.assembly;
   timings["tube_s"] = since(t);
-  logger().info("{} parts, {} triangles; clearance: {}", a.parts.size(), a.triangle_count(), tubes.clearance.describe());
+  logger().info("{} parts, {} triangles; clearance: {}", a.parts.size(), a.triangle_count(),
+                tubes.clearance.describe());
   // Step 3: the files, in memory.
   t = Clock::now();
   OutputSet out;
@@ -87,11 +89,12 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
     const RgbaImage img = render_still(written, so, &stats, &progress);
     progress.finish();
     out.add(dir / (base + ".png"), encode_png(img));
-    render = {{"width", so.width}, {"height", so.height}, {"spp", so.spp}, {"seconds", stats.seconds},
+    render = {{"width", so.width},  {"height", so.height},
+              {"spp", so.spp},      {"seconds", stats.seconds},
               {"rays", stats.rays}, {"rays_per_second", double(stats.rays) / std::max(stats.seconds, 1e-9)}};
     timings["render_s"] = stats.seconds;
-    logger().info("still {}x{} at {} spp: {:.2f} s, {:.1f} Mrays/s", so.width, so.height, so.spp, stats.seconds,
-                  double(stats.rays) / stats.seconds / 1e6);
+    logger().info("still {}x{} at {} spp: {:.2f} s, {:.1f} Mrays/s", so.width, so.height, so.spp,
+                  stats.seconds, double(stats.rays) / stats.seconds / 1e6);
   }
   // Step 5: the report, then everything at once.
   timings["total_s"] = since(t_start);
@@ -109,7 +112,10 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
         {"length", m.length},
         {"metrics",
          {{"snaking", {{"switchbacks", m.switchbacks}, {"sweep_axis", m.sweep_axis}, {"snakes", m.snakes}}},
-          {"sweep", {{"cells_visited", m.cells_visited}, {"cells_crossed", m.cells_crossed}, {"box_covered", m.box_covered}}},
+          {"sweep",
+           {{"cells_visited", m.cells_visited},
+            {"cells_crossed", m.cells_crossed},
+            {"box_covered", m.box_covered}}},
           {"orientation",
            {{"toward_viewer", m.toward_viewer},
             {"cap_view_angle_deg", m.cap_view_angle_deg},
@@ -123,7 +129,8 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
           {"describe", tubes.clearance.describe()}}},
         {"shrink_factor", tubes.shrink_factor},
         {"parts", parts_report(a)}}},
-      {"counts", {{"parts", a.parts.size()}, {"vertices", a.vertex_count()}, {"triangles", a.triangle_count()}}},
+      {"counts",
+       {{"parts", a.parts.size()}, {"vertices", a.vertex_count()}, {"triangles", a.triangle_count()}}},
       {"render", render},
       {"timings", timings},
       {"files", files},

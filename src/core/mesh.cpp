@@ -72,9 +72,12 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
   t.edges = int(edges.size());
   for (const auto& [key, count] : edges) {
     const int n = count.first + count.second;
-    if (n == 1) ++t.boundary_edges;
-    else if (n > 2) ++t.non_manifold_edges;
-    else if (count.first != 1) ++t.inconsistent_edges;
+    if (n == 1)
+      ++t.boundary_edges;
+    else if (n > 2)
+      ++t.non_manifold_edges;
+    else if (count.first != 1)
+      ++t.inconsistent_edges;
   }
   return t;
 }

@@ -61,9 +61,10 @@ TubeAssembly make_tube_assembly(const Scene& scene, const SnakingCurve& curve) {
   out.clearance = check_clearance(curve.nurbs, out.sections);
   if (!out.clearance.clear()) {
     if (scene.tube.on_overlap == "fail")
-      throw InputError(scene.source, "sections",
-                       out.clearance.describe() +
-                           "; make the tube thinner, the depth change larger, or set tube.on_overlap to \"shrink\"");
+      throw InputError(
+          scene.source, "sections",
+          out.clearance.describe() +
+              "; make the tube thinner, the depth change larger, or set tube.on_overlap to \"shrink\"");
     if (scene.tube.on_overlap == "warn") logger().warn("tubes overlap: {}", out.clearance.describe());
     // Shrink: the factor is re-checked, since thinner tubes make more pairs count as far apart.
     for (int round = 0; round < 8 && scene.tube.on_overlap == "shrink" && !out.clearance.clear(); ++round) {
@@ -72,7 +73,8 @@ TubeAssembly make_tube_assembly(const Scene& scene, const SnakingCurve& curve) {
       out.clearance = check_clearance(curve.nurbs, out.sections);
     }
     if (scene.tube.on_overlap == "shrink")
-      logger().info("tube radii scaled by {:.3f} to clear the curve: {}", out.shrink_factor, out.clearance.describe());
+      logger().info("tube radii scaled by {:.3f} to clear the curve: {}", out.shrink_factor,
+                    out.clearance.describe());
   }
   TubeOptions options;
   options.segments = scene.tube.segments;

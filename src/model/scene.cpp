@@ -115,7 +115,8 @@ Color read_color(const JsonField& f) {
   Color c;
   if (f.json().is_string()) {
     const std::string hex = f.json().get<std::string>();
-    if (hex.size() != 7 || hex[0] != '#' || hex.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
+    if (hex.size() != 7 || hex[0] != '#' ||
+        hex.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
       f.fail("\"#rrggbb\" or [r, g, b] expected");
     auto channel = [&](int i) {
       const double v = std::stoi(hex.substr(std::size_t(1 + 2 * i), 2), nullptr, 16) / 255.0;
@@ -148,7 +149,8 @@ SectionParams read_section(const JsonField& f, bool layered) {
   if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
   if (f.has("source")) s.source = f["source"].one_of({"tube"});
   if (layered && (f.has("radius") || f.has("color")))
-    f[f.has("radius") ? "radius" : "color"].fail("not used when the scene has layers (each layer has its own)");
+    f[f.has("radius") ? "radius" : "color"].fail(
+        "not used when the scene has layers (each layer has its own)");
   if (!layered && f.has("strip")) f["strip"].fail("only used when the scene has layers");
   if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
   if (f.has("color")) s.color = read_color(f["color"]);
@@ -220,16 +222,19 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     for (std::size_t i = 0, n = root["layers"].array(1, 64); i < n; ++i) {
       scene.layers.push_back(read_layer(root["layers"][i]));
       if (i > 0 && !(scene.layers[i].radius < scene.layers[i - 1].radius))
-        root["layers"][i]["radius"].fail("a radius smaller than the layer outside it expected (layers are listed outermost first)");
+        root["layers"][i]["radius"].fail(
+            "a radius smaller than the layer outside it expected (layers are listed outermost first)");
       for (std::size_t j = 0; j < i; ++j)
-        if (scene.layers[j].name == scene.layers[i].name) root["layers"][i]["name"].fail("a name not used by another layer expected");
+        if (scene.layers[j].name == scene.layers[i].name)
+          root["layers"][i]["name"].fail("a name not used by another layer expected");
     }
   if (root.has("sections"))
     for (std::size_t i = 0, n = root["sections"].array(1, 256); i < n; ++i) {
       scene.sections.push_back(read_section(root["sections"][i], !scene.layers.empty()));
       const auto& strip = scene.sections.back().strip;
       if (strip && *strip >= int(scene.layers.size()))
-        root["sections"][i]["strip"].fail("fewer than the " + std::to_string(scene.layers.size()) + " layers expected");
+        root["sections"][i]["strip"].fail("fewer than the " + std::to_string(scene.layers.size()) +
+                                          " layers expected");
     }
   if (scene.sections.empty()) scene.sections.emplace_back();
   if (root.has("tube")) {

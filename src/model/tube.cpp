@@ -40,7 +40,9 @@ double flare_weight(const TubeSection& t, double s) {
   const double f = flare_length(t);
   return smoothstep((s - (t.s1 - f)) / f);
 }
-double radius_multiplier(const TubeSection& t, double s) { return 1 + (t.cap_scale - 1) * flare_weight(t, s); }
+double radius_multiplier(const TubeSection& t, double s) {
+  return 1 + (t.cap_scale - 1) * flare_weight(t, s);
+}
 
 /// Unit vector a fraction `w` of the way from unit `a` to unit `b` along the great circle.
 Vec3 slerp(const Vec3& a, const Vec3& b, double w) {
@@ -59,7 +61,7 @@ Vec3 cap_normal(const Vec3& tangent, const Vec3& centre, const Vec3& eye, double
 
 /// Rotation-minimizing frames along the whole curve, so every section shares one twist.
 class FrameTable {
-public:
+ public:
   FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count) : curve_(curve), arc_(arc) {
     const Vec3 t0 = curve.derivatives(curve.u_min(), 1)[1].normalized();
     frames_ = curve_frames(curve, arc, count, orthogonal_to(t0, Vec3::UnitY()));
@@ -77,7 +79,7 @@ public:
     return f;
   }
 
-private:
+ private:
   const NurbsCurve& curve_;
   const ArcLength& arc_;
   std::vector<Frame> frames_;
@@ -90,8 +92,8 @@ struct Ring {
   double mult = 1, s = 0;
 };
 
-std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>& previous_cap, const Vec3& eye,
-                                const FrameTable& frames, const TubeOptions& o) {
+std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>& previous_cap,
+                                const Vec3& eye, const FrameTable& frames, const TubeOptions& o) {
   const double r0 = t.radii[0];
   // A later section starts just behind the previous cap, parallel to it.
   const double s_begin = previous_cap ? std::max(0.0, t.s0 - 0.05 * r0) : t.s0;
@@ -127,8 +129,10 @@ std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>&
     const Ring r = make(s);
     const Ring& last = rings.back();
     const Vec3 tan = frames.at(s).tangent;
-    if (s - last.s >= o.max_step_radii * r0 || std::acos(std::clamp(tan.dot(last_t), -1.0, 1.0)) >= max_turn ||
-        std::acos(std::clamp(r.normal.dot(last.normal), -1.0, 1.0)) >= max_turn || std::abs(r.mult - last.mult) >= 0.04) {
+    if (s - last.s >= o.max_step_radii * r0 ||
+        std::acos(std::clamp(tan.dot(last_t), -1.0, 1.0)) >= max_turn ||
+        std::acos(std::clamp(r.normal.dot(last.normal), -1.0, 1.0)) >= max_turn ||
+        std::abs(r.mult - last.mult) >= 0.04) {
       rings.push_back(r);
       last_t = tan;
     }
@@ -151,7 +155,8 @@ void add_wall(TriangleMesh& m, const std::vector<Ring>& rings, double radius, in
   auto id = [&](int j, int a) { return base + j * cols + a; };
   for (int j = 0; j + 1 < int(rings.size()); ++j)
     for (int a = 0; a < segs; ++a) {
-      std::array<int, 3> t1{id(j, a), id(j, a + 1), id(j + 1, a)}, t2{id(j, a + 1), id(j + 1, a + 1), id(j + 1, a)};
+      std::array<int, 3> t1{id(j, a), id(j, a + 1), id(j + 1, a)},
+          t2{id(j, a + 1), id(j + 1, a + 1), id(j + 1, a)};
       if (inner) std::swap(t1[1], t1[2]), std::swap(t2[1], t2[2]);
       m.triangles.push_back(t1);
       m.triangles.push_back(t2);
@@ -191,7 +196,9 @@ void add_end_face(TriangleMesh& m, const Ring& ring, double r_out, double r_in, 
     m.uvs.emplace_back(0.5 + 0.5 * r / r_out * std::cos(th), 0.5 + 0.5 * r / r_out * std::sin(th));
     return int(m.positions.size()) - 1;
   };
-  auto tri = [&](int a, int b, int c) { m.triangles.push_back(forward ? std::array<int, 3>{a, b, c} : std::array<int, 3>{a, c, b}); };
+  auto tri = [&](int a, int b, int c) {
+    m.triangles.push_back(forward ? std::array<int, 3>{a, b, c} : std::array<int, 3>{a, c, b});
+  };
   if (r_in <= 0) {
     const int centre = add(ring.centre, 0, 0);
     std::vector<int> rim;
@@ -220,7 +227,8 @@ void check_sections(const std::vector<TubeSection>& sections) {
       throw InputError("", field, "one name, radius and material per layer expected");
     for (std::size_t i = 0; i < t.radii.size(); ++i)
       if (!(t.radii[i] > 0) || (i > 0 && !(t.radii[i] < t.radii[i - 1])))
-        throw InputError("", field + ".layers", "radii > 0 and strictly decreasing from the outermost layer expected");
+        throw InputError("", field + ".layers",
+                         "radii > 0 and strictly decreasing from the outermost layer expected");
   }
 }
 
@@ -234,8 +242,8 @@ double outer_radius(const std::vector<TubeSection>& sections, double s) {
 
 }  // namespace
 
-std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye, const std::vector<TubeSection>& sections,
-                             const TubeOptions& o) {
+std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye,
+                             const std::vector<TubeSection>& sections, const TubeOptions& o) {
   check_sections(sections);
   const ArcLength arc(curve);
   const FrameTable frames(curve, arc, 4096);
@@ -260,7 +268,8 @@ std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye, const std
   return parts;
 }
 
-ClearanceReport check_clearance(const NurbsCurve& curve, const std::vector<TubeSection>& sections, int samples) {
+ClearanceReport check_clearance(const NurbsCurve& curve, const std::vector<TubeSection>& sections,
+                                int samples) {
   check_sections(sections);
   const ArcLength arc(curve);
   ClearanceReport rep;
@@ -284,7 +293,8 @@ ClearanceReport check_clearance(const NurbsCurve& curve, const std::vector<TubeS
       const double sum = r[std::size_t(i)] + r[std::size_t(j)];
       if (sum <= 0 || s[std::size_t(j)] - s[std::size_t(i)] <= 1.05 * kPi / 2 * sum) continue;
       const double ratio = (p[std::size_t(i)] - p[std::size_t(j)]).norm() / sum;
-      if (ratio < rep.min_gap_ratio) rep.min_gap_ratio = ratio, rep.gap_worst_s0 = s[std::size_t(i)], rep.gap_worst_s1 = s[std::size_t(j)];
+      if (ratio < rep.min_gap_ratio)
+        rep.min_gap_ratio = ratio, rep.gap_worst_s0 = s[std::size_t(i)], rep.gap_worst_s1 = s[std::size_t(j)];
     }
   rep.shrink_factor = std::min({1.0, rep.min_curvature_ratio / 1.05, rep.min_gap_ratio / 1.05});
   return rep;
@@ -293,12 +303,17 @@ ClearanceReport check_clearance(const NurbsCurve& curve, const std::vector<TubeS
 std::string ClearanceReport::describe() const {
   std::string out;
   if (min_curvature_ratio < 1)
-    out += fmt::format("the tube is {:.2f}x wider than the curve's radius of curvature at arc length {:.1f} (it would fold over)",
-                       1 / min_curvature_ratio, curvature_worst_s);
+    out += fmt::format(
+        "the tube is {:.2f}x wider than the curve's radius of curvature at arc length {:.1f} (it would fold "
+        "over)",
+        1 / min_curvature_ratio, curvature_worst_s);
   if (min_gap_ratio < 1)
-    out += fmt::format("{}the tube at arc length {:.1f} comes within {:.0f}% of its width of the tube at {:.1f} (they would touch)",
-                       out.empty() ? "" : "; ", gap_worst_s0, 100 * min_gap_ratio, gap_worst_s1);
-  if (out.empty()) out = fmt::format("clear (curvature ratio {:.2f}, gap ratio {:.2f})", min_curvature_ratio, min_gap_ratio);
+    out += fmt::format(
+        "{}the tube at arc length {:.1f} comes within {:.0f}% of its width of the tube at {:.1f} (they would "
+        "touch)",
+        out.empty() ? "" : "; ", gap_worst_s0, 100 * min_gap_ratio, gap_worst_s1);
+  if (out.empty())
+    out = fmt::format("clear (curvature ratio {:.2f}, gap ratio {:.2f})", min_curvature_ratio, min_gap_ratio);
   return out;
 }
 

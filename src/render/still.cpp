@@ -29,7 +29,8 @@ struct Device {
     handle = rtcNewDevice(nullptr);
     if (!handle) throw std::runtime_error("Embree: cannot create a device");
     rtcSetDeviceErrorFunction(
-        handle, [](void* self, RTCError, const char* msg) {
+        handle,
+        [](void* self, RTCError, const char* msg) {
           auto* d = static_cast<Device*>(self);
           if (d->error.empty()) d->error = msg ? msg : "unknown error";
         },
@@ -86,7 +87,8 @@ std::vector<Light> camera_lights(const Camera& cam) {
 Vec3 cosine_hemisphere(const Vec3& n, Rng& rng) {
   const double r1 = rng.uniform(), r2 = rng.uniform();
   const double phi = 2 * kPi * r1, sr = std::sqrt(r2);
-  const Vec3 t = std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()).normalized() : n.cross(Vec3::UnitY()).normalized();
+  const Vec3 t =
+      std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()).normalized() : n.cross(Vec3::UnitY()).normalized();
   const Vec3 bt = n.cross(t);
   return (std::cos(phi) * sr * t + std::sin(phi) * sr * bt + std::sqrt(1 - r2) * n).normalized();
 }
@@ -102,7 +104,7 @@ RTCRay make_ray(const Vec3& o, const Vec3& d, double tnear, double tfar) {
 }
 
 class Renderer {
-public:
+ public:
   Renderer(const Assembly& a, const StillOptions& o) : a_(a), o_(o) {
     scene_.handle = rtcNewScene(device_.handle);
     Vec3 lo = Vec3::Constant(1e300), hi = -lo;
@@ -111,8 +113,8 @@ public:
       RTCGeometry g = rtcNewGeometry(device_.handle, RTC_GEOMETRY_TYPE_TRIANGLE);
       auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                             3 * sizeof(float), p.mesh.positions.size()));
-      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                               3 * sizeof(unsigned), p.mesh.triangles.size()));
+      auto* t = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), p.mesh.triangles.size()));
       device_.check();
       for (std::size_t i = 0; i < p.mesh.positions.size(); ++i) {
         const Vec3& q = p.mesh.positions[i];
@@ -165,9 +167,10 @@ public:
     return img;
   }
 
-private:
+ private:
   void shade_pixel(RgbaImage& img, const ImageSize& size, int x, int y, std::uint64_t& rays) const {
-    Rng rng((std::uint64_t(o_.seed) << 32) ^ (std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x)));
+    Rng rng((std::uint64_t(o_.seed) << 32) ^
+            (std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x)));
     const int n = std::max(1, int(std::ceil(std::sqrt(double(o_.spp)))));
     Vec3 sum = Vec3::Zero();
     double alpha = 0;
@@ -195,7 +198,8 @@ private:
       for (int k = 0; k < 3; ++k) px[k] = std::uint8_t(std::lround(255 * to_srgb(c[k])));
       px[3] = 255;
     } else {
-      for (int k = 0; k < 3; ++k) px[k] = std::uint8_t(std::lround(255 * to_srgb(alpha > 0 ? sum[k] / alpha : 0)));
+      for (int k = 0; k < 3; ++k)
+        px[k] = std::uint8_t(std::lround(255 * to_srgb(alpha > 0 ? sum[k] / alpha : 0)));
       px[3] = std::uint8_t(std::lround(255 * alpha));
     }
   }
@@ -225,7 +229,8 @@ private:
     const Material& m = part.material;
     const Vec3 albedo(m.base_color.r, m.base_color.g, m.base_color.b);
     double ao = 1;
-    if (o_.ambient_occlusion > 0) ao = 1 - o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, rng), 0.08 * scale_, rays);
+    if (o_.ambient_occlusion > 0)
+      ao = 1 - o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, rng), 0.08 * scale_, rays);
     // Ambient from a sky above and a darker ground below the camera's up, occluded.
     const double sky = 0.5 + 0.5 * n.dot(a_.camera.true_up());
     Vec3 c = (0.18 + 0.14 * sky) * ao * albedo;
@@ -256,11 +261,14 @@ private:
 
 }  // namespace
 
-RgbaImage render_still(const Assembly& assembly, const StillOptions& options, StillStats* stats, Progress* progress) {
+RgbaImage render_still(const Assembly& assembly, const StillOptions& options, StillStats* stats,
+                       Progress* progress) {
   const int w = options.width ? options.width : assembly.image.width;
   const int h = options.height ? options.height : assembly.image.height;
-  if (w < 1 || h < 1 || w > 16384 || h > 16384) throw InputError("", "size", "width and height in [1, 16384] expected");
-  if (options.spp < 1 || options.spp > 4096) throw InputError("", "spp", "samples per pixel in [1, 4096] expected");
+  if (w < 1 || h < 1 || w > 16384 || h > 16384)
+    throw InputError("", "size", "width and height in [1, 16384] expected");
+  if (options.spp < 1 || options.spp > 4096)
+    throw InputError("", "spp", "samples per pixel in [1, 4096] expected");
   Renderer r(assembly, options);
   return r.render(stats, progress);
 }

@@ -12,6 +12,8 @@
 
 #include "brute_force_path.h"
 #include "serpentine/curve/path.h"
+#include "serpentine/exporters/gltf.h"
+#include "serpentine/exporters/png.h"
 
 namespace fs = std::filesystem;
 
@@ -143,12 +145,105 @@ TEST_F(Cli, UnwritableOutputFailsWithoutLeavingTemporaries) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
+TEST_F(Cli, DemoWritesTheWholeIllustrationDeterministically) {
+  const fs::path out = dir_ / "demo";
+  const Result r = run("-q demo -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f :
+       {"demo.gltf", "demo.bin", "demo.glb", "demo.obj", "demo.mtl", "demo.png", "path.svg", "report.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const serpentine::RgbaImage png = serpentine::decode_png(slurp(out / "demo.png"), "demo.png");
+  EXPECT_EQ(png.width, 1280);
+  EXPECT_EQ(png.height, 960);
+  const auto report = nlohmann::json::parse(slurp(out / "report.json"));
+  const serpentine::Assembly glb = serpentine::read_gltf(out / "demo.glb");
+  EXPECT_EQ(report["counts"]["parts"], glb.parts.size());
+  EXPECT_EQ(report["counts"]["triangles"], glb.triangle_count());
+  EXPECT_EQ(glb.parts.size(), 10u);  // 4 + 3 + 2 + 1 layers
+  for (const auto& part : report["tube"]["parts"])
+    EXPECT_TRUE(part["watertight"].get<bool>()) << part["name"];
+  EXPECT_TRUE(report["tube"]["clearance"]["clear"].get<bool>());
+  EXPECT_EQ(report["curve"]["metrics"]["orientation"]["caps_facing_camera"], 4);
+  for (const char* key : {"curve_s", "tube_s", "export_s", "render_s", "total_s"})
+    EXPECT_TRUE(report["timings"].contains(key)) << key;
+  ASSERT_EQ(run("-q demo -o " + (dir_ / "again").string()).code, 0);
+  EXPECT_EQ(slurp(out / "demo.glb"), slurp(dir_ / "again" / "demo.glb"));
+  EXPECT_EQ(slurp(out / "demo.png"), slurp(dir_ / "again" / "demo.png"));
+}
+
+TEST_F(Cli, RunNamesFilesAfterTheScene) {
+  const fs::path scene = write(
+      "tiny.json",
+      R"({"curve": {"box": [100, 100, 300, 250], "grid": [2, 2], "start": [100, 100], "end": [100, 250]},
+    "image": {"width": 400, "height": 300}, "sections": [{"radius": 4}], "output": {"obj": false, "still": {"spp": 1}}})");
+  const Result r = run("-q run " + scene.string() + " -o " + (dir_ / "o").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "o" / "tiny.glb"));
+  EXPECT_TRUE(fs::exists(dir_ / "o" / "tiny.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "o" / "tiny.obj"));
+  EXPECT_EQ(serpentine::decode_png(slurp(dir_ / "o" / "tiny.png"), "tiny.png").width, 400);
+}
+
+TEST_F(Cli, TubesThatWouldFoldStopWithNothingWritten) {
+  const fs::path scene =
+      write("fat.json", R"({"curve": {"box": [200, 200, 1000, 700], "grid": [3, 4], "start": [200, 200],
+    "end": [1000, 700], "depth": {"spacing": "uniform", "change": 20, "offset": 500}}, "sections": [{"radius": 60}]})");
+  const Result r = run("-q run " + scene.string() + " -o " + (dir_ / "never").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(scene.string() + ": sections: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("on_overlap"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "never"));
+}
+
+TEST_F(Cli, TubeWritesTheChosenFormat) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_10_excluded_node.json";
+  ASSERT_EQ(run("-q tube " + sample + " -o " + (dir_ / "t.obj").string()).code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "t.mtl"));
+  ASSERT_EQ(run("-q tube " + sample + " -o " + (dir_ / "t.gltf").string()).code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "t.bin"));
+  EXPECT_EQ(serpentine::read_gltf(dir_ / "t.gltf").parts.size(), 1u);
+  const Result bad = run("tube " + sample + " -o " + (dir_ / "t.stl").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--output: a file ending in .obj, .glb or .gltf expected"), std::string::npos)
+      << bad.err;
+}
+
+TEST_F(Cli, RenderReadsGltfAndChecksItsOptions) {
+  ASSERT_EQ(run("-q tube " + std::string(SERPENTINE_SAMPLES_DIR) + "/fig6_10_excluded_node.json -o " +
+                (dir_ / "m.glb").string())
+                .code,
+            0);
+  const Result r = run("-q render " + (dir_ / "m.glb").string() + " -o " + (dir_ / "m.png").string() +
+                       " --width 160 --spp 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const serpentine::RgbaImage img = serpentine::decode_png(slurp(dir_ / "m.png"), "m.png");
+  EXPECT_EQ(img.width, 160);
+  EXPECT_EQ(img.height, 120);  // the camera's 4:3 aspect
+  const Result transparent = run("-q render " + (dir_ / "m.glb").string() + " -o " +
+                                 (dir_ / "t.png").string() + " --width 64 --spp 1 --background transparent");
+  ASSERT_EQ(transparent.code, 0);
+  EXPECT_EQ(serpentine::decode_png(slurp(dir_ / "t.png"), "t.png").at(0, 0)[3], 0);
+  EXPECT_EQ(
+      run("render " + (dir_ / "m.glb").string() + " -o " + (dir_ / "x.png").string() + " --background pink")
+          .code,
+      2);
+  EXPECT_EQ(run("render " + (dir_ / "m.glb").string() + " -o " + (dir_ / "x.jpg").string()).code, 2);
+  EXPECT_EQ(run("render " + (dir_ / "m.glb").string() + " -o " + (dir_ / "x.png").string() + " --spp 0").code,
+            2);
+  const fs::path junk = write("junk.glb", "this is not a glTF file");
+  const Result j = run("render " + junk.string() + " -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(j.code, 2);
+  EXPECT_EQ(j.err.rfind("serpentine: error: " + junk.string() + ": glTF: ", 0), 0u) << j.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
 TEST_F(Cli, HelpAndVersion) {
   const Result v = run("--version");
   EXPECT_EQ(v.code, 0);
   for (const char* lib : {"OpenVDB", "CGAL", "OpenMesh", "Embree", "tinygltf"})
     EXPECT_NE(v.out.find(lib), std::string::npos) << lib;
-  for (const char* cmd : {"path", "curve"}) {
+  for (const char* cmd : {"path", "curve", "tube", "render", "run", "demo"}) {
     const Result h = run(std::string(cmd) + " --help");
     EXPECT_EQ(h.code, 0);
     EXPECT_NE(h.out.find("Usage: serpentine " + std::string(cmd)), std::string::npos);

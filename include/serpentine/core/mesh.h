@@ -13,10 +13,10 @@ namespace serpentine {
 
 /// An indexed triangle mesh with per-vertex normals and texture coordinates.
 struct TriangleMesh {
-  std::vector<Vec3> positions;                 ///< #V, world units
-  std::vector<Vec3> normals;                   ///< #V unit normals (may be empty)
-  std::vector<Vec2> uvs;                       ///< #V texture coordinates (may be empty)
-  std::vector<std::array<int, 3>> triangles;   ///< #F, counter-clockwise seen from outside
+  std::vector<Vec3> positions;                ///< #V, world units
+  std::vector<Vec3> normals;                  ///< #V unit normals (may be empty)
+  std::vector<Vec2> uvs;                      ///< #V texture coordinates (may be empty)
+  std::vector<std::array<int, 3>> triangles;  ///< #F, counter-clockwise seen from outside
 
   /// Appends `other`, offsetting its indices.
   void append(const TriangleMesh& other);
@@ -38,17 +38,18 @@ struct Material {
 /// Topological facts of a mesh, by welding vertices at equal positions (texture seams and flat-shaded
 /// caps duplicate vertices; welding recovers the surface).
 struct MeshTopology {
-  int vertices = 0;               ///< welded vertex count
+  int vertices = 0;  ///< welded vertex count
   int edges = 0;
   int faces = 0;
-  int boundary_edges = 0;         ///< edges with one triangle
-  int non_manifold_edges = 0;     ///< edges with three or more triangles
-  int inconsistent_edges = 0;     ///< edges whose two triangles traverse it the same way
-  int degenerate_triangles = 0;   ///< zero-area or repeated-vertex triangles
+  int boundary_edges = 0;        ///< edges with one triangle
+  int non_manifold_edges = 0;    ///< edges with three or more triangles
+  int inconsistent_edges = 0;    ///< edges whose two triangles traverse it the same way
+  int degenerate_triangles = 0;  ///< zero-area or repeated-vertex triangles
   int euler_characteristic() const { return vertices - edges + faces; }
   /// Closed, 2-manifold, consistently oriented, with no degenerate triangles.
   bool watertight() const {
-    return boundary_edges == 0 && non_manifold_edges == 0 && inconsistent_edges == 0 && degenerate_triangles == 0;
+    return boundary_edges == 0 && non_manifold_edges == 0 && inconsistent_edges == 0 &&
+           degenerate_triangles == 0;
   }
 };
 

@@ -15,12 +15,12 @@ namespace serpentine {
 
 /// One section of tube: the arc-length interval it covers and its concentric layers.
 struct TubeSection {
-  double s0 = 0, s1 = 1;              ///< arc-length bounds, world units (s0 < s1)
-  std::vector<std::string> names;     ///< #L layer names, outermost first
-  std::vector<double> radii;          ///< #L radii, world units, strictly decreasing, > 0
-  std::vector<Material> materials;    ///< #L
-  double cap_scale = 1.6;             ///< radius of the cap over the tube's radius, >= 1
-  double cap_tilt_deg = 25;           ///< tilt of the cap plane toward the eye, degrees in [0, 90]
+  double s0 = 0, s1 = 1;            ///< arc-length bounds, world units (s0 < s1)
+  std::vector<std::string> names;   ///< #L layer names, outermost first
+  std::vector<double> radii;        ///< #L radii, world units, strictly decreasing, > 0
+  std::vector<Material> materials;  ///< #L
+  double cap_scale = 1.6;           ///< radius of the cap over the tube's radius, >= 1
+  double cap_tilt_deg = 25;         ///< tilt of the cap plane toward the eye, degrees in [0, 90]
 };
 
 /// Tessellation of the tubes.
@@ -38,8 +38,8 @@ struct TubeOptions {
 /// u runs around (0..1), v along arc length in units of the layer's circumference.
 /// @param eye the camera position caps tilt towards
 /// @throw InputError (field `sections`) for inconsistent sections
-std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye, const std::vector<TubeSection>& sections,
-                             const TubeOptions& options = {});
+std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye,
+                             const std::vector<TubeSection>& sections, const TubeOptions& options = {});
 
 /// Where the tubes come too close: to the curve's own bends (radius of curvature) or to another,
 /// non-neighbouring part of the curve.

@@ -17,11 +17,11 @@ class Progress;
 
 /// How a still is rendered.
 struct StillOptions {
-  int width = 0, height = 0;        ///< pixels; 0 takes the assembly's image size
-  int spp = 16;                     ///< samples per pixel, stratified on a ceil(sqrt(spp))^2 grid
-  std::uint32_t seed = 1;           ///< the only source of randomness
+  int width = 0, height = 0;  ///< pixels; 0 takes the assembly's image size
+  int spp = 16;               ///< samples per pixel, stratified on a ceil(sqrt(spp))^2 grid
+  std::uint32_t seed = 1;     ///< the only source of randomness
   std::optional<Color> background = Color{1, 1, 1, 1};  ///< linear; nullopt renders transparent
-  double ambient_occlusion = 1.0;   ///< strength of the AO term in [0, 1]
+  double ambient_occlusion = 1.0;                       ///< strength of the AO term in [0, 1]
 };
 
 /// Counters of one render.

@@ -33,6 +33,7 @@ Assembly read_gltf(const std::filesystem::path& path);
 
 /// read_gltf on bytes already in memory (a .glb, or a .gltf whose buffers are embedded or lie in
 /// `base_dir`). @param source names the bytes in errors
-Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, const std::string& base_dir = "");
+Assembly read_gltf_bytes(const std::string& bytes, const std::string& source,
+                         const std::string& base_dir = "");
 
 }  // namespace serpentine

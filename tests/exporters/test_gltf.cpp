@@ -1,0 +1,128 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Export round trips: glTF/GLB written, read back by tinygltf: same parts, counts, bounds, camera.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "serpentine/core/error.h"
+#include "serpentine/exporters/gltf.h"
+#include "serpentine/exporters/obj.h"
+#include "serpentine/exporters/png.h"
+#include "serpentine/model/assembly.h"
+
+namespace serpentine {
+namespace {
+
+Assembly demo_like() {
+  const Scene s = parse_scene(
+      R"({"curve": {"box": [260, 160, 1020, 800], "grid": [3, 4], "start": [260, 160], "end": [1020, 800],
+      "depth": {"spacing": "uniform", "change": 700, "offset": 130}},
+    "camera": {"position": [30, -20, 800], "look_at": [0, 10, 0], "up": [0.1, 1, 0], "fov_deg": 35},
+    "layers": [{"name": "jacket", "radius": 7.5, "color": "#2f3440"}, {"name": "core", "radius": 3, "metallic": 1}],
+    "sections": [{"length": 1}, {"length": 1}], "tube": {"segments": 16}})",
+      "scene.json");
+  return make_tube_assembly(s, make_scene_curve(s)).assembly;
+}
+
+void expect_same(const Assembly& a, const Assembly& back) {
+  ASSERT_EQ(back.parts.size(), a.parts.size());
+  for (std::size_t i = 0; i < a.parts.size(); ++i) {
+    const TriangleMesh &m = a.parts[i].mesh, &r = back.parts[i].mesh;
+    EXPECT_EQ(back.parts[i].name, a.parts[i].name);
+    EXPECT_EQ(r.positions.size(), m.positions.size());
+    EXPECT_EQ(r.triangles.size(), m.triangles.size());
+    EXPECT_EQ(r.normals.size(), m.normals.size());
+    EXPECT_EQ(r.uvs.size(), m.uvs.size());
+    const auto [lo, hi] = bounds(m);
+    const auto [rlo, rhi] = bounds(r);
+    EXPECT_LT((rlo - lo * 0.001).norm(), 1e-6);  // millimetres to metres, float precision
+    EXPECT_LT((rhi - hi * 0.001).norm(), 1e-6);
+    EXPECT_EQ(r.triangles, m.triangles);
+    EXPECT_NEAR(back.parts[i].material.base_color.r, a.parts[i].material.base_color.r, 1e-6);
+    EXPECT_EQ(back.parts[i].material.metallic, a.parts[i].material.metallic);
+  }
+  ASSERT_EQ(back.lines.size(), a.lines.size());
+  EXPECT_EQ(back.lines[0].points.size(), a.lines[0].points.size());
+  // The camera comes back in metres, looking the same way.
+  EXPECT_LT((back.camera.position - a.camera.position * 0.001).norm(), 1e-9);
+  EXPECT_NEAR(back.camera.forward().dot(a.camera.forward()), 1, 1e-9);
+  EXPECT_NEAR(back.camera.true_up().dot(a.camera.true_up()), 1, 1e-9);
+  EXPECT_NEAR(back.camera.fov_deg, a.camera.fov_deg, 1e-9);
+  EXPECT_EQ(back.image.width, 1280);
+}
+
+TEST(Gltf, GlbRoundTrip) {
+  const Assembly a = demo_like();
+  const std::string glb = write_glb(a);
+  EXPECT_EQ(glb.compare(0, 4, "glTF"), 0);
+  expect_same(a, read_gltf_bytes(glb, "x.glb"));
+  EXPECT_EQ(write_glb(a), glb) << "export must be deterministic";
+}
+
+TEST(Gltf, GltfWithExternalBinRoundTrip) {
+  const Assembly a = demo_like();
+  const GltfFiles g = write_gltf(a, "model.bin");
+  const auto doc = nlohmann::json::parse(g.json);
+  EXPECT_EQ(doc["buffers"][0]["uri"], "model.bin");
+  EXPECT_EQ(doc["buffers"][0]["byteLength"], g.bin.size());
+  EXPECT_EQ(doc["asset"]["version"], "2.0");
+  EXPECT_EQ(doc["cameras"][0]["type"], "perspective");
+  const auto dir = std::filesystem::temp_directory_path() / ("serpentine_gltf_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "model.gltf") << g.json;
+  std::ofstream(dir / "model.bin", std::ios::binary) << g.bin;
+  expect_same(a, read_gltf(dir / "model.gltf"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Gltf, ReadingBadFilesNamesTheFile) {
+  try {
+    read_gltf_bytes("{\"asset\": {\"version\": \"2.0\"}, \"scenes\": [{\"nodes\": []}]}", "empty.gltf");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "empty.gltf");
+    EXPECT_EQ(e.field(), "glTF");
+  }
+  EXPECT_THROW(read_gltf_bytes("glTF\x02\0\0\0garbage", "broken.glb"), InputError);
+  EXPECT_THROW(read_gltf_bytes("not json at all", "text.gltf"), InputError);
+}
+
+TEST(Obj, PartsBecomeObjectsWithTheirCounts) {
+  const Assembly a = demo_like();
+  const ObjFiles f = write_obj(a, "m.mtl");
+  std::istringstream in(f.obj);
+  std::string line;
+  std::size_t v = 0, vt = 0, vn = 0, faces = 0, objects = 0, lines = 0;
+  while (std::getline(in, line)) {
+    const std::string tag = line.substr(0, line.find(' '));
+    v += tag == "v", vt += tag == "vt", vn += tag == "vn", faces += tag == "f", objects += tag == "o",
+        lines += tag == "l";
+  }
+  std::size_t line_points = 0;
+  for (const Line& l : a.lines) line_points += l.points.size();
+  EXPECT_EQ(v, a.vertex_count() + line_points);
+  EXPECT_EQ(faces, a.triangle_count());
+  EXPECT_EQ(vt, a.vertex_count());
+  EXPECT_EQ(vn, a.vertex_count());
+  EXPECT_EQ(objects, a.parts.size() + a.lines.size());
+  EXPECT_EQ(lines, a.lines.size());
+  EXPECT_NE(f.obj.find("mtllib m.mtl"), std::string::npos);
+  EXPECT_NE(f.mtl.find("newmtl jacket"), std::string::npos);
+  EXPECT_NE(f.mtl.find("Pm 1.0000"), std::string::npos);
+}
+
+TEST(Png, RoundTrip) {
+  RgbaImage img;
+  img.width = 3, img.height = 2;
+  for (int i = 0; i < 24; ++i) img.pixels.push_back(std::uint8_t(i * 10));
+  const RgbaImage back = decode_png(encode_png(img), "x.png");
+  EXPECT_EQ(back.width, 3);
+  EXPECT_EQ(back.pixels, img.pixels);
+  EXPECT_THROW(decode_png("nope", "x.png"), InputError);
+}
+
+}  // namespace
+}  // namespace serpentine

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Every glTF/GLB the program writes passes the Khronos glTF validator with 0 errors and 0 warnings:
+# the demo, a plain-tube scene through `run`, and `tube` straight to .gltf and .glb.
+# Usage: validate_outputs.sh SERPENTINE_BINARY WORK_DIR
+set -euo pipefail
+bin="$1"
+work="$2"
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+samples="$here/../../samples"
+if [[ ! -f "$here/node_modules/gltf-validator/package.json" ]]; then
+  echo "gltf-validator is not installed: run bash cmake/setup.sh" >&2
+  exit 1
+fi
+rm -rf "$work"
+mkdir -p "$work"
+"$bin" -q demo -o "$work/demo"
+"$bin" -q run "$samples/fig6_1_four_sections.json" -o "$work/run"
+"$bin" -q tube "$samples/fig6_5_moved_nodes.json" -o "$work/tube/moved.gltf"
+"$bin" -q tube "$samples/fig6_10_excluded_node.json" -o "$work/tube/excluded.glb"
+mapfile -t files < <(find "$work" -name '*.gltf' -o -name '*.glb' | sort)
+echo "validating ${#files[@]} files"
+node "$here/validate_gltf.mjs" "${files[@]}"
