@@ -27,8 +27,8 @@ configure_and_build() { # dir, extra cmake args...
 case "$what" in
 demo)
   configure_and_build build -DSERPENTINE_TESTS=OFF
-  ./build/src/cli/serpentine curve samples/fig6_1_four_sections.json -o out/demo
-  echo "demo: wrote out/demo/curve.json, out/demo/curve.obj, out/demo/path.svg" >&2
+  ./build/src/cli/serpentine demo -o out/demo
+  echo "demo: wrote out/demo/demo.gltf (+ .bin), demo.glb, demo.obj (+ .mtl), demo.png, path.svg, report.json" >&2
   ;;
 test)
   configure_and_build build -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=ON

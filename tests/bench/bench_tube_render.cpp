@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Tube generation (triangles per second) and Embree stills (rays per second, seconds per still):
+// the 1280x960 demo still at 16 spp, and the same cable tessellated to about a million triangles.
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "serpentine/exporters/gltf.h"
+#include "serpentine/model/assembly.h"
+#include "serpentine/render/still.h"
+
+namespace {
+
+using namespace serpentine;
+
+Scene demo_scene(int segments) {
+  std::ifstream in(std::string(SERPENTINE_SAMPLES_DIR) + "/demo_coax.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  Scene s = parse_scene(text.str(), "demo_coax.json");
+  s.tube.segments = segments;
+  return s;
+}
+
+void BM_TubeGeneration(benchmark::State& state) {
+  const Scene s = demo_scene(int(state.range(0)));
+  const SnakingCurve curve = make_scene_curve(s);
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    const TubeAssembly t = make_tube_assembly(s, curve);
+    triangles = t.assembly.triangle_count();
+    benchmark::DoNotOptimize(triangles);
+  }
+  state.counters["triangles"] = double(triangles);
+  state.counters["triangles_per_s"] = benchmark::Counter(double(triangles), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_TubeGeneration)->Arg(64)->Arg(384)->Unit(benchmark::kMillisecond);
+
+void BM_Still(benchmark::State& state) {
+  const Scene s = demo_scene(int(state.range(0)));
+  const Assembly a = read_gltf_bytes(write_glb(make_tube_assembly(s, make_scene_curve(s)).assembly), "demo.glb");
+  StillOptions o;
+  o.width = 1280, o.height = 960, o.spp = 16;
+  StillStats stats;
+  for (auto _ : state) benchmark::DoNotOptimize(render_still(a, o, &stats).pixels.data());
+  state.counters["triangles"] = double(stats.triangles);
+  state.counters["rays"] = double(stats.rays);
+  state.counters["Mrays_per_s"] = double(stats.rays) / stats.seconds / 1e6;
+  state.counters["seconds"] = stats.seconds;
+}
+BENCHMARK(BM_Still)->Arg(64)->Arg(384)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
