@@ -33,13 +33,15 @@ void BM_TubeGeneration(benchmark::State& state) {
     benchmark::DoNotOptimize(triangles);
   }
   state.counters["triangles"] = double(triangles);
-  state.counters["triangles_per_s"] = benchmark::Counter(double(triangles), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["triangles_per_s"] =
+      benchmark::Counter(double(triangles), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_TubeGeneration)->Arg(64)->Arg(384)->Unit(benchmark::kMillisecond);
 
 void BM_Still(benchmark::State& state) {
   const Scene s = demo_scene(int(state.range(0)));
-  const Assembly a = read_gltf_bytes(write_glb(make_tube_assembly(s, make_scene_curve(s)).assembly), "demo.glb");
+  const Assembly a =
+      read_gltf_bytes(write_glb(make_tube_assembly(s, make_scene_curve(s)).assembly), "demo.glb");
   StillOptions o;
   o.width = 1280, o.height = 960, o.spp = 16;
   StillStats stats;
