@@ -12,7 +12,9 @@ json arr(const Vec2& v) { return json::array({v.x(), v.y()}); }
 json arr(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 json arr(const Cell& c) { return json::array({c.row, c.col}); }
 
-json metrics_json(const CurveMetrics& m) {
+}  // namespace
+
+json curve_metrics_json(const CurveMetrics& m) {
   return {
       {"snaking", {{"switchbacks", m.switchbacks}, {"sweep_axis", m.sweep_axis}, {"snakes", m.snakes}}},
       {"sweep",
@@ -29,7 +31,6 @@ json metrics_json(const CurveMetrics& m) {
       {"max_reprojection_error_px", m.max_reprojection_error_px},
   };
 }
-}  // namespace
 
 std::string curve_json(const SnakingCurve& c, const CurveMetrics& m, const Camera& camera,
                        const ImageSize& image) {
@@ -55,7 +56,7 @@ std::string curve_json(const SnakingCurve& c, const CurveMetrics& m, const Camer
         {"knots", c.nurbs.knots},
         {"control_node", c.control_node}}},
       {"sections", sections},
-      {"metrics", metrics_json(m)},
+      {"metrics", curve_metrics_json(m)},
       {"grid",
        {{"rows", c.grid.rows},
         {"cols", c.grid.cols},

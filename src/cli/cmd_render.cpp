@@ -24,15 +24,11 @@ struct RenderOptionsCli {
 
 std::optional<Color> parse_background(const std::string& text) {
   if (text == "transparent") return std::nullopt;
-  if (text.size() != 7 || text[0] != '#' ||
-      text.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
+  const auto c = parse_hex_color(text);
+  if (!c)
     throw InputError("command line", "--background",
                      "\"#rrggbb\" or \"transparent\" expected, got '" + text + "'");
-  auto channel = [&](int i) {
-    const double v = std::stoi(text.substr(std::size_t(1 + 2 * i), 2), nullptr, 16) / 255.0;
-    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-  };
-  return Color{channel(0), channel(1), channel(2), 1};
+  return c;
 }
 
 void run_render(const RenderOptionsCli& o) {

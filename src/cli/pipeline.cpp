@@ -101,7 +101,6 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   nlohmann::json files = nlohmann::json::array();
   for (const auto& p : out.paths()) files.push_back(p.filename().string());
   files.push_back("report.json");
-  const CurveMetrics& m = metrics;
   nlohmann::json report = {
       {"scene", scene.source},
       {"curve",
@@ -109,18 +108,8 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
         {"path_nodes", curve.path.nodes.size()},
         {"total_turn_deg", rad_to_deg(curve.path.total_turn_rad)},
         {"optimal", curve.path.optimal},
-        {"length", m.length},
-        {"metrics",
-         {{"snaking", {{"switchbacks", m.switchbacks}, {"sweep_axis", m.sweep_axis}, {"snakes", m.snakes}}},
-          {"sweep",
-           {{"cells_visited", m.cells_visited},
-            {"cells_crossed", m.cells_crossed},
-            {"box_covered", m.box_covered}}},
-          {"orientation",
-           {{"toward_viewer", m.toward_viewer},
-            {"cap_view_angle_deg", m.cap_view_angle_deg},
-            {"caps_facing_camera", m.caps_facing_camera}}},
-          {"min_radius_of_curvature", m.min_radius_of_curvature}}}}},
+        {"length", metrics.length},
+        {"metrics", curve_metrics_json(metrics)}}},
       {"tube",
        {{"clearance",
          {{"clear", tubes.clearance.clear()},

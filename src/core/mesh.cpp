@@ -9,6 +9,17 @@
 
 namespace serpentine {
 
+std::optional<Color> parse_hex_color(const std::string& text) {
+  if (text.size() != 7 || text[0] != '#' ||
+      text.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
+    return std::nullopt;
+  auto channel = [&](std::size_t i) {
+    const double v = std::stoi(text.substr(1 + 2 * i, 2), nullptr, 16) / 255.0;
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);  // sRGB to linear
+  };
+  return Color{channel(0), channel(1), channel(2), 1};
+}
+
 void TriangleMesh::append(const TriangleMesh& other) {
   const int base = int(positions.size());
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());

@@ -114,16 +114,9 @@ CurveParams read_curve(const JsonField& f) {
 Color read_color(const JsonField& f) {
   Color c;
   if (f.json().is_string()) {
-    const std::string hex = f.json().get<std::string>();
-    if (hex.size() != 7 || hex[0] != '#' ||
-        hex.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
-      f.fail("\"#rrggbb\" or [r, g, b] expected");
-    auto channel = [&](int i) {
-      const double v = std::stoi(hex.substr(std::size_t(1 + 2 * i), 2), nullptr, 16) / 255.0;
-      return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);  // sRGB to linear
-    };
-    c.r = channel(0), c.g = channel(1), c.b = channel(2);
-    return c;
+    const auto hex = parse_hex_color(f.json().get<std::string>());
+    if (!hex) f.fail("\"#rrggbb\" or [r, g, b] expected");
+    return *hex;
   }
   f.array(3, 3);
   c.r = f[0].number(0, 1), c.g = f[1].number(0, 1), c.b = f[2].number(0, 1);

@@ -4,6 +4,7 @@
 /// The triangle mesh that crosses stages, and the checks every generated mesh must pass.
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct TriangleMesh {
 struct Color {
   double r = 0.8, g = 0.8, b = 0.8, a = 1.0;
 };
+
+/// "#rrggbb" (sRGB, as colour pickers show it) as a linear colour; nullopt when `text` is not of that form.
+std::optional<Color> parse_hex_color(const std::string& text);
 
 /// PBR metallic-roughness material (glTF's core model).
 struct Material {

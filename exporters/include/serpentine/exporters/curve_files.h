@@ -3,6 +3,7 @@
 /// @file
 /// The files of `serpentine curve`: curve.json (SPEC section 7), curve.obj and path.svg.
 
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "serpentine/curve/metrics.h"
@@ -14,6 +15,9 @@ namespace serpentine {
 /// plus `grid`, `depths`, `camera` and `image`. Deterministic text.
 std::string curve_json(const SnakingCurve& curve, const CurveMetrics& metrics, const Camera& camera,
                        const ImageSize& image);
+
+/// The `metrics` object of curve.json and report.json: the three criteria and the geometry checks.
+nlohmann::json curve_metrics_json(const CurveMetrics& metrics);
 
 /// curve.obj: the evaluated curve as one OBJ line element of `samples` vertices (equal arc-length
 /// steps, world units) in object `snaking_curve`, and the control polygon in object `control_polygon`.
