@@ -14,7 +14,8 @@ function(serpentine_test name)
 endfunction()
 
 serpentine_test(test_curve LABEL unit
-  SOURCES curve/test_path.cpp curve/test_nurbs.cpp curve/test_depth_frames.cpp curve/test_snaking_curve.cpp
+  SOURCES curve/test_path.cpp curve/test_path_scale.cpp curve/reference_path_solver.cpp curve/test_nurbs.cpp
+          curve/test_depth_frames.cpp curve/test_snaking_curve.cpp
   LIBS serpentine_curve)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp

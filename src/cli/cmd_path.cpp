@@ -18,6 +18,7 @@ struct PathOptionsCli {
   std::string grid, start, end, box;
   std::vector<std::string> exclude;
   bool json = false;
+  double time_limit = 0;
 };
 
 /// The path drawn as the grid with each node's position in the order ('x' for excluded nodes).
@@ -42,7 +43,9 @@ void run_path(const PathOptionsCli& o) {
   try {
     exclude_cells(grid, excluded);
     Progress progress("path", std::size_t(grid.size()));
-    p = min_turn_path(grid, parse_cell(o.start, "--start"), parse_cell(o.end, "--end"), {}, &progress);
+    PathOptions options;
+    options.time_limit_s = o.time_limit;
+    p = min_turn_path(grid, parse_cell(o.start, "--start"), parse_cell(o.end, "--end"), options, &progress);
   } catch (const InfeasibleError& e) {
     throw InfeasibleError("command line",
                           "--" + (e.field().rfind("exclude", 0) == 0 ? std::string("exclude") : e.field()),
@@ -57,12 +60,17 @@ void run_path(const PathOptionsCli& o) {
   if (o.json) {
     nlohmann::json nodes = nlohmann::json::array();
     for (const Cell& c : p.nodes) nodes.push_back({c.row, c.col});
-    std::cout << nlohmann::json{{"nodes", nodes}, {"total_turn_deg", turn_deg}, {"optimal", p.optimal}}.dump()
-              << "\n";
+    const nlohmann::json out{{"nodes", nodes},       {"total_turn_deg", turn_deg},
+                             {"optimal", p.optimal}, {"lower_bound_deg", rad_to_deg(p.lower_bound_rad)},
+                             {"method", p.method},   {"states", p.states}};
+    std::cout << out.dump() << "\n";
     return;
   }
+  const std::string proof =
+      p.optimal ? "optimal, by " + p.method
+                : fmt::format("not proven optimal: lower bound {:.3f} deg", rad_to_deg(p.lower_bound_rad));
   std::cout << fmt::format("{}x{} grid, {} nodes, total turn {:.3f} deg ({}), {} states\n", rows, cols,
-                           p.nodes.size(), turn_deg, p.optimal ? "optimal" : "not proven optimal", p.states)
+                           p.nodes.size(), turn_deg, proof, p.states)
             << draw_order(grid, p.nodes);
 }
 
@@ -76,11 +84,15 @@ CommandSpec path_command() {
             "Finds the Hamiltonian path from --start to --end through every non-excluded node of an "
             "8-connected "
             "grid with the least total turning angle, never using both diagonals of one square (thesis "
-            "section 3.2). The solver is exact: a frontier dynamic program over the grid's narrower side "
-            "(at most 9 nodes). Rows and columns count from 0 at the top left. Prints the node order as a "
-            "grid, or with --json one object {\"nodes\": [[r,c],...], \"total_turn_deg\": X, \"optimal\": "
-            "true}. "
-            "An infeasible request exits with code 2 and says why.");
+            "section "
+            "3.2), by a frontier dynamic program over the grid's narrower side (at most 9 nodes). A "
+            "relaxation "
+            "of the same program (path plus cycles) bounds the optimum from below and a beam search finds a "
+            "path; when they meet the path is proven optimal, otherwise the full exact search decides. Past "
+            "--time-limit it answers with the best path found and the proven lower bound. Rows and columns "
+            "count from 0 at the top left. Prints the node order as a grid, or with --json one object "
+            "{\"nodes\": [[r,c],...], \"total_turn_deg\": X, \"optimal\": true, \"lower_bound_deg\": L, "
+            "\"method\": M, \"states\": N}. An infeasible request exits with code 2 and says why.");
         sub.add_option("--grid", o->grid, "grid size ROWSxCOLS, e.g. 3x4")->required()->type_name("RxC");
         sub.add_option("--start", o->start, "start node ROW,COL")->required()->type_name("R,C");
         sub.add_option("--end", o->end, "end node ROW,COL")->required()->type_name("R,C");
@@ -89,6 +101,12 @@ CommandSpec path_command() {
                        "bounding area X0,Y0,X1,Y1 in pixels; turning angles use the real node positions of "
                        "non-square cells (default: 100-pixel square cells)")
             ->type_name("X0,Y0,X1,Y1");
+        sub.add_option(
+               "--time-limit", o->time_limit,
+               "seconds the exact search may take; past it, the best path found and a proven lower bound "
+               "(0: no limit)")
+            ->check(CLI::Range(0.0, 1e6))
+            ->type_name("SECONDS");
         sub.add_flag("--json", o->json, "print one JSON object instead of the drawing");
         return [o] { run_path(*o); };
       }};

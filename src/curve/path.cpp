@@ -1,5 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The exact minimum-turn Hamiltonian path: a frontier dynamic program (see path.h).
+// The minimum-turn Hamiltonian path: a frontier dynamic program (see path.h), exact, with two
+// variants of the same program for the anytime answer: a beam (the best K states per node: a
+// feasible path, hence an upper bound) and a relaxation (fragment labels collapsed to "occupied":
+// cycles allowed, hence a lower bound).
 //
 // Nodes are processed in row-major order on a grid at most 9 columns wide (the caller's grid is
 // transposed when it is wider than tall). Before node (r, c) is processed, the frontier holds:
@@ -11,10 +14,13 @@
 // Every fragment that does not end in s or t has exactly two frontier ends with the same label.
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
 #include <string>
-#include <unordered_map>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/progress.h"
@@ -23,66 +29,213 @@
 namespace serpentine {
 namespace {
 
-__extension__ typedef unsigned __int128 Key;
-constexpr unsigned kTerminal = 15;
-constexpr int kMaxWidth = 9;  // 3*9+2 = 29 slots of 4 bits, bit 127 is the "done" flag
-constexpr int kDoneBit = 127;
+constexpr std::uint8_t kTerminal = 15;
+constexpr int kMaxWidth = 9;  // 3*9+2 = 29 slots of 4 bits; the top bit of the key is "done"
 
-unsigned get(Key k, int slot) { return unsigned(k >> (4 * slot)) & 15u; }
-Key put(Key k, int slot, unsigned v) {
-  k &= ~(Key(15) << (4 * slot));
-  return k | (Key(v) << (4 * slot));
+/// A frontier state packed into 128 bits: slots 0..15 in `lo`, 16..28 in `hi`, done in hi's top bit.
+struct Key {
+  std::uint64_t lo = 0, hi = 0;
+  bool operator==(const Key& o) const { return lo == o.lo && hi == o.hi; }
+  bool done() const { return hi >> 63; }
+};
+
+using Slots = std::array<std::uint8_t, 32>;
+
+Key encode(const Slots& a, int n, bool done) {
+  Key k;
+  for (int i = 0; i < n && i < 16; ++i) k.lo |= std::uint64_t(a[std::size_t(i)]) << (4 * i);
+  for (int i = 16; i < n; ++i) k.hi |= std::uint64_t(a[std::size_t(i)]) << (4 * (i - 16));
+  if (done) k.hi |= std::uint64_t(1) << 63;
+  return k;
 }
-bool is_done(Key k) { return (k >> kDoneBit) & 1; }
 
-struct KeyHash {
-  std::size_t operator()(Key k) const {
-    auto mix = [](std::uint64_t x) {  // splitmix64 finaliser
-      x ^= x >> 30, x *= 0xbf58476d1ce4e5b9ULL, x ^= x >> 27, x *= 0x94d049bb133111ebULL;
-      return x ^ (x >> 31);
-    };
-    return std::size_t(mix(std::uint64_t(k)) ^ (mix(std::uint64_t(k >> 64)) * 0x9e3779b97f4a7c15ULL));
-  }
-};
+void decode(const Key& k, int n, Slots& a) {
+  for (int i = 0; i < n && i < 16; ++i) a[std::size_t(i)] = std::uint8_t((k.lo >> (4 * i)) & 15);
+  for (int i = 16; i < n; ++i) a[std::size_t(i)] = std::uint8_t((k.hi >> (4 * (i - 16))) & 15);
+}
 
-/// One frontier state after a node: its key, best cost, the state it came from, and the node's
-/// outgoing edges (bit 0 E, 1 SE, 2 S, 3 SW).
-struct Entry {
-  Key key;
-  double cost;
-  std::uint32_t parent;
-  std::uint8_t out;
-};
+std::uint64_t hash_key(const Key& k) {
+  auto mix = [](std::uint64_t x) {  // splitmix64 finaliser
+    x ^= x >> 30, x *= 0xbf58476d1ce4e5b9ULL, x ^= x >> 27, x *= 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+  };
+  return mix(k.lo ^ mix(k.hi + 0x9e3779b97f4a7c15ULL));
+}
 
-// Outgoing candidates of a node, in bit order: direction index (grid.h) and row/col step.
-constexpr std::array<int, 4> kOutDir{0, 1, 2, 3};  // E, SE, S, SW
-
-class FrontierSolver {
+/// The live layer: keys and costs of the states after the current node, deduplicated by an
+/// open-addressing table of 8-byte buckets (an index and 32 bits of the hash, so that a probe
+/// that misses never touches the key array: the layers of wide grids do not fit in cache, and the
+/// probes dominate the run time).
+class Layer {
  public:
-  FrontierSolver(const Grid& g, int s, int t, const PathOptions& options, Progress* progress)
-      : g_(g), s_(s), t_(t), options_(options), progress_(progress), W_(g.cols) {
+  void clear(std::size_t expected) {
+    keys.clear(), costs.clear(), parents.clear(), outs.clear();
+    std::size_t cap = 16;
+    while (cap < 2 * expected) cap *= 2;
+    table_.assign(cap, Bucket{});
+    mask_ = cap - 1;
+    keys.reserve(expected), costs.reserve(expected), parents.reserve(expected), outs.reserve(expected);
+  }
+  /// Keeps (key, cost) if it is new or cheaper than the state already there.
+  void offer(const Key& k, double cost, std::uint32_t parent, std::uint8_t out) {
+    if (2 * (keys.size() + 1) > table_.size()) grow();
+    const std::uint64_t hash = hash_key(k);
+    const auto tag = std::uint32_t(hash >> 32);
+    std::size_t h = std::size_t(hash) & mask_;
+    while (table_[h].index) {
+      const Bucket& b = table_[h];
+      if (b.tag == tag && keys[b.index - 1] == k) {
+        const std::uint32_t i = b.index - 1;
+        if (cost < costs[i]) costs[i] = cost, parents[i] = parent, outs[i] = out;
+        return;
+      }
+      h = (h + 1) & mask_;
+    }
+    table_[h] = {std::uint32_t(keys.size() + 1), tag};
+    keys.push_back(k), costs.push_back(cost), parents.push_back(parent), outs.push_back(out);
+  }
+  /// Keeps the `width` cheapest states (ties broken by key, so the result is deterministic).
+  void keep_best(std::size_t width) {
+    if (keys.size() <= width) return;
+    std::vector<std::uint32_t> order(keys.size());
+    for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(width), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) {
+                       if (costs[a] != costs[b]) return costs[a] < costs[b];
+                       return keys[a].hi != keys[b].hi ? keys[a].hi < keys[b].hi : keys[a].lo < keys[b].lo;
+                     });
+    order.resize(width);
+    std::sort(order.begin(), order.end());
+    Layer kept;
+    kept.clear(width);
+    for (std::uint32_t i : order) kept.offer(keys[i], costs[i], parents[i], outs[i]);
+    *this = std::move(kept);
+  }
+  std::size_t size() const { return keys.size(); }
+  /// The cost of state `k`, or infinity when the layer does not hold it.
+  double find(const Key& k) const {
+    const std::uint64_t hash = hash_key(k);
+    const auto tag = std::uint32_t(hash >> 32);
+    for (std::size_t h = std::size_t(hash) & mask_; table_[h].index; h = (h + 1) & mask_)
+      if (table_[h].tag == tag && keys[table_[h].index - 1] == k) return costs[table_[h].index - 1];
+    return std::numeric_limits<double>::infinity();
+  }
+  /// Drops what only path recovery needs.
+  void drop_back_pointers() {
+    parents = {};
+    outs = {};
+  }
+
+  std::vector<Key> keys;
+  std::vector<double> costs;
+  std::vector<std::uint32_t> parents;
+  std::vector<std::uint8_t> outs;  ///< the node's outgoing edges: bit 0 E, 1 SE, 2 S, 3 SW
+
+ private:
+  struct Bucket {
+    std::uint32_t index = 0;  ///< 1 + position in the vectors; 0 = empty
+    std::uint32_t tag = 0;    ///< the hash's upper half
+  };
+  void grow() {
+    table_.assign(table_.size() * 2, Bucket{});
+    mask_ = table_.size() - 1;
+    for (std::uint32_t i = 0; i < keys.size(); ++i) {
+      const std::uint64_t hash = hash_key(keys[i]);
+      std::size_t h = std::size_t(hash) & mask_;
+      while (table_[h].index) h = (h + 1) & mask_;
+      table_[h] = {i + 1, std::uint32_t(hash >> 32)};
+    }
+  }
+  std::vector<Bucket> table_;
+  std::size_t mask_ = 0;
+};
+
+enum class Mode { exact, beam, relaxed };
+
+struct TimeLimitReached {};
+struct StateLimitReached {};
+
+/// What one run of the program found.
+struct Outcome {
+  std::vector<int> ids;  ///< the path (exact and beam), empty when none was found
+  double cost = 0;
+  bool found = false;
+  std::size_t states = 0, peak = 0;
+};
+
+constexpr std::array<int, 4> kOutDir{0, 1, 2, 3};  // E, SE, S, SW (grid.h direction indices)
+
+class FrontierDP {
+ public:
+  FrontierDP(const Grid& g, int s, int t, Mode mode, std::size_t beam_width, std::size_t max_states,
+             std::chrono::steady_clock::time_point deadline, bool has_deadline, Progress* progress)
+      : g_(g),
+        s_(s),
+        t_(t),
+        mode_(mode),
+        beam_width_(beam_width),
+        max_states_(max_states),
+        deadline_(deadline),
+        has_deadline_(has_deadline),
+        progress_(progress),
+        W_(g.cols),
+        n_(3 * g.cols + 2) {
     last_included_ = -1;
     for (int id = 0; id < g.size(); ++id)
       if (!g.excluded[std::size_t(id)]) last_included_ = id;
-    precompute_turns();
+    precompute();
   }
 
-  /// Runs the DP; returns the path's node ids, or an empty vector when none exists.
-  std::vector<int> solve(double& cost, std::size_t& states, std::size_t& peak) {
-    layers_.assign(1, {Entry{0, 0.0, 0, 0}});
+  /// States costing more than `bound` (a known path's cost) are dropped: they cannot lead to a
+  /// better path, since turning angles are never negative.
+  void prune_above(double bound) { prune_above_ = bound + 1e-9; }
+
+  /// Keeps every layer (for the cost-to-go table of a reversed relaxation).
+  void keep_layers() { keep_layers_ = true; }
+  std::vector<Layer>& kept_layers() { return kept_; }
+  /// Prunes with `h`: a lower bound on the cost of completing a state after node v.
+  void use_cost_to_go(const class CostToGo* h) { cost_to_go_ = h; }
+
+  Outcome run() {
+    Outcome out;
+    // The live layer; with keep_layers() every layer stays in kept_ and `layer` refers to the last.
+    Layer own;
+    own.clear(1);
+    own.offer(Key{}, 0.0, 0, 0);
+    if (keep_layers_) kept_.reserve(std::size_t(g_.size()));
+    const Layer* live = &own;
     for (int v = 0; v < g_.size(); ++v) {
-      layers_.push_back(step(v));
-      states += layers_.back().size();
-      peak = std::max(peak, layers_.back().size());
-      if (progress_) progress_->update(std::size_t(v + 1));
-      if (layers_.back().empty()) return {};
-    }
-    for (const Entry& e : layers_.back())
-      if (is_done(e.key)) {
-        cost = e.cost;
-        return recover(e);
+      Layer next;
+      next.clear(live->size());
+      step(v, *live, next);
+      if (mode_ == Mode::beam) next.keep_best(beam_width_);
+      out.states += next.size();
+      out.peak = std::max(out.peak, next.size());
+      if (mode_ != Mode::relaxed) {
+        back_parents_.push_back(std::move(next.parents));
+        back_outs_.push_back(std::move(next.outs));
       }
-    return {};
+      if (keep_layers_) {
+        next.drop_back_pointers();
+        kept_.push_back(std::move(next));
+        live = &kept_.back();
+      } else {
+        own = std::move(next);
+        live = &own;
+      }
+      if (progress_) progress_->update(std::size_t(v + 1));
+      if (live->size() == 0) return out;
+    }
+    const Layer& layer = *live;
+    for (std::uint32_t i = 0; i < layer.size(); ++i) {
+      const bool accept = mode_ == Mode::relaxed ? (layer.keys[i] == Key{}) : layer.keys[i].done();
+      if (!accept) continue;
+      out.found = true;
+      out.cost = layer.costs[i];
+      if (mode_ != Mode::relaxed) out.ids = recover(i);
+      break;
+    }
+    return out;
   }
 
  private:
@@ -91,94 +244,100 @@ class FrontierSolver {
   int hold() const { return 3 * W_ + 1; }
   int degree(int id) const { return g_.excluded[std::size_t(id)] ? 0 : (id == s_ || id == t_) ? 1 : 2; }
 
-  void precompute_turns() {
+  void precompute() {
     turn_.assign(std::size_t(g_.size()), {});
+    masks_.assign(std::size_t(g_.size()), {});
     for (int id = 0; id < g_.size(); ++id) {
       const Cell c = g_.cell(id);
       for (int a = 0; a < 8; ++a)
         for (int b = 0; b < 8; ++b) {
-          const Cell na{c.row + kDirections[a].row, c.col + kDirections[a].col};
-          const Cell nb{c.row + kDirections[b].row, c.col + kDirections[b].col};
+          const Cell na{c.row + kDirections[std::size_t(a)].row, c.col + kDirections[std::size_t(a)].col};
+          const Cell nb{c.row + kDirections[std::size_t(b)].row, c.col + kDirections[std::size_t(b)].col};
           if (a == b || !g_.inside(na) || !g_.inside(nb)) continue;
           turn_[std::size_t(id)][std::size_t(a * 8 + b)] =
               turn_angle(g_.position[std::size_t(g_.id(na))], g_.position[std::size_t(id)],
                          g_.position[std::size_t(g_.id(nb))]);
         }
-    }
-  }
-
-  int pending_into(Key k, int col) const {
-    return (get(k, slot(col, 0)) != 0) + (get(k, slot(col, 1)) != 0) + (get(k, slot(col, 2)) != 0);
-  }
-
-  /// Relabels the fragment labels 1..14 in order of first appearance.
-  Key canonical(Key k) const {
-    std::array<unsigned, 16> map{};
-    unsigned next = 1;
-    for (int i = 0; i <= hold(); ++i) {
-      const unsigned v = get(k, i);
-      if (v == 0 || v == kTerminal) continue;
-      if (!map[v]) map[v] = next++;
-      k = put(k, i, map[v]);
-    }
-    return k;
-  }
-
-  static Key replace_label(Key k, int slots, unsigned from, unsigned to) {
-    for (int i = 0; i < slots; ++i)
-      if (get(k, i) == from) k = put(k, i, to);
-    return k;
-  }
-
-  unsigned fresh_label(Key k) const {
-    unsigned m = 0;
-    for (int i = 0; i <= hold(); ++i)
-      if (get(k, i) != kTerminal) m = std::max(m, get(k, i));
-    if (m + 1 >= kTerminal) throw InputError("", "grid", "too many path fragments for the exact solver");
-    return m + 1;
-  }
-
-  std::vector<Entry> step(int v) {
-    const Cell cv = g_.cell(v);
-    const int r = cv.row, c = cv.col;
-    const std::vector<Entry>& prev = layers_.back();
-    std::vector<Entry> next;
-    std::unordered_map<Key, std::uint32_t, KeyHash> index;
-    index.reserve(prev.size() * 2);
-    auto emit = [&](Key k, double cost, std::uint32_t parent, std::uint8_t out) {
-      auto [it, fresh] = index.emplace(k, std::uint32_t(next.size()));
-      if (fresh) {
-        next.push_back({k, cost, parent, out});
-        if (next.size() > options_.max_states_per_node)
-          throw InputError("", "grid", "too large for the exact solver (state limit reached)");
-      } else if (cost < next[it->second].cost) {
-        next[it->second] = {k, cost, parent, out};
-      }
-    };
-
-    const int deg = degree(v);
-    for (std::uint32_t i = 0; i < prev.size(); ++i) {
-      const Key key = prev[i].key;
-      // Incoming edges of v: from NW, N, NE (its column's slots) and from W.
-      const std::array<unsigned, 4> in{get(key, slot(c, 0)), get(key, slot(c, 1)), get(key, slot(c, 2)),
-                                       get(key, west())};
-      constexpr std::array<int, 4> in_dir{5, 6, 7, 4};
-      const unsigned parked = get(key, hold());
-      // Column c now waits for (r+1, c): clear it and move the parked SE edge of (r, c-1) into it.
-      Key base = put(put(put(put(put(key, slot(c, 0), parked), slot(c, 1), 0), slot(c, 2), 0), west(), 0),
-                     hold(), 0);
-      int d_in = 0;
-      for (unsigned l : in) d_in += l != 0;
-      if (d_in > deg || (is_done(key) && deg > 0)) continue;
-      const int need = deg - d_in;
+      // Outgoing edge sets allowed by the grid alone (bounds, excluded targets), by edge count.
       for (unsigned mask = 0; mask < 16; ++mask) {
-        if (__builtin_popcount(mask) != need) continue;
-        if (!outgoing_allowed(mask, r, c, base, parked)) continue;
-        Key k = base;
-        double cost = prev[i].cost;
-        // Gather the two edge directions for the turn and the labels for connectivity.
+        bool ok = __builtin_popcount(mask) <= 2;
+        for (int j = 0; j < 4 && ok; ++j) {
+          if (!(mask & (1u << j))) continue;
+          const Cell d = kDirections[std::size_t(kOutDir[std::size_t(j)])];
+          const Cell to{c.row + d.row, c.col + d.col};
+          ok = g_.inside(to) && !g_.is_excluded(to);
+        }
+        if (ok) masks_[std::size_t(id)][std::size_t(__builtin_popcount(mask))].push_back(std::uint8_t(mask));
+      }
+    }
+  }
+
+  int pending(const Slots& a, int col) const {
+    return (a[std::size_t(slot(col, 0))] != 0) + (a[std::size_t(slot(col, 1))] != 0) +
+           (a[std::size_t(slot(col, 2))] != 0);
+  }
+
+  void replace(Slots& a, std::uint8_t from, std::uint8_t to) const {
+    for (int i = 0; i < n_; ++i)
+      if (a[std::size_t(i)] == from) a[std::size_t(i)] = to;
+  }
+
+  std::uint8_t fresh_label(const Slots& a) const {
+    std::uint8_t m = 0;
+    for (int i = 0; i < n_; ++i)
+      if (a[std::size_t(i)] != kTerminal) m = std::max(m, a[std::size_t(i)]);
+    if (m + 1 >= kTerminal) throw InputError("", "grid", "too many path fragments for the exact solver");
+    return std::uint8_t(m + 1);
+  }
+
+  void canonicalize(Slots& a) const {
+    std::array<std::uint8_t, 16> map{};
+    std::uint8_t next = 1;
+    for (int i = 0; i < n_; ++i) {
+      std::uint8_t& v = a[std::size_t(i)];
+      if (v == 0 || v == kTerminal) continue;
+      if (mode_ == Mode::relaxed) {
+        v = 1;
+        continue;
+      }
+      if (!map[v]) map[v] = next++;
+      v = map[v];
+    }
+  }
+
+  void step(int v, const Layer& prev, Layer& next) {
+    const Cell cv = g_.cell(v);
+    const int r = cv.row, c = cv.col, deg = degree(v);
+    const bool last_row = r + 1 >= g_.rows;
+    constexpr std::array<int, 4> in_dir{5, 6, 7, 4};  // NW, N, NE, W as seen from v
+    Slots a{}, base{}, b{};
+    for (std::uint32_t i = 0; i < prev.size(); ++i) {
+      if (has_deadline_ && (i & 4095) == 0 && std::chrono::steady_clock::now() > deadline_)
+        throw TimeLimitReached{};
+      const Key& key = prev.keys[i];
+      decode(key, n_, a);
+      const std::array<std::uint8_t, 4> in{a[std::size_t(slot(c, 0))], a[std::size_t(slot(c, 1))],
+                                           a[std::size_t(slot(c, 2))], a[std::size_t(west())]};
+      const std::uint8_t parked = a[std::size_t(hold())];
+      // Column c now waits for (r+1, c): clear it and move the parked SE edge of (r, c-1) into it.
+      base = a;
+      base[std::size_t(slot(c, 0))] = parked;
+      base[std::size_t(slot(c, 1))] = base[std::size_t(slot(c, 2))] = base[std::size_t(west())] =
+          base[std::size_t(hold())] = 0;
+      int d_in = 0;
+      for (std::uint8_t l : in) d_in += l != 0;
+      if (d_in > deg || (key.done() && deg > 0)) continue;
+      const int need = deg - d_in;
+      for (std::uint8_t mask : masks_[std::size_t(v)][std::size_t(need)]) {
+        // The frontier's own conditions: no crossing diagonals, no node entered more than its degree.
+        if ((mask & 1u) && pending(base, c + 1) >= degree(v + 1)) continue;
+        if ((mask & 4u) && pending(base, c) >= degree(v + W_)) continue;
+        if ((mask & 8u) && (parked != 0 || pending(base, c - 1) >= degree(v + W_ - 1))) continue;
+        (void)last_row;
+        b = base;
+        double cost = prev.costs[i];
         std::array<int, 2> dirs{};
-        std::array<unsigned, 2> labels{};
+        std::array<std::uint8_t, 2> labels{};
         int n = 0;
         for (int j = 0; j < 4; ++j)
           if (in[std::size_t(j)])
@@ -187,86 +346,86 @@ class FrontierSolver {
         for (int j = 0; j < 4; ++j)
           if (mask & (1u << j)) dirs[std::size_t(n++)] = kOutDir[std::size_t(j)];
         if (deg == 2) cost += turn_[std::size_t(v)][std::size_t(dirs[0] * 8 + dirs[1])];
-        // Connectivity.
-        unsigned out_label = 0;
+        std::uint8_t out_label = 1;
         bool completes = false;
-        if (n_in == 2) {
-          const unsigned a = labels[0], b = labels[1];
-          if (a == kTerminal && b == kTerminal)
-            completes = true;
-          else if (a == kTerminal || b == kTerminal)
-            k = replace_label(k, hold() + 1, a == kTerminal ? b : a, kTerminal);
-          else if (a == b)
-            continue;  // would close a cycle
-          else
-            k = replace_label(k, hold() + 1, b, a);
-        } else if (n_in == 1 && need == 1) {
-          out_label = labels[0];
-        } else if (n_in == 1 && need == 0) {  // v is s or t, entered by its only edge
-          if (labels[0] == kTerminal)
-            completes = true;
-          else
-            k = replace_label(k, hold() + 1, labels[0], kTerminal);
-        } else if (n_in == 0 && need == 2) {
-          out_label = fresh_label(k);
-        } else if (n_in == 0 && need == 1) {
-          out_label = kTerminal;
+        if (mode_ != Mode::relaxed) {
+          if (!connect(b, labels, n_in, need, out_label, completes)) continue;
+          if (completes) {
+            bool empty = true;
+            for (int k = 0; k < n_ && empty; ++k) empty = b[std::size_t(k)] == 0;
+            if (v != last_included_ || !empty) continue;  // s and t met before every node was visited
+          }
         }
-        if (completes) {
-          if (v != last_included_ || k != 0) continue;  // s and t met before every node was visited
-          k |= Key(1) << kDoneBit;
+        if (mask & 1u) b[std::size_t(west())] = out_label;
+        if (mask & 2u) b[std::size_t(hold())] = out_label;
+        if (mask & 4u) b[std::size_t(slot(c, 1))] = out_label;
+        if (mask & 8u) b[std::size_t(slot(c - 1, 2))] = out_label;
+        if (cost > prune_above_) continue;  // already worse than a known path
+        if (cost_to_go_) {  // no relaxed completion, or none cheap enough to beat the known path
+          const double rest = remaining(v, b);
+          if (std::isinf(rest) || cost + rest > prune_above_) continue;
         }
-        if (mask & 1u) k = put(k, west(), out_label);
-        if (mask & 2u) k = put(k, hold(), out_label);
-        if (mask & 4u) k = put(k, slot(c, 1), out_label);
-        if (mask & 8u) k = put(k, slot(c - 1, 2), out_label);
-        emit(canonical(k), cost, i, std::uint8_t(mask));
+        canonicalize(b);
+        next.offer(encode(b, n_, key.done() || completes), cost, i, mask);
       }
+      if (next.size() > max_states_) throw StateLimitReached{};
     }
-    return next;
   }
 
-  /// Whether v = (r, c) may use the outgoing edges in `mask` (bit 0 E, 1 SE, 2 S, 3 SW).
-  bool outgoing_allowed(unsigned mask, int r, int c, Key base, unsigned parked) const {
-    const bool last_row = r + 1 >= g_.rows;
-    auto target_ok = [&](int tr, int tc, int pending) {
-      if (tr >= g_.rows || tc < 0 || tc >= W_) return false;
-      const int id = tr * W_ + tc;
-      return degree(id) > pending;
-    };
-    if ((mask & 1u) && !target_ok(r, c + 1, pending_into(base, c + 1))) return false;
-    if ((mask & 2u) && (last_row || !target_ok(r + 1, c + 1, 0))) return false;
-    if ((mask & 4u) && (last_row || !target_ok(r + 1, c, pending_into(base, c)))) return false;
-    if (mask & 8u) {
-      if (last_row || c == 0 || parked != 0) return false;  // parked SE of (r, c-1) would cross it
-      if (!target_ok(r + 1, c - 1, pending_into(base, c - 1))) return false;
+  /// Joins fragments at the node (exact and beam): false when that would close a cycle.
+  bool connect(Slots& b, const std::array<std::uint8_t, 2>& labels, int n_in, int need,
+               std::uint8_t& out_label, bool& completes) const {
+    if (n_in == 2) {
+      const std::uint8_t x = labels[0], y = labels[1];
+      if (x == kTerminal && y == kTerminal)
+        completes = true;
+      else if (x == kTerminal || y == kTerminal)
+        replace(b, x == kTerminal ? y : x, kTerminal);
+      else if (x == y)
+        return false;
+      else
+        replace(b, y, x);
+    } else if (n_in == 1 && need == 1) {
+      out_label = labels[0];
+    } else if (n_in == 1 && need == 0) {  // v is s or t, entered by its only edge
+      if (labels[0] == kTerminal)
+        completes = true;
+      else
+        replace(b, labels[0], kTerminal);
+    } else if (n_in == 0 && need == 2) {
+      out_label = fresh_label(b);
+    } else if (n_in == 0 && need == 1) {
+      out_label = kTerminal;
     }
     return true;
   }
 
-  std::vector<int> recover(const Entry& final_entry) const {
+  double remaining(int v, const Slots& b) const;
+
+  std::vector<int> recover(std::uint32_t final_index) const {
     std::vector<std::array<int, 2>> adj(std::size_t(g_.size()), {-1, -1});
-    auto link = [&](int a, int b) {
-      for (int x : {a, b}) {
-        auto& slots = adj[std::size_t(x)];
-        (slots[0] < 0 ? slots[0] : slots[1]) = (x == a ? b : a);
+    auto link = [&](int x, int y) {
+      for (int p : {x, y}) {
+        auto& slots = adj[std::size_t(p)];
+        (slots[0] < 0 ? slots[0] : slots[1]) = (p == x ? y : x);
       }
     };
-    const Entry* e = &final_entry;
+    std::uint32_t e = final_index;
     for (int v = g_.size() - 1; v >= 0; --v) {
       const Cell cv = g_.cell(v);
+      const std::uint8_t out = back_outs_[std::size_t(v)][e];
       for (int j = 0; j < 4; ++j)
-        if (e->out & (1u << j)) {
+        if (out & (1u << j)) {
           const Cell d = kDirections[std::size_t(kOutDir[std::size_t(j)])];
           link(v, g_.id({cv.row + d.row, cv.col + d.col}));
         }
-      e = &layers_[std::size_t(v)][e->parent];
+      e = back_parents_[std::size_t(v)][e];
     }
     std::vector<int> path{s_};
     int prev = -1, cur = s_;
     while (cur != t_) {
-      const auto& a = adj[std::size_t(cur)];
-      const int nxt = a[0] != prev ? a[0] : a[1];
+      const auto& nb = adj[std::size_t(cur)];
+      const int nxt = nb[0] != prev ? nb[0] : nb[1];
       prev = cur, cur = nxt;
       path.push_back(cur);
     }
@@ -275,13 +434,112 @@ class FrontierSolver {
 
   const Grid& g_;
   int s_, t_;
-  PathOptions options_;
+  Mode mode_;
+  std::size_t beam_width_, max_states_;
+  std::chrono::steady_clock::time_point deadline_;
+  bool has_deadline_;
   Progress* progress_;
-  int W_;
+  int W_, n_;
   int last_included_;
   std::vector<std::array<double, 64>> turn_;
-  std::vector<std::vector<Entry>> layers_;
+  std::vector<std::array<std::vector<std::uint8_t>, 3>> masks_;  ///< per node, per edge count
+  std::vector<std::vector<std::uint32_t>> back_parents_;
+  std::vector<std::vector<std::uint8_t>> back_outs_;
+  double prune_above_ = std::numeric_limits<double>::infinity();
+  bool keep_layers_ = false;
+  std::vector<Layer> kept_;
+  const CostToGo* cost_to_go_ = nullptr;
 };
+
+/// The edges the frontier slots stand for just before `next` is processed (node ids of `g`;
+/// {-1, -1} for slots that cannot hold an edge there).
+std::vector<std::pair<int, int>> slot_edges(const Grid& g, int next) {
+  const int W = g.cols, H = g.rows;
+  std::vector<std::pair<int, int>> e(std::size_t(3 * W + 2), {-1, -1});
+  if (next >= g.size()) return e;
+  const Cell n = g.cell(next);
+  constexpr std::array<Cell, 3> from{{{-1, -1}, {-1, 0}, {-1, 1}}};  // NW, N, NE of the target
+  for (int j = 0; j < W; ++j)
+    for (int k = 0; k < 3; ++k) {
+      const Cell target{j >= n.col ? n.row : n.row + 1, j};
+      const Cell source{target.row + from[std::size_t(k)].row, target.col + from[std::size_t(k)].col};
+      if (g.inside(target) && g.inside(source)) e[std::size_t(3 * j + k)] = {g.id(source), g.id(target)};
+    }
+  if (n.col >= 1) e[std::size_t(3 * W)] = {g.id({n.row, n.col - 1}), next};
+  if (n.col >= 1 && n.row + 1 < H)
+    e[std::size_t(3 * W + 1)] = {g.id({n.row, n.col - 1}), g.id({n.row + 1, n.col})};
+  return e;
+}
+
+/// A lower bound on the cost of completing any frontier state: the relaxation run on the grid
+/// turned by 180 degrees, which processes the same nodes in reverse order. After forward node v
+/// and reversed node n-2-v both programs have the same edges crossing the cut; the reversed one's
+/// cost for that set of edges is the least turning any relaxed completion needs, and a set it
+/// never reaches has no completion at all.
+class CostToGo {
+ public:
+  CostToGo(const Grid& g, int s, int t, std::size_t max_states)
+      : n_nodes_(g.size()), n_slots_(3 * g.cols + 2) {
+    Grid r = g;
+    for (int id = 0; id < g.size(); ++id) {
+      r.position[std::size_t(n_nodes_ - 1 - id)] = g.position[std::size_t(id)];
+      r.excluded[std::size_t(n_nodes_ - 1 - id)] = g.excluded[std::size_t(id)];
+    }
+    // The certificate: not bounded by the caller's time limit, only by the state limit.
+    FrontierDP reversed(r, n_nodes_ - 1 - s, n_nodes_ - 1 - t, Mode::relaxed, 0, max_states,
+                        std::chrono::steady_clock::time_point{}, false, nullptr);
+    reversed.keep_layers();
+    outcome_ = reversed.run();
+    layers_ = std::move(reversed.kept_layers());
+    // Forward slot -> reversed slot, cut by cut.
+    map_.assign(std::size_t(n_nodes_), std::vector<int>(std::size_t(n_slots_), -1));
+    for (int v = 0; v + 1 < n_nodes_; ++v) {
+      const auto fwd = slot_edges(g, v + 1);
+      const auto rev = slot_edges(r, n_nodes_ - 1 - v);
+      for (int a = 0; a < n_slots_; ++a) {
+        if (fwd[std::size_t(a)].first < 0) continue;
+        for (int b = 0; b < n_slots_; ++b) {
+          const auto& e = rev[std::size_t(b)];
+          if (e.first < 0) continue;
+          const int x = n_nodes_ - 1 - e.first, y = n_nodes_ - 1 - e.second;
+          if ((x == fwd[std::size_t(a)].first && y == fwd[std::size_t(a)].second) ||
+              (y == fwd[std::size_t(a)].first && x == fwd[std::size_t(a)].second))
+            map_[std::size_t(v)][std::size_t(a)] = b;
+        }
+      }
+    }
+  }
+  /// Least cost of completing frontier `b` after node v (infinity: no completion exists).
+  double operator()(int v, const Slots& b) const {
+    if (v + 1 >= n_nodes_) {
+      for (int i = 0; i < n_slots_; ++i)
+        if (b[std::size_t(i)]) return std::numeric_limits<double>::infinity();
+      return 0;
+    }
+    Slots r{};
+    for (int i = 0; i < n_slots_; ++i) {
+      if (!b[std::size_t(i)]) continue;
+      const int j = map_[std::size_t(v)][std::size_t(i)];
+      if (j < 0) return std::numeric_limits<double>::infinity();
+      r[std::size_t(j)] = 1;
+    }
+    const std::size_t m = std::size_t(n_nodes_ - 2 - v);
+    return m < layers_.size() ? layers_[m].find(encode(r, n_slots_, false))
+                              : std::numeric_limits<double>::infinity();
+  }
+
+  /// The relaxation's own run: `found` false means no Hamiltonian path exists; `cost` bounds the
+  /// optimum from below (the rotated grid has the same paths and turning angles).
+  const Outcome& relaxation() const { return outcome_; }
+
+ private:
+  int n_nodes_, n_slots_;
+  Outcome outcome_;
+  std::vector<Layer> layers_;
+  std::vector<std::vector<int>> map_;
+};
+
+double FrontierDP::remaining(int v, const Slots& b) const { return (*cost_to_go_)(v, b); }
 
 Grid transposed(const Grid& g) {
   Grid t;
@@ -317,6 +575,12 @@ void check_request(const Grid& grid, Cell s, Cell t) {
                               " pieces; no path can visit them all");
 }
 
+InfeasibleError no_path(Cell s, Cell t) {
+  return InfeasibleError("", "grid",
+                         "no Hamiltonian path from " + describe(s) + " to " + describe(t) +
+                             " visits every node without crossing itself");
+}
+
 }  // namespace
 
 PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& options, Progress* progress) {
@@ -328,23 +592,94 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   }
   const bool flip = grid.cols > grid.rows;
   const Grid g = flip ? transposed(grid) : grid;
-  auto map_in = [&](Cell c) { return flip ? g.id({c.col, c.row}) : g.id(c); };
   if (g.cols > kMaxWidth)
     throw InputError("", "grid",
-                     "the narrow side may be at most " + std::to_string(kMaxWidth) +
-                         " nodes for the exact solver, got " + std::to_string(g.cols));
-  FrontierSolver solver(g, map_in(s), map_in(t), options, progress);
-  const std::vector<int> ids = solver.solve(result.total_turn_rad, result.states, result.peak_states);
-  if (progress) progress->finish();
-  if (ids.empty())
-    throw InfeasibleError("", "grid",
-                          "no Hamiltonian path from " + describe(s) + " to " + describe(t) +
-                              " visits every node without crossing itself");
-  for (int id : ids) {
-    const Cell c = g.cell(id);
-    result.nodes.push_back(flip ? Cell{c.col, c.row} : c);
+                     "the narrow side may be at most " + std::to_string(kMaxWidth) + " nodes, got " +
+                         std::to_string(g.cols));
+  const int si = flip ? g.id({s.col, s.row}) : g.id(s), ti = flip ? g.id({t.col, t.row}) : g.id(t);
+  auto to_cells = [&](const std::vector<int>& ids) {
+    std::vector<Cell> cells;
+    for (int id : ids) {
+      const Cell c = g.cell(id);
+      cells.push_back(flip ? Cell{c.col, c.row} : c);
+    }
+    return cells;
+  };
+  const auto start = std::chrono::steady_clock::now();
+  const bool limited = options.time_limit_s > 0;
+  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(limited ? options.time_limit_s : 0));
+  const std::size_t unlimited = std::numeric_limits<std::size_t>::max();
+  // Bounds: the relaxation's optimum is below every Hamiltonian path (and if the relaxation has no
+  // solution, no path exists); a path from a beam is above the optimum. When they meet, that path
+  // is a proven optimum.
+  double lower = 0;
+  bool have_lower = false;
+  Outcome best;
+  auto try_beam = [&](std::size_t width) {
+    FrontierDP beam(g, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
+    const Outcome o = beam.run();
+    result.states += o.states;
+    result.peak_states = std::max(result.peak_states, o.peak);
+    if (o.found && (!best.found || o.cost < best.cost)) best = o;
+  };
+  auto met = [&] { return have_lower && best.found && best.cost - lower < 1e-9; };
+  auto answer = [&](const Outcome& o, bool optimal, double bound, const char* method) {
+    if (progress) progress->finish();
+    result.nodes = to_cells(o.ids);
+    result.total_turn_rad = o.cost;
+    result.optimal = optimal;
+    result.lower_bound_rad = optimal ? o.cost : std::min(bound, o.cost);
+    result.method = method;
+    return result;
+  };
+  if (options.bounds_first) {
+    // The certificate is not bounded by the caller's time limit, only by the state limit.
+    try {
+      FrontierDP relaxed(g, si, ti, Mode::relaxed, 0, options.max_states_per_node,
+                         std::chrono::steady_clock::time_point{}, false, nullptr);
+      const Outcome o = relaxed.run();
+      result.states += o.states;
+      result.peak_states = o.peak;
+      if (!o.found) throw no_path(s, t);
+      lower = o.cost;
+      have_lower = true;
+    } catch (const StateLimitReached&) {
+    }
+    for (std::size_t width = options.beam_width / 10; width <= options.beam_width && !met(); width *= 10)
+      try_beam(width);
+    if (met()) return answer(best, true, lower, "bounds");
   }
-  return result;
+  // The exact search needs the cost-to-go table of the rotated relaxation to prune with.
+  std::unique_ptr<CostToGo> h;
+  if (options.bounds_first && have_lower && (!limited || std::chrono::steady_clock::now() < deadline)) {
+    try {
+      h = std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node);
+    } catch (const StateLimitReached&) {
+    }
+  }
+  // The exact program, within the time and state limits.
+  try {
+    FrontierDP exact(g, si, ti, Mode::exact, 0, options.max_states_per_node, deadline, limited, progress);
+    if (best.found) exact.prune_above(best.cost);
+    if (h) exact.use_cost_to_go(h.get());
+    const Outcome o = exact.run();
+    result.states += o.states;
+    result.peak_states = std::max(result.peak_states, o.peak);
+    if (!o.found) throw no_path(s, t);
+    return answer(o, true, o.cost, "exact");
+  } catch (const TimeLimitReached&) {
+  } catch (const StateLimitReached&) {
+  }
+  // Anytime: the best path found and the proven bound (0 when even the relaxation did not finish).
+  for (std::size_t width = options.beam_width * 4; width <= options.beam_width * 64 && !best.found;
+       width *= 4)
+    try_beam(width);
+  if (!best.found)
+    throw InputError(
+        "", "grid",
+        "no path found within the limits (the exact search did not finish and the beam found none)");
+  return answer(best, met(), have_lower ? lower : 0.0, "beam+relaxation");
 }
 
 }  // namespace serpentine

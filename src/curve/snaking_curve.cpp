@@ -103,7 +103,9 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
   sc.start = nearest_node(sc.grid, p.start_px);
   sc.end = nearest_node(sc.grid, p.end_px);
   try {
-    sc.path = min_turn_path(sc.grid, sc.start, sc.end, {}, progress);
+    PathOptions options;
+    options.time_limit_s = p.time_limit_s;
+    sc.path = min_turn_path(sc.grid, sc.start, sc.end, options, progress);
   } catch (const InfeasibleError& e) {
     throw InfeasibleError("", e.field(), e.expected());
   }

@@ -20,7 +20,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"image", {"width", "height"}},
       {"curve",
        {"box", "grid", "start", "end", "exclude", "move", "depth", "degree", "turn_weight_135", "weights",
-        "start_tangent", "end_tangent"}},
+        "start_tangent", "end_tangent", "time_limit_s"}},
       {"curve.move[]", {"node", "to"}},
       {"curve.depth", {"spacing", "change", "offset"}},
       {"curve.weights[]", {"node", "weight"}},
@@ -107,6 +107,7 @@ CurveParams read_curve(const JsonField& f) {
     }
   if (f.has("start_tangent")) c.start_tangent = read_tangent(f["start_tangent"]);
   if (f.has("end_tangent")) c.end_tangent = read_tangent(f["end_tangent"]);
+  if (f.has("time_limit_s")) c.time_limit_s = f["time_limit_s"].number(0, 1e6);
   return c;
 }
 

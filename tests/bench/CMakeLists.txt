@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-add_executable(bench_path bench_path.cpp)
+add_executable(bench_path bench_path.cpp ../curve/reference_path_solver.cpp)
 target_link_libraries(bench_path PRIVATE serpentine_curve benchmark::benchmark)
 serpentine_target_defaults(bench_path)
 

@@ -1,31 +1,100 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The exact min-turn path solver on square grids 3x3 to 6x6 and on grids whose narrow side is 5,
-// corner to opposite corner (or to the adjacent corner where parity leaves no other path shape).
-// Reports frontier states created and the largest layer as counters.
+// The min-turn path solver on grids 3x3 to 8x8 and 7x12 (narrow side first, as the solver sees it),
+// corner to opposite corner and corner to adjacent corner (where the relaxation's bound does not
+// meet the optimum and the exact search must decide), and the first exact solver's figures where it
+// runs. Counters: frontier states created, the largest layer, the turn found and the process's peak
+// resident memory so far (the cases run in increasing size, so it bounds each case's own peak).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
+#include "../curve/reference_path_solver.h"
 #include "serpentine/curve/path.h"
 
 namespace {
 
-void solve(benchmark::State& state, int rows, int cols) {
-  const serpentine::Grid g = serpentine::make_grid({0, 0, 100.0 * cols, 100.0 * rows}, rows, cols);
-  serpentine::PathResult p;
+using namespace serpentine;
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_maxrss) / 1024.0;
+}
+
+template <class Solve>
+void run(benchmark::State& state, int rows, int cols, Cell t, Solve solve) {
+  const Grid g = make_grid({0, 0, 100.0 * cols, 100.0 * rows}, rows, cols);
+  PathResult p;
   for (auto _ : state) {
-    p = serpentine::min_turn_path(g, {0, 0}, {rows - 1, cols - 1});
-    benchmark::DoNotOptimize(p.total_turn_rad);
+    p = solve(g, Cell{0, 0}, t);
+    benchmark::DoNotOptimize(p.nodes.data());
   }
   state.counters["states"] = double(p.states);
   state.counters["peak_states"] = double(p.peak_states);
-  state.counters["turn_deg"] = serpentine::rad_to_deg(p.total_turn_rad);
-  state.SetLabel(std::to_string(rows) + "x" + std::to_string(cols));
+  state.counters["turn_deg"] = rad_to_deg(total_turn(g, p.nodes));  // recomputed from the path itself
+  state.counters["lower_bound_deg"] = rad_to_deg(p.lower_bound_rad);
+  state.counters["peak_rss_MB"] = peak_rss_mb();
+  state.SetLabel(std::to_string(cols) + "x" + std::to_string(rows) + " " + p.method);
 }
 
-void BM_SquareGrid(benchmark::State& state) { solve(state, int(state.range(0)), int(state.range(0))); }
-BENCHMARK(BM_SquareGrid)->DenseRange(3, 6)->Unit(benchmark::kMillisecond);
+PathResult solve(const Grid& g, Cell s, Cell t) { return min_turn_path(g, s, t); }
 
-void BM_NarrowSideFive(benchmark::State& state) { solve(state, int(state.range(0)), 5); }
-BENCHMARK(BM_NarrowSideFive)->Arg(5)->Arg(8)->Arg(12)->Unit(benchmark::kMillisecond);
+// Grids are rows x 7 or 8 wide; state.range(0) = rows, range(1) = width.
+void BM_CornerToOppositeCorner(benchmark::State& state) {
+  const int r = int(state.range(0)), c = int(state.range(1));
+  run(state, r, c, {r - 1, c - 1}, solve);
+}
+BENCHMARK(BM_CornerToOppositeCorner)
+    ->Args({3, 3})
+    ->Args({5, 5})
+    ->Args({6, 6})
+    ->Args({7, 7})
+    ->Args({12, 7})
+    ->Args({8, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(false)
+    ->UseRealTime();
+
+void BM_CornerToAdjacentCorner(benchmark::State& state) {
+  const int r = int(state.range(0)), c = int(state.range(1));
+  run(state, r, c, {0, c - 1}, solve);
+}
+BENCHMARK(BM_CornerToAdjacentCorner)
+    ->Args({5, 5})
+    ->Args({6, 6})
+    ->Args({7, 7})
+    ->Args({12, 7})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->UseRealTime();
+
+void BM_AnytimeQuarterSecond(benchmark::State& state) {
+  const int r = int(state.range(0)), c = int(state.range(1));
+  run(state, r, c, {0, c - 1}, [](const Grid& g, Cell s, Cell t) {
+    PathOptions o;
+    o.time_limit_s = 0.25;
+    return min_turn_path(g, s, t, o);
+  });
+}
+BENCHMARK(BM_AnytimeQuarterSecond)
+    ->Args({7, 7})
+    ->Args({8, 8})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+void BM_PreviousExactSolver(benchmark::State& state) {
+  const int r = int(state.range(0)), c = int(state.range(1));
+  run(state, r, c, {r - 1, c - 1},
+      [](const Grid& g, Cell s, Cell t) { return test::reference_min_turn_path(g, s, t); });
+}
+BENCHMARK(BM_PreviousExactSolver)
+    ->Args({5, 5})
+    ->Args({6, 6})
+    ->Args({7, 7})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 

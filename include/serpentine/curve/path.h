@@ -14,20 +14,31 @@ namespace serpentine {
 
 class Progress;
 
-/// Limits of the exact solver.
+/// Limits of the solver.
 struct PathOptions {
-  /// Largest number of frontier states kept for one node; beyond it the solver gives up with an
-  /// InputError rather than exhaust memory.
-  std::size_t max_states_per_node = 20'000'000;
+  /// Seconds the exact search may take; 0 for no limit. When it runs out (or the state limit is
+  /// reached), the solver gives the anytime answer: the best path a beam search finds and a proven
+  /// lower bound from a relaxation (see min_turn_path).
+  double time_limit_s = 0;
+  /// Largest number of frontier states kept for one node by the exact search.
+  std::size_t max_states_per_node = 50'000'000;
+  /// Largest beam: beams of beam_width/10 and beam_width states per node look for a path that meets
+  /// the relaxation's bound (widened up to 64x when the exact search gives up and no path was found).
+  std::size_t beam_width = 20'000;
+  /// Try the bounds (relaxation and beam) before the exact search; false forces the exact search.
+  bool bounds_first = true;
 };
 
 /// A solved path.
 struct PathResult {
-  std::vector<Cell> nodes;      ///< s ... t, every non-excluded node once
-  double total_turn_rad = 0;    ///< sum of turning angles at the interior nodes, radians
-  bool optimal = true;          ///< proven optimum (the frontier DP is exact)
-  std::size_t states = 0;       ///< frontier states created over the whole run
-  std::size_t peak_states = 0;  ///< largest number of states kept for one node
+  std::vector<Cell> nodes;       ///< s ... t, every non-excluded node once
+  double total_turn_rad = 0;     ///< sum of turning angles at the interior nodes, radians
+  bool optimal = true;           ///< proven optimum
+  double lower_bound_rad = 0;    ///< proven lower bound on the optimum (= total_turn_rad when optimal)
+  std::string method = "exact";  ///< "bounds" (a beam's path met the relaxation's bound), "exact"
+                                 ///< (the full search), or "beam+relaxation" (the anytime answer)
+  std::size_t states = 0;        ///< frontier states created over the whole run
+  std::size_t peak_states = 0;   ///< largest number of states kept for one node
 };
 
 /// Turning angle at `b` between the edges a→b and b→c, radians in [0, π] (0 = straight on).
@@ -48,14 +59,21 @@ std::string check_path(const Grid& grid, const std::vector<Cell>& nodes, Cell s,
 /// belongs to (canonically renumbered; one label marks fragments that end in s or t). The turn at
 /// a node is charged when the node is processed, since both its edges are known then; the two
 /// diagonals of a square are compared when the second is chosen. Cost is O(cells × states).
+///
+/// Two variants of the same program bound the optimum first: a relaxation that forgets which
+/// fragment an edge belongs to (it admits a path plus disjoint cycles, so its optimum is a proven
+/// lower bound) and a beam that keeps the cheapest states per node (a valid path, so an upper
+/// bound). When they meet, the beam's path is a proven optimum (`method` "bounds"). Otherwise the
+/// full exact search runs; when it exceeds `options.time_limit_s` or its state limit, the best path
+/// found is returned with `optimal` false and the relaxation's bound in `lower_bound_rad`.
 /// \code
 ///   Grid g = make_grid({0, 0, 400, 300}, 3, 4);
 ///   PathResult p = min_turn_path(g, {0, 0}, {2, 3});
 /// \endcode
 /// @throw InfeasibleError when s or t is excluded or outside, s == t on a grid of more than one
 ///        node, the non-excluded nodes fall apart into several pieces, or no Hamiltonian path exists
-/// @throw InputError when the narrow side exceeds 9 or a node needs more than
-///        `options.max_states_per_node` states
+/// @throw InputError when the narrow side exceeds 9, or when neither the exact search nor the beam
+///        finds a path within the limits
 PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& options = {},
                          Progress* progress = nullptr);
 

@@ -44,6 +44,7 @@ struct CurveParams {
   double turn_weight_135 = 0.75;  ///< weight of control points where the path turns by 135°
   std::vector<NodeWeight> weights;
   std::optional<Vec3> start_tangent, end_tangent;  ///< forced tangents, world directions
+  double time_limit_s = 0;  ///< seconds for the exact path search (0: none); past it, the best path found
 };
 
 /// One section of the curve, as fractions of its arc length.
