@@ -14,13 +14,16 @@
 // Every fragment that does not end in s or t has exactly two frontier ends with the same label.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <future>
 #include <limits>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/progress.h"
@@ -153,6 +156,7 @@ class Layer {
 enum class Mode { exact, beam, relaxed };
 
 struct TimeLimitReached {};
+struct Cancelled {};
 struct StateLimitReached {};
 
 /// What one run of the program found.
@@ -190,6 +194,10 @@ class FrontierDP {
   /// better path, since turning angles are never negative.
   void prune_above(double bound) { prune_above_ = bound + 1e-9; }
 
+  /// Uses both cores for large layers.
+  void use_two_threads() { parallel_ = true; }
+  /// Stops the run (throwing Cancelled) soon after `*flag` turns true.
+  void cancel_when(const std::atomic<bool>* flag) { cancel_ = flag; }
   /// Keeps every layer (for the cost-to-go table of a reversed relaxation).
   void keep_layers() { keep_layers_ = true; }
   std::vector<Layer>& kept_layers() { return kept_; }
@@ -305,13 +313,43 @@ class FrontierDP {
     }
   }
 
+  /// One node: every state of `prev` extended by every allowed choice of the node's edges. Large
+  /// layers are split over two threads, each filling its own table; the second half is merged
+  /// into the first in order, so the layer is the same as a single thread's.
   void step(int v, const Layer& prev, Layer& next) {
+    const std::uint32_t n = std::uint32_t(prev.size());
+    if (!parallel_ || n < 16384) return step_range(v, prev, 0, n, next);
+    Layer other;
+    other.clear(prev.size() / 2);
+    std::exception_ptr error;
+    std::thread helper([&] {
+      try {
+        step_range(v, prev, n / 2, n, other);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    });
+    try {
+      step_range(v, prev, 0, n / 2, next);
+    } catch (...) {
+      helper.join();
+      throw;
+    }
+    helper.join();
+    if (error) std::rethrow_exception(error);
+    for (std::uint32_t i = 0; i < other.size(); ++i)
+      next.offer(other.keys[i], other.costs[i], other.parents[i], other.outs[i]);
+    if (next.size() > max_states_) throw StateLimitReached{};
+  }
+
+  void step_range(int v, const Layer& prev, std::uint32_t begin, std::uint32_t end, Layer& next) const {
     const Cell cv = g_.cell(v);
     const int r = cv.row, c = cv.col, deg = degree(v);
     const bool last_row = r + 1 >= g_.rows;
     constexpr std::array<int, 4> in_dir{5, 6, 7, 4};  // NW, N, NE, W as seen from v
     Slots a{}, base{}, b{};
-    for (std::uint32_t i = 0; i < prev.size(); ++i) {
+    for (std::uint32_t i = begin; i < end; ++i) {
+      if ((i & 4095) == 0 && cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled{};
       if (has_deadline_ && (i & 4095) == 0 && std::chrono::steady_clock::now() > deadline_)
         throw TimeLimitReached{};
       const Key& key = prev.keys[i];
@@ -449,6 +487,8 @@ class FrontierDP {
   bool keep_layers_ = false;
   std::vector<Layer> kept_;
   const CostToGo* cost_to_go_ = nullptr;
+  const std::atomic<bool>* cancel_ = nullptr;
+  bool parallel_ = false;
 };
 
 /// The edges the frontier slots stand for just before `next` is processed (node ids of `g`;
@@ -478,7 +518,7 @@ std::vector<std::pair<int, int>> slot_edges(const Grid& g, int next) {
 /// never reaches has no completion at all.
 class CostToGo {
  public:
-  CostToGo(const Grid& g, int s, int t, std::size_t max_states)
+  CostToGo(const Grid& g, int s, int t, std::size_t max_states, const std::atomic<bool>* cancel = nullptr)
       : n_nodes_(g.size()), n_slots_(3 * g.cols + 2) {
     Grid r = g;
     for (int id = 0; id < g.size(); ++id) {
@@ -489,6 +529,7 @@ class CostToGo {
     FrontierDP reversed(r, n_nodes_ - 1 - s, n_nodes_ - 1 - t, Mode::relaxed, 0, max_states,
                         std::chrono::steady_clock::time_point{}, false, nullptr);
     reversed.keep_layers();
+    reversed.cancel_when(cancel);
     outcome_ = reversed.run();
     layers_ = std::move(reversed.kept_layers());
     // Forward slot -> reversed slot, cut by cut.
@@ -633,9 +674,47 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     result.method = method;
     return result;
   };
+  // The bounds, on both cores: this thread runs the relaxation; the other runs the beams and then,
+  // in case the bounds do not meet, the cost-to-go table the exact search prunes with. Each result
+  // is deterministic and they are combined only when both are in, so the answer is too.
+  std::unique_ptr<CostToGo> h;
   if (options.bounds_first) {
-    // The certificate is not bounded by the caller's time limit, only by the state limit.
-    try {
+    std::atomic<bool> cancel{false};
+    std::promise<void> beams_done;
+    std::future<void> beams_ready = beams_done.get_future();
+    Outcome beam_best;
+    std::size_t beam_states = 0, beam_peak = 0, h_states = 0;
+    std::exception_ptr second_error;
+    // Small grids finish before a thread would start: there the beams run first, on this thread.
+    const bool two_threads = g.size() >= 36;
+    auto second_work = [&](bool build_h) {
+      try {
+        for (std::size_t width = options.beam_width / 10; width <= options.beam_width; width *= 10) {
+          FrontierDP beam(g, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
+          const Outcome o = beam.run();
+          beam_states += o.states;
+          beam_peak = std::max(beam_peak, o.peak);
+          if (o.found && (!beam_best.found || o.cost < beam_best.cost)) beam_best = o;
+        }
+      } catch (...) {
+        second_error = std::current_exception();
+      }
+      beams_done.set_value();
+      if (second_error || !build_h) return;
+      try {
+        h = std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node, &cancel);
+        h_states = h->relaxation().states;
+      } catch (...) {  // cancelled, or too large: the exact search runs without it
+        h.reset();
+      }
+    };
+    std::thread second;
+    if (two_threads)
+      second = std::thread(second_work, true);
+    else
+      second_work(false);
+    std::exception_ptr first_error;
+    try {  // the certificate is not bounded by the caller's time limit, only by the state limit
       FrontierDP relaxed(g, si, ti, Mode::relaxed, 0, options.max_states_per_node,
                          std::chrono::steady_clock::time_point{}, false, nullptr);
       const Outcome o = relaxed.run();
@@ -645,17 +724,25 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
       lower = o.cost;
       have_lower = true;
     } catch (const StateLimitReached&) {
+    } catch (...) {
+      first_error = std::current_exception();
     }
-    for (std::size_t width = options.beam_width / 10; width <= options.beam_width && !met(); width *= 10)
-      try_beam(width);
+    beams_ready.wait();
+    best = beam_best;
+    result.states += beam_states;
+    result.peak_states = std::max(result.peak_states, beam_peak);
+    if (first_error || second_error || met() || (limited && std::chrono::steady_clock::now() >= deadline))
+      cancel = true;
+    if (second.joinable()) second.join();
+    result.states += h_states;
+    if (first_error) std::rethrow_exception(first_error);
+    if (second_error) std::rethrow_exception(second_error);
     if (met()) return answer(best, true, lower, "bounds");
-  }
-  // The exact search needs the cost-to-go table of the rotated relaxation to prune with.
-  std::unique_ptr<CostToGo> h;
-  if (options.bounds_first && have_lower && (!limited || std::chrono::steady_clock::now() < deadline)) {
-    try {
-      h = std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node);
-    } catch (const StateLimitReached&) {
+    if (!h && !two_threads && have_lower && (!limited || std::chrono::steady_clock::now() < deadline)) {
+      try {
+        h = std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node);
+      } catch (const StateLimitReached&) {
+      }
     }
   }
   // The exact program, within the time and state limits.
@@ -663,6 +750,7 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     FrontierDP exact(g, si, ti, Mode::exact, 0, options.max_states_per_node, deadline, limited, progress);
     if (best.found) exact.prune_above(best.cost);
     if (h) exact.use_cost_to_go(h.get());
+    exact.use_two_threads();
     const Outcome o = exact.run();
     result.states += o.states;
     result.peak_states = std::max(result.peak_states, o.peak);
