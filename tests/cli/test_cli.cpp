@@ -74,6 +74,24 @@ TEST_F(Cli, PathJsonIsTheProvenOptimum) {
   EXPECT_NEAR(j.at("total_turn_deg").get<double>(), serpentine::rad_to_deg(best), 1e-9);
 }
 
+TEST_F(Cli, PathUnderATimeLimitGivesAPathAndAProvenBound) {
+  // 7x7 between the top corners: the relaxation proves 1080 degrees, the optimum is 1170.
+  const Result r = run("path --grid 7x7 --start 0,0 --end 0,6 --time-limit 0.01 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::vector<serpentine::Cell> nodes;
+  for (const auto& n : j.at("nodes")) nodes.push_back({n[0].get<int>(), n[1].get<int>()});
+  const serpentine::Grid g = serpentine::make_grid({0, 0, 700, 700}, 7, 7);
+  EXPECT_EQ(serpentine::check_path(g, nodes, {0, 0}, {0, 6}), "");
+  EXPECT_NEAR(j.at("total_turn_deg").get<double>(), serpentine::rad_to_deg(serpentine::total_turn(g, nodes)),
+              1e-9);
+  EXPECT_FALSE(j.at("optimal").get<bool>());
+  EXPECT_NEAR(j.at("lower_bound_deg").get<double>(), 1080, 1e-9);
+  EXPECT_GE(j.at("total_turn_deg").get<double>(), 1170 - 1e-9);
+  EXPECT_EQ(j.at("method"), "beam+relaxation");
+  EXPECT_EQ(run("path --grid 7x7 --start 0,0 --end 0,6 --time-limit -1").code, 2);
+}
+
 TEST_F(Cli, PathDrawingShowsTheOrder) {
   const Result r = run("path --grid 2x3 --start 0,0 --end 0,2 --exclude 1,2");
   ASSERT_EQ(r.code, 0) << r.err;
