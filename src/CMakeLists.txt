@@ -11,11 +11,10 @@ serpentine_target_defaults(serpentine_core)
 add_library(serpentine_curve
   curve/grid.cpp curve/path.cpp curve/path_check.cpp curve/depth.cpp curve/nurbs.cpp
   curve/arc_length.cpp curve/frames.cpp curve/snaking_curve.cpp curve/metrics.cpp)
-find_package(Threads REQUIRED)
 target_link_libraries(serpentine_curve PUBLIC serpentine_core PRIVATE Threads::Threads)
 serpentine_target_defaults(serpentine_curve)
 
-# model: the scene file; later tubes and sweeps.
+# model: the scene file, tubes along the curve, the assembly of parts.
 add_library(serpentine_model model/scene.cpp model/tube.cpp model/assembly.cpp)
 target_link_libraries(serpentine_model PUBLIC serpentine_curve PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 serpentine_target_defaults(serpentine_model)

@@ -344,8 +344,7 @@ class FrontierDP {
 
   void step_range(int v, const Layer& prev, std::uint32_t begin, std::uint32_t end, Layer& next) const {
     const Cell cv = g_.cell(v);
-    const int r = cv.row, c = cv.col, deg = degree(v);
-    const bool last_row = r + 1 >= g_.rows;
+    const int c = cv.col, deg = degree(v);
     constexpr std::array<int, 4> in_dir{5, 6, 7, 4};  // NW, N, NE, W as seen from v
     Slots a{}, base{}, b{};
     for (std::uint32_t i = begin; i < end; ++i) {
@@ -371,7 +370,6 @@ class FrontierDP {
         if ((mask & 1u) && pending(base, c + 1) >= degree(v + 1)) continue;
         if ((mask & 4u) && pending(base, c) >= degree(v + W_)) continue;
         if ((mask & 8u) && (parked != 0 || pending(base, c - 1) >= degree(v + W_ - 1))) continue;
-        (void)last_row;
         b = base;
         double cost = prev.costs[i];
         std::array<int, 2> dirs{};
