@@ -655,12 +655,24 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   double lower = 0;
   bool have_lower = false;
   Outcome best;
-  auto try_beam = [&](std::size_t width) {
+  // One beam of `width` states per node; its path, if better, becomes `into`, and its states are counted.
+  auto run_beam = [&](std::size_t width, Outcome& into, std::size_t& states, std::size_t& peak) {
     FrontierDP beam(g, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
     const Outcome o = beam.run();
-    result.states += o.states;
-    result.peak_states = std::max(result.peak_states, o.peak);
-    if (o.found && (!best.found || o.cost < best.cost)) best = o;
+    states += o.states;
+    peak = std::max(peak, o.peak);
+    if (o.found && (!into.found || o.cost < into.cost)) into = o;
+  };
+  auto try_beam = [&](std::size_t width) { run_beam(width, best, result.states, result.peak_states); };
+  // The cost-to-go table of the rotated relaxation, or none when it is cancelled or too large (the
+  // exact search then runs without it).
+  auto build_cost_to_go = [&](const std::atomic<bool>* cancel) -> std::unique_ptr<CostToGo> {
+    try {
+      return std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node, cancel);
+    } catch (const StateLimitReached&) {
+    } catch (const Cancelled&) {
+    }
+    return nullptr;
   };
   auto met = [&] { return have_lower && best.found && best.cost - lower < 1e-9; };
   auto answer = [&](const Outcome& o, bool optimal, double bound, const char* method) {
@@ -681,28 +693,22 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     std::promise<void> beams_done;
     std::future<void> beams_ready = beams_done.get_future();
     Outcome beam_best;
-    std::size_t beam_states = 0, beam_peak = 0, h_states = 0;
+    std::size_t beam_states = 0, beam_peak = 0;
     std::exception_ptr second_error;
     // Small grids finish before a thread would start: there the beams run first, on this thread.
     const bool two_threads = g.size() >= 36;
     auto second_work = [&](bool build_h) {
       try {
-        for (std::size_t width = options.beam_width / 10; width <= options.beam_width; width *= 10) {
-          FrontierDP beam(g, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
-          const Outcome o = beam.run();
-          beam_states += o.states;
-          beam_peak = std::max(beam_peak, o.peak);
-          if (o.found && (!beam_best.found || o.cost < beam_best.cost)) beam_best = o;
-        }
+        for (std::size_t width = options.beam_width / 10; width <= options.beam_width; width *= 10)
+          run_beam(width, beam_best, beam_states, beam_peak);
       } catch (...) {
         second_error = std::current_exception();
       }
       beams_done.set_value();
       if (second_error || !build_h) return;
-      try {
-        h = std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node, &cancel);
-        h_states = h->relaxation().states;
-      } catch (...) {  // cancelled, or too large: the exact search runs without it
+      try {  // nothing may leave the thread
+        h = build_cost_to_go(&cancel);
+      } catch (...) {
         h.reset();
       }
     };
@@ -732,16 +738,12 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     if (first_error || second_error || met() || (limited && std::chrono::steady_clock::now() >= deadline))
       cancel = true;
     if (second.joinable()) second.join();
-    result.states += h_states;
     if (first_error) std::rethrow_exception(first_error);
     if (second_error) std::rethrow_exception(second_error);
     if (met()) return answer(best, true, lower, "bounds");
-    if (!h && !two_threads && have_lower && (!limited || std::chrono::steady_clock::now() < deadline)) {
-      try {
-        h = std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node);
-      } catch (const StateLimitReached&) {
-      }
-    }
+    if (!h && !two_threads && have_lower && (!limited || std::chrono::steady_clock::now() < deadline))
+      h = build_cost_to_go(nullptr);
+    if (h) result.states += h->relaxation().states;
   }
   // The exact program, within the time and state limits.
   try {
