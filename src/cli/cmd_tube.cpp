@@ -3,11 +3,10 @@
 #include <memory>
 
 #include "command.h"
+#include "pipeline.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
-#include "serpentine/exporters/gltf.h"
-#include "serpentine/exporters/obj.h"
 #include "serpentine/model/assembly.h"
 
 namespace serpentine::cli {
@@ -28,18 +27,8 @@ void run_tube(const TubeOptionsCli& o) {
   logger().info("{} parts, {} triangles; clearance: {}", tubes.assembly.parts.size(),
                 tubes.assembly.triangle_count(), tubes.clearance.describe());
   OutputSet files;
-  const std::string stem = out.stem().string();
-  if (ext == ".glb") files.add(out, write_glb(tubes.assembly));
-  if (ext == ".gltf") {
-    const GltfFiles g = write_gltf(tubes.assembly, stem + ".bin");
-    files.add(out, g.json);
-    files.add(out.parent_path() / (stem + ".bin"), g.bin);
-  }
-  if (ext == ".obj") {
-    const ObjFiles f = write_obj(tubes.assembly, stem + ".mtl");
-    files.add(out, f.obj);
-    files.add(out.parent_path() / (stem + ".mtl"), f.mtl);
-  }
+  add_model_files(files, tubes.assembly, out.parent_path(), out.stem().string(),
+                  {ext == ".gltf", ext == ".glb", ext == ".obj"});
   files.commit();
   for (const auto& p : files.paths()) logger().info("wrote {}", p.string());
 }

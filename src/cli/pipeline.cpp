@@ -40,6 +40,21 @@ nlohmann::json parts_report(const Assembly& a) {
 
 const char* demo_scene_text() { return kDemoScene; }
 
+void add_model_files(OutputSet& out, const Assembly& a, const std::filesystem::path& dir,
+                     const std::string& stem, const ModelFormats& formats, const std::string& glb) {
+  if (formats.gltf) {
+    const GltfFiles g = write_gltf(a, stem + ".bin");
+    out.add(dir / (stem + ".gltf"), g.json);
+    out.add(dir / (stem + ".bin"), g.bin);
+  }
+  if (formats.glb) out.add(dir / (stem + ".glb"), glb.empty() ? write_glb(a) : glb);
+  if (formats.obj) {
+    const ObjFiles o = write_obj(a, stem + ".mtl");
+    out.add(dir / (stem + ".obj"), o.obj);
+    out.add(dir / (stem + ".mtl"), o.mtl);
+  }
+}
+
 void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base) {
   const auto t_start = Clock::now();
   nlohmann::json timings;
@@ -62,18 +77,9 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   // Step 3: the files, in memory.
   t = Clock::now();
   OutputSet out;
-  const std::string glb = write_glb(a);
-  if (scene.output.gltf) {
-    const GltfFiles g = write_gltf(a, base + ".bin");
-    out.add(dir / (base + ".gltf"), g.json);
-    out.add(dir / (base + ".bin"), g.bin);
-  }
-  if (scene.output.glb) out.add(dir / (base + ".glb"), glb);
-  if (scene.output.obj) {
-    const ObjFiles o = write_obj(a, base + ".mtl");
-    out.add(dir / (base + ".obj"), o.obj);
-    out.add(dir / (base + ".mtl"), o.mtl);
-  }
+  // The still is rendered from these GLB bytes, so they are made whenever either needs them.
+  const std::string glb = scene.output.glb || scene.output.still ? write_glb(a) : std::string();
+  add_model_files(out, a, dir, base, {scene.output.gltf, scene.output.glb, scene.output.obj}, glb);
   out.add(dir / "path.svg", path_svg(curve, metrics, scene.camera, scene.image));
   timings["export_s"] = since(t);
   // Step 4: the still, from the glTF model exactly as written.

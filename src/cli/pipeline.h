@@ -5,9 +5,21 @@
 #include <filesystem>
 #include <string>
 
+#include "serpentine/core/assembly.h"
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/model/scene.h"
 
 namespace serpentine::cli {
+
+/// Which model files to queue.
+struct ModelFormats {
+  bool gltf = false, glb = false, obj = false;
+};
+
+/// Queues DIR/STEM.gltf + STEM.bin, STEM.glb and STEM.obj + STEM.mtl (as `formats` asks) into `out`.
+/// @param glb the GLB bytes when the caller already has them (empty: written here)
+void add_model_files(OutputSet& out, const Assembly& assembly, const std::filesystem::path& dir,
+                     const std::string& stem, const ModelFormats& formats, const std::string& glb = "");
 
 /// Runs `scene` and writes DIR/<base>.gltf (+ .bin), .glb, .obj (+ .mtl), .png, path.svg and
 /// report.json, as the scene's `output` block asks.
