@@ -188,11 +188,7 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
   }
   if (out.parts.empty()) throw InputError(path.string(), "glTF", "no triangle meshes to render");
   if (!have_camera) {  // frame the bounds from +Z
-    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
-    for (const Part& p : out.parts) {
-      const auto [a, b] = bounds(p.mesh);
-      lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
-    }
+    const auto [lo, hi] = out.bounds();
     out.camera.look_at = (lo + hi) / 2;
     out.camera.position = out.camera.look_at + Vec3(0, 0, 1.5 * (hi - lo).norm());
     out.camera.up = {0, 1, 0};

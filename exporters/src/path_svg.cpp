@@ -8,15 +8,13 @@
 #include <array>
 #include <cmath>
 
+#include "serpentine/core/mesh.h"
 #include "serpentine/curve/arc_length.h"
 #include "serpentine/curve/frames.h"
 #include "serpentine/exporters/curve_files.h"
 
 namespace serpentine {
 namespace {
-
-constexpr std::array<const char*, 6> kSectionFill{"#2a6f97", "#e07a5f", "#81b29a",
-                                                  "#f2cc8f", "#6d597a", "#3d405b"};
 
 std::string points_attr(const std::vector<Vec2>& pts) {
   std::string s;
@@ -117,7 +115,7 @@ void draw_curve(std::string& svg, const SnakingCurve& c, const Camera& cam, cons
     }
     std::reverse(right.begin(), right.end());
     left.insert(left.end(), right.begin(), right.end());
-    const char* fill = kSectionFill[k % kSectionFill.size()];
+    const char* fill = section_palette()[k % section_palette().size()];
     svg += fmt::format(
         "  <polygon id=\"section_{}\" points=\"{}\" fill=\"{}\" stroke=\"#1d2630\" stroke-width=\"0.8\"/>\n",
         k + 1, points_attr(left), fill);

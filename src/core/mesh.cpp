@@ -20,6 +20,12 @@ std::optional<Color> parse_hex_color(const std::string& text) {
   return Color{channel(0), channel(1), channel(2), 1};
 }
 
+const std::array<const char*, 6>& section_palette() {
+  static const std::array<const char*, 6> palette{"#2a6f97", "#e07a5f", "#81b29a",
+                                                  "#f2cc8f", "#6d597a", "#3d405b"};
+  return palette;
+}
+
 void TriangleMesh::append(const TriangleMesh& other) {
   const int base = int(positions.size());
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
@@ -117,6 +123,15 @@ std::size_t Assembly::triangle_count() const {
   std::size_t n = 0;
   for (const Part& p : parts) n += p.mesh.triangles.size();
   return n;
+}
+
+std::pair<Vec3, Vec3> Assembly::bounds() const {
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Part& p : parts) {
+    const auto [a, b] = serpentine::bounds(p.mesh);
+    lo = lo.cwiseMin(a), hi = hi.cwiseMax(b);
+  }
+  return {lo, hi};
 }
 
 std::size_t Assembly::vertex_count() const {

@@ -42,6 +42,8 @@ void exclude_cells(Grid& grid, const std::vector<Cell>& cells) {
   }
 }
 
+std::string cell_text(Cell c) { return std::to_string(c.row) + "," + std::to_string(c.col); }
+
 Cell nearest_node(const Grid& grid, const Vec2& p) {
   int best = 0;
   double best_d = (grid.position[0] - p).squaredNorm();

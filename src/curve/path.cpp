@@ -596,17 +596,15 @@ Grid transposed(const Grid& g) {
   return t;
 }
 
-std::string describe(Cell c) { return std::to_string(c.row) + "," + std::to_string(c.col); }
-
 void check_request(const Grid& grid, Cell s, Cell t) {
-  if (!grid.inside(s)) throw InfeasibleError("", "start", "node " + describe(s) + " is outside the grid");
-  if (!grid.inside(t)) throw InfeasibleError("", "end", "node " + describe(t) + " is outside the grid");
-  if (grid.is_excluded(s)) throw InfeasibleError("", "start", "node " + describe(s) + " is excluded");
-  if (grid.is_excluded(t)) throw InfeasibleError("", "end", "node " + describe(t) + " is excluded");
+  if (!grid.inside(s)) throw InfeasibleError("", "start", "node " + cell_text(s) + " is outside the grid");
+  if (!grid.inside(t)) throw InfeasibleError("", "end", "node " + cell_text(t) + " is outside the grid");
+  if (grid.is_excluded(s)) throw InfeasibleError("", "start", "node " + cell_text(s) + " is excluded");
+  if (grid.is_excluded(t)) throw InfeasibleError("", "end", "node " + cell_text(t) + " is excluded");
   if (s == t && grid.included_count() > 1)
     throw InfeasibleError(
         "", "end",
-        "start and end are the same node " + describe(s) + "; a Hamiltonian path needs two distinct ends");
+        "start and end are the same node " + cell_text(s) + "; a Hamiltonian path needs two distinct ends");
   const int parts = count_components(grid);
   if (parts > 1)
     throw InfeasibleError("", "exclude",
@@ -616,7 +614,7 @@ void check_request(const Grid& grid, Cell s, Cell t) {
 
 InfeasibleError no_path(Cell s, Cell t) {
   return InfeasibleError("", "grid",
-                         "no Hamiltonian path from " + describe(s) + " to " + describe(t) +
+                         "no Hamiltonian path from " + cell_text(s) + " to " + cell_text(t) +
                              " visits every node without crossing itself");
 }
 

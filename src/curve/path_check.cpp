@@ -25,7 +25,7 @@ double total_turn(const Grid& grid, const std::vector<Cell>& nodes) {
 }
 
 namespace {
-std::string describe(Cell c) { return "(" + std::to_string(c.row) + "," + std::to_string(c.col) + ")"; }
+std::string describe(Cell c) { return "(" + cell_text(c) + ")"; }
 }  // namespace
 
 std::string check_path(const Grid& grid, const std::vector<Cell>& nodes, Cell s, Cell t) {

@@ -10,8 +10,6 @@
 namespace serpentine {
 namespace {
 
-std::string cell_text(Cell c) { return std::to_string(c.row) + "," + std::to_string(c.col); }
-
 std::size_t path_index(const std::vector<Cell>& nodes, Cell c) {
   for (std::size_t i = 0; i < nodes.size(); ++i)
     if (nodes[i] == c) return i;

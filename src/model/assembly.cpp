@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "serpentine/model/assembly.h"
 
-#include <array>
-
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/curve/arc_length.h"
@@ -10,17 +8,11 @@
 namespace serpentine {
 namespace {
 
-/// Section colours for plain tubes (linear; the sRGB palette of path.svg).
+/// The colour of plain tube section k: path.svg's colour for it, as a linear colour.
 Material default_material(std::size_t k) {
-  static const std::array<Color, 6> palette{{{0.024, 0.159, 0.313, 1},
-                                             {0.745, 0.195, 0.109, 1},
-                                             {0.216, 0.445, 0.319, 1},
-                                             {0.888, 0.604, 0.275, 1},
-                                             {0.153, 0.103, 0.196, 1},
-                                             {0.046, 0.050, 0.104, 1}}};
   Material m;
   m.name = "section_" + std::to_string(k + 1);
-  m.base_color = palette[k % palette.size()];
+  m.base_color = *parse_hex_color(section_palette()[k % section_palette().size()]);
   return m;
 }
 

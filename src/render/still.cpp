@@ -107,7 +107,6 @@ class Renderer {
  public:
   Renderer(const Assembly& a, const StillOptions& o) : a_(a), o_(o) {
     scene_.handle = rtcNewScene(device_.handle);
-    Vec3 lo = Vec3::Constant(1e300), hi = -lo;
     for (const Part& p : a.parts) {
       if (p.mesh.triangles.empty()) continue;
       RTCGeometry g = rtcNewGeometry(device_.handle, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -119,7 +118,6 @@ class Renderer {
       for (std::size_t i = 0; i < p.mesh.positions.size(); ++i) {
         const Vec3& q = p.mesh.positions[i];
         v[3 * i] = float(q.x()), v[3 * i + 1] = float(q.y()), v[3 * i + 2] = float(q.z());
-        lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
       }
       for (std::size_t i = 0; i < p.mesh.triangles.size(); ++i)
         for (int k = 0; k < 3; ++k) t[3 * i + std::size_t(k)] = unsigned(p.mesh.triangles[i][std::size_t(k)]);
@@ -131,6 +129,7 @@ class Renderer {
     }
     rtcCommitScene(scene_.handle);
     device_.check();
+    const auto [lo, hi] = a.bounds();
     scale_ = (hi - lo).norm();
     lights_ = camera_lights(a.camera);
   }

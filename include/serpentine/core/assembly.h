@@ -36,6 +36,8 @@ struct Assembly {
 
   std::size_t triangle_count() const;
   std::size_t vertex_count() const;
+  /// Axis-aligned bounds of every part: {min, max}.
+  std::pair<Vec3, Vec3> bounds() const;
 };
 
 }  // namespace serpentine

@@ -31,6 +31,9 @@ struct Color {
 /// "#rrggbb" (sRGB, as colour pickers show it) as a linear colour; nullopt when `text` is not of that form.
 std::optional<Color> parse_hex_color(const std::string& text);
 
+/// The section colours, sRGB "#rrggbb": path.svg's ribbons and the plain tubes of `run` share them.
+const std::array<const char*, 6>& section_palette();
+
 /// PBR metallic-roughness material (glTF's core model).
 struct Material {
   std::string name;

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "serpentine/core/geometry.h"
@@ -46,6 +47,9 @@ Grid make_grid(const Box2& box, int rows, int cols);
 
 /// Marks `cells` excluded. @throw InputError (field `exclude`) for a cell outside the grid.
 void exclude_cells(Grid& grid, const std::vector<Cell>& cells);
+
+/// "row,col", as the command line and error messages write a cell.
+std::string cell_text(Cell c);
 
 /// The node nearest to pixel `p` (ties go to the lower id), excluded nodes included.
 Cell nearest_node(const Grid& grid, const Vec2& p);
