@@ -89,6 +89,7 @@ class FrameTable {
 /// the radius multiplier and its arc length.
 struct Ring {
   Vec3 centre, u, v, normal;
+  Vec3 tangent;  ///< the curve's tangent at the centre (the ring plane may be tilted away from it)
   double mult = 1, s = 0;
 };
 
@@ -116,6 +117,7 @@ std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>&
     r.u = (r.u - r.u.dot(n) * n).normalized();
     r.v = n.cross(r.u);
     r.normal = n;
+    r.tangent = fr.tangent;
     r.mult = radius_multiplier(t, s);
     r.s = s;
     return r;
@@ -124,18 +126,14 @@ std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>&
   const double h = std::min(r0 / 8, (t.s1 - s_begin) / 64);
   const double max_turn = deg_to_rad(o.max_turn_deg);
   std::vector<Ring> rings{make(s_begin)};
-  Vec3 last_t = frames.at(s_begin).tangent;
   for (double s = s_begin + h; s < t.s1 - 0.5 * h; s += h) {
     const Ring r = make(s);
     const Ring& last = rings.back();
-    const Vec3 tan = frames.at(s).tangent;
     if (s - last.s >= o.max_step_radii * r0 ||
-        std::acos(std::clamp(tan.dot(last_t), -1.0, 1.0)) >= max_turn ||
+        std::acos(std::clamp(r.tangent.dot(last.tangent), -1.0, 1.0)) >= max_turn ||
         std::acos(std::clamp(r.normal.dot(last.normal), -1.0, 1.0)) >= max_turn ||
-        std::abs(r.mult - last.mult) >= 0.04) {
+        std::abs(r.mult - last.mult) >= 0.04)
       rings.push_back(r);
-      last_t = tan;
-    }
   }
   rings.push_back(make(t.s1));
   return rings;
