@@ -19,8 +19,10 @@ target_include_directories(serpentine_stb SYSTEM INTERFACE "${STB_INCLUDE_DIR}")
 target_link_libraries(serpentine_stb INTERFACE "${STB_LIBRARY}")
 
 # CGAL (skeleton stage): mean curvature flow skeletons.
+# CGAL's ImageIO (volume stage) reads INRIMAGE; it needs zlib for .inr.gz.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
-find_package(CGAL 5.5 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CGAL 5.5 REQUIRED COMPONENTS ImageIO)
 
 # OpenMesh (deform stage). CONFIG: CGAL's FindOpenMesh module would shadow it otherwise.
 find_package(OpenMesh CONFIG REQUIRED)
@@ -30,6 +32,11 @@ find_package(OpenMesh CONFIG REQUIRED)
 list(APPEND CMAKE_MODULE_PATH "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB"
      "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
 find_package(OpenVDB REQUIRED)
+
+# ITK (volume stage): the IO modules for NRRD, NIfTI, MetaImage and DICOM. Its config pulls in HDF5,
+# whose CMake needs the C language (enabled by the project). Used through ITK_INCLUDE_DIRS and
+# ITK_LIBRARIES on the one target, never ITK_USE_FILE's global settings.
+find_package(ITK 5 REQUIRED COMPONENTS ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM)
 
 # Embree 3 (render stage): target `embree`.
 find_package(embree 3 REQUIRED)

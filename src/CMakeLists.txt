@@ -19,10 +19,17 @@ add_library(serpentine_model model/scene.cpp model/tube.cpp model/assembly.cpp)
 target_link_libraries(serpentine_model PUBLIC serpentine_curve PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 serpentine_target_defaults(serpentine_model)
 
-# Stages still to come link their library already, so the build proves it is found and usable.
-add_library(serpentine_volume volume/library_version.cpp)
-target_link_libraries(serpentine_volume PUBLIC serpentine_core PRIVATE OpenVDB::openvdb)
+# volume: readers (ITK, CGAL ImageIO, OpenVDB, raw), masks, level sets, meshes, pyramid. ITK's
+# headers stay in itk_io.cpp, CGAL's in inr_io.cpp, OpenVDB's in level_set.cpp.
+add_library(serpentine_volume volume/library_version.cpp volume/volume.cpp volume/volume_io.cpp
+            volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/samples.cpp volume/surface.cpp)
+target_link_libraries(serpentine_volume PUBLIC serpentine_core
+                      PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} TBB::tbb
+                              nlohmann_json::nlohmann_json fmt::fmt)
+target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 serpentine_target_defaults(serpentine_volume)
+
+# Stages still to come link their library already, so the build proves it is found and usable.
 
 add_library(serpentine_skeleton skeleton/library_version.cpp)
 target_link_libraries(serpentine_skeleton PUBLIC serpentine_core PRIVATE CGAL::CGAL)

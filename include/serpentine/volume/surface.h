@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// The volume stage as the scene's `structure` and `context` blocks and `serpentine volume mesh`
+/// use it: files in, a mask, a level set and a mesh out.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "serpentine/volume/level_set.h"
+#include "serpentine/volume/volume.h"
+
+namespace serpentine {
+
+/// Which surface to extract from which files.
+struct SurfaceSpec {
+  std::filesystem::path volume;                      ///< the intensity volume, or the label volume alone
+  std::optional<std::filesystem::path> label_file;   ///< labels on the same grid, when separate
+  std::optional<std::filesystem::path> label_table;  ///< label names (volume_io.h lookup tables)
+  std::vector<std::string> labels;                   ///< label ids or names from the table
+  std::optional<std::pair<double, double>> range;    ///< or an intensity range
+  std::optional<double> iso;                         ///< or an intensity iso-value
+  std::optional<Box3> box;                           ///< the focal subvolume
+  int level = 0;                                     ///< pyramid level: resolution halved `level` times
+  LevelSetOptions level_set;
+  double adaptivity = 0;                             ///< volume-to-mesh adaptivity, 0 to 1
+};
+
+/// What the volume stage made of a SurfaceSpec.
+struct Surface {
+  VolumeGeometry grid;          ///< the source volume's grid (level 0)
+  std::size_t mask_voxels = 0;  ///< voxels selected at level 0
+  std::vector<int> label_ids;   ///< the labels selected (empty for intensity masks)
+  LevelSet level_set;
+  TriangleMesh mesh;
+};
+
+/// Reads the files, masks, builds the level set at `spec.level` and meshes it.
+/// @param source the scene file or "command line", named in errors about the spec's fields
+/// @param field the block the spec came from (`structure`, `context`, `--labels`)
+Surface extract_surface(const SurfaceSpec& spec, const std::string& source, const std::string& field);
+
+/// Label ids for `names` (each an integer id or a name in `table`). @throw InputError
+std::vector<int> resolve_labels(const std::vector<std::string>& names, const LabelTable& table,
+                                const std::string& source, const std::string& field);
+
+}  // namespace serpentine

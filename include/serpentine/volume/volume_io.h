@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// Reading and writing volumes, one reader per format family:
+///
+/// | format | files | read by |
+/// |---|---|---|
+/// | NRRD | .nrrd, .nhdr (+ raw or gzip data) | ITK (NrrdImageIO) |
+/// | NIfTI | .nii, .nii.gz | ITK (NiftiImageIO) |
+/// | MetaImage | .mha, .mhd (+ .raw) | ITK (MetaImageIO) |
+/// | DICOM series | a directory | ITK (GDCMImageIO, GDCMSeriesFileNames) |
+/// | INRIMAGE | .inr, .inr.gz | CGAL ImageIO |
+/// | OpenVDB | .vdb (the first float grid) | OpenVDB |
+/// | raw + sidecar | X.raw with X.raw.json or X.json | Serpentine (parse_raw_header) |
+///
+/// Every reader checks the header before allocating (check_allocation) and refuses truncated data,
+/// unsupported types and NaN values with an InputError naming the file.
+
+#include <filesystem>
+#include <string>
+
+#include "serpentine/volume/volume.h"
+
+namespace serpentine {
+
+/// Reads a volume (a file, or a directory holding one DICOM series). @throw InputError
+Volume read_volume(const std::filesystem::path& path);
+
+/// Encodes `volume` in the format `path`'s extension names (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd,
+/// .vdb), with `type` as the stored scalar type. Returns {file name → bytes}: one entry, or two for
+/// formats with detached data (.nhdr, .mhd). Nothing is written; queue the bytes in an OutputSet.
+std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
+                                                                          const std::filesystem::path& path);
+
+/// Whether `path` names a format encode_volume writes.
+bool writable_volume_format(const std::filesystem::path& path);
+
+/// The sidecar header of a raw volume, JSON:
+/// `{"dims": [nx, ny, nz], "type": "uint16", "spacing": [..], "origin": [..], "direction": [9 values,
+///  row-major], "endian": "little", "offset": 0, "data": "file.raw"}` (only dims and type required).
+struct RawHeader {
+  VolumeGeometry geometry;
+  ScalarType type = ScalarType::u8;
+  bool big_endian = false;
+  std::size_t offset = 0;  ///< bytes to skip at the start of the data file
+  std::string data_file;   ///< relative to the header; empty: the header's name without .json
+};
+
+/// Parses a raw sidecar header. @throw InputError naming `source` and the field
+RawHeader parse_raw_header(const std::string& text, const std::string& source);
+
+/// Decodes raw voxel bytes as the header describes. @throw InputError when `bytes` is too short
+Volume decode_raw(const RawHeader& header, const std::string& bytes, const std::string& source);
+
+/// Parses a label lookup table: ITK-SNAP label descriptions (`IDX R G B A VIS MSH "LABEL"`) or
+/// 3D Slicer / FreeSurfer colour tables (`id name r g b [a]`, colours 0–255); `#` starts a comment.
+/// @throw InputError naming `source` and the line
+LabelTable parse_label_table(const std::string& text, const std::string& source);
+
+/// Reads and parses a label lookup table file.
+LabelTable read_label_table(const std::filesystem::path& path);
+
+}  // namespace serpentine

@@ -1,0 +1,264 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// NRRD, NIfTI, MetaImage and DICOM series through ITK's ImageIO classes, used directly (no templated
+// image pipeline): the header is read first, checked, and only then the data.
+#include <fmt/format.h>
+#include <itkGDCMImageIO.h>
+#include <itkGDCMSeriesFileNames.h>
+#include <itkImageIOBase.h>
+#include <itkMetaImageIO.h>
+#include <itkNiftiImageIO.h>
+#include <itkNrrdImageIO.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "readers.h"
+#include "serpentine/core/error.h"
+
+namespace serpentine::detail {
+namespace {
+
+using IOComponent = itk::CommonEnums::IOComponent;
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+itk::ImageIOBase::Pointer io_for(const std::filesystem::path& path) {
+  const std::string name = lower(path.filename().string());
+  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
+  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return itk::NiftiImageIO::New().GetPointer();
+  if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return itk::MetaImageIO::New().GetPointer();
+  return nullptr;
+}
+
+ScalarType scalar_type(IOComponent c, const std::string& source) {
+  switch (c) {
+    case IOComponent::UCHAR: return ScalarType::u8;
+    case IOComponent::CHAR: return ScalarType::i8;
+    case IOComponent::USHORT: return ScalarType::u16;
+    case IOComponent::SHORT: return ScalarType::i16;
+    case IOComponent::UINT: return ScalarType::u32;
+    case IOComponent::INT: return ScalarType::i32;
+    case IOComponent::FLOAT: return ScalarType::f32;
+    case IOComponent::DOUBLE: return ScalarType::f64;
+    case IOComponent::ULONG:
+    case IOComponent::LONG:
+    case IOComponent::ULONGLONG:
+    case IOComponent::LONGLONG:
+      // 64-bit integers: only labels use them, and label ids that large are not supported.
+      throw InputError(source, "type", "a scalar type of 8 to 32 bits or float expected, got 64-bit integers");
+    default:
+      throw InputError(source, "type",
+                       std::string("a scalar type of 8 to 32 bits or float expected, got ") +
+                           itk::ImageIOBase::GetComponentTypeAsString(c));
+  }
+}
+
+IOComponent component_of(ScalarType type) {
+  switch (type) {
+    case ScalarType::u8: return IOComponent::UCHAR;
+    case ScalarType::i8: return IOComponent::CHAR;
+    case ScalarType::u16: return IOComponent::USHORT;
+    case ScalarType::i16: return IOComponent::SHORT;
+    case ScalarType::u32: return IOComponent::UINT;
+    case ScalarType::i32: return IOComponent::INT;
+    case ScalarType::f32: return IOComponent::FLOAT;
+    case ScalarType::f64: return IOComponent::DOUBLE;
+  }
+  return IOComponent::FLOAT;
+}
+
+// The one-line reason an ITK exception gives, without its file/line preamble.
+std::string itk_reason(const itk::ExceptionObject& e) {
+  std::string text = e.GetDescription();
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text.empty() ? "unreadable" : text;
+}
+
+// Geometry and type from an IO whose information has been read.
+std::pair<VolumeGeometry, ScalarType> header_of(itk::ImageIOBase& io, const std::string& source) {
+  const unsigned n = io.GetNumberOfDimensions();
+  if (n < 2 || n > 3) throw InputError(source, "dimension", fmt::format("a 2D or 3D image expected, got {}D", n));
+  if (io.GetNumberOfComponents() != 1)
+    throw InputError(source, "type",
+                     fmt::format("a scalar image expected, got {} components per voxel", io.GetNumberOfComponents()));
+  VolumeGeometry g;
+  for (unsigned a = 0; a < 3; ++a) {
+    if (a < n) {
+      const auto d = io.GetDimensions(a);
+      if (d == 0 || d > static_cast<itk::SizeValueType>(1) << 30)
+        throw InputError(source, fmt::format("dims[{}]", a), fmt::format("1 to 2^30 voxels expected, got {}", d));
+      g.dims[a] = static_cast<int>(d);
+      g.spacing[a] = io.GetSpacing(a);
+      g.origin[a] = io.GetOrigin(a);
+      const std::vector<double> dir = io.GetDirection(a);
+      for (unsigned r = 0; r < 3; ++r) g.direction(r, a) = r < dir.size() ? dir[r] : (r == a ? 1.0 : 0.0);
+    } else {
+      g.dims[a] = 1;
+    }
+  }
+  const ScalarType type = scalar_type(io.GetComponentType(), source);
+  check_geometry(g, type, source);
+  return {g, type};
+}
+
+}  // namespace
+
+Volume read_itk(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  auto io = io_for(path);
+  if (!io) throw InputError(source, "format", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
+  if (!std::filesystem::is_regular_file(path)) throw InputError(source, "file", "cannot be read");
+  try {
+    if (!io->CanReadFile(source.c_str()))
+      throw InputError(source, "header", std::string("not a readable ") + io->GetNameOfClass() + " file");
+    io->SetFileName(source);
+    io->ReadImageInformation();
+    auto [geometry, type] = header_of(*io, source);
+    itk::ImageIORegion region(io->GetNumberOfDimensions());
+    for (unsigned a = 0; a < io->GetNumberOfDimensions(); ++a) {
+      region.SetIndex(a, 0);
+      region.SetSize(a, geometry.dims[a]);
+    }
+    io->SetIORegion(region);
+    std::vector<char> buffer(geometry.voxel_count() * scalar_size(type));
+    io->Read(buffer.data());
+    Volume v;
+    v.geometry = geometry;
+    v.type = type;
+    v.values = to_float(buffer.data(), type, geometry.voxel_count(), source);
+    return v;
+  } catch (const itk::ExceptionObject& e) {
+    throw InputError(source, "data", itk_reason(e));
+  }
+}
+
+Volume read_dicom_series(const std::filesystem::path& dir) {
+  const std::string source = dir.string();
+  try {
+    auto names = itk::GDCMSeriesFileNames::New();
+    names->SetUseSeriesDetails(true);
+    names->SetDirectory(source);
+    const auto& uids = names->GetSeriesUIDs();
+    if (uids.empty()) throw InputError(source, "directory", "a directory holding a DICOM series expected");
+    if (uids.size() > 1)
+      throw InputError(source, "directory",
+                       fmt::format("one DICOM series expected, found {}; give a directory with one", uids.size()));
+    const std::vector<std::string> files = names->GetFileNames(uids.front());
+    // Slices are ordered by position along the normal; each is read with its own IO.
+    auto first = itk::GDCMImageIO::New();
+    first->SetFileName(files.front());
+    first->ReadImageInformation();
+    auto [geometry, type] = header_of(*first, files.front());
+    if (files.size() > 1) {
+      auto last = itk::GDCMImageIO::New();
+      last->SetFileName(files.back());
+      last->ReadImageInformation();
+      Vec3 o1;
+      for (int a = 0; a < 3; ++a) o1[a] = last->GetOrigin(a);
+      const Vec3 step = (o1 - geometry.origin) / static_cast<double>(files.size() - 1);
+      geometry.dims[2] = static_cast<int>(files.size());
+      geometry.spacing[2] = step.norm();
+      if (geometry.spacing[2] <= 0) throw InputError(source, "ImagePositionPatient", "distinct slice positions expected");
+      geometry.direction.col(2) = step.normalized();
+    }
+    // Rescaled DICOM values may be fractional or exceed the stored type: keep them as float.
+    const bool rescaled = first->GetRescaleSlope() != 1.0 || first->GetRescaleIntercept() != 0.0;
+    if (rescaled) type = ScalarType::f32;
+    check_geometry(geometry, type, source);
+    Volume v;
+    v.geometry = geometry;
+    v.type = type;
+    v.values.reserve(geometry.voxel_count());
+    const std::size_t slice = static_cast<std::size_t>(geometry.dims[0]) * geometry.dims[1];
+    for (const auto& file : files) {
+      auto io = itk::GDCMImageIO::New();
+      io->SetFileName(file);
+      io->ReadImageInformation();
+      if (io->GetDimensions(0) != static_cast<unsigned>(geometry.dims[0]) ||
+          io->GetDimensions(1) != static_cast<unsigned>(geometry.dims[1]))
+        throw InputError(file, "dims", "every slice of the series the same size expected");
+      itk::ImageIORegion region(2);
+      region.SetSize(0, geometry.dims[0]);
+      region.SetSize(1, geometry.dims[1]);
+      io->SetIORegion(region);
+      const ScalarType stored = scalar_type(io->GetComponentType(), file);
+      std::vector<char> buffer(slice * scalar_size(stored));
+      io->Read(buffer.data());
+      const auto values = to_float(buffer.data(), stored, slice, file);
+      v.values.insert(v.values.end(), values.begin(), values.end());
+    }
+    return v;
+  } catch (const itk::ExceptionObject& e) {
+    throw InputError(source, "DICOM", itk_reason(e));
+  }
+}
+
+std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volume& volume,
+                                                                       const std::filesystem::path& path) {
+  auto io = io_for(path);
+  if (!io) throw InputError("command line", "--output", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
+  // ITK writes files, not memory: write into a private directory, read the bytes back.
+  const auto tmp = std::filesystem::temp_directory_path() /
+                   fmt::format("serpentine-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&volume));
+  std::filesystem::create_directories(tmp);
+  const auto file = tmp / path.filename();
+  std::vector<std::pair<std::filesystem::path, std::string>> out;
+  try {
+    const auto& g = volume.geometry;
+    io->SetNumberOfDimensions(3);
+    for (unsigned a = 0; a < 3; ++a) {
+      io->SetDimensions(a, g.dims[a]);
+      io->SetSpacing(a, g.spacing[a]);
+      io->SetOrigin(a, g.origin[a]);
+      io->SetDirection(a, std::vector<double>{g.direction(0, a), g.direction(1, a), g.direction(2, a)});
+    }
+    io->SetPixelType(itk::CommonEnums::IOPixel::SCALAR);
+    io->SetNumberOfComponents(1);
+    io->SetComponentType(component_of(volume.type));
+    io->SetUseCompression(true);
+    io->SetFileName(file.string());
+    itk::ImageIORegion region(3);
+    for (unsigned a = 0; a < 3; ++a) region.SetSize(a, g.dims[a]);
+    io->SetIORegion(region);
+    std::string buffer(volume.values.size() * scalar_size(volume.type), '\0');
+    auto store = [&](auto tag) {
+      using T = decltype(tag);
+      auto* p = reinterpret_cast<T*>(buffer.data());
+      for (std::size_t i = 0; i < volume.values.size(); ++i) p[i] = static_cast<T>(volume.values[i]);
+    };
+    switch (volume.type) {
+      case ScalarType::u8: store(std::uint8_t{}); break;
+      case ScalarType::i8: store(std::int8_t{}); break;
+      case ScalarType::u16: store(std::uint16_t{}); break;
+      case ScalarType::i16: store(std::int16_t{}); break;
+      case ScalarType::u32: store(std::uint32_t{}); break;
+      case ScalarType::i32: store(std::int32_t{}); break;
+      case ScalarType::f32: store(float{}); break;
+      case ScalarType::f64: store(double{}); break;
+    }
+    io->Write(buffer.data());
+    for (const auto& entry : std::filesystem::directory_iterator(tmp)) {
+      std::ifstream in(entry.path(), std::ios::binary);
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      out.emplace_back(path.parent_path() / entry.path().filename(), bytes.str());
+    }
+  } catch (const itk::ExceptionObject& e) {
+    std::filesystem::remove_all(tmp);
+    throw IoError(path.string(), itk_reason(e));
+  }
+  std::filesystem::remove_all(tmp);
+  return out;
+}
+
+}  // namespace serpentine::detail

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/volume/surface.h"
+
+#include <fmt/format.h>
+
+#include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
+#include "serpentine/volume/volume_io.h"
+
+namespace serpentine {
+
+std::vector<int> resolve_labels(const std::vector<std::string>& names, const LabelTable& table,
+                                const std::string& source, const std::string& field) {
+  std::vector<int> ids;
+  for (std::size_t n = 0; n < names.size(); ++n) {
+    const std::string& name = names[n];
+    std::size_t used = 0;
+    int id = -1;
+    try {
+      id = std::stoi(name, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == name.size() && id >= 0) {
+      ids.push_back(id);
+      continue;
+    }
+    bool found = false;
+    for (const auto& [label, info] : table)
+      if (info.name == name) ids.push_back(label), found = true;
+    if (!found) {
+      std::vector<std::string> known;
+      for (const auto& entry : table) known.push_back(entry.second.name);
+      throw InputError(source, fmt::format("{}[{}]", field, n),
+                       table.empty() ? fmt::format("a label id expected, got '{}' (no label table given)", name)
+                                     : fmt::format("a label id or one of {} expected, got '{}'", fmt::join(known, ", "),
+                                                   name));
+    }
+  }
+  return ids;
+}
+
+Surface extract_surface(const SurfaceSpec& spec, const std::string& source, const std::string& field) {
+  const int modes = int(!spec.labels.empty()) + int(spec.range.has_value()) + int(spec.iso.has_value());
+  if (modes != 1)
+    throw InputError(source, field, "exactly one of labels, an intensity range or an iso-value expected");
+  if (spec.level < 0 || spec.level > 6) throw InputError(source, field + ".level", "a pyramid level 0 to 6 expected");
+  if (!(spec.adaptivity >= 0 && spec.adaptivity <= 1))
+    throw InputError(source, field + ".adaptivity", "a number from 0 to 1 expected");
+
+  const Volume first = read_volume(spec.volume);
+  std::optional<Volume> label_volume;
+  if (spec.label_file) label_volume = read_volume(*spec.label_file);
+  const LabelTable table = spec.label_table ? read_label_table(*spec.label_table) : LabelTable{};
+  // Labels come from the label file when there is one, else from the volume itself.
+  const bool by_labels = !spec.labels.empty();
+  const Volume* labels = label_volume ? &*label_volume : (by_labels ? &first : nullptr);
+  const Volume* intensity = label_volume || !by_labels ? &first : nullptr;
+  if (by_labels && !label_volume && !integer_valued(first))
+    throw InputError(spec.volume.string(), "data",
+                     "integer label values expected to select labels (give the labels with a label file)");
+
+  MaskSpec mask_spec;
+  Surface out;
+  if (by_labels) out.label_ids = mask_spec.labels = resolve_labels(spec.labels, table, source, field + ".labels");
+  mask_spec.range = spec.range;
+  mask_spec.iso = spec.iso;
+  mask_spec.box = spec.box;
+  const Volume mask = make_mask(intensity, labels, mask_spec, source);
+  out.grid = mask.geometry;
+  for (float v : mask.values) out.mask_voxels += v != 0;
+
+  // An iso-surface of intensities without a box keeps sub-voxel accuracy by meshing the intensities
+  // themselves; masks (labels, ranges, boxes) mesh the 0.5 level of the mask.
+  const bool smooth_iso = spec.iso && !spec.box;
+  Volume field_volume = smooth_iso ? *intensity : mask;
+  const double iso = smooth_iso ? *spec.iso : 0.5;
+  for (int level = 0; level < spec.level; ++level) field_volume = halve(field_volume, Reduce::mean);
+  std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
+  if (!smooth_iso) {
+    // The mask's bounds at this level (a halved mask is a fraction; any part counts).
+    Volume any = field_volume;
+    for (float& v : any.values) v = v > 0 ? 1.0f : 0.0f;
+    region = mask_bounds(any);
+  }
+  logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", field, out.mask_voxels, spec.level,
+                 field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2]);
+  out.level_set = level_set_from_volume(field_volume, iso, spec.level_set, region);
+  out.level_set.set_name(field);
+  out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
+  if (out.mesh.triangles.empty())
+    throw InputError(source, field, "the surface is empty at this resolution (try a lower level or more voxels)");
+  return out;
+}
+
+}  // namespace serpentine
