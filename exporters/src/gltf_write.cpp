@@ -77,6 +77,7 @@ int material_index(tinygltf::Model& m, std::map<std::string, int>& by_name, cons
   g.name = mat.name;
   g.pbrMetallicRoughness.baseColorFactor = {mat.base_color.r, mat.base_color.g, mat.base_color.b,
                                             mat.base_color.a};
+  if (mat.base_color.a < 1) g.alphaMode = "BLEND";  // seen through in Blender and other viewers
   g.pbrMetallicRoughness.metallicFactor = mat.metallic;
   g.pbrMetallicRoughness.roughnessFactor = mat.roughness;
   m.materials.push_back(g);

@@ -60,4 +60,12 @@ Vec3 parse_vec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
+std::vector<double> parse_number_list(const std::string& text, const std::string& option, std::size_t count,
+                                      const std::string& what) {
+  std::vector<double> v;
+  if (!split_numbers(text, ',', count, v))
+    throw InputError("command line", option, what + " expected, got '" + text + "'");
+  return v;
+}
+
 }  // namespace serpentine::cli

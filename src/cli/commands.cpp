@@ -10,10 +10,13 @@ CommandSpec tube_command();
 CommandSpec render_command();
 CommandSpec run_command();
 CommandSpec demo_command();
+CommandSpec volume_command();
+CommandSpec sample_command();
 
 const std::vector<CommandSpec>& commands() {
-  static const std::vector<CommandSpec> list{path_command(),   curve_command(), tube_command(),
-                                             render_command(), run_command(),   demo_command()};
+  static const std::vector<CommandSpec> list{path_command(),   curve_command(),  tube_command(),
+                                             volume_command(), sample_command(), render_command(),
+                                             run_command(),    demo_command()};
   return list;
 }
 

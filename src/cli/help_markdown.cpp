@@ -13,12 +13,19 @@ std::string escape_cell(std::string s) {
   return out;
 }
 
+// An option's value name without the range CLI11 appends ("INT:INT in [1 - 16384]" → "INT"); the
+// table's meaning column says the range in words.
+std::string type_name(const CLI::Option& opt) {
+  const std::string t = opt.get_type_name();
+  return t.substr(0, t.find(':'));
+}
+
 std::string option_table(const CLI::App& app) {
   std::string t = "| option | meaning | default |\n|---|---|---|\n";
   for (const CLI::Option* opt : app.get_options()) {
     if (opt->get_group().empty() || opt->get_name() == "--help") continue;  // hidden, or on every command
     std::string name = opt->get_name(false, true);
-    if (!opt->get_type_name().empty() && !opt->get_positional()) name += " " + opt->get_type_name();
+    if (!type_name(*opt).empty() && !opt->get_positional()) name += " " + type_name(*opt);
     std::string meaning = opt->get_description();
     if (opt->get_required()) meaning += " (required)";
     if (opt->get_expected_max() > 1 && !opt->get_positional()) meaning += " (repeatable)";
@@ -26,6 +33,33 @@ std::string option_table(const CLI::App& app) {
                      opt->get_default_str().empty() ? "" : "`" + opt->get_default_str() + "`");
   }
   return t;
+}
+
+std::vector<const CLI::App*> visible_subcommands(const CLI::App& app) {
+  return app.get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); });
+}
+
+// The section of one command, then those of its own subcommands (`volume info`, `volume mesh`).
+std::string command_section(const CLI::App& sub, const std::string& name) {
+  std::string usage = "serpentine " + name;
+  const auto children = visible_subcommands(sub);
+  if (!children.empty()) usage += " <subcommand>";
+  for (const CLI::Option* opt : sub.get_options()) {
+    if (opt->get_group().empty() || opt->get_name() == "--help") continue;
+    std::string part = opt->get_positional() ? opt->get_name()
+                                             : opt->get_name(false, false) +
+                                                   (type_name(*opt).empty() ? "" : " " + type_name(*opt));
+    usage += opt->get_required() ? " " + part : " [" + part + "]";
+  }
+  std::string md = fmt::format("\n## serpentine {}\n\n```\n{}\n```\n\n{}\n\n", name, usage, sub.get_footer());
+  if (!children.empty()) {
+    md += "| subcommand | does |\n|---|---|\n";
+    for (const CLI::App* child : children) md += fmt::format("| `{}` | {} |\n", child->get_name(), child->get_description());
+  } else {
+    md += option_table(sub);
+  }
+  for (const CLI::App* child : children) md += command_section(*child, name + " " + child->get_name());
+  return md;
 }
 
 }  // namespace
@@ -40,21 +74,9 @@ std::string help_markdown(const CLI::App& app) {
       "Nothing is written when a command fails.\n\n"
       "## Global options\n\n" +
       option_table(app) + "\n## Commands\n\n| command | does |\n|---|---|\n";
-  for (const CLI::App* sub : app.get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); }))
+  for (const CLI::App* sub : visible_subcommands(app))
     md += fmt::format("| [`{0}`](#serpentine-{0}) | {1} |\n", sub->get_name(), sub->get_description());
-  for (const CLI::App* sub : app.get_subcommands([](const CLI::App* s) { return !s->get_group().empty(); })) {
-    std::string usage = "serpentine " + sub->get_name();
-    for (const CLI::Option* opt : sub->get_options()) {
-      if (opt->get_group().empty() || opt->get_name() == "--help") continue;
-      std::string part = opt->get_positional()
-                             ? opt->get_name()
-                             : opt->get_name(false, false) +
-                                   (opt->get_type_name().empty() ? "" : " " + opt->get_type_name());
-      usage += opt->get_required() ? " " + part : " [" + part + "]";
-    }
-    md += fmt::format("\n## serpentine {}\n\n```\n{}\n```\n\n{}\n\n{}", sub->get_name(), usage,
-                      sub->get_footer(), option_table(*sub));
-  }
+  for (const CLI::App* sub : visible_subcommands(app)) md += command_section(*sub, sub->get_name());
   return md;
 }
 

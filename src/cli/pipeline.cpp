@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "pipeline.h"
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <nlohmann/json.hpp>
 
@@ -15,6 +17,7 @@
 #include "serpentine/exporters/png.h"
 #include "serpentine/model/assembly.h"
 #include "serpentine/render/still.h"
+#include "serpentine/volume/volume_io.h"
 
 namespace serpentine::cli {
 namespace {
@@ -39,6 +42,43 @@ nlohmann::json parts_report(const Assembly& a) {
 }  // namespace
 
 const char* demo_scene_text() { return kDemoScene; }
+
+SurfaceSpec surface_spec(const VolumeSurfaceParams& p) {
+  SurfaceSpec s;
+  s.volume = p.volume;
+  if (!p.label_file.empty()) s.label_file = p.label_file;
+  if (!p.label_table.empty()) s.label_table = p.label_table;
+  s.labels = p.labels;
+  s.range = p.range;
+  s.iso = p.iso;
+  if (p.box)
+    s.box = Box3{Vec3((*p.box)[0], (*p.box)[1], (*p.box)[2]), Vec3((*p.box)[3], (*p.box)[4], (*p.box)[5]),
+                 p.box_voxels};
+  s.level = p.level;
+  s.level_set.voxel_size = p.voxel_size;
+  s.level_set.smoothing = p.smoothing;
+  s.adaptivity = p.adaptivity;
+  return s;
+}
+
+Part surface_part(const Surface& surface, const std::string& name, const SurfaceSpec& spec,
+                  const std::optional<Color>& color, const Color& fallback) {
+  Part part;
+  part.name = part.material.name = name;
+  part.mesh = surface.mesh;
+  part.material.base_color = fallback;
+  if (spec.label_table && surface.label_ids.size() == 1) {
+    const LabelTable table = read_label_table(*spec.label_table);
+    if (auto it = table.find(surface.label_ids.front()); it != table.end()) {
+      part.material.name = it->second.name;
+      const auto& c = it->second.color;
+      part.material.base_color = *parse_hex_color(fmt::format("#{:02x}{:02x}{:02x}", int(c[0] * 255 + 0.5),
+                                                              int(c[1] * 255 + 0.5), int(c[2] * 255 + 0.5)));
+    }
+  }
+  if (color) part.material.base_color = *color;
+  return part;
+}
 
 void add_model_files(OutputSet& out, const Assembly& a, const std::filesystem::path& dir,
                      const std::string& stem, const ModelFormats& formats, const std::string& glb) {
@@ -70,10 +110,42 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   // Step 2: the tubes.
   t = Clock::now();
   const TubeAssembly tubes = make_tube_assembly(scene, curve);
-  const Assembly& a = tubes.assembly;
+  Assembly a = tubes.assembly;
   timings["tube_s"] = since(t);
   logger().info("{} parts, {} triangles; clearance: {}", a.parts.size(), a.triangle_count(),
                 tubes.clearance.describe());
+  // Step 2b: the structure and its context from the volume, in the volume's world coordinates. (Until
+  // the deformation stage lands they are not yet laid along the curve.)
+  t = Clock::now();
+  nlohmann::json volume_report = nullptr;
+  std::vector<Surface> surfaces;
+  if (scene.structure || scene.context) {
+    volume_report = nlohmann::json::object();
+    const std::pair<const char*, const std::optional<VolumeSurfaceParams>*> blocks[] = {
+        {"structure", &scene.structure}, {"context", &scene.context}};
+    for (const auto& [name, params] : blocks) {
+      if (!*params) continue;
+      const SurfaceSpec spec = surface_spec(**params);
+      Surface s = extract_surface(spec, scene.source, name);
+      const Color fallback =
+          std::string(name) == "structure" ? Color{0.78, 0.22, 0.18, 1} : Color{0.86, 0.8, 0.72, 1};
+      a.parts.push_back(surface_part(s, name, spec, (*params)->color, fallback));
+      a.parts.back().material.base_color.a = (*params)->opacity;
+      const MeshTopology topo = inspect_topology(s.mesh);
+      volume_report[name] = {{"volume", spec.volume.string()},
+                             {"dims", s.grid.dims},
+                             {"mask_voxels", s.mask_voxels},
+                             {"labels", s.label_ids},
+                             {"level", spec.level},
+                             {"voxel_size", s.level_set.voxel_size()},
+                             {"level_set_voxels", s.level_set.active_voxels()},
+                             {"triangles", s.mesh.triangles.size()},
+                             {"watertight", topo.watertight()}};
+      logger().info("{}: {} mask voxels, {} triangles", name, s.mask_voxels, s.mesh.triangles.size());
+      surfaces.push_back(std::move(s));
+    }
+    timings["volume_s"] = since(t);
+  }
   // Step 3: the files, in memory.
   t = Clock::now();
   OutputSet out;
@@ -81,6 +153,11 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   const std::string glb = scene.output.glb || scene.output.still ? write_glb(a) : std::string();
   add_model_files(out, a, dir, base, {scene.output.gltf, scene.output.glb, scene.output.obj}, glb);
   out.add(dir / "path.svg", path_svg(curve, metrics, scene.camera, scene.image));
+  if (!surfaces.empty()) {
+    std::vector<const LevelSet*> grids;
+    for (const Surface& s : surfaces) grids.push_back(&s.level_set);
+    out.add(dir / (base + ".vdb"), encode_vdb(grids));
+  }
   timings["export_s"] = since(t);
   // Step 4: the still, from the glTF model exactly as written.
   nlohmann::json render;
@@ -123,7 +200,8 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
           {"min_gap_ratio", tubes.clearance.min_gap_ratio},
           {"describe", tubes.clearance.describe()}}},
         {"shrink_factor", tubes.shrink_factor},
-        {"parts", parts_report(a)}}},
+        {"parts", parts_report(tubes.assembly)}}},
+      {"volume", volume_report},
       {"counts",
        {{"parts", a.parts.size()}, {"vertices", a.vertex_count()}, {"triangles", a.triangle_count()}}},
       {"render", render},

@@ -8,6 +8,7 @@
 #include "serpentine/core/assembly.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/model/scene.h"
+#include "serpentine/volume/surface.h"
 
 namespace serpentine::cli {
 
@@ -20,6 +21,14 @@ struct ModelFormats {
 /// @param glb the GLB bytes when the caller already has them (empty: written here)
 void add_model_files(OutputSet& out, const Assembly& assembly, const std::filesystem::path& dir,
                      const std::string& stem, const ModelFormats& formats, const std::string& glb = "");
+
+/// The volume stage's spec for a scene's `structure` or `context` block.
+SurfaceSpec surface_spec(const VolumeSurfaceParams& params);
+
+/// A surface as an assembly part: named `name`, or after its label when it is one label of a table,
+/// coloured by `color`, else the label table's colour, else `fallback`.
+Part surface_part(const Surface& surface, const std::string& name, const SurfaceSpec& spec,
+                  const std::optional<Color>& color, const Color& fallback);
 
 /// Runs `scene` and writes DIR/<base>.gltf (+ .bin), .glb, .obj (+ .mtl), .png, path.svg and
 /// report.json, as the scene's `output` block asks.

@@ -2,6 +2,7 @@
 #include "serpentine/core/camera.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 namespace serpentine {
@@ -26,6 +27,16 @@ Vec2 Camera::project(const Vec3& p, const ImageSize& image) const {
   const double sx = d.dot(right()) / z / (half_h * aspect);
   const double sy = d.dot(true_up()) / z / half_h;
   return {(sx + 1.0) * image.width / 2.0, (1.0 - sy) * image.height / 2.0};
+}
+
+Camera frame_bounds(const Vec3& lo, const Vec3& hi, const Vec3& from, const Vec3& up, double fov_deg) {
+  Camera c;
+  c.look_at = (lo + hi) / 2;
+  const double radius = std::max(0.5 * (hi - lo).norm(), 1e-9);
+  c.position = c.look_at + from.normalized() * (1.1 * radius / std::sin(deg_to_rad(fov_deg) / 2));
+  c.up = up;
+  c.fov_deg = fov_deg;
+  return c;
 }
 
 }  // namespace serpentine

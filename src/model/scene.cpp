@@ -15,7 +15,7 @@ namespace {
 /// Every object of the scene file and the keys it accepts; `[]` marks the elements of an array.
 const std::map<std::string, std::set<std::string>>& blocks() {
   static const std::map<std::string, std::set<std::string>> table{
-      {"", {"camera", "image", "curve", "layers", "sections", "tube", "output"}},
+      {"", {"camera", "image", "curve", "layers", "sections", "tube", "output", "structure", "context"}},
       {"camera", {"position", "look_at", "up", "fov_deg"}},
       {"image", {"width", "height"}},
       {"curve",
@@ -30,6 +30,12 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"tube", {"segments", "on_overlap"}},
       {"output", {"gltf", "glb", "obj", "still"}},
       {"output.still", {"spp"}},
+      {"structure",
+       {"volume", "label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level",
+        "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+      {"context",
+       {"volume", "label_file", "label_table", "labels", "range", "iso", "level", "voxel_size", "smoothing",
+        "adaptivity", "color", "opacity"}},
   };
   return table;
 }
@@ -158,6 +164,70 @@ SectionParams read_section(const JsonField& f, bool layered) {
   return s;
 }
 
+// A file path, relative to the scene file's directory.
+std::string read_path(const JsonField& f, const std::string& source) {
+  if (!f.json().is_string() || f.json().get<std::string>().empty()) f.fail("a file path expected");
+  const std::filesystem::path p = f.json().get<std::string>();
+  if (p.is_absolute()) return p.string();
+  return (std::filesystem::path(source).parent_path() / p).lexically_normal().string();
+}
+
+VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& block,
+                                        const std::string& source, const VolumeSurfaceParams* fallback) {
+  f.object(keys(block));
+  VolumeSurfaceParams v;
+  if (f.has("volume"))
+    v.volume = read_path(f["volume"], source);
+  else if (fallback)
+    v.volume = fallback->volume, v.label_file = fallback->label_file, v.label_table = fallback->label_table;
+  else
+    f["volume"].fail("the volume file is required (the context defaults to the structure's)");
+  if (f.has("label_file")) v.label_file = read_path(f["label_file"], source);
+  if (f.has("label_table")) v.label_table = read_path(f["label_table"], source);
+  int modes = 0;
+  if (f.has("labels")) {
+    ++modes;
+    const JsonField l = f["labels"];
+    for (std::size_t i = 0, n = l.array(1, 256); i < n; ++i) {
+      const auto& item = l[i].json();
+      if (item.is_number_integer())
+        v.labels.push_back(std::to_string(l[i].integer(0, 16777215)));
+      else if (item.is_string() && !item.get<std::string>().empty())
+        v.labels.push_back(item.get<std::string>());
+      else
+        l[i].fail("a label id (integer) or a label name (string) expected");
+    }
+  }
+  if (f.has("range")) {
+    ++modes;
+    f["range"].array(2, 2);
+    v.range = std::make_pair(f["range"][0].number(-1e30, 1e30), f["range"][1].number(-1e30, 1e30));
+    if (!(v.range->first <= v.range->second)) f["range"].fail("[lo, hi] with lo <= hi expected");
+  }
+  if (f.has("iso")) ++modes, v.iso = f["iso"].number(-1e30, 1e30);
+  if (modes != 1) f.fail("exactly one of labels, range or iso expected");
+  if (f.has("box")) {
+    f["box"].array(6, 6);
+    std::array<double, 6> b;
+    for (std::size_t i = 0; i < 6; ++i) b[i] = f["box"][i].number(-1e9, 1e9);
+    for (int a = 0; a < 3; ++a)
+      if (!(b[a] <= b[a + 3]))
+        f["box"].fail("[x0, y0, z0, x1, y1, z1] with x0 <= x1, y0 <= y1, z0 <= z1 expected");
+    v.box = b;
+  }
+  if (f.has("box_units")) v.box_voxels = f["box_units"].one_of({"mm", "voxels"}) == "voxels";
+  if (f.has("level")) v.level = f["level"].integer(0, 6);
+  if (f.has("voxel_size")) v.voxel_size = f["voxel_size"].number(0, 1e6);
+  if (f.has("smoothing")) v.smoothing = f["smoothing"].integer(0, 20);
+  if (f.has("adaptivity")) v.adaptivity = f["adaptivity"].number(0, 1);
+  if (f.has("color")) v.color = read_color(f["color"]);
+  if (f.has("opacity"))
+    v.opacity = f["opacity"].number(0, 1, true);
+  else
+    v.opacity = block == "context" ? 0.3 : 1.0;
+  return v;
+}
+
 OutputParams read_output(const JsonField& f) {
   f.object(keys("output"));
   OutputParams o;
@@ -238,6 +308,11 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     if (t.has("on_overlap")) scene.tube.on_overlap = t["on_overlap"].one_of({"fail", "shrink", "warn"});
   }
   if (root.has("output")) scene.output = read_output(root["output"]);
+  if (root.has("structure"))
+    scene.structure = read_volume_surface(root["structure"], "structure", source, nullptr);
+  if (root.has("context"))
+    scene.context = read_volume_surface(root["context"], "context", source,
+                                        scene.structure ? &*scene.structure : nullptr);
   return scene;
 }
 

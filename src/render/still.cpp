@@ -103,6 +103,9 @@ RTCRay make_ray(const Vec3& o, const Vec3& d, double tnear, double tfar) {
   return ray;
 }
 
+constexpr unsigned kOpaque = 1, kTransparent = 2;  // Embree geometry masks
+constexpr int kMaxLayers = 8;                      // transparent surfaces a primary ray passes
+
 class Renderer {
  public:
   Renderer(const Assembly& a, const StillOptions& o) : a_(a), o_(o) {
@@ -121,6 +124,9 @@ class Renderer {
       }
       for (std::size_t i = 0; i < p.mesh.triangles.size(); ++i)
         for (int k = 0; k < 3; ++k) t[3 * i + std::size_t(k)] = unsigned(p.mesh.triangles[i][std::size_t(k)]);
+      // Transparent parts (base colour alpha < 1) are seen through and cast no shadow: shadow and
+      // occlusion rays only test mask kOpaque.
+      rtcSetGeometryMask(g, p.material.base_color.a < 1 ? kTransparent : kOpaque);
       rtcCommitGeometry(g);
       geometry_part_.push_back(&p);
       rtcAttachGeometryByID(scene_.handle, g, unsigned(geometry_part_.size() - 1));
@@ -177,16 +183,23 @@ class Renderer {
       // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
       const double jx = (s % n + rng.uniform()) / n, jy = ((s / n) % n + rng.uniform()) / n;
       const Vec3 dir = a_.camera.ray_direction({x + jx, y + jy}, size).normalized();
-      RTCRayHit rh{};
-      rh.ray = make_ray(a_.camera.position, dir, 0, 1e30);
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      RTCIntersectContext ctx;
-      rtcInitIntersectContext(&ctx);
-      rtcIntersect1(scene_.handle, &ctx, &rh);
-      ++rays;
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-      sum += shade(rh, dir, rng, rays);
-      alpha += 1;
+      // Front to back through transparent surfaces: each adds its colour by its alpha.
+      double tnear = 0, transmitted = 1;
+      for (int layer = 0; layer < kMaxLayers && transmitted > 0.004; ++layer) {
+        RTCRayHit rh{};
+        rh.ray = make_ray(a_.camera.position, dir, tnear, 1e30);
+        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        rtcIntersect1(scene_.handle, &ctx, &rh);
+        ++rays;
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+        const double a = std::clamp(geometry_part_[rh.hit.geomID]->material.base_color.a, 0.0, 1.0);
+        sum += transmitted * a * shade(rh, dir, rng, rays);
+        alpha += transmitted * a;
+        transmitted *= 1 - a;
+        tnear = double(rh.ray.tfar) + 1e-5 * scale_;
+      }
     }
     sum /= o_.spp;
     alpha /= o_.spp;
@@ -205,6 +218,7 @@ class Renderer {
 
   bool occluded(const Vec3& o, const Vec3& d, double tfar, std::uint64_t& rays) const {
     RTCRay ray = make_ray(o, d, 1e-4 * scale_, tfar);
+    ray.mask = kOpaque;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     rtcOccluded1(scene_.handle, &ctx, &ray);

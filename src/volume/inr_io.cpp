@@ -63,19 +63,28 @@ InrHeader parse_inr_header(const std::string& bytes, const std::string& source) 
     if (dims[a] == 0) throw InputError(source, std::string(1, static_cast<char>('X' + a)) + "DIM", "missing");
     h.geometry.dims[a] = static_cast<int>(dims[a]);
   }
-  if (kind == "float" && bits == 32) h.type = ScalarType::f32;
-  else if (kind == "float" && bits == 64) h.type = ScalarType::f64;
-  else if (kind == "unsigned fixed" && bits == 8) h.type = ScalarType::u8;
-  else if (kind == "unsigned fixed" && bits == 16) h.type = ScalarType::u16;
-  else if (kind == "unsigned fixed" && bits == 32) h.type = ScalarType::u32;
-  else if (kind == "signed fixed" && bits == 8) h.type = ScalarType::i8;
-  else if (kind == "signed fixed" && bits == 16) h.type = ScalarType::i16;
-  else if (kind == "signed fixed" && bits == 32) h.type = ScalarType::i32;
+  if (kind == "float" && bits == 32)
+    h.type = ScalarType::f32;
+  else if (kind == "float" && bits == 64)
+    h.type = ScalarType::f64;
+  else if (kind == "unsigned fixed" && bits == 8)
+    h.type = ScalarType::u8;
+  else if (kind == "unsigned fixed" && bits == 16)
+    h.type = ScalarType::u16;
+  else if (kind == "unsigned fixed" && bits == 32)
+    h.type = ScalarType::u32;
+  else if (kind == "signed fixed" && bits == 8)
+    h.type = ScalarType::i8;
+  else if (kind == "signed fixed" && bits == 16)
+    h.type = ScalarType::i16;
+  else if (kind == "signed fixed" && bits == 32)
+    h.type = ScalarType::i32;
   else
-    throw InputError(source, "TYPE",
-                     fmt::format("unsigned fixed, signed fixed (8-32 bits) or float (32, 64 bits) expected, got '{}' "
-                                 "with PIXSIZE {}",
-                                 kind, bits));
+    throw InputError(
+        source, "TYPE",
+        fmt::format("unsigned fixed, signed fixed (8-32 bits) or float (32, 64 bits) expected, got '{}' "
+                    "with PIXSIZE {}",
+                    kind, bits));
   check_geometry(h.geometry, h.type, source);
   return h;
 }

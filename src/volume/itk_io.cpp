@@ -41,20 +41,29 @@ itk::ImageIOBase::Pointer io_for(const std::filesystem::path& path) {
 
 ScalarType scalar_type(IOComponent c, const std::string& source) {
   switch (c) {
-    case IOComponent::UCHAR: return ScalarType::u8;
-    case IOComponent::CHAR: return ScalarType::i8;
-    case IOComponent::USHORT: return ScalarType::u16;
-    case IOComponent::SHORT: return ScalarType::i16;
-    case IOComponent::UINT: return ScalarType::u32;
-    case IOComponent::INT: return ScalarType::i32;
-    case IOComponent::FLOAT: return ScalarType::f32;
-    case IOComponent::DOUBLE: return ScalarType::f64;
+    case IOComponent::UCHAR:
+      return ScalarType::u8;
+    case IOComponent::CHAR:
+      return ScalarType::i8;
+    case IOComponent::USHORT:
+      return ScalarType::u16;
+    case IOComponent::SHORT:
+      return ScalarType::i16;
+    case IOComponent::UINT:
+      return ScalarType::u32;
+    case IOComponent::INT:
+      return ScalarType::i32;
+    case IOComponent::FLOAT:
+      return ScalarType::f32;
+    case IOComponent::DOUBLE:
+      return ScalarType::f64;
     case IOComponent::ULONG:
     case IOComponent::LONG:
     case IOComponent::ULONGLONG:
     case IOComponent::LONGLONG:
       // 64-bit integers: only labels use them, and label ids that large are not supported.
-      throw InputError(source, "type", "a scalar type of 8 to 32 bits or float expected, got 64-bit integers");
+      throw InputError(source, "type",
+                       "a scalar type of 8 to 32 bits or float expected, got 64-bit integers");
     default:
       throw InputError(source, "type",
                        std::string("a scalar type of 8 to 32 bits or float expected, got ") +
@@ -64,14 +73,22 @@ ScalarType scalar_type(IOComponent c, const std::string& source) {
 
 IOComponent component_of(ScalarType type) {
   switch (type) {
-    case ScalarType::u8: return IOComponent::UCHAR;
-    case ScalarType::i8: return IOComponent::CHAR;
-    case ScalarType::u16: return IOComponent::USHORT;
-    case ScalarType::i16: return IOComponent::SHORT;
-    case ScalarType::u32: return IOComponent::UINT;
-    case ScalarType::i32: return IOComponent::INT;
-    case ScalarType::f32: return IOComponent::FLOAT;
-    case ScalarType::f64: return IOComponent::DOUBLE;
+    case ScalarType::u8:
+      return IOComponent::UCHAR;
+    case ScalarType::i8:
+      return IOComponent::CHAR;
+    case ScalarType::u16:
+      return IOComponent::USHORT;
+    case ScalarType::i16:
+      return IOComponent::SHORT;
+    case ScalarType::u32:
+      return IOComponent::UINT;
+    case ScalarType::i32:
+      return IOComponent::INT;
+    case ScalarType::f32:
+      return IOComponent::FLOAT;
+    case ScalarType::f64:
+      return IOComponent::DOUBLE;
   }
   return IOComponent::FLOAT;
 }
@@ -87,16 +104,19 @@ std::string itk_reason(const itk::ExceptionObject& e) {
 // Geometry and type from an IO whose information has been read.
 std::pair<VolumeGeometry, ScalarType> header_of(itk::ImageIOBase& io, const std::string& source) {
   const unsigned n = io.GetNumberOfDimensions();
-  if (n < 2 || n > 3) throw InputError(source, "dimension", fmt::format("a 2D or 3D image expected, got {}D", n));
+  if (n < 2 || n > 3)
+    throw InputError(source, "dimension", fmt::format("a 2D or 3D image expected, got {}D", n));
   if (io.GetNumberOfComponents() != 1)
-    throw InputError(source, "type",
-                     fmt::format("a scalar image expected, got {} components per voxel", io.GetNumberOfComponents()));
+    throw InputError(
+        source, "type",
+        fmt::format("a scalar image expected, got {} components per voxel", io.GetNumberOfComponents()));
   VolumeGeometry g;
   for (unsigned a = 0; a < 3; ++a) {
     if (a < n) {
       const auto d = io.GetDimensions(a);
       if (d == 0 || d > static_cast<itk::SizeValueType>(1) << 30)
-        throw InputError(source, fmt::format("dims[{}]", a), fmt::format("1 to 2^30 voxels expected, got {}", d));
+        throw InputError(source, fmt::format("dims[{}]", a),
+                         fmt::format("1 to 2^30 voxels expected, got {}", d));
       g.dims[a] = static_cast<int>(d);
       g.spacing[a] = io.GetSpacing(a);
       g.origin[a] = io.GetOrigin(a);
@@ -151,8 +171,9 @@ Volume read_dicom_series(const std::filesystem::path& dir) {
     const auto& uids = names->GetSeriesUIDs();
     if (uids.empty()) throw InputError(source, "directory", "a directory holding a DICOM series expected");
     if (uids.size() > 1)
-      throw InputError(source, "directory",
-                       fmt::format("one DICOM series expected, found {}; give a directory with one", uids.size()));
+      throw InputError(
+          source, "directory",
+          fmt::format("one DICOM series expected, found {}; give a directory with one", uids.size()));
     const std::vector<std::string> files = names->GetFileNames(uids.front());
     // Slices are ordered by position along the normal; each is read with its own IO.
     auto first = itk::GDCMImageIO::New();
@@ -168,7 +189,8 @@ Volume read_dicom_series(const std::filesystem::path& dir) {
       const Vec3 step = (o1 - geometry.origin) / static_cast<double>(files.size() - 1);
       geometry.dims[2] = static_cast<int>(files.size());
       geometry.spacing[2] = step.norm();
-      if (geometry.spacing[2] <= 0) throw InputError(source, "ImagePositionPatient", "distinct slice positions expected");
+      if (geometry.spacing[2] <= 0)
+        throw InputError(source, "ImagePositionPatient", "distinct slice positions expected");
       geometry.direction.col(2) = step.normalized();
     }
     // Rescaled DICOM values may be fractional or exceed the stored type: keep them as float.
@@ -204,9 +226,10 @@ Volume read_dicom_series(const std::filesystem::path& dir) {
 }
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volume& volume,
-                                                                       const std::filesystem::path& path) {
+                                                                      const std::filesystem::path& path) {
   auto io = io_for(path);
-  if (!io) throw InputError("command line", "--output", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
+  if (!io)
+    throw InputError("command line", "--output", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
   // ITK writes files, not memory: write into a private directory, read the bytes back.
   const auto tmp = std::filesystem::temp_directory_path() /
                    fmt::format("serpentine-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&volume));
@@ -237,14 +260,30 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volu
       for (std::size_t i = 0; i < volume.values.size(); ++i) p[i] = static_cast<T>(volume.values[i]);
     };
     switch (volume.type) {
-      case ScalarType::u8: store(std::uint8_t{}); break;
-      case ScalarType::i8: store(std::int8_t{}); break;
-      case ScalarType::u16: store(std::uint16_t{}); break;
-      case ScalarType::i16: store(std::int16_t{}); break;
-      case ScalarType::u32: store(std::uint32_t{}); break;
-      case ScalarType::i32: store(std::int32_t{}); break;
-      case ScalarType::f32: store(float{}); break;
-      case ScalarType::f64: store(double{}); break;
+      case ScalarType::u8:
+        store(std::uint8_t{});
+        break;
+      case ScalarType::i8:
+        store(std::int8_t{});
+        break;
+      case ScalarType::u16:
+        store(std::uint16_t{});
+        break;
+      case ScalarType::i16:
+        store(std::int16_t{});
+        break;
+      case ScalarType::u32:
+        store(std::uint32_t{});
+        break;
+      case ScalarType::i32:
+        store(std::int32_t{});
+        break;
+      case ScalarType::f32:
+        store(float{});
+        break;
+      case ScalarType::f64:
+        store(double{});
+        break;
     }
     io->Write(buffer.data());
     for (const auto& entry : std::filesystem::directory_iterator(tmp)) {

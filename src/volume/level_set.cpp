@@ -72,15 +72,18 @@ using Region = std::pair<std::array<int, 3>, std::array<int, 3>>;
 
 }  // namespace
 
-Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& spec, const std::string& source_name) {
+Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& spec,
+                 const std::string& source_name) {
   const bool by_labels = !spec.labels.empty();
   const Volume* tested = by_labels ? labels : intensity;
   if (!tested)
-    throw InputError(source_name, by_labels ? "labels" : "iso",
-                     by_labels ? "a label volume expected to select labels from" : "an intensity volume expected");
+    throw InputError(
+        source_name, by_labels ? "labels" : "iso",
+        by_labels ? "a label volume expected to select labels from" : "an intensity volume expected");
   if (intensity && labels && !intensity->geometry.same_grid(labels->geometry))
-    throw InputError(source_name, "label_file",
-                     "the label volume's grid (dims, spacing, origin, direction) must match the intensity volume's");
+    throw InputError(
+        source_name, "label_file",
+        "the label volume's grid (dims, spacing, origin, direction) must match the intensity volume's");
   Volume mask;
   mask.geometry = tested->geometry;
   mask.type = ScalarType::u8;
@@ -93,22 +96,28 @@ Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& 
       for (int i = 0; i < g.dims[0]; ++i) {
         if (spec.box) {
           const Vec3 p = spec.box->voxels ? Vec3(i, j, k) : Vec3(g.origin + a * Vec3(i, j, k));
-          if ((p.array() < spec.box->min.array()).any() || (p.array() > spec.box->max.array()).any()) continue;
+          if ((p.array() < spec.box->min.array()).any() || (p.array() > spec.box->max.array()).any())
+            continue;
         }
         const std::size_t n = mask.index(i, j, k);
         const float v = tested->values[n];
         bool in;
-        if (by_labels) in = std::find(ids.begin(), ids.end(), static_cast<int>(v)) != ids.end() && v == std::floor(v);
-        else if (spec.range) in = v >= spec.range->first && v <= spec.range->second;
-        else in = spec.iso && v >= *spec.iso;
+        if (by_labels)
+          in = std::find(ids.begin(), ids.end(), static_cast<int>(v)) != ids.end() && v == std::floor(v);
+        else if (spec.range)
+          in = v >= spec.range->first && v <= spec.range->second;
+        else
+          in = spec.iso && v >= *spec.iso;
         if (in) mask.values[n] = 1.0f;
       }
   });
   if (!mask_bounds(mask)) {
-    std::string what = by_labels ? fmt::format("labels {}", fmt::join(ids, ",")) : spec.range ? "the intensity range"
-                                                                                               : "the iso-value";
-    throw InputError(source_name, "mask",
-                     "no voxel selected by " + what + (spec.box ? " inside the box" : "") + "; nothing to mesh");
+    std::string what = by_labels    ? fmt::format("labels {}", fmt::join(ids, ","))
+                       : spec.range ? "the intensity range"
+                                    : "the iso-value";
+    throw InputError(
+        source_name, "mask",
+        "no voxel selected by " + what + (spec.box ? " inside the box" : "") + "; nothing to mesh");
   }
   return mask;
 }
@@ -163,6 +172,7 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   const float width = static_cast<float>(options.half_width);
   auto impl = std::make_unique<LevelSet::Impl>();
   impl->grid = openvdb::tools::levelSetRebuild(*field, 0.0f, width, width, xform.get());
+
   impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
   impl->grid->setName("structure");
   if (options.smoothing > 0) {
@@ -201,8 +211,8 @@ TriangleMesh mesh_level_set(const LevelSet& level_set, double adaptivity) {
   const double d = 0.5 * grid.voxelSize()[0];
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.positions.size(), 4096), [&](const auto& range) {
     const auto accessor = grid.getConstAccessor();  // one per task; the sampler keeps a reference
-    openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler> s(accessor,
-                                                                                               grid.transform());
+    openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler> s(
+        accessor, grid.transform());
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       const Vec3& p = mesh.positions[v];
       auto at = [&](double x, double y, double z) { return double(s.wsSample(openvdb::Vec3d(x, y, z))); };

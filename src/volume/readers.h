@@ -11,14 +11,14 @@
 
 namespace serpentine::detail {
 
-Volume read_itk(const std::filesystem::path& path);           // NRRD, NIfTI, MetaImage
-Volume read_dicom_series(const std::filesystem::path& dir);   // a directory of one DICOM series
-Volume read_inr(const std::filesystem::path& path);           // INRIMAGE (CGAL ImageIO)
-Volume read_vdb_volume(const std::filesystem::path& path);    // the first float grid of a .vdb
-Volume read_raw(const std::filesystem::path& path);           // raw + JSON sidecar
+Volume read_itk(const std::filesystem::path& path);          // NRRD, NIfTI, MetaImage
+Volume read_dicom_series(const std::filesystem::path& dir);  // a directory of one DICOM series
+Volume read_inr(const std::filesystem::path& path);          // INRIMAGE (CGAL ImageIO)
+Volume read_vdb_volume(const std::filesystem::path& path);   // the first float grid of a .vdb
+Volume read_raw(const std::filesystem::path& path);          // raw + JSON sidecar
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volume& volume,
-                                                                       const std::filesystem::path& path);
+                                                                      const std::filesystem::path& path);
 std::string encode_vdb_volume(const Volume& volume, const std::string& name);
 
 /// Bytes per voxel of a stored type.

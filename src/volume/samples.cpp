@@ -33,14 +33,15 @@ void paint(Volume& v, F&& label) {
 
 // The vessel's centreline: an S-bend rising through the block, parameter t in [0, 1].
 Vec3 vessel_point(double t, const Vec3& extent) {
-  return Vec3(extent.x() * (0.5 + 0.28 * std::sin(2 * kPi * t)), extent.y() * (0.5 + 0.22 * std::sin(kPi * t)),
-              extent.z() * (0.08 + 0.84 * t));
+  return Vec3(extent.x() * (0.5 + 0.28 * std::sin(2 * kPi * t)),
+              extent.y() * (0.5 + 0.22 * std::sin(kPi * t)), extent.z() * (0.08 + 0.84 * t));
 }
 
 double distance_to_vessel(const Vec3& p, const Vec3& extent) {
   double best = 1e30;
   constexpr int kSteps = 400;
-  for (int s = 0; s <= kSteps; ++s) best = std::min(best, (p - vessel_point(double(s) / kSteps, extent)).norm());
+  for (int s = 0; s <= kSteps; ++s)
+    best = std::min(best, (p - vessel_point(double(s) / kSteps, extent)).norm());
   return best;
 }
 
@@ -118,14 +119,16 @@ SampleVolume make_sample(const std::string& name, int size) {
     paint(s.labels, [&](const Vec3& p) { return (p - truth.centre).norm() <= truth.radius ? 1 : 0; });
     s.table = {{1, {"ball", {0.8, 0.3, 0.3}}}};
   } else {
-    throw InputError("command line", "NAME", fmt::format("one of {} expected, got '{}'", fmt::join(sample_names(), ", "), name));
+    throw InputError("command line", "NAME",
+                     fmt::format("one of {} expected, got '{}'", fmt::join(sample_names(), ", "), name));
   }
   return s;
 }
 
 std::vector<Vec3> vessel_centreline(const SampleVolume& vessel, int n) {
   const auto& g = vessel.labels.geometry;
-  const Vec3 extent((g.dims[0] - 1) * g.spacing.x(), (g.dims[1] - 1) * g.spacing.y(), (g.dims[2] - 1) * g.spacing.z());
+  const Vec3 extent((g.dims[0] - 1) * g.spacing.x(), (g.dims[1] - 1) * g.spacing.y(),
+                    (g.dims[2] - 1) * g.spacing.z());
   std::vector<Vec3> points;
   for (int s = 0; s < n; ++s) points.push_back(g.origin + vessel_point(double(s) / (n - 1), extent));
   return points;

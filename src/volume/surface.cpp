@@ -31,10 +31,11 @@ std::vector<int> resolve_labels(const std::vector<std::string>& names, const Lab
     if (!found) {
       std::vector<std::string> known;
       for (const auto& entry : table) known.push_back(entry.second.name);
-      throw InputError(source, fmt::format("{}[{}]", field, n),
-                       table.empty() ? fmt::format("a label id expected, got '{}' (no label table given)", name)
-                                     : fmt::format("a label id or one of {} expected, got '{}'", fmt::join(known, ", "),
-                                                   name));
+      throw InputError(
+          source, fmt::format("{}[{}]", field, n),
+          table.empty()
+              ? fmt::format("a label id expected, got '{}' (no label table given)", name)
+              : fmt::format("a label id or one of {} expected, got '{}'", fmt::join(known, ", "), name));
     }
   }
   return ids;
@@ -44,7 +45,8 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   const int modes = int(!spec.labels.empty()) + int(spec.range.has_value()) + int(spec.iso.has_value());
   if (modes != 1)
     throw InputError(source, field, "exactly one of labels, an intensity range or an iso-value expected");
-  if (spec.level < 0 || spec.level > 6) throw InputError(source, field + ".level", "a pyramid level 0 to 6 expected");
+  if (spec.level < 0 || spec.level > 6)
+    throw InputError(source, field + ".level", "a pyramid level 0 to 6 expected");
   if (!(spec.adaptivity >= 0 && spec.adaptivity <= 1))
     throw InputError(source, field + ".adaptivity", "a number from 0 to 1 expected");
 
@@ -62,7 +64,8 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
 
   MaskSpec mask_spec;
   Surface out;
-  if (by_labels) out.label_ids = mask_spec.labels = resolve_labels(spec.labels, table, source, field + ".labels");
+  if (by_labels)
+    out.label_ids = mask_spec.labels = resolve_labels(spec.labels, table, source, field + ".labels");
   mask_spec.range = spec.range;
   mask_spec.iso = spec.iso;
   mask_spec.box = spec.box;
@@ -89,7 +92,8 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   out.level_set.set_name(field);
   out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
   if (out.mesh.triangles.empty())
-    throw InputError(source, field, "the surface is empty at this resolution (try a lower level or more voxels)");
+    throw InputError(source, field,
+                     "the surface is empty at this resolution (try a lower level or more voxels)");
   return out;
 }
 

@@ -15,14 +15,22 @@ namespace serpentine {
 
 const char* scalar_type_name(ScalarType type) {
   switch (type) {
-    case ScalarType::u8: return "uint8";
-    case ScalarType::i8: return "int8";
-    case ScalarType::u16: return "uint16";
-    case ScalarType::i16: return "int16";
-    case ScalarType::u32: return "uint32";
-    case ScalarType::i32: return "int32";
-    case ScalarType::f32: return "float32";
-    case ScalarType::f64: return "float64";
+    case ScalarType::u8:
+      return "uint8";
+    case ScalarType::i8:
+      return "int8";
+    case ScalarType::u16:
+      return "uint16";
+    case ScalarType::i16:
+      return "int16";
+    case ScalarType::u32:
+      return "uint32";
+    case ScalarType::i32:
+      return "int32";
+    case ScalarType::f32:
+      return "float32";
+    case ScalarType::f64:
+      return "float64";
   }
   return "unknown";
 }
@@ -40,7 +48,8 @@ bool VolumeGeometry::same_grid(const VolumeGeometry& other, double tolerance) co
 std::pair<Vec3, Vec3> VolumeGeometry::world_bounds() const {
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (int corner = 0; corner < 8; ++corner) {
-    const Vec3 ijk((corner & 1) ? dims[0] - 1 : 0, (corner & 2) ? dims[1] - 1 : 0, (corner & 4) ? dims[2] - 1 : 0);
+    const Vec3 ijk((corner & 1) ? dims[0] - 1 : 0, (corner & 2) ? dims[1] - 1 : 0,
+                   (corner & 4) ? dims[2] - 1 : 0);
     const Vec3 w = index_to_world(ijk);
     lo = lo.cwiseMin(w);
     hi = hi.cwiseMax(w);
@@ -107,10 +116,10 @@ std::size_t available_memory_bytes() {
 void check_allocation(std::size_t bytes, const std::string& source, const std::string& field) {
   const std::size_t available = available_memory_bytes();
   if (bytes > available / 10 * 8)
-    throw InputError(source, field,
-                     fmt::format("would need {:.1f} GiB of memory, more than the {:.1f} GiB available",
-                                 static_cast<double>(bytes) / (1u << 30),
-                                 static_cast<double>(available) / (1u << 30)));
+    throw InputError(
+        source, field,
+        fmt::format("would need {:.1f} GiB of memory, more than the {:.1f} GiB available",
+                    static_cast<double>(bytes) / (1u << 30), static_cast<double>(available) / (1u << 30)));
 }
 
 }  // namespace serpentine

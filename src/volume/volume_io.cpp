@@ -22,13 +22,17 @@ namespace detail {
 std::size_t scalar_size(ScalarType type) {
   switch (type) {
     case ScalarType::u8:
-    case ScalarType::i8: return 1;
+    case ScalarType::i8:
+      return 1;
     case ScalarType::u16:
-    case ScalarType::i16: return 2;
+    case ScalarType::i16:
+      return 2;
     case ScalarType::u32:
     case ScalarType::i32:
-    case ScalarType::f32: return 4;
-    case ScalarType::f64: return 8;
+    case ScalarType::f32:
+      return 4;
+    case ScalarType::f64:
+      return 8;
   }
   return 4;
 }
@@ -45,14 +49,30 @@ std::vector<float> to_float(const void* data, ScalarType type, std::size_t count
     }
   };
   switch (type) {
-    case ScalarType::u8: convert(std::uint8_t{}); break;
-    case ScalarType::i8: convert(std::int8_t{}); break;
-    case ScalarType::u16: convert(std::uint16_t{}); break;
-    case ScalarType::i16: convert(std::int16_t{}); break;
-    case ScalarType::u32: convert(std::uint32_t{}); break;
-    case ScalarType::i32: convert(std::int32_t{}); break;
-    case ScalarType::f32: convert(float{}); break;
-    case ScalarType::f64: convert(double{}); break;
+    case ScalarType::u8:
+      convert(std::uint8_t{});
+      break;
+    case ScalarType::i8:
+      convert(std::int8_t{});
+      break;
+    case ScalarType::u16:
+      convert(std::uint16_t{});
+      break;
+    case ScalarType::i16:
+      convert(std::int16_t{});
+      break;
+    case ScalarType::u32:
+      convert(std::uint32_t{});
+      break;
+    case ScalarType::i32:
+      convert(std::int32_t{});
+      break;
+    case ScalarType::f32:
+      convert(float{});
+      break;
+    case ScalarType::f64:
+      convert(double{});
+      break;
   }
   if (type == ScalarType::f32 || type == ScalarType::f64) {
     const auto bad = std::find_if(out.begin(), out.end(), [](float v) { return !std::isfinite(v); });
@@ -69,14 +89,16 @@ void check_geometry(const VolumeGeometry& g, ScalarType type, const std::string&
     if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
       throw InputError(source, fmt::format("spacing[{}]", a),
                        fmt::format("a positive voxel size expected, got {}", g.spacing[a]));
-    if (!std::isfinite(g.origin[a])) throw InputError(source, fmt::format("origin[{}]", a), "a finite number expected");
+    if (!std::isfinite(g.origin[a]))
+      throw InputError(source, fmt::format("origin[{}]", a), "a finite number expected");
   }
   if (!g.direction.allFinite() || std::abs(g.direction.determinant()) < 1e-6)
     throw InputError(source, "direction", "an invertible 3×3 direction matrix expected");
   // Refuse before allocating: the file's data, our float copy and the reader's buffer.
   const double voxels = static_cast<double>(g.dims[0]) * g.dims[1] * g.dims[2];
   const double bytes = voxels * (sizeof(float) + scalar_size(type));
-  if (bytes > 1e18) throw InputError(source, "dims", fmt::format("a volume of {:.3g} voxels is too large", voxels));
+  if (bytes > 1e18)
+    throw InputError(source, "dims", fmt::format("a volume of {:.3g} voxels is too large", voxels));
   check_allocation(static_cast<std::size_t>(bytes), source, "dims");
 }
 
@@ -87,10 +109,12 @@ Volume read_raw(const std::filesystem::path& path) {
   std::filesystem::path header_path = path;
   if (path.extension() != ".json") {
     header_path = path.string() + ".json";
-    if (!std::filesystem::exists(header_path)) header_path = std::filesystem::path(path).replace_extension(".json");
+    if (!std::filesystem::exists(header_path))
+      header_path = std::filesystem::path(path).replace_extension(".json");
   }
   if (!std::filesystem::exists(header_path))
-    throw InputError(path.string(), "header", "a sidecar header " + path.string() + ".json expected beside raw data");
+    throw InputError(path.string(), "header",
+                     "a sidecar header " + path.string() + ".json expected beside raw data");
   const std::string source = header_path.string();
   const RawHeader h = parse_raw_header(read_file(header_path), source);
   std::filesystem::path data = h.data_file.empty() ? std::filesystem::path(header_path).replace_extension("")
@@ -109,15 +133,19 @@ RawHeader parse_raw_header(const std::string& text, const std::string& source) {
     throw InputError(source, "json", std::string("valid JSON expected: ") + e.what());
   }
   if (!j.is_object()) throw InputError(source, "(root)", "a JSON object expected");
-  static const char* const kKeys[] = {"dims", "type", "spacing", "origin", "direction", "endian", "offset", "data"};
+  static const char* const kKeys[] = {"dims",      "type",   "spacing", "origin",
+                                      "direction", "endian", "offset",  "data"};
   for (const auto& [key, value] : j.items()) {
-    if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* k) { return key == k; }) == std::end(kKeys))
-      throw InputError(source, key,
-                       "unknown key; expected one of dims, type, spacing, origin, direction, endian, offset, data");
+    if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* k) { return key == k; }) ==
+        std::end(kKeys))
+      throw InputError(
+          source, key,
+          "unknown key; expected one of dims, type, spacing, origin, direction, endian, offset, data");
   }
   auto numbers = [&](const char* key, std::size_t n) {
     const auto& a = j.at(key);
-    if (!a.is_array() || a.size() != n || !std::all_of(a.begin(), a.end(), [](const auto& x) { return x.is_number(); }))
+    if (!a.is_array() || a.size() != n ||
+        !std::all_of(a.begin(), a.end(), [](const auto& x) { return x.is_number(); }))
       throw InputError(source, key, fmt::format("an array of {} numbers expected", n));
     std::vector<double> v;
     for (const auto& x : a) v.push_back(x.get<double>());
@@ -132,15 +160,17 @@ RawHeader parse_raw_header(const std::string& text, const std::string& source) {
     h.geometry.dims[a] = static_cast<int>(dims[a]);
   }
   if (!j.contains("type") || !j["type"].is_string())
-    throw InputError(source, "type", "one of uint8, int8, uint16, int16, uint32, int32, float32, float64 expected");
+    throw InputError(source, "type",
+                     "one of uint8, int8, uint16, int16, uint32, int32, float32, float64 expected");
   const std::string type = j["type"];
   bool known = false;
   for (ScalarType t : {ScalarType::u8, ScalarType::i8, ScalarType::u16, ScalarType::i16, ScalarType::u32,
                        ScalarType::i32, ScalarType::f32, ScalarType::f64})
     if (type == scalar_type_name(t)) h.type = t, known = true;
   if (!known)
-    throw InputError(source, "type",
-                     "one of uint8, int8, uint16, int16, uint32, int32, float32, float64 expected, got '" + type + "'");
+    throw InputError(
+        source, "type",
+        "one of uint8, int8, uint16, int16, uint32, int32, float32, float64 expected, got '" + type + "'");
   if (j.contains("spacing")) {
     const auto s = numbers("spacing", 3);
     h.geometry.spacing = Vec3(s[0], s[1], s[2]);
@@ -155,12 +185,16 @@ RawHeader parse_raw_header(const std::string& text, const std::string& source) {
       for (int c = 0; c < 3; ++c) h.geometry.direction(r, c) = d[3 * r + c];
   }
   if (j.contains("endian")) {
-    if (j["endian"] == "little") h.big_endian = false;
-    else if (j["endian"] == "big") h.big_endian = true;
-    else throw InputError(source, "endian", "\"little\" or \"big\" expected");
+    if (j["endian"] == "little")
+      h.big_endian = false;
+    else if (j["endian"] == "big")
+      h.big_endian = true;
+    else
+      throw InputError(source, "endian", "\"little\" or \"big\" expected");
   }
   if (j.contains("offset")) {
-    if (!j["offset"].is_number_unsigned()) throw InputError(source, "offset", "a byte count (integer >= 0) expected");
+    if (!j["offset"].is_number_unsigned())
+      throw InputError(source, "offset", "a byte count (integer >= 0) expected");
     h.offset = j["offset"].get<std::size_t>();
   }
   if (j.contains("data")) {
@@ -177,11 +211,12 @@ Volume decode_raw(const RawHeader& header, const std::string& bytes, const std::
   const std::size_t need = header.geometry.voxel_count() * size;
   if (header.offset > bytes.size() || bytes.size() - header.offset < need)
     throw InputError(source, "data",
-                     fmt::format("truncated: {} bytes of voxels expected after offset {}, the file has {}", need,
-                                 header.offset, bytes.size()));
+                     fmt::format("truncated: {} bytes of voxels expected after offset {}, the file has {}",
+                                 need, header.offset, bytes.size()));
   std::string data = bytes.substr(header.offset, need);
   if (header.big_endian && size > 1)
-    for (std::size_t i = 0; i < data.size(); i += size) std::reverse(data.begin() + i, data.begin() + i + size);
+    for (std::size_t i = 0; i < data.size(); i += size)
+      std::reverse(data.begin() + i, data.begin() + i + size);
   Volume v;
   v.geometry = header.geometry;
   v.type = header.type;
@@ -210,18 +245,21 @@ LabelTable parse_label_table(const std::string& text, const std::string& source)
     if (quote != std::string::npos) {
       // ITK-SNAP: IDX R G B A VIS MSH "LABEL", colours 0-255.
       const auto end = line.find('"', quote + 1);
-      if (end == std::string::npos) throw InputError(source, where, "a closing '\"' after the label name expected");
+      if (end == std::string::npos)
+        throw InputError(source, where, "a closing '\"' after the label name expected");
       info.name = line.substr(quote + 1, end - quote - 1);
       double rgb[3];
       for (double& c : rgb)
-        if (!(fields >> c) || c < 0 || c > 255) throw InputError(source, where, "R G B from 0 to 255 expected");
+        if (!(fields >> c) || c < 0 || c > 255)
+          throw InputError(source, where, "R G B from 0 to 255 expected");
       info.color = {rgb[0] / 255, rgb[1] / 255, rgb[2] / 255};
     } else {
       // Slicer / FreeSurfer: id name r g b [a], colours 0-255.
       double rgb[3];
       if (!(fields >> info.name)) throw InputError(source, where, "a label name after the id expected");
       for (double& c : rgb)
-        if (!(fields >> c) || c < 0 || c > 255) throw InputError(source, where, "r g b from 0 to 255 expected");
+        if (!(fields >> c) || c < 0 || c > 255)
+          throw InputError(source, where, "r g b from 0 to 255 expected");
       info.color = {rgb[0] / 255, rgb[1] / 255, rgb[2] / 255};
     }
     if (table.count(static_cast<int>(id)))
@@ -230,6 +268,15 @@ LabelTable parse_label_table(const std::string& text, const std::string& source)
   }
   if (table.empty()) throw InputError(source, "labels", "at least one label line expected");
   return table;
+}
+
+std::string format_label_table(const LabelTable& table) {
+  std::string out = "# ITK-SNAP Label Description File\n# IDX   -R-  -G-  -B-  -A--  VIS MSH  LABEL\n";
+  auto byte = [](double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255)); };
+  for (const auto& [id, info] : table)
+    out += fmt::format("{:5} {:5} {:4} {:4} {:5} {:4} {:3}  \"{}\"\n", id, byte(info.color[0]),
+                       byte(info.color[1]), byte(info.color[2]), 1, 1, 1, info.name);
+  return out;
 }
 
 LabelTable read_label_table(const std::filesystem::path& path) {
@@ -259,9 +306,21 @@ Volume read_volume(const std::filesystem::path& path) {
   if (ends_with(name, ".inr") || ends_with(name, ".inr.gz")) return detail::read_inr(path);
   if (ends_with(name, ".vdb")) return detail::read_vdb_volume(path);
   if (ends_with(name, ".raw") || ends_with(name, ".json")) return detail::read_raw(path);
-  throw InputError(path.string(), "format",
-                   "a volume expected: .nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .inr, .inr.gz, .vdb, .raw (+ .json "
-                   "sidecar) or a DICOM directory");
+  throw InputError(
+      path.string(), "format",
+      "a volume expected: .nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .inr, .inr.gz, .vdb, .raw (+ .json "
+      "sidecar) or a DICOM directory");
+}
+
+std::string volume_format_name(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) return "DICOM series";
+  const std::string name = lower_name(path);
+  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return "NRRD";
+  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return "NIfTI";
+  if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return "MetaImage";
+  if (ends_with(name, ".inr") || ends_with(name, ".inr.gz")) return "INRIMAGE";
+  if (ends_with(name, ".vdb")) return "OpenVDB";
+  return "raw";
 }
 
 bool writable_volume_format(const std::filesystem::path& path) {
@@ -272,7 +331,7 @@ bool writable_volume_format(const std::filesystem::path& path) {
 }
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
-                                                                          const std::filesystem::path& path) {
+                                                                         const std::filesystem::path& path) {
   if (ends_with(lower_name(path), ".vdb"))
     return {{path, detail::encode_vdb_volume(volume, path.stem().string())}};
   return detail::encode_itk(volume, path);

@@ -136,7 +136,8 @@ TEST(Mask, VoxelCountsMatchADirectCount) {
         for (int i = 0; i < g.dims[0]; ++i) {
           const Vec3 p = g.index_to_world(Vec3(i, j, k));
           const int label = int(coax.labels.at(i, j, k));
-          const bool inside = p.x() >= 2 && p.x() <= 9 && p.y() >= 1 && p.y() <= 11 && p.z() >= 3 && p.z() <= 17.5;
+          const bool inside =
+              p.x() >= 2 && p.x() <= 9 && p.y() >= 1 && p.y() <= 11 && p.z() >= 3 && p.z() <= 17.5;
           expected += inside && std::find(labels.begin(), labels.end(), label) != labels.end();
           got += mask.at(i, j, k) != 0;
         }
@@ -246,7 +247,8 @@ TEST(Pyramid, CoarserLevelsMeshTheSameShape) {
     spec.level = level;
     const Surface s = extract_surface(spec, "test", "structure");
     double worst = 0;
-    for (const Vec3& p : s.mesh.positions) worst = std::max(worst, std::abs((p - truth.centre).norm() - truth.radius));
+    for (const Vec3& p : s.mesh.positions)
+      worst = std::max(worst, std::abs((p - truth.centre).norm() - truth.radius));
     EXPECT_LT(worst, 1.6 * std::pow(2, level)) << "level " << level;
     EXPECT_DOUBLE_EQ(s.level_set.voxel_size(), 0.8 * std::pow(2, level));
   }

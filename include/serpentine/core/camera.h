@@ -39,4 +39,8 @@ struct Camera {
   double view_depth(const Vec3& p) const { return (p - position).dot(forward()); }
 };
 
+/// A camera looking at the centre of the box {lo, hi} from direction `from`, far enough back that
+/// the box's bounding sphere fits the vertical field of view.
+Camera frame_bounds(const Vec3& lo, const Vec3& hi, const Vec3& from, const Vec3& up, double fov_deg = 40);
+
 }  // namespace serpentine

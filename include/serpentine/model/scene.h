@@ -4,6 +4,7 @@
 /// The scene file (SPEC section 7, docs/scene.md): camera, image, curve, sections and outputs.
 /// Every field is validated; unknown keys are an error.
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -51,6 +52,25 @@ struct OutputParams {
   int spp = 16;       ///< still: samples per pixel
 };
 
+/// A surface from a volume: the scene's `structure` (the focal structure) or `context` block. File
+/// paths are resolved against the scene file's directory when parsed.
+struct VolumeSurfaceParams {
+  std::string volume;                              ///< intensities, or labels alone
+  std::string label_file;                          ///< labels on the same grid (empty: none)
+  std::string label_table;                         ///< label names and colours (empty: none)
+  std::vector<std::string> labels;                 ///< ids or names
+  std::optional<std::pair<double, double>> range;  ///< or intensities in [lo, hi]
+  std::optional<double> iso;                       ///< or intensities >= iso
+  std::optional<std::array<double, 6>> box;        ///< x0, y0, z0, x1, y1, z1
+  bool box_voxels = false;                         ///< box in voxel indices (box_units "voxels")
+  int level = 0;                                   ///< pyramid level (context: the downsampling)
+  double voxel_size = 0;                           ///< level-set voxel size, 0: smallest spacing
+  int smoothing = 1;                               ///< level-set smoothing passes
+  double adaptivity = 0;                           ///< volume-to-mesh adaptivity
+  std::optional<Color> color;                      ///< default: the label table's, else a tissue tone
+  double opacity = 1;  ///< alpha of the material: the context defaults to 0.3, seen through
+};
+
 /// A parsed scene.
 struct Scene {
   std::string source;  ///< the file it came from (for error messages)
@@ -61,6 +81,8 @@ struct Scene {
   std::vector<SectionParams> sections;
   TubeParams tube;
   OutputParams output;
+  std::optional<VolumeSurfaceParams> structure;  ///< the focal structure, from a volume
+  std::optional<VolumeSurfaceParams> context;    ///< the context around it
 
   /// Relative section lengths, in order.
   std::vector<double> section_lengths() const;

@@ -24,10 +24,10 @@ struct Box3 {
 
 /// Which voxels form the structure: labels, an intensity range, or an iso-value, inside a box.
 struct MaskSpec {
-  std::vector<int> labels;                             ///< voxels whose label is one of these
-  std::optional<std::pair<double, double>> range;      ///< or intensity in [lo, hi]
-  std::optional<double> iso;                           ///< or intensity >= iso
-  std::optional<Box3> box;                             ///< only voxels whose centre is in the box
+  std::vector<int> labels;                         ///< voxels whose label is one of these
+  std::optional<std::pair<double, double>> range;  ///< or intensity in [lo, hi]
+  std::optional<double> iso;                       ///< or intensity >= iso
+  std::optional<Box3> box;                         ///< only voxels whose centre is in the box
 };
 
 /// The mask of `spec` as a 0/1 volume (type u8) on `source`'s grid. Labels are tested on `labels`,
@@ -41,8 +41,8 @@ std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> mask_bounds(con
 
 /// Options of level-set construction.
 struct LevelSetOptions {
-  double voxel_size = 0;    ///< world units; 0: the smallest spacing of the volume
-  double half_width = 3;    ///< narrow band half-width, in voxels
+  double voxel_size = 0;  ///< world units; 0: the smallest spacing of the volume
+  double half_width = 3;  ///< narrow band half-width, in voxels
   /// Passes of OpenVDB's level-set Gaussian filter against the staircase of binary masks (one pass
   /// turns the sphere sample's worst normal from 66° to 11° off the true one and moves the surface
   /// by 0.02 mm on average); 0 keeps the raw surface.

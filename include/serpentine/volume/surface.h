@@ -25,7 +25,7 @@ struct SurfaceSpec {
   std::optional<Box3> box;                           ///< the focal subvolume
   int level = 0;                                     ///< pyramid level: resolution halved `level` times
   LevelSetOptions level_set;
-  double adaptivity = 0;                             ///< volume-to-mesh adaptivity, 0 to 1
+  double adaptivity = 0;  ///< volume-to-mesh adaptivity, 0 to 1
 };
 
 /// What the volume stage made of a SurfaceSpec.

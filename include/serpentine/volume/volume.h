@@ -29,9 +29,9 @@ const char* scalar_type_name(ScalarType type);
 
 /// Where a grid sits in the world.
 struct VolumeGeometry {
-  std::array<int, 3> dims{0, 0, 0};             ///< voxels along i, j, k
-  Vec3 spacing{1, 1, 1};                        ///< world units per voxel along i, j, k (> 0)
-  Vec3 origin{0, 0, 0};                         ///< world position of voxel (0, 0, 0)'s centre
+  std::array<int, 3> dims{0, 0, 0};                         ///< voxels along i, j, k
+  Vec3 spacing{1, 1, 1};                                    ///< world units per voxel along i, j, k (> 0)
+  Vec3 origin{0, 0, 0};                                     ///< world position of voxel (0, 0, 0)'s centre
   Eigen::Matrix3d direction = Eigen::Matrix3d::Identity();  ///< columns: the i, j, k axes (unit)
 
   std::size_t voxel_count() const {

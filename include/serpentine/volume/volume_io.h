@@ -30,7 +30,7 @@ Volume read_volume(const std::filesystem::path& path);
 /// .vdb), with `type` as the stored scalar type. Returns {file name → bytes}: one entry, or two for
 /// formats with detached data (.nhdr, .mhd). Nothing is written; queue the bytes in an OutputSet.
 std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
-                                                                          const std::filesystem::path& path);
+                                                                         const std::filesystem::path& path);
 
 /// Whether `path` names a format encode_volume writes.
 bool writable_volume_format(const std::filesystem::path& path);
@@ -56,6 +56,13 @@ Volume decode_raw(const RawHeader& header, const std::string& bytes, const std::
 /// 3D Slicer / FreeSurfer colour tables (`id name r g b [a]`, colours 0–255); `#` starts a comment.
 /// @throw InputError naming `source` and the line
 LabelTable parse_label_table(const std::string& text, const std::string& source);
+
+/// A label table as an ITK-SNAP label description file (parse_label_table reads it back).
+std::string format_label_table(const LabelTable& table);
+
+/// The format family of a path, as `volume info` names it: "NRRD", "NIfTI", "MetaImage",
+/// "DICOM series", "INRIMAGE", "OpenVDB", "raw".
+std::string volume_format_name(const std::filesystem::path& path);
 
 /// Reads and parses a label lookup table file.
 LabelTable read_label_table(const std::filesystem::path& path);
