@@ -69,15 +69,10 @@ void run_info(const InfoOptionsCli& o) {
     nlohmann::json direction = nlohmann::json::array();
     for (int r = 0; r < 3; ++r)
       direction.push_back({g.direction(r, 0), g.direction(r, 1), g.direction(r, 2)});
-    const nlohmann::json out{{"file", o.file},
-                             {"format", volume_format_name(o.file)},
-                             {"dims", g.dims},
-                             {"spacing", vec_json(g.spacing)},
-                             {"origin", vec_json(g.origin)},
-                             {"direction", direction},
-                             {"type", scalar_type_name(v.type)},
-                             {"range", {lo, hi}},
-                             {"labels", label_json}};
+    const nlohmann::json out{
+        {"dims", g.dims},         {"spacing", vec_json(g.spacing)},   {"origin", vec_json(g.origin)},
+        {"direction", direction}, {"type", scalar_type_name(v.type)}, {"range", {lo, hi}},
+        {"labels", label_json}};
     std::cout << out.dump(2) << "\n";
     return;
   }
@@ -142,7 +137,7 @@ void run_mesh(const MeshOptionsCli& o) {
   spec.level_set.voxel_size = o.voxel_size;
   spec.level_set.smoothing = o.smoothing;
   spec.adaptivity = o.adaptivity;
-  const Surface s = extract_surface(spec, "command line", "--labels");
+  const Surface s = extract_surface(spec, "command line", "--");
   const MeshTopology topo = inspect_topology(s.mesh);
   logger().info("{} mask voxels; level set of {} active voxels at {:.4g} mm; {} triangles, {}", s.mask_voxels,
                 s.level_set.active_voxels(), s.level_set.voxel_size(), s.mesh.triangles.size(),
@@ -204,8 +199,8 @@ CommandSpec volume_command() {
         i->footer(
             "Prints what the volume's header and data say. The label histogram (voxel count and volume per "
             "label) is given for integer-valued volumes with at most 1024 distinct values. --json prints "
-            "one object with keys file, format, dims, spacing, origin, direction (row-major 3×3), type, "
-            "range and labels ([{id, voxels, volume_mm3, name}] or null).");
+            "one object with keys dims, spacing, origin, direction (row-major 3×3), type, range and "
+            "labels ([{id, voxels, volume_mm3, name}] or null).");
         i->add_option("FILE", info->file, "the volume (file or DICOM directory)")
             ->required()
             ->type_name("FILE");
@@ -279,7 +274,7 @@ CommandSpec sample_command() {
         sub.add_option("-o,--output", o->out, "the directory to write into")->required()->type_name("DIR");
         sub.add_option("--size", o->size, "voxels along the longest side (default per sample)")
             ->check(CLI::Range(16, 512))
-                ->type_name("N");
+            ->type_name("N");
         return [o] { run_sample(*o); };
       }};
 }

@@ -54,7 +54,8 @@ std::string command_section(const CLI::App& sub, const std::string& name) {
   std::string md = fmt::format("\n## serpentine {}\n\n```\n{}\n```\n\n{}\n\n", name, usage, sub.get_footer());
   if (!children.empty()) {
     md += "| subcommand | does |\n|---|---|\n";
-    for (const CLI::App* child : children) md += fmt::format("| `{}` | {} |\n", child->get_name(), child->get_description());
+    for (const CLI::App* child : children)
+      md += fmt::format("| `{}` | {} |\n", child->get_name(), child->get_description());
   } else {
     md += option_table(sub);
   }

@@ -126,7 +126,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
     for (const auto& [name, params] : blocks) {
       if (!*params) continue;
       const SurfaceSpec spec = surface_spec(**params);
-      Surface s = extract_surface(spec, scene.source, name);
+      Surface s = extract_surface(spec, scene.source, std::string(name) + ".");
       const Color fallback =
           std::string(name) == "structure" ? Color{0.78, 0.22, 0.18, 1} : Color{0.86, 0.8, 0.72, 1};
       a.parts.push_back(surface_part(s, name, spec, (*params)->color, fallback));

@@ -5,6 +5,10 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <memory>
 #include <sstream>
 
@@ -101,7 +105,17 @@ Volume read_inr(const std::filesystem::path& path) {
   head.resize(static_cast<std::size_t>(got));
   const InrHeader header = parse_inr_header(head, source);
 
-  std::unique_ptr<_image, void (*)(_image*)> image(::_readImage(source.c_str()), ::_freeImage);
+  std::unique_ptr<_image, void (*)(_image*)> image(nullptr, ::_freeImage);
+  {
+    // CGAL's ImageIO prints its own complaints to stderr; ours is the one line the user gets.
+    std::fflush(stderr);
+    const int saved = ::dup(2), null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) ::dup2(null, 2);
+    image.reset(::_readImage(source.c_str()));
+    std::fflush(stderr);
+    if (saved >= 0) ::dup2(saved, 2), ::close(saved);
+    if (null >= 0) ::close(null);
+  }
   if (!image) throw InputError(source, "data", "truncated or corrupt (CGAL ImageIO could not read it)");
   if (static_cast<int>(image->xdim) != header.geometry.dims[0] ||
       static_cast<int>(image->ydim) != header.geometry.dims[1] ||

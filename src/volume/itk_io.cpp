@@ -96,6 +96,11 @@ IOComponent component_of(ScalarType type) {
 // The one-line reason an ITK exception gives, without its file/line preamble.
 std::string itk_reason(const itk::ExceptionObject& e) {
   std::string text = e.GetDescription();
+  // "itk::ERROR: NrrdImageIO(0x55e8...): " says nothing a user needs.
+  if (text.rfind("itk::ERROR: ", 0) == 0) {
+    const auto end = text.find("): ");
+    if (end != std::string::npos) text = text.substr(end + 3);
+  }
   std::replace(text.begin(), text.end(), '\n', ' ');
   while (!text.empty() && text.back() == ' ') text.pop_back();
   return text.empty() ? "unreadable" : text;
@@ -142,7 +147,11 @@ Volume read_itk(const std::filesystem::path& path) {
     if (!io->CanReadFile(source.c_str()))
       throw InputError(source, "header", std::string("not a readable ") + io->GetNameOfClass() + " file");
     io->SetFileName(source);
-    io->ReadImageInformation();
+    try {
+      io->ReadImageInformation();
+    } catch (const itk::ExceptionObject& e) {
+      throw InputError(source, "header", itk_reason(e));
+    }
     auto [geometry, type] = header_of(*io, source);
     itk::ImageIORegion region(io->GetNumberOfDimensions());
     for (unsigned a = 0; a < io->GetNumberOfDimensions(); ++a) {

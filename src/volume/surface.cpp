@@ -41,14 +41,17 @@ std::vector<int> resolve_labels(const std::vector<std::string>& names, const Lab
   return ids;
 }
 
-Surface extract_surface(const SurfaceSpec& spec, const std::string& source, const std::string& field) {
+Surface extract_surface(const SurfaceSpec& spec, const std::string& source, const std::string& prefix) {
+  const std::string name =
+      prefix.empty() || prefix == "--" ? "structure" : prefix.substr(0, prefix.size() - 1);
   const int modes = int(!spec.labels.empty()) + int(spec.range.has_value()) + int(spec.iso.has_value());
   if (modes != 1)
-    throw InputError(source, field, "exactly one of labels, an intensity range or an iso-value expected");
+    throw InputError(source, prefix + "labels",
+                     "exactly one of labels, an intensity range or an iso-value expected");
   if (spec.level < 0 || spec.level > 6)
-    throw InputError(source, field + ".level", "a pyramid level 0 to 6 expected");
+    throw InputError(source, prefix + "level", "a pyramid level 0 to 6 expected");
   if (!(spec.adaptivity >= 0 && spec.adaptivity <= 1))
-    throw InputError(source, field + ".adaptivity", "a number from 0 to 1 expected");
+    throw InputError(source, prefix + "adaptivity", "a number from 0 to 1 expected");
 
   const Volume first = read_volume(spec.volume);
   std::optional<Volume> label_volume;
@@ -65,7 +68,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   MaskSpec mask_spec;
   Surface out;
   if (by_labels)
-    out.label_ids = mask_spec.labels = resolve_labels(spec.labels, table, source, field + ".labels");
+    out.label_ids = mask_spec.labels = resolve_labels(spec.labels, table, source, prefix + "labels");
   mask_spec.range = spec.range;
   mask_spec.iso = spec.iso;
   mask_spec.box = spec.box;
@@ -86,13 +89,13 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
     for (float& v : any.values) v = v > 0 ? 1.0f : 0.0f;
     region = mask_bounds(any);
   }
-  logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", field, out.mask_voxels, spec.level,
+  logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", name, out.mask_voxels, spec.level,
                  field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2]);
   out.level_set = level_set_from_volume(field_volume, iso, spec.level_set, region);
-  out.level_set.set_name(field);
+  out.level_set.set_name(name);
   out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
   if (out.mesh.triangles.empty())
-    throw InputError(source, field,
+    throw InputError(source, prefix + "level",
                      "the surface is empty at this resolution (try a lower level or more voxels)");
   return out;
 }

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "brute_force_path.h"
@@ -278,3 +280,95 @@ TEST_F(Cli, DocsCliMdMatchesTheRegistry) {
 }
 
 }  // namespace
+
+// ---- the volume stage ----
+
+TEST_F(Cli, SampleThenVolumeInfoJson) {
+  ASSERT_EQ(run("sample sphere -o " + dir_.string()).code, 0);
+  for (const char* f : {"sphere_labels.nrrd", "sphere_labels.txt"}) EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  const Result r = run("volume info --json " + (dir_ / "sphere_labels.nrrd").string() + " --label-table " +
+                       (dir_ / "sphere_labels.txt").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::set<std::string> keys;
+  for (const auto& item : j.items()) keys.insert(item.key());
+  EXPECT_EQ(keys,
+            (std::set<std::string>{"dims", "spacing", "origin", "direction", "type", "range", "labels"}));
+  EXPECT_EQ(j["dims"], nlohmann::json({64, 51, 32}));
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(j["spacing"][a].get<double>(), (std::array<double, 3>{0.8, 1.0, 1.6}[a]), 1e-12);
+  EXPECT_EQ(j["type"], "uint8");
+  EXPECT_EQ(j["direction"].size(), 3u);
+  ASSERT_EQ(j["labels"].size(), 2u);
+  EXPECT_EQ(j["labels"][1]["id"], 1);
+  EXPECT_EQ(j["labels"][1]["name"], "ball");
+  // The ball's voxels make about 4/3 pi 20^3 mm3.
+  EXPECT_NEAR(j["labels"][1]["volume_mm3"].get<double>() / (4.0 / 3 * 3.14159265 * 8000), 1.0, 0.02);
+}
+
+TEST_F(Cli, VolumeMeshWritesVdbObjAndGlb) {
+  ASSERT_EQ(run("sample vessel -o " + dir_.string() + " --size 32").code, 0);
+  const std::string base = "volume mesh " + (dir_ / "vessel.nrrd").string() + " --label-file " +
+                           (dir_ / "vessel_labels.nrrd").string() + " --label-table " +
+                           (dir_ / "vessel_labels.txt").string() + " --labels vessel";
+  for (const char* out : {"v.vdb", "v.obj", "v.glb"}) {
+    const Result r = run(base + " -o " + (dir_ / out).string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_GT(fs::file_size(dir_ / out), 1000u) << out;
+  }
+  const serpentine::Assembly a = serpentine::read_gltf(dir_ / "v.glb");
+  ASSERT_EQ(a.parts.size(), 1u);
+  EXPECT_EQ(a.parts[0].material.name, "vessel");
+  EXPECT_TRUE(serpentine::inspect_topology(a.parts[0].mesh, 1e-7).watertight());
+  // An intensity iso-surface and a pyramid level.
+  EXPECT_EQ(run("volume mesh " + (dir_ / "vessel.nrrd").string() + " --iso 200 --level 1 -o " +
+                (dir_ / "iso.obj").string())
+                .code,
+            0);
+}
+
+TEST_F(Cli, VolumeErrorsAreOneLineWithNothingWritten) {
+  ASSERT_EQ(run("sample coax -o " + dir_.string() + " --size 32").code, 0);
+  const std::string coax = (dir_ / "coax_labels.nrrd").string();
+  struct Case {
+    std::string args, needle;
+  };
+  const Case cases[] = {
+      {"volume mesh " + coax + " --labels 9 -o " + (dir_ / "a.obj").string(), "no voxel selected"},
+      {"volume mesh " + coax + " --labels 1 -o " + (dir_ / "a.stl").string(), "--output"},
+      {"volume mesh " + coax + " -o " + (dir_ / "a.obj").string(), "--labels"},
+      {"volume mesh " + coax + " --labels marrow -o " + (dir_ / "a.obj").string(), "--labels[0]"},
+      {"volume mesh " + coax + " --labels 1 --box 1,2,3 -o " + (dir_ / "a.obj").string(), "--box"},
+      {"volume mesh " + coax + " --labels 1 --label-file " + (dir_ / "coax_labels.txt").string() + " -o " +
+           (dir_ / "a.obj").string(),
+       "coax_labels.txt"},
+      {"volume info " + (dir_ / "missing.nii.gz").string(), "does not exist"},
+      {"sample torus -o " + dir_.string(), "NAME"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "a.obj"));
+  }
+}
+
+TEST_F(Cli, RunWithStructureAndContext) {
+  const Result r =
+      run(std::string("-q run ") + SERPENTINE_SAMPLES_DIR + "/vessel_in_tissue.json -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
+  for (const char* block : {"structure", "context"}) {
+    EXPECT_TRUE(report["volume"][block]["watertight"].get<bool>()) << block;
+    EXPECT_GT(report["volume"][block]["triangles"].get<int>(), 1000) << block;
+  }
+  EXPECT_EQ(report["volume"]["structure"]["labels"], nlohmann::json({2}));
+  EXPECT_EQ(report["volume"]["context"]["level"], 1);
+  EXPECT_TRUE(fs::exists(dir_ / "vessel_in_tissue.vdb"));
+  const serpentine::Assembly a = serpentine::read_gltf(dir_ / "vessel_in_tissue.glb");
+  bool translucent_context = false;
+  for (const auto& p : a.parts)
+    if (p.name == "context") translucent_context = p.material.base_color.a < 1;
+  EXPECT_TRUE(translucent_context);
+}

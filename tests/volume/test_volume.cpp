@@ -245,7 +245,7 @@ TEST(Pyramid, CoarserLevelsMeshTheSameShape) {
   const SphereTruth truth = sphere_truth(make_sample("sphere"));
   for (int level = 0; level < 3; ++level) {
     spec.level = level;
-    const Surface s = extract_surface(spec, "test", "structure");
+    const Surface s = extract_surface(spec, "test", "structure.");
     double worst = 0;
     for (const Vec3& p : s.mesh.positions)
       worst = std::max(worst, std::abs((p - truth.centre).norm() - truth.radius));

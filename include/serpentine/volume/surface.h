@@ -39,8 +39,9 @@ struct Surface {
 
 /// Reads the files, masks, builds the level set at `spec.level` and meshes it.
 /// @param source the scene file or "command line", named in errors about the spec's fields
-/// @param field the block the spec came from (`structure`, `context`, `--labels`)
-Surface extract_surface(const SurfaceSpec& spec, const std::string& source, const std::string& field);
+/// @param prefix what the spec's field names start with in errors: "structure." or "context." for
+///        a scene block (also the level set's name), "--" for command-line options
+Surface extract_surface(const SurfaceSpec& spec, const std::string& source, const std::string& prefix);
 
 /// Label ids for `names` (each an integer id or a name in `table`). @throw InputError
 std::vector<int> resolve_labels(const std::vector<std::string>& names, const LabelTable& table,
