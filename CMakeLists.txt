@@ -14,6 +14,7 @@ endif()
 
 option(SERPENTINE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SERPENTINE_WERROR "Treat warnings in Serpentine's own targets as errors" ON)
+option(SERPENTINE_FUZZ "Build the fuzz harnesses as libFuzzer programs (clang only)" OFF)
 option(SERPENTINE_TESTS "Build the tests" ON)
 option(SERPENTINE_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 

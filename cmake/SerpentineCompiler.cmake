@@ -20,3 +20,12 @@ if(SERPENTINE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+if(SERPENTINE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SERPENTINE_FUZZ needs clang: CC=clang CXX=clang++ (bash cmake/bootstrap.sh fuzz)")
+  endif()
+  # Coverage instrumentation and sanitizers in our code; the harnesses link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()

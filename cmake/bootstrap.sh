@@ -3,13 +3,14 @@
 #   demo  runs the main job on a built-in sample and leaves its files in out/demo/
 #   test  runs the whole test suite (ctest)
 #   asan  builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit tests
+#   fuzz  builds the libFuzzer harnesses with clang and runs each for FUZZ_SECONDS (default 30)
 # Build trees: build/ (release with debug info) and build-asan/. ccache is used when present.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 what="${1:-}"
-case "$what" in demo | test | asan) ;; *)
-  echo "usage: bash cmake/bootstrap.sh demo|test|asan" >&2
+case "$what" in demo | test | asan | fuzz) ;; *)
+  echo "usage: bash cmake/bootstrap.sh demo|test|asan|fuzz" >&2
   exit 2
   ;;
 esac
@@ -38,5 +39,18 @@ asan)
   configure_and_build build-asan -DSERPENTINE_SANITIZE=ON -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$jobs" -L unit
+  ;;
+fuzz)
+  CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSERPENTINE_FUZZ=ON \
+    -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF >/dev/null
+  harnesses=(raw_header label_table inr_header)
+  cmake --build build-fuzz -j "$jobs" --target "${harnesses[@]/#/fuzz_}"
+  for h in "${harnesses[@]}"; do
+    corpus="build-fuzz/corpus/$h"
+    mkdir -p "$corpus"
+    cp tests/fuzz/corpus/"$h"/* "$corpus"/
+    echo "fuzz_$h: ${FUZZ_SECONDS:-30} s" >&2
+    ./build-fuzz/tests/fuzz_"$h" -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 "$corpus" 2>&1 | tail -3
+  done
   ;;
 esac

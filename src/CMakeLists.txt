@@ -19,11 +19,16 @@ add_library(serpentine_model model/scene.cpp model/tube.cpp model/assembly.cpp)
 target_link_libraries(serpentine_model PUBLIC serpentine_curve PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 serpentine_target_defaults(serpentine_model)
 
+# volume_formats: the bytes we parse ourselves (raw sidecar, label tables, INR header) and the
+# volume type, free of ITK, CGAL and OpenVDB so the fuzz harnesses build with clang alone.
+add_library(serpentine_volume_formats volume/volume.cpp volume/formats.cpp)
+target_link_libraries(serpentine_volume_formats PUBLIC serpentine_core PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+serpentine_target_defaults(serpentine_volume_formats)
+
 # volume: readers (ITK, CGAL ImageIO, OpenVDB, raw), masks, level sets, meshes, pyramid. ITK's
 # headers stay in itk_io.cpp, CGAL's in inr_io.cpp, OpenVDB's in level_set.cpp.
-add_library(serpentine_volume volume/library_version.cpp volume/volume.cpp volume/volume_io.cpp
-            volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/samples.cpp volume/surface.cpp)
-target_link_libraries(serpentine_volume PUBLIC serpentine_core
+add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/samples.cpp volume/surface.cpp)
+target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume_formats
                       PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} TBB::tbb
                               nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

@@ -27,6 +27,22 @@ serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curv
 target_compile_definitions(test_cli PRIVATE SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
 add_dependencies(test_cli serpentine)
 
+# Fuzz harnesses for every parser that reads bytes itself. With SERPENTINE_FUZZ (clang) they are
+# libFuzzer programs (bash cmake/bootstrap.sh fuzz); otherwise replay_main.cpp runs each seed of
+# tests/fuzz/corpus and thousands of deterministic mutations of it, as a unit test.
+foreach(harness raw_header label_table inr_header)
+  if(SERPENTINE_FUZZ)
+    add_executable(fuzz_${harness} fuzz/fuzz_${harness}.cpp)
+    target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+  else()
+    add_executable(fuzz_${harness} fuzz/fuzz_${harness}.cpp fuzz/replay_main.cpp)
+    add_test(NAME fuzz_${harness}_replay COMMAND fuzz_${harness} "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${harness}" 3000)
+    set_tests_properties(fuzz_${harness}_replay PROPERTIES LABELS unit TIMEOUT 300)
+  endif()
+  target_link_libraries(fuzz_${harness} PRIVATE serpentine_volume_formats)
+  serpentine_target_defaults(fuzz_${harness})
+endforeach()
+
 if(SERPENTINE_BENCHMARKS)
   add_subdirectory(bench)
 endif()

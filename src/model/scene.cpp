@@ -269,6 +269,9 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     }
     throw InputError(source, "line " + std::to_string(line) + ", column " + std::to_string(col),
                      "valid JSON expected");
+  } catch (const nlohmann::json::exception& e) {
+    // A number too large for any type (out_of_range 406), found by the fuzz harness of the raw header.
+    throw InputError(source, "json", std::string("valid JSON expected: ") + e.what());
   }
   const JsonField root(doc, "", source);
   root.object(keys(""));

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every glTF/GLB the program writes passes the Khronos glTF validator with 0 errors and 0 warnings:
-# the demo, a plain-tube scene through `run`, and `tube` straight to .gltf and .glb.
+# the demo, a plain-tube scene through `run`, `tube` straight to .gltf and .glb, a scene with a
+# volume structure and translucent context, and `volume mesh` to .gltf and .glb.
 # Usage: validate_outputs.sh SERPENTINE_BINARY WORK_DIR
 set -euo pipefail
 bin="$1"
@@ -17,6 +18,9 @@ mkdir -p "$work"
 "$bin" -q run "$samples/fig6_1_four_sections.json" -o "$work/run"
 "$bin" -q tube "$samples/fig6_5_moved_nodes.json" -o "$work/tube/moved.gltf"
 "$bin" -q tube "$samples/fig6_10_excluded_node.json" -o "$work/tube/excluded.glb"
+"$bin" -q run "$samples/vessel_in_tissue.json" -o "$work/volume_run"
+"$bin" -q volume mesh "$samples/volumes/coax_labels.nrrd" --labels 2 -o "$work/volume/coax.gltf"
+"$bin" -q volume mesh "$samples/volumes/vessel.nrrd" --iso 200 --level 1 -o "$work/volume/vessel.glb"
 mapfile -t files < <(find "$work" -name '*.gltf' -o -name '*.glb' | sort)
 echo "validating ${#files[@]} files"
 node "$here/validate_gltf.mjs" "${files[@]}"

@@ -137,3 +137,50 @@ TEST(Scene, DocsListEveryFieldTheParserAccepts) {
 
 }  // namespace
 }  // namespace serpentine
+
+namespace serpentine {
+namespace {
+
+// Found by the raw-header fuzz harness: nlohmann throws out_of_range, not parse_error, for a number
+// no type can hold. It is bad input like any other.
+TEST(Scene, NumberTooLargeForAnyTypeIsAnInputError) {
+  EXPECT_THROW(parse_scene(R"({"image": {"width": 429491e308672961}})", "scene.json"), InputError);
+}
+
+TEST(Scene, StructureAndContextBlocks) {
+  const Scene s =
+      parse_scene(R"({"curve": {"box": [0, 0, 300, 200], "grid": [2, 3], "start": [0, 0], "end": [300, 200]},
+    "structure": {"volume": "volumes/vessel.nrrd", "label_file": "volumes/vessel_labels.nrrd", "labels": ["vessel", 3],
+                  "box": [0, 0, 0, 10, 20, 30], "box_units": "voxels", "level": 1},
+    "context": {"iso": 50, "opacity": 0.5}})",
+                  "/data/scenes/scene.json");
+  ASSERT_TRUE(s.structure && s.context);
+  EXPECT_EQ(s.structure->volume, "/data/scenes/volumes/vessel.nrrd");  // relative to the scene file
+  EXPECT_EQ(s.structure->labels, (std::vector<std::string>{"vessel", "3"}));
+  EXPECT_TRUE(s.structure->box_voxels);
+  EXPECT_EQ(s.structure->level, 1);
+  EXPECT_EQ(s.context->volume, s.structure->volume);  // the context defaults to the structure's volume
+  EXPECT_EQ(s.context->label_file, s.structure->label_file);
+  EXPECT_EQ(s.context->level, 0);
+  EXPECT_EQ(s.context->opacity, 0.5);
+  EXPECT_EQ(s.structure->opacity, 1.0);
+  const char* bad[] = {
+      R"("structure": {"volume": "v.nrrd"})",                           // no labels, range or iso
+      R"("structure": {"volume": "v.nrrd", "iso": 1, "labels": [1]})",  // two of them
+      R"("structure": {"volume": "v.nrrd", "iso": 1, "box": [0, 0, 0, -1, 1, 1]})",
+      R"("structure": {"volume": "v.nrrd", "iso": 1, "box_units": "cm"})",
+      R"("structure": {"volume": "v.nrrd", "labels": [1.5]})",
+      R"("context": {"iso": 1})",                                             // no volume, no structure
+      R"("structure": {"volume": "v.nrrd", "iso": 1, "colour": "#fff000"})",  // unknown key
+  };
+  for (const char* b : bad) {
+    const std::string text =
+        std::string(
+            R"({"curve": {"box": [0, 0, 300, 200], "grid": [2, 3], "start": [0, 0], "end": [300, 200]}, )") +
+        b + "}";
+    EXPECT_THROW(parse_scene(text, "scene.json"), InputError) << b;
+  }
+}
+
+}  // namespace
+}  // namespace serpentine
