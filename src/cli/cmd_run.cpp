@@ -12,7 +12,9 @@ constexpr const char* kRunFiles =
     "Writes DIR/NAME.gltf + NAME.bin, NAME.glb, NAME.obj + NAME.mtl (metres), NAME.png (the Embree still, "
     "rendered "
     "from the glTF model as written, with the scene's camera), path.svg and report.json (curve metrics, tube "
-    "clearance, part counts, timings), as the scene's output block asks. All files are written or none.";
+    "clearance, part counts, timings), as the scene's output block asks. A scene with structure and context "
+    "blocks also meshes them from their volume (docs/volumes.md), adds them to the model and writes their "
+    "level sets to NAME.vdb. All files are written or none.";
 
 struct RunOptions {
   std::string scene, out, name;

@@ -5,12 +5,15 @@
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImageIOBase.h>
+#include <itkMetaDataObject.h>
 #include <itkMetaImageIO.h>
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
+#include <itkVersion.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -138,6 +141,8 @@ std::pair<VolumeGeometry, ScalarType> header_of(itk::ImageIOBase& io, const std:
 
 }  // namespace
 
+std::string itk_version() { return std::string("ITK ") + itk::Version::GetITKVersion(); }
+
 Volume read_itk(const std::filesystem::path& path) {
   const std::string source = path.string();
   auto io = io_for(path);
@@ -232,6 +237,98 @@ Volume read_dicom_series(const std::filesystem::path& dir) {
   } catch (const itk::ExceptionObject& e) {
     throw InputError(source, "DICOM", itk_reason(e));
   }
+}
+
+std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
+    const Volume& volume, const std::filesystem::path& dir) {
+  if (volume.type != ScalarType::u8 && volume.type != ScalarType::i8 && volume.type != ScalarType::u16 &&
+      volume.type != ScalarType::i16)
+    throw InputError(
+        "command line", "--output",
+        std::string("DICOM holds 8- and 16-bit integers; this volume is ") + scalar_type_name(volume.type));
+  const auto& g = volume.geometry;
+  const auto tmp =
+      std::filesystem::temp_directory_path() /
+      fmt::format("serpentine-dicom-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&volume));
+  std::filesystem::create_directories(tmp);
+  // One study and one series for every slice, so readers see one series.
+  const std::string root = "1.2.826.0.1.3680043.10.1274";
+  const std::string study = fmt::format("{}.1.{}", root, ::getpid()), series = study + ".1";
+  std::vector<std::pair<std::filesystem::path, std::string>> out;
+  const std::size_t slice = static_cast<std::size_t>(g.dims[0]) * g.dims[1];
+  try {
+    for (int k = 0; k < g.dims[2]; ++k) {
+      auto io = itk::GDCMImageIO::New();
+      itk::MetaDataDictionary dict;
+      itk::EncapsulateMetaData<std::string>(dict, "0020|000d", study);
+      itk::EncapsulateMetaData<std::string>(dict, "0020|000e", series);
+      itk::EncapsulateMetaData<std::string>(dict, "0020|0013", std::to_string(k + 1));
+      // CT Image Storage, not Secondary Capture: GDCM ignores the image plane of secondary captures.
+      itk::EncapsulateMetaData<std::string>(dict, "0008|0016", "1.2.840.10008.5.1.4.1.1.2");
+      itk::EncapsulateMetaData<std::string>(dict, "0008|0060", "CT");
+      // The placement, as DICOM states it: position of the first voxel, row and column directions,
+      // pixel spacing (row spacing first, so j then i).
+      const Vec3 origin = g.index_to_world(Vec3(0, 0, k));
+      itk::EncapsulateMetaData<std::string>(
+          dict, "0020|0032", fmt::format("{:.9g}\\{:.9g}\\{:.9g}", origin.x(), origin.y(), origin.z()));
+      itk::EncapsulateMetaData<std::string>(
+          dict, "0020|0037",
+          fmt::format("{:.9g}\\{:.9g}\\{:.9g}\\{:.9g}\\{:.9g}\\{:.9g}", g.direction(0, 0), g.direction(1, 0),
+                      g.direction(2, 0), g.direction(0, 1), g.direction(1, 1), g.direction(2, 1)));
+      itk::EncapsulateMetaData<std::string>(dict, "0028|0030",
+                                            fmt::format("{:.9g}\\{:.9g}", g.spacing[1], g.spacing[0]));
+      itk::EncapsulateMetaData<std::string>(dict, "0018|0050", fmt::format("{:.9g}", g.spacing[2]));
+      io->SetMetaDataDictionary(dict);
+      io->KeepOriginalUIDOn();
+      io->SetNumberOfDimensions(3);
+      for (unsigned a = 0; a < 3; ++a) {
+        io->SetDimensions(a, a < 2 ? g.dims[a] : 1);
+        io->SetSpacing(a, g.spacing[a]);
+        io->SetOrigin(a, origin[a]);
+        io->SetDirection(a, std::vector<double>{g.direction(0, a), g.direction(1, a), g.direction(2, a)});
+      }
+      io->SetPixelType(itk::CommonEnums::IOPixel::SCALAR);
+      io->SetNumberOfComponents(1);
+      io->SetComponentType(component_of(volume.type));
+      const auto file = tmp / fmt::format("slice_{:04d}.dcm", k);
+      io->SetFileName(file.string());
+      itk::ImageIORegion region(3);
+      region.SetSize(0, g.dims[0]);
+      region.SetSize(1, g.dims[1]);
+      region.SetSize(2, 1);
+      io->SetIORegion(region);
+      std::string buffer(slice * scalar_size(volume.type), '\0');
+      for (std::size_t n = 0; n < slice; ++n) {
+        const float v = volume.values[k * slice + n];
+        switch (volume.type) {
+          case ScalarType::u8:
+            buffer[n] = static_cast<char>(static_cast<std::uint8_t>(v));
+            break;
+          case ScalarType::i8:
+            buffer[n] = static_cast<char>(static_cast<std::int8_t>(v));
+            break;
+          case ScalarType::u16: {
+            const auto x = static_cast<std::uint16_t>(v);
+            std::memcpy(&buffer[2 * n], &x, 2);
+          } break;
+          default: {
+            const auto x = static_cast<std::int16_t>(v);
+            std::memcpy(&buffer[2 * n], &x, 2);
+          }
+        }
+      }
+      io->Write(buffer.data());
+      std::ifstream in(file, std::ios::binary);
+      std::ostringstream bytes;
+      bytes << in.rdbuf();
+      out.emplace_back(dir / file.filename(), bytes.str());
+    }
+  } catch (const itk::ExceptionObject& e) {
+    std::filesystem::remove_all(tmp);
+    throw IoError(dir.string(), itk_reason(e));
+  }
+  std::filesystem::remove_all(tmp);
+  return out;
 }
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volume& volume,

@@ -3,6 +3,10 @@
 
 #include <openvdb/version.h>
 
+#include "readers.h"
+
 namespace serpentine {
-std::string volume_library_version() { return std::string("OpenVDB ") + openvdb::getLibraryVersionString(); }
+std::string volume_library_version() {
+  return std::string("OpenVDB ") + openvdb::getLibraryVersionString() + ", " + detail::itk_version();
+}
 }  // namespace serpentine

@@ -11,6 +11,9 @@
 
 namespace serpentine::detail {
 
+/// "ITK 5.2.1".
+std::string itk_version();
+
 Volume read_itk(const std::filesystem::path& path);          // NRRD, NIfTI, MetaImage
 Volume read_dicom_series(const std::filesystem::path& dir);  // a directory of one DICOM series
 Volume read_inr(const std::filesystem::path& path);          // INRIMAGE (CGAL ImageIO)
@@ -19,6 +22,9 @@ Volume read_raw(const std::filesystem::path& path);          // raw + JSON sidec
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volume& volume,
                                                                       const std::filesystem::path& path);
+/// One DICOM file per slice (8/16-bit integer volumes), one study and series.
+std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
+    const Volume& volume, const std::filesystem::path& dir);
 std::string encode_vdb_volume(const Volume& volume, const std::string& name);
 
 /// Bytes per voxel of a stored type.

@@ -84,6 +84,7 @@ std::string volume_format_name(const std::filesystem::path& path) {
 }
 
 bool writable_volume_format(const std::filesystem::path& path) {
+  if (path.extension().empty()) return true;  // a directory: a DICOM series
   const std::string name = lower_name(path);
   for (const char* ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd", ".vdb"})
     if (ends_with(name, ext)) return true;
@@ -92,6 +93,7 @@ bool writable_volume_format(const std::filesystem::path& path) {
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
                                                                          const std::filesystem::path& path) {
+  if (path.extension().empty()) return detail::encode_dicom_series(volume, path);  // a directory
   if (ends_with(lower_name(path), ".vdb"))
     return {{path, detail::encode_vdb_volume(volume, path.stem().string())}};
   return detail::encode_itk(volume, path);

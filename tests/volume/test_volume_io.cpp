@@ -71,6 +71,26 @@ TEST(VolumeIo, EveryWritableFormatRoundTripsGeometryAndValues) {
   }
 }
 
+TEST(VolumeIo, DicomSeriesRoundTrip) {
+  // The sphere's anisotropic, rotated grid as one DICOM file per slice, read back as a series.
+  const Volume v = make_sample("sphere", 32).labels;
+  const fs::path dir = scratch("dicom_series");
+  fs::remove_all(dir);
+  const auto files = encode_volume(v, dir);
+  ASSERT_EQ(files.size(), std::size_t(v.geometry.dims[2]));
+  fs::create_directories(dir);
+  for (const auto& [file, bytes] : files) write_file_atomically(file, bytes);
+  const Volume back = read_volume(dir);
+  EXPECT_EQ(back.geometry.dims, v.geometry.dims);
+  EXPECT_LT((back.geometry.spacing - v.geometry.spacing).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((back.geometry.origin - v.geometry.origin).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((back.geometry.direction - v.geometry.direction).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_EQ(back.values, v.values);
+  // A directory without DICOM files is an input error.
+  fs::create_directories(scratch("empty_dir"));
+  EXPECT_NE(read_error(scratch("empty_dir")), "");
+}
+
 TEST(VolumeIo, RawWithSidecarHeader) {
   // Big-endian uint16, 3x2x2, with a 4-byte preamble and a rotated placement.
   std::string bytes = "HEAD";

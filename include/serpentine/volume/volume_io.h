@@ -27,7 +27,8 @@ namespace serpentine {
 Volume read_volume(const std::filesystem::path& path);
 
 /// Encodes `volume` in the format `path`'s extension names (.nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd,
-/// .vdb), with `type` as the stored scalar type. Returns {file name → bytes}: one entry, or two for
+/// .vdb; no extension: a directory of DICOM slices, 8/16-bit integers), with `type` as the stored
+/// scalar type. Returns {file name → bytes}: one entry, or two for
 /// formats with detached data (.nhdr, .mhd). Nothing is written; queue the bytes in an OutputSet.
 std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
                                                                          const std::filesystem::path& path);
