@@ -37,6 +37,9 @@ find_package(OpenVDB REQUIRED)
 # whose CMake needs the C language (enabled by the project). Used through ITK_INCLUDE_DIRS and
 # ITK_LIBRARIES on the one target, never ITK_USE_FILE's global settings.
 find_package(ITK 5 REQUIRED COMPONENTS ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta ITKIOGDCM)
+# GDCM (ITK's DICOM library, libgdcm-dev): its headers, to silence its warnings on stderr.
+find_path(GDCM_INCLUDE_DIR gdcmTrace.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
+find_library(GDCM_COMMON_LIBRARY gdcmCommon REQUIRED)
 
 # Embree 3 (render stage): target `embree`.
 find_package(embree 3 REQUIRED)

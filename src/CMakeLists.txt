@@ -29,9 +29,9 @@ serpentine_target_defaults(serpentine_volume_formats)
 # headers stay in itk_io.cpp, CGAL's in inr_io.cpp, OpenVDB's in level_set.cpp.
 add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/samples.cpp volume/surface.cpp)
 target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume_formats
-                      PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} TBB::tbb
+                      PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} ${GDCM_COMMON_LIBRARY} TBB::tbb
                               nlohmann_json::nlohmann_json fmt::fmt)
-target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIR})
 serpentine_target_defaults(serpentine_volume)
 
 # Stages still to come link their library already, so the build proves it is found and usable.

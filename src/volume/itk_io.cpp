@@ -2,6 +2,7 @@
 // NRRD, NIfTI, MetaImage and DICOM series through ITK's ImageIO classes, used directly (no templated
 // image pipeline): the header is read first, checked, and only then the data.
 #include <fmt/format.h>
+#include <gdcmTrace.h>
 #include <itkGDCMImageIO.h>
 #include <itkGDCMSeriesFileNames.h>
 #include <itkImageIOBase.h>
@@ -139,11 +140,24 @@ std::pair<VolumeGeometry, ScalarType> header_of(itk::ImageIOBase& io, const std:
   return {g, type};
 }
 
+// ITK and GDCM print warnings on stderr (missing optional DICOM tags, "No Series were found"); the
+// user gets our one-line errors instead.
+void quiet_libraries() {
+  static const bool once = [] {
+    itk::Object::GlobalWarningDisplayOff();
+    gdcm::Trace::WarningOff();
+    gdcm::Trace::DebugOff();
+    return true;
+  }();
+  (void)once;
+}
+
 }  // namespace
 
 std::string itk_version() { return std::string("ITK ") + itk::Version::GetITKVersion(); }
 
 Volume read_itk(const std::filesystem::path& path) {
+  quiet_libraries();
   const std::string source = path.string();
   auto io = io_for(path);
   if (!io) throw InputError(source, "format", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
@@ -177,6 +191,7 @@ Volume read_itk(const std::filesystem::path& path) {
 }
 
 Volume read_dicom_series(const std::filesystem::path& dir) {
+  quiet_libraries();
   const std::string source = dir.string();
   try {
     auto names = itk::GDCMSeriesFileNames::New();
@@ -241,6 +256,7 @@ Volume read_dicom_series(const std::filesystem::path& dir) {
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
     const Volume& volume, const std::filesystem::path& dir) {
+  quiet_libraries();
   if (volume.type != ScalarType::u8 && volume.type != ScalarType::i8 && volume.type != ScalarType::u16 &&
       volume.type != ScalarType::i16)
     throw InputError(
