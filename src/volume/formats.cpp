@@ -47,32 +47,7 @@ std::vector<float> to_float(const void* data, ScalarType type, std::size_t count
       out[i] = static_cast<float>(v);
     }
   };
-  switch (type) {
-    case ScalarType::u8:
-      convert(std::uint8_t{});
-      break;
-    case ScalarType::i8:
-      convert(std::int8_t{});
-      break;
-    case ScalarType::u16:
-      convert(std::uint16_t{});
-      break;
-    case ScalarType::i16:
-      convert(std::int16_t{});
-      break;
-    case ScalarType::u32:
-      convert(std::uint32_t{});
-      break;
-    case ScalarType::i32:
-      convert(std::int32_t{});
-      break;
-    case ScalarType::f32:
-      convert(float{});
-      break;
-    case ScalarType::f64:
-      convert(double{});
-      break;
-  }
+  visit_scalar(type, convert);
   if (type == ScalarType::f32 || type == ScalarType::f64) {
     const auto bad = std::find_if(out.begin(), out.end(), [](float v) { return !std::isfinite(v); });
     if (bad != out.end())
@@ -80,6 +55,18 @@ std::vector<float> to_float(const void* data, ScalarType type, std::size_t count
                        fmt::format("finite values expected, voxel {} is {}", bad - out.begin(), *bad));
   }
   return out;
+}
+
+std::string from_float(const float* first, std::size_t count, ScalarType type) {
+  std::string bytes(count * scalar_size(type), '\0');
+  visit_scalar(type, [&](auto tag) {
+    using T = decltype(tag);
+    for (std::size_t i = 0; i < count; ++i) {
+      const T v = static_cast<T>(first[i]);
+      std::memcpy(&bytes[i * sizeof(T)], &v, sizeof(T));
+    }
+  });
+  return bytes;
 }
 
 void check_geometry(const VolumeGeometry& g, ScalarType type, const std::string& source) {

@@ -313,26 +313,7 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
       region.SetSize(1, g.dims[1]);
       region.SetSize(2, 1);
       io->SetIORegion(region);
-      std::string buffer(slice * scalar_size(volume.type), '\0');
-      for (std::size_t n = 0; n < slice; ++n) {
-        const float v = volume.values[k * slice + n];
-        switch (volume.type) {
-          case ScalarType::u8:
-            buffer[n] = static_cast<char>(static_cast<std::uint8_t>(v));
-            break;
-          case ScalarType::i8:
-            buffer[n] = static_cast<char>(static_cast<std::int8_t>(v));
-            break;
-          case ScalarType::u16: {
-            const auto x = static_cast<std::uint16_t>(v);
-            std::memcpy(&buffer[2 * n], &x, 2);
-          } break;
-          default: {
-            const auto x = static_cast<std::int16_t>(v);
-            std::memcpy(&buffer[2 * n], &x, 2);
-          }
-        }
-      }
+      const std::string buffer = from_float(volume.values.data() + k * slice, slice, volume.type);
       io->Write(buffer.data());
       std::ifstream in(file, std::ios::binary);
       std::ostringstream bytes;
@@ -375,38 +356,7 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volu
     itk::ImageIORegion region(3);
     for (unsigned a = 0; a < 3; ++a) region.SetSize(a, g.dims[a]);
     io->SetIORegion(region);
-    std::string buffer(volume.values.size() * scalar_size(volume.type), '\0');
-    auto store = [&](auto tag) {
-      using T = decltype(tag);
-      auto* p = reinterpret_cast<T*>(buffer.data());
-      for (std::size_t i = 0; i < volume.values.size(); ++i) p[i] = static_cast<T>(volume.values[i]);
-    };
-    switch (volume.type) {
-      case ScalarType::u8:
-        store(std::uint8_t{});
-        break;
-      case ScalarType::i8:
-        store(std::int8_t{});
-        break;
-      case ScalarType::u16:
-        store(std::uint16_t{});
-        break;
-      case ScalarType::i16:
-        store(std::int16_t{});
-        break;
-      case ScalarType::u32:
-        store(std::uint32_t{});
-        break;
-      case ScalarType::i32:
-        store(std::int32_t{});
-        break;
-      case ScalarType::f32:
-        store(float{});
-        break;
-      case ScalarType::f64:
-        store(double{});
-        break;
-    }
+    const std::string buffer = from_float(volume.values.data(), volume.values.size(), volume.type);
     io->Write(buffer.data());
     for (const auto& entry : std::filesystem::directory_iterator(tmp)) {
       std::ifstream in(entry.path(), std::ios::binary);

@@ -2,6 +2,7 @@
 #pragma once
 // The readers and writers behind read_volume / encode_volume, one per format family, and the
 // conversions they share. Internal to the volume stage.
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -29,6 +30,32 @@ std::string encode_vdb_volume(const Volume& volume, const std::string& name);
 
 /// Bytes per voxel of a stored type.
 std::size_t scalar_size(ScalarType type);
+
+/// Calls f(T{}) with T the C++ type of `type` (std::uint8_t ... double).
+template <class F>
+void visit_scalar(ScalarType type, F&& f) {
+  switch (type) {
+    case ScalarType::u8:
+      return f(std::uint8_t{});
+    case ScalarType::i8:
+      return f(std::int8_t{});
+    case ScalarType::u16:
+      return f(std::uint16_t{});
+    case ScalarType::i16:
+      return f(std::int16_t{});
+    case ScalarType::u32:
+      return f(std::uint32_t{});
+    case ScalarType::i32:
+      return f(std::int32_t{});
+    case ScalarType::f32:
+      return f(float{});
+    case ScalarType::f64:
+      return f(double{});
+  }
+}
+
+/// `count` values from `first` stored as `type` (native byte order): what the writers hand ITK.
+std::string from_float(const float* first, std::size_t count, ScalarType type);
 
 /// Converts `count` voxels of `type` at `data` to float; throws InputError(source, "data", ...) on a
 /// NaN or infinite value, naming the first voxel.

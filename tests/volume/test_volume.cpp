@@ -8,6 +8,7 @@
 #include <fstream>
 #include <random>
 
+#include "scratch_files.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/level_set.h"
@@ -20,18 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("serpentine_test_volume_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-// Writes what encode_volume returns and gives the main file's path.
-fs::path write_volume(const Volume& v, const std::string& name) {
-  const fs::path path = scratch(name);
-  for (const auto& [file, bytes] : encode_volume(v, path)) write_file_atomically(file, bytes);
-  return path;
-}
+using test::scratch;
+using test::write_volume;
 
 void expect_same_geometry(const VolumeGeometry& a, const VolumeGeometry& b, double tol) {
   EXPECT_EQ(a.dims, b.dims);

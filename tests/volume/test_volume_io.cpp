@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 
+#include "scratch_files.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/samples.h"
@@ -23,18 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("serpentine_test_volume_io_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-
-fs::path write_volume(const Volume& v, const std::string& name) {
-  const fs::path path = scratch(name);
-  for (const auto& [file, bytes] : encode_volume(v, path)) write_file_atomically(file, bytes);
-  return path;
-}
+using test::scratch;
+using test::write_volume;
 
 void write_bytes(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary) << bytes;
