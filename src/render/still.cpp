@@ -238,7 +238,11 @@ class Renderer {
           v * part.mesh.normals[std::size_t(tri[2])];
     n.normalize();
     if (n.dot(dir) > 0) n = -n;
-    const Vec3 origin = p + 1e-4 * scale_ * n;
+    // Secondary rays leave along the geometric normal: in concave places the interpolated normal
+    // can point into the surface, and rays leaving along it shadow their own triangle (speckles).
+    Vec3 ng = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+    if (ng.dot(dir) > 0) ng = -ng;
+    const Vec3 origin = p + 1e-4 * scale_ * ng;
     const Material& m = part.material;
     const Vec3 albedo(m.base_color.r, m.base_color.g, m.base_color.b);
     double ao = 1;

@@ -91,7 +91,11 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   }
   logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", name, out.mask_voxels, spec.level,
                  field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2]);
-  out.level_set = level_set_from_volume(field_volume, iso, spec.level_set, region);
+  try {
+    out.level_set = level_set_from_volume(field_volume, iso, spec.level_set, region);
+  } catch (const InputError& e) {  // the memory check names no file; this is the one
+    throw e.with_source(spec.volume.string());
+  }
   out.level_set.set_name(name);
   out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
   if (out.mesh.triangles.empty())

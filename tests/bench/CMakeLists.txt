@@ -8,3 +8,7 @@ add_executable(bench_tube_render bench_tube_render.cpp)
 target_link_libraries(bench_tube_render PRIVATE serpentine_model serpentine_exporters serpentine_render benchmark::benchmark)
 target_compile_definitions(bench_tube_render PRIVATE SERPENTINE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 serpentine_target_defaults(bench_tube_render)
+
+add_executable(bench_volume bench_volume.cpp)
+target_link_libraries(bench_volume PRIVATE serpentine_volume benchmark::benchmark)
+serpentine_target_defaults(bench_volume)
