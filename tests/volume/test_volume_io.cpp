@@ -267,3 +267,24 @@ TEST(LabelTable, ItkSnapAndSlicerFormats) {
 
 }  // namespace
 }  // namespace serpentine
+
+namespace serpentine {
+namespace {
+
+// samples/volumes/ is what `serpentine sample` writes: the committed files cannot drift from it.
+TEST(Samples, CommittedVolumesAreWhatTheGeneratorMakes) {
+  for (const std::string name : {"vessel", "coax"}) {
+    const SampleVolume s = make_sample(name);
+    const std::string dir = std::string(SERPENTINE_SAMPLES_DIR) + "/volumes/";
+    const Volume labels = read_volume(dir + name + "_labels.nrrd");
+    EXPECT_TRUE(labels.geometry.same_grid(s.labels.geometry, 1e-9)) << name;
+    EXPECT_EQ(labels.values, s.labels.values) << name;
+    EXPECT_EQ(read_label_table(dir + name + "_labels.txt").size(), s.table.size()) << name;
+    if (s.intensity) {
+      EXPECT_EQ(read_volume(dir + name + ".nrrd").values, s.intensity->values) << name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace serpentine
