@@ -34,6 +34,11 @@ target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume
 target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIR})
 serpentine_target_defaults(serpentine_volume)
 
+# sculpt: constrained point radiation into an OpenVDB sculpting grid (thesis chapter 5).
+add_library(serpentine_sculpt sculpt/sculpt.cpp)
+target_link_libraries(serpentine_sculpt PUBLIC serpentine_core serpentine_volume_formats PRIVATE OpenVDB::openvdb)
+serpentine_target_defaults(serpentine_sculpt)
+
 # Stages still to come link their library already, so the build proves it is found and usable.
 
 add_library(serpentine_skeleton skeleton/library_version.cpp)

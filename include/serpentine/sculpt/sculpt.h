@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// Constrained sculpting by point radiation (thesis chapter 5, after Chen et al.): tool points
+/// radiate Gaussian footprints into a separate sculpting volume; where it reaches the threshold the
+/// original volume counts as removed, except voxels whose label the constraint protects. The
+/// original volume is never modified. OpenVDB stays inside this stage.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "serpentine/core/camera.h"
+#include "serpentine/volume/volume.h"
+
+namespace serpentine {
+
+/// Which labels a stroke may remove.
+struct SculptConstraint {
+  std::vector<int> forbidden;  ///< never removed
+  std::vector<int> only;       ///< when not empty, only these labels may be removed
+  bool allows(int label) const;
+};
+
+/// The kernel. A single footprint removes every allowed voxel within `radius` of its point: the
+/// Gaussian's sigma is chosen so that its value at `radius` is `threshold`. It writes out to where
+/// it falls to `cutoff`, so overlapping footprints add up to a smooth, anti-aliased boundary.
+struct RadiationParams {
+  double radius = 2.0;     ///< world units (mm)
+  double threshold = 0.5;  ///< sculpt value at which a voxel counts as removed
+  double cutoff = 0.05;    ///< kernel values below this write nothing
+  double sigma() const;    ///< the Gaussian's standard deviation
+  double reach() const;    ///< distance at which the kernel falls to `cutoff`
+};
+
+/// The sculpting volume on a volume's voxel grid (an OpenVDB float grid: only touched voxels cost
+/// memory).
+class SculptGrid {
+ public:
+  /// @param labels the label volume the constraint is tested on (nearest voxel); may be null when
+  ///        the constraint is empty
+  SculptGrid(const VolumeGeometry& grid, const RadiationParams& params, const SculptConstraint& constraint,
+             const Volume* labels);
+  ~SculptGrid();
+  SculptGrid(SculptGrid&&) noexcept;
+  SculptGrid& operator=(SculptGrid&&) noexcept;
+
+  /// Radiates one footprint at a world position.
+  void radiate(const Vec3& world);
+  void radiate(const std::vector<Vec3>& points);
+
+  /// The accumulated sculpt value of a voxel (0 where nothing was written).
+  double value(int i, int j, int k) const;
+  bool removed(int i, int j, int k) const { return value(i, j, k) >= params_.threshold; }
+  /// 0/1 (type u8) on the volume's grid: the voxels counted as removed.
+  Volume removed_mask() const;
+  std::size_t footprints() const { return footprints_; }
+  /// Voxels the sculpting volume holds (touched by some footprint).
+  std::size_t touched_voxels() const;
+  const RadiationParams& params() const { return params_; }
+  const VolumeGeometry& grid() const { return grid_; }
+  /// The sculpting volume as the bytes of a .vdb file (grid "sculpt", the volume's transform).
+  std::string encode_vdb() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  VolumeGeometry grid_;
+  RadiationParams params_;
+  SculptConstraint constraint_;
+  const Volume* labels_;
+  std::size_t footprints_ = 0;
+};
+
+/// A drill: a circle of the still under the scene camera, cast into the volume.
+struct DrillStroke {
+  Vec2 centre_px{0, 0};      ///< image position (origin top left)
+  double radius_px = 10;     ///< the tool mask's radius
+  double depth = 10;         ///< how far past the first surface points spawn (world units)
+  double layer_spacing = 0;  ///< between point layers along the view; 0: half the kernel radius
+};
+
+/// The tool points of a drill stroke: a ray per tool-mask sample (spaced so footprints overlap)
+/// finds the first voxel of material (`material` non-zero and not yet removed by `sculpt`), then
+/// points are spawned in layers along the view direction down to `depth`.
+std::vector<Vec3> drill_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
+                               const ImageSize& image, const DrillStroke& stroke);
+
+}  // namespace serpentine

@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Point radiation into an OpenVDB sculpting grid, constrained by labels; the drill tool.
+#include "serpentine/sculpt/sculpt.h"
+
+#include <openvdb/io/Stream.h>
+#include <openvdb/openvdb.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+
+namespace serpentine {
+
+bool SculptConstraint::allows(int label) const {
+  if (std::find(forbidden.begin(), forbidden.end(), label) != forbidden.end()) return false;
+  return only.empty() || std::find(only.begin(), only.end(), label) != only.end();
+}
+
+double RadiationParams::sigma() const { return radius / std::sqrt(2.0 * std::log(1.0 / threshold)); }
+double RadiationParams::reach() const { return sigma() * std::sqrt(2.0 * std::log(1.0 / cutoff)); }
+
+struct SculptGrid::Impl {
+  openvdb::FloatGrid::Ptr grid;
+};
+
+namespace {
+void ensure_openvdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+}  // namespace
+
+SculptGrid::SculptGrid(const VolumeGeometry& grid, const RadiationParams& params,
+                       const SculptConstraint& constraint, const Volume* labels)
+    : impl_(std::make_unique<Impl>()),
+      grid_(grid),
+      params_(params),
+      constraint_(constraint),
+      labels_(labels) {
+  ensure_openvdb();
+  impl_->grid = openvdb::FloatGrid::create(0.0f);
+  impl_->grid->setName("sculpt");
+  impl_->grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+  const Eigen::Matrix3d a = grid.index_to_world_matrix();
+  const openvdb::math::Mat4d m(a(0, 0), a(1, 0), a(2, 0), 0.0, a(0, 1), a(1, 1), a(2, 1), 0.0, a(0, 2),
+                               a(1, 2), a(2, 2), 0.0, grid.origin.x(), grid.origin.y(), grid.origin.z(), 1.0);
+  impl_->grid->setTransform(openvdb::math::Transform::createLinearTransform(m));
+}
+SculptGrid::~SculptGrid() = default;
+SculptGrid::SculptGrid(SculptGrid&&) noexcept = default;
+SculptGrid& SculptGrid::operator=(SculptGrid&&) noexcept = default;
+
+void SculptGrid::radiate(const Vec3& world) {
+  const double s = params_.sigma(), reach = params_.reach();
+  const Vec3 c = grid_.world_to_index(world);
+  // The footprint's index-space bounds: the reach in voxels along the shortest spacing bounds it.
+  const double r = reach / grid_.spacing.minCoeff();
+  const auto& d = grid_.dims;
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::max(0, static_cast<int>(std::floor(c[a] - r)));
+    hi[a] = std::min(d[a] - 1, static_cast<int>(std::ceil(c[a] + r)));
+  }
+  const Eigen::Matrix3d m = grid_.index_to_world_matrix();
+  auto acc = impl_->grid->getAccessor();
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i) {
+        const double dist2 = (m * (Vec3(i, j, k) - c)).squaredNorm();
+        if (dist2 > reach * reach) continue;
+        const double w = std::exp(-dist2 / (2 * s * s));
+        if (w < params_.cutoff) continue;
+        // The constraint, voxel by voxel: a footprint straddling a protected region removes only
+        // the allowed part (thesis Figure 5.3).
+        if (labels_ && !constraint_.allows(static_cast<int>(labels_->at(i, j, k)))) continue;
+        const openvdb::Coord ijk(i, j, k);
+        acc.setValue(ijk, acc.getValue(ijk) + static_cast<float>(w));
+      }
+  ++footprints_;
+}
+
+void SculptGrid::radiate(const std::vector<Vec3>& points) {
+  for (const Vec3& p : points) radiate(p);
+}
+
+double SculptGrid::value(int i, int j, int k) const {
+  return impl_->grid->getConstAccessor().getValue(openvdb::Coord(i, j, k));
+}
+
+std::size_t SculptGrid::touched_voxels() const { return impl_->grid->activeVoxelCount(); }
+
+Volume SculptGrid::removed_mask() const {
+  Volume mask;
+  mask.geometry = grid_;
+  mask.type = ScalarType::u8;
+  mask.values.assign(grid_.voxel_count(), 0.0f);
+  for (auto it = impl_->grid->cbeginValueOn(); it; ++it) {
+    if (*it < params_.threshold) continue;
+    const openvdb::Coord ijk = it.getCoord();
+    mask.values[mask.index(ijk.x(), ijk.y(), ijk.z())] = 1.0f;
+  }
+  return mask;
+}
+
+std::string SculptGrid::encode_vdb() const {
+  std::ostringstream bytes(std::ios::binary);
+  openvdb::io::Stream(bytes).write(openvdb::GridPtrVec{impl_->grid});
+  return bytes.str();
+}
+
+std::vector<Vec3> drill_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
+                               const ImageSize& image, const DrillStroke& stroke) {
+  const auto& g = material.geometry;
+  const double spacing = stroke.layer_spacing > 0 ? stroke.layer_spacing : 0.5 * sculpt.params().radius;
+  const double step = 0.5 * g.spacing.minCoeff();
+  const auto [lo, hi] = g.world_bounds();
+  const double extent = (hi - lo).norm() + 2 * g.spacing.maxCoeff();
+  const Vec3 centre = (lo + hi) / 2;
+  // Tool-mask samples: a pixel grid over the circle, fine enough that neighbouring rays' points lie
+  // within a kernel radius at the first surface (projected spacing estimated at the volume's depth).
+  const double depth = std::max(camera.view_depth(centre), 1e-9);
+  const double mm_per_px = 2 * depth * std::tan(deg_to_rad(camera.fov_deg) / 2) / image.height;
+  const double px_step = std::max(0.25, std::min(stroke.radius_px, 0.5 * spacing / mm_per_px));
+  std::vector<Vec3> points;
+  for (double y = -stroke.radius_px; y <= stroke.radius_px; y += px_step)
+    for (double x = -stroke.radius_px; x <= stroke.radius_px; x += px_step) {
+      if (x * x + y * y > stroke.radius_px * stroke.radius_px) continue;
+      const Vec3 dir = camera.ray_direction(stroke.centre_px + Vec2(x, y), image).normalized();
+      // March from where the ray meets the volume's bounding sphere to the first material voxel.
+      const double t0 = std::max(0.0, (centre - camera.position).dot(dir) - extent / 2);
+      for (double t = t0; t < t0 + extent; t += step) {
+        const Vec3 p = camera.position + t * dir;
+        const Vec3 ijk = g.world_to_index(p);
+        const int i = static_cast<int>(std::lround(ijk.x())), j = static_cast<int>(std::lround(ijk.y())),
+                  k = static_cast<int>(std::lround(ijk.z()));
+        if (i < 0 || j < 0 || k < 0 || i >= g.dims[0] || j >= g.dims[1] || k >= g.dims[2]) continue;
+        if (material.at(i, j, k) == 0 || sculpt.removed(i, j, k)) continue;
+        for (double s = 0; s <= stroke.depth; s += spacing) points.push_back(p + s * dir);
+        break;
+      }
+    }
+  return points;
+}
+
+}  // namespace serpentine

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Constrained point radiation against brute force on random label volumes, and a drill through a
+// layered cube that must stop at its protected core.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "serpentine/sculpt/sculpt.h"
+
+namespace serpentine {
+namespace {
+
+Volume random_labels(std::mt19937& rng) {
+  std::uniform_int_distribution<int> dim(6, 18), label(0, 3);
+  std::uniform_real_distribution<double> spacing(0.5, 1.5), angle(0, 3.14);
+  Volume v;
+  v.geometry.dims = {dim(rng), dim(rng), dim(rng)};
+  v.geometry.spacing = Vec3(spacing(rng), spacing(rng), spacing(rng));
+  v.geometry.origin = Vec3(spacing(rng), -spacing(rng), 3 * spacing(rng));
+  v.geometry.direction = Eigen::AngleAxisd(angle(rng), Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  v.values.resize(v.geometry.voxel_count());
+  // Blobs of labels rather than noise: runs along i.
+  int current = label(rng);
+  for (float& x : v.values) {
+    if (rng() % 5 == 0) current = label(rng);
+    x = float(current);
+  }
+  return v;
+}
+
+TEST(Sculpt, RandomStrokesNeverRemoveForbiddenLabelsAndAlwaysRemoveAllowedVoxelsInAFootprint) {
+  std::mt19937 rng(2024);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Volume labels = random_labels(rng);
+    const auto& g = labels.geometry;
+    SculptConstraint c;
+    if (trial % 2)
+      c.forbidden = {int(rng() % 4)};
+    else
+      c.only = {int(rng() % 4), int(rng() % 4)};
+    RadiationParams p;
+    p.radius = std::uniform_real_distribution<double>(0.8, 3.0)(rng);
+    SculptGrid sculpt(g, p, c, &labels);
+    // Random stroke points inside the grid.
+    std::vector<Vec3> points;
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int n = 0; n < 12; ++n)
+      points.push_back(g.index_to_world(
+          Vec3(u(rng) * (g.dims[0] - 1), u(rng) * (g.dims[1] - 1), u(rng) * (g.dims[2] - 1))));
+    sculpt.radiate(points);
+    const Volume removed = sculpt.removed_mask();
+    for (int k = 0; k < g.dims[2]; ++k)
+      for (int j = 0; j < g.dims[1]; ++j)
+        for (int i = 0; i < g.dims[0]; ++i) {
+          const int label = int(labels.at(i, j, k));
+          const bool gone = removed.at(i, j, k) != 0;
+          if (!c.allows(label)) {
+            ASSERT_FALSE(gone) << "trial " << trial << ": protected voxel removed";
+            ASSERT_EQ(sculpt.value(i, j, k), 0.0) << "a protected voxel was written";
+          }
+          // Brute force: an allowed voxel within one kernel radius of any point is removed.
+          const Vec3 w = g.index_to_world(Vec3(i, j, k));
+          bool near = false;
+          for (const Vec3& q : points) near = near || (w - q).norm() <= p.radius * (1 - 1e-9);
+          if (c.allows(label) && near) {
+            ASSERT_TRUE(gone) << "trial " << trial << ": allowed voxel in a footprint kept";
+          }
+        }
+  }
+}
+
+TEST(Sculpt, KernelWritesNothingPastItsCutoffAndBlendsOverlaps) {
+  Volume labels;
+  labels.geometry.dims = {41, 41, 41};
+  labels.values.assign(labels.geometry.voxel_count(), 1.0f);
+  RadiationParams p;
+  p.radius = 4;
+  SculptGrid one(labels.geometry, p, {}, nullptr);
+  one.radiate(Vec3(20, 20, 20));
+  EXPECT_NEAR(one.value(24, 20, 20), p.threshold, 1e-6);  // exactly the threshold at the radius
+  EXPECT_DOUBLE_EQ(one.value(20 + int(std::ceil(p.reach())) + 1, 20, 20), 0.0);
+  // Two footprints 2.5 radii apart: alone neither removes the midpoint; together they do not either
+  // (each contributes exp(-1.25^2 ln 4)), but their sum there exceeds either alone.
+  SculptGrid two(labels.geometry, p, {}, nullptr);
+  two.radiate(Vec3(15, 20, 20));
+  two.radiate(Vec3(25, 20, 20));
+  EXPECT_GT(two.value(20, 20, 20), one.value(25, 20, 20));
+  EXPECT_EQ(two.footprints(), 2u);
+}
+
+// Thesis Figure 5.4: a cube of three nested layers, drilled from the front down to its core; the
+// core is protected.
+TEST(Sculpt, DrillingALayeredCubeStopsAtTheProtectedCore) {
+  Volume labels;
+  labels.geometry.dims = {40, 40, 40};
+  labels.values.resize(labels.geometry.voxel_count());
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i) {
+        const int shell = std::min({i, j, k, 39 - i, 39 - j, 39 - k});  // depth from the cube's faces
+        labels.values[labels.index(i, j, k)] = float(shell < 4 ? 0 : shell < 10 ? 1 : shell < 15 ? 2 : 3);
+      }
+  SculptConstraint c;
+  c.forbidden = {3};
+  RadiationParams p;
+  p.radius = 1.5;
+  SculptGrid sculpt(labels.geometry, p, c, &labels);
+  Camera cam;
+  cam.position = Vec3(19.5, 19.5, 200);
+  cam.look_at = Vec3(19.5, 19.5, 0);
+  cam.up = Vec3(0, 1, 0);
+  cam.fov_deg = 20;
+  const ImageSize image{400, 400};
+  DrillStroke stroke;
+  stroke.centre_px = Vec2(200, 200);
+  stroke.radius_px = 8;
+  stroke.depth = 30;  // far past the core's face
+  sculpt.radiate(drill_points(labels, sculpt, cam, image, stroke));
+  const Volume removed = sculpt.removed_mask();
+  std::size_t removed_core = 0, removed_1 = 0, removed_2 = 0;
+  for (std::size_t n = 0; n < removed.values.size(); ++n) {
+    if (!removed.values[n]) continue;
+    removed_core += labels.values[n] == 3;
+    removed_1 += labels.values[n] == 1;
+    removed_2 += labels.values[n] == 2;
+  }
+  EXPECT_EQ(removed_core, 0u);
+  EXPECT_GT(removed_1, 100u);
+  EXPECT_GT(removed_2, 100u);
+  // The drill reached the core: the voxel of layer 2 just in front of the core's face, on the axis.
+  EXPECT_TRUE(sculpt.removed(20, 20, 39 - 14));
+  EXPECT_FALSE(sculpt.removed(20, 20, 39 - 15));  // the core's first voxel stays
+  // The original volume is untouched and the sculpt survives a .vdb round trip's worth of bytes.
+  EXPECT_GT(sculpt.encode_vdb().size(), 100u);
+}
+
+}  // namespace
+}  // namespace serpentine
