@@ -12,11 +12,12 @@ CommandSpec run_command();
 CommandSpec demo_command();
 CommandSpec volume_command();
 CommandSpec sample_command();
+CommandSpec sculpt_command();
 
 const std::vector<CommandSpec>& commands() {
   static const std::vector<CommandSpec> list{path_command(),   curve_command(),  tube_command(),
-                                             volume_command(), sample_command(), render_command(),
-                                             run_command(),    demo_command()};
+                                             volume_command(), sample_command(), sculpt_command(),
+                                             render_command(), run_command(),    demo_command()};
   return list;
 }
 

@@ -8,6 +8,7 @@
 
 #include "demo_scene.h"
 #include "serpentine/core/atomic_write.h"
+#include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
 #include "serpentine/curve/metrics.h"
@@ -59,6 +60,34 @@ SurfaceSpec surface_spec(const VolumeSurfaceParams& p) {
   s.level_set.smoothing = p.smoothing;
   s.adaptivity = p.adaptivity;
   return s;
+}
+
+SculptResult apply_sculpt(const Scene& scene) {
+  const SculptParams& p = *scene.sculpt;
+  auto labels = std::make_unique<Volume>(read_volume(p.volume));
+  if (!integer_valued(*labels))
+    throw InputError(p.volume, "data",
+                     "a label volume (integer values) expected to sculpt under a constraint");
+  RadiationParams rp;
+  rp.radius = p.radius, rp.threshold = p.threshold, rp.cutoff = p.cutoff;
+  SculptGrid grid(labels->geometry, rp, SculptConstraint{p.forbidden, p.only}, labels.get());
+  // The drill's material: every voxel whose label is not empty space.
+  Volume material = *labels;
+  for (float& v : material.values)
+    v = std::find(p.background.begin(), p.background.end(), int(v)) == p.background.end() ? 1.0f : 0.0f;
+  SculptResult r{std::move(labels), std::move(grid), Volume{}, 0};
+  for (const SculptStrokeParams& s : p.strokes) {
+    DrillStroke stroke;
+    stroke.centre_px = s.center;
+    stroke.radius_px = s.radius_px;
+    stroke.depth = s.depth;
+    stroke.layer_spacing = s.layer_spacing;
+    const std::vector<Vec3> points = drill_points(material, r.grid, scene.camera, scene.image, stroke);
+    r.grid.radiate(points);
+    r.points += points.size();
+  }
+  r.removed = r.grid.removed_mask();
+  return r;
 }
 
 Part surface_part(const Surface& surface, const std::string& name, const SurfaceSpec& spec,
@@ -123,9 +152,17 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
     volume_report = nlohmann::json::object();
     const std::pair<const char*, const std::optional<VolumeSurfaceParams>*> blocks[] = {
         {"structure", &scene.structure}, {"context", &scene.context}};
+    std::optional<SculptResult> sculpted;
+    if (scene.sculpt && scene.context) {
+      sculpted = apply_sculpt(scene);
+      logger().info("sculpt: {} strokes, {} points, {} voxels removed", scene.sculpt->strokes.size(),
+                    sculpted->points,
+                    std::count(sculpted->removed.values.begin(), sculpted->removed.values.end(), 1.0f));
+    }
     for (const auto& [name, params] : blocks) {
       if (!*params) continue;
-      const SurfaceSpec spec = surface_spec(**params);
+      SurfaceSpec spec = surface_spec(**params);
+      if (sculpted && std::string(name) == "context") spec.removed = &sculpted->removed;
       Surface s = extract_surface(spec, scene.source, std::string(name) + ".");
       const Color fallback =
           std::string(name) == "structure" ? Color{0.78, 0.22, 0.18, 1} : Color{0.86, 0.8, 0.72, 1};

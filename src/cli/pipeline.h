@@ -3,11 +3,13 @@
 // The whole job of `run` and `demo`: curve, tubes, glTF/GLB, OBJ/MTL, still, SVG and report,
 // all written together or not at all.
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "serpentine/core/assembly.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/model/scene.h"
+#include "serpentine/sculpt/sculpt.h"
 #include "serpentine/volume/surface.h"
 
 namespace serpentine::cli {
@@ -29,6 +31,15 @@ SurfaceSpec surface_spec(const VolumeSurfaceParams& params);
 /// coloured by `color`, else the label table's colour, else `fallback`.
 Part surface_part(const Surface& surface, const std::string& name, const SurfaceSpec& spec,
                   const std::optional<Color>& color, const Color& fallback);
+
+/// The scene's sculpt block applied, stroke after stroke, to its label volume.
+struct SculptResult {
+  std::unique_ptr<Volume> labels;  ///< the label volume sculpted (never modified; grid points at it)
+  SculptGrid grid;                 ///< the sculpting volume
+  Volume removed;                  ///< 0/1 on the label volume's grid
+  std::size_t points = 0;
+};
+SculptResult apply_sculpt(const Scene& scene);
 
 /// Runs `scene` and writes DIR/<base>.gltf (+ .bin), .glb, .obj (+ .mtl), .png, path.svg and
 /// report.json, as the scene's `output` block asks.

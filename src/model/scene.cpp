@@ -15,7 +15,9 @@ namespace {
 /// Every object of the scene file and the keys it accepts; `[]` marks the elements of an array.
 const std::map<std::string, std::set<std::string>>& blocks() {
   static const std::map<std::string, std::set<std::string>> table{
-      {"", {"camera", "image", "curve", "layers", "sections", "tube", "output", "structure", "context"}},
+      {"",
+       {"camera", "image", "curve", "layers", "sections", "tube", "output", "structure", "context",
+        "sculpt"}},
       {"camera", {"position", "look_at", "up", "fov_deg"}},
       {"image", {"width", "height"}},
       {"curve",
@@ -33,6 +35,8 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"structure",
        {"volume", "label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level",
         "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+      {"sculpt", {"volume", "forbidden", "only", "background", "radius", "threshold", "cutoff", "strokes"}},
+      {"sculpt.strokes[]", {"tool", "center", "radius_px", "depth", "layer_spacing"}},
       {"context",
        {"volume", "label_file", "label_table", "labels", "range", "iso", "level", "voxel_size", "smoothing",
         "adaptivity", "color", "opacity"}},
@@ -228,6 +232,46 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
   return v;
 }
 
+SculptParams read_sculpt(const JsonField& f, const Scene& scene) {
+  f.object(keys("sculpt"));
+  SculptParams p;
+  if (f.has("volume")) {
+    p.volume = read_path(f["volume"], scene.source);
+  } else {
+    for (const auto* v : {&scene.context, &scene.structure})
+      if (p.volume.empty() && *v) p.volume = (*v)->label_file.empty() ? (*v)->volume : (*v)->label_file;
+    if (p.volume.empty())
+      f["volume"].fail("the label volume to sculpt is required (no context or structure gives one)");
+  }
+  auto ids = [&](const char* key, std::vector<int>& out) {
+    if (!f.has(key)) return;
+    for (std::size_t i = 0, n = f[key].array(1, 256); i < n; ++i)
+      out.push_back(f[key][i].integer(0, 16777215));
+  };
+  ids("forbidden", p.forbidden);
+  ids("only", p.only);
+  if (f.has("background")) p.background.clear();
+  ids("background", p.background);
+  if (f.has("radius")) p.radius = f["radius"].number(0, 1e6, true);
+  if (f.has("threshold")) p.threshold = f["threshold"].number(0, 1, true);
+  if (f.has("cutoff")) p.cutoff = f["cutoff"].number(0, 1, true);
+  if (!(p.cutoff < p.threshold)) f["cutoff"].fail("a cutoff below the threshold expected");
+  if (p.threshold >= 1) f["threshold"].fail("a threshold below 1 expected (a footprint peaks at 1)");
+  const JsonField strokes = f["strokes"];
+  for (std::size_t i = 0, n = strokes.array(1, 10000); i < n; ++i) {
+    const JsonField st = strokes[i];
+    st.object(keys("sculpt.strokes[]"));
+    SculptStrokeParams s;
+    if (st.has("tool")) s.tool = st["tool"].one_of({"drill"});
+    s.center = st["center"].vec2();
+    if (st.has("radius_px")) s.radius_px = st["radius_px"].number(0, 1e5, true);
+    if (st.has("depth")) s.depth = st["depth"].number(0, 1e6);
+    if (st.has("layer_spacing")) s.layer_spacing = st["layer_spacing"].number(0, 1e6);
+    p.strokes.push_back(s);
+  }
+  return p;
+}
+
 OutputParams read_output(const JsonField& f) {
   f.object(keys("output"));
   OutputParams o;
@@ -316,6 +360,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   if (root.has("context"))
     scene.context = read_volume_surface(root["context"], "context", source,
                                         scene.structure ? &*scene.structure : nullptr);
+  if (root.has("sculpt")) scene.sculpt = read_sculpt(root["sculpt"], scene);
   return scene;
 }
 

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/volume/volume_io.h"
@@ -72,15 +74,24 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   mask_spec.range = spec.range;
   mask_spec.iso = spec.iso;
   mask_spec.box = spec.box;
-  const Volume mask = make_mask(intensity, labels, mask_spec, source);
+  Volume mask = make_mask(intensity, labels, mask_spec, source);
+  if (spec.removed) {  // sculpted away: the voxels count as outside
+    if (!spec.removed->geometry.same_grid(mask.geometry))
+      throw InputError(source, prefix + "volume",
+                       "the sculpted label volume's grid must match this volume's");
+    for (std::size_t n = 0; n < mask.values.size(); ++n)
+      if (spec.removed->values[n] != 0) mask.values[n] = 0;
+  }
   out.grid = mask.geometry;
   for (float v : mask.values) out.mask_voxels += v != 0;
 
   // An iso-surface of intensities without a box keeps sub-voxel accuracy by meshing the intensities
   // themselves; masks (labels, ranges, boxes) mesh the 0.5 level of the mask.
-  const bool smooth_iso = spec.iso && !spec.box;
+  const bool smooth_iso = spec.iso && !spec.box && !spec.removed;
   Volume field_volume = smooth_iso ? *intensity : mask;
-  const double iso = smooth_iso ? *spec.iso : 0.5;
+  // On integer data "value >= iso" is "value > iso - 0.5": meshing there agrees with the mask and
+  // keeps a surface when iso is the largest value (a 0/1 volume at iso 1).
+  const double iso = smooth_iso ? (integer_valued(*intensity) ? std::ceil(*spec.iso) - 0.5 : *spec.iso) : 0.5;
   for (int level = 0; level < spec.level; ++level) field_volume = halve(field_volume, Reduce::mean);
   std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
   if (!smooth_iso) {

@@ -372,3 +372,22 @@ TEST_F(Cli, RunWithStructureAndContext) {
     if (p.name == "context") translucent_context = p.material.base_color.a < 1;
   EXPECT_TRUE(translucent_context);
 }
+
+TEST_F(Cli, SculptDrillsTheMriHeadWithoutTouchingTheProtectedBrain) {
+  const Result r = run(std::string("-q sculpt ") + SERPENTINE_SAMPLES_DIR + "/mri_head_drill.json -o " +
+                       dir_.string() + " --spp 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"sculpt.vdb", "removed.nii.gz", "before.png", "after.png"})
+    EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  // removed.nii.gz is a 0/1 volume on the labels' grid (the constraint itself is tested voxel by
+  // voxel in test_sculpt); the removed voxels mesh to a closed surface.
+  const Result info = run("volume info --json " + (dir_ / "removed.nii.gz").string());
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["dims"], nlohmann::json({128, 128, 62}));
+  EXPECT_EQ(j["range"], nlohmann::json({0.0, 1.0}));
+  EXPECT_GT(j["labels"][1]["voxels"].get<int>(), 10000);
+  const Result outer = run("volume mesh " + (dir_ / "removed.nii.gz").string() + " --iso 1 -o " +
+                           (dir_ / "removed.obj").string());
+  EXPECT_EQ(outer.code, 0) << outer.err;
+}

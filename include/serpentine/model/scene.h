@@ -71,6 +71,24 @@ struct VolumeSurfaceParams {
   double opacity = 1;  ///< alpha of the material: the context defaults to 0.3, seen through
 };
 
+/// One sculpting stroke (thesis chapter 5).
+struct SculptStrokeParams {
+  std::string tool = "drill";  ///< the only tool so far
+  Vec2 center{0, 0};           ///< image position of the tool mask's centre, pixels
+  double radius_px = 20;       ///< the tool mask's radius, pixels
+  double depth = 20;           ///< world units past the first surface
+  double layer_spacing = 0;    ///< between point layers; 0: half the kernel radius
+};
+
+/// The scene's `sculpt` block: strokes applied in order to a label volume, under a constraint.
+struct SculptParams {
+  std::string volume;  ///< the label volume (default: the context's, else the structure's labels)
+  std::vector<int> forbidden, only;
+  std::vector<int> background{0};  ///< labels of empty space: the drill passes through them
+  double radius = 2, threshold = 0.5, cutoff = 0.05;
+  std::vector<SculptStrokeParams> strokes;
+};
+
 /// A parsed scene.
 struct Scene {
   std::string source;  ///< the file it came from (for error messages)
@@ -83,6 +101,7 @@ struct Scene {
   OutputParams output;
   std::optional<VolumeSurfaceParams> structure;  ///< the focal structure, from a volume
   std::optional<VolumeSurfaceParams> context;    ///< the context around it
+  std::optional<SculptParams> sculpt;            ///< material removed from the context
 
   /// Relative section lengths, in order.
   std::vector<double> section_lengths() const;

@@ -25,7 +25,8 @@ struct SurfaceSpec {
   std::optional<Box3> box;                           ///< the focal subvolume
   int level = 0;                                     ///< pyramid level: resolution halved `level` times
   LevelSetOptions level_set;
-  double adaptivity = 0;  ///< volume-to-mesh adaptivity, 0 to 1
+  double adaptivity = 0;            ///< volume-to-mesh adaptivity, 0 to 1
+  const Volume* removed = nullptr;  ///< 0/1 on the same grid: voxels sculpted away (sculpt stage)
 };
 
 /// What the volume stage made of a SurfaceSpec.

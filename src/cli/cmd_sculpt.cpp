@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// serpentine sculpt: the scene's sculpt strokes alone.
+#include <algorithm>
+#include <memory>
+
+#include "command.h"
+#include "pipeline.h"
+#include "serpentine/core/atomic_write.h"
+#include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
+#include "serpentine/exporters/png.h"
+#include "serpentine/render/still.h"
+#include "serpentine/volume/volume_io.h"
+
+namespace serpentine::cli {
+namespace {
+
+struct SculptOptionsCli {
+  std::string scene, out;
+  int spp = 16;
+};
+
+// removed.EXT in the label volume's own format where we can write it; NRRD otherwise.
+std::filesystem::path removed_path(const std::filesystem::path& dir, const std::filesystem::path& input) {
+  const std::string name = input.filename().string();
+  for (const char* ext : {".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".vdb"})
+    if (name.size() > std::string(ext).size() &&
+        name.compare(name.size() - std::string(ext).size(), std::string::npos, ext) == 0)
+      return dir / (std::string("removed") + ext);
+  if (std::filesystem::is_directory(input)) return dir / "removed";  // DICOM in, DICOM series out
+  return dir / "removed.nrrd";
+}
+
+void run_sculpt_command(const SculptOptionsCli& o) {
+  const Scene scene = load_scene(o.scene);
+  if (!scene.sculpt) throw InputError(o.scene, "sculpt", "a sculpt block expected (docs/scene.md)");
+  const SculptResult r = apply_sculpt(scene);
+  const std::size_t removed = std::size_t(std::count(r.removed.values.begin(), r.removed.values.end(), 1.0f));
+  logger().info("{} strokes, {} tool points, {} voxels touched, {} removed", scene.sculpt->strokes.size(),
+                r.points, r.grid.touched_voxels(), removed);
+  const std::filesystem::path dir(o.out);
+  OutputSet files;
+  files.add(dir / "sculpt.vdb", r.grid.encode_vdb());
+  for (auto& [path, bytes] : encode_volume(r.removed, removed_path(dir, scene.sculpt->volume)))
+    files.add(path, std::move(bytes));
+  // Stills of the context before and after, under the scene's camera.
+  if (scene.context) {
+    for (const bool after : {false, true}) {
+      SurfaceSpec spec = surface_spec(*scene.context);
+      if (after) spec.removed = &r.removed;
+      const Surface s = extract_surface(spec, scene.source, "context.");
+      Assembly a;
+      a.camera = scene.camera;
+      a.image = scene.image;
+      a.parts.push_back(surface_part(s, "context", spec, scene.context->color, Color{0.86, 0.8, 0.72, 1}));
+      if (scene.structure) {
+        const SurfaceSpec st = surface_spec(*scene.structure);
+        a.parts.push_back(surface_part(extract_surface(st, scene.source, "structure."), "structure", st,
+                                       scene.structure->color, Color{0.78, 0.22, 0.18, 1}));
+      }
+      StillOptions so;
+      so.spp = o.spp;
+      files.add(dir / (after ? "after.png" : "before.png"), encode_png(render_still(a, so)));
+    }
+  }
+  files.commit();
+  for (const auto& p : files.paths()) logger().info("wrote {}", p.string());
+}
+
+}  // namespace
+
+CommandSpec sculpt_command() {
+  return {
+      "sculpt", "the scene's sculpt strokes alone: sculpt.vdb, removed voxels, stills", [](CLI::App& sub) {
+        auto o = std::make_shared<SculptOptionsCli>();
+        sub.footer(
+            "Applies the scene's sculpt strokes in order (thesis chapter 5): each drill casts rays from a "
+            "circle of the image, under the scene's camera, to the first voxel of material (a non-zero "
+            "label not yet removed), then spawns layers of points along the view down to its depth. Every "
+            "point radiates a Gaussian footprint into a separate sculpting volume; voxels whose label the "
+            "constraint protects are never written, voxel by voxel. The label volume is not modified. "
+            "Writes DIR/sculpt.vdb (the sculpting volume, on the label volume's grid), DIR/removed.EXT "
+            "(0/1, in the label volume's format: .nii.gz in, .nii.gz out) and, when the scene has a "
+            "context, DIR/before.png and DIR/after.png (opaque context, the structure, the scene's "
+            "camera). Remove a stroke from the scene to undo it.");
+        sub.add_option("SCENE", o->scene, "scene file with a sculpt block")->required()->type_name("FILE");
+        sub.add_option("-o,--output", o->out, "output directory")->required()->type_name("DIR");
+        sub.add_option("--spp", o->spp, "samples per pixel of the stills")
+            ->capture_default_str()
+            ->type_name("N");
+        return [o] { run_sculpt_command(*o); };
+      }};
+}
+
+}  // namespace serpentine::cli
