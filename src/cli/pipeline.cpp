@@ -77,12 +77,14 @@ SculptResult apply_sculpt(const Scene& scene) {
     v = std::find(p.background.begin(), p.background.end(), int(v)) == p.background.end() ? 1.0f : 0.0f;
   SculptResult r{std::move(labels), std::move(grid), Volume{}, 0};
   for (const SculptStrokeParams& s : p.strokes) {
-    DrillStroke stroke;
+    ToolStroke stroke;
+    stroke.tool = s.tool == "peel" ? Tool::peel : s.tool == "laser" ? Tool::laser : Tool::drill;
+    stroke.path_px = s.path;
     stroke.centre_px = s.center;
     stroke.radius_px = s.radius_px;
     stroke.depth = s.depth;
     stroke.layer_spacing = s.layer_spacing;
-    const std::vector<Vec3> points = drill_points(material, r.grid, scene.camera, scene.image, stroke);
+    const std::vector<Vec3> points = tool_points(material, r.grid, scene.camera, scene.image, stroke);
     r.grid.radiate(points);
     r.points += points.size();
   }

@@ -36,7 +36,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
        {"volume", "label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level",
         "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
       {"sculpt", {"volume", "forbidden", "only", "background", "radius", "threshold", "cutoff", "strokes"}},
-      {"sculpt.strokes[]", {"tool", "center", "radius_px", "depth", "layer_spacing"}},
+      {"sculpt.strokes[]", {"tool", "center", "path", "radius_px", "depth", "layer_spacing"}},
       {"context",
        {"volume", "label_file", "label_table", "labels", "range", "iso", "level", "voxel_size", "smoothing",
         "adaptivity", "color", "opacity"}},
@@ -262,8 +262,13 @@ SculptParams read_sculpt(const JsonField& f, const Scene& scene) {
     const JsonField st = strokes[i];
     st.object(keys("sculpt.strokes[]"));
     SculptStrokeParams s;
-    if (st.has("tool")) s.tool = st["tool"].one_of({"drill"});
-    s.center = st["center"].vec2();
+    if (st.has("tool")) s.tool = st["tool"].one_of({"drill", "peel", "laser"});
+    if (s.tool == "laser") {
+      for (std::size_t k = 0, m = st["path"].array(1, 100000); k < m; ++k)
+        s.path.push_back(st["path"][k].vec2());
+    } else {
+      s.center = st["center"].vec2();
+    }
     if (st.has("radius_px")) s.radius_px = st["radius_px"].number(0, 1e5, true);
     if (st.has("depth")) s.depth = st["depth"].number(0, 1e6);
     if (st.has("layer_spacing")) s.layer_spacing = st["layer_spacing"].number(0, 1e6);

@@ -110,37 +110,73 @@ std::string SculptGrid::encode_vdb() const {
   return bytes.str();
 }
 
-std::vector<Vec3> drill_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
-                               const ImageSize& image, const DrillStroke& stroke) {
+namespace {
+
+// The outward normal of the material at a voxel: minus the gradient of its occupancy, from the
+// 3x3x3 neighbourhood (Sobel-like sums, so single-voxel steps still give a direction).
+Vec3 outward_normal(const Volume& material, int i, int j, int k, const Vec3& fallback) {
+  const auto& d = material.geometry.dims;
+  Vec3 grad(0, 0, 0);
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = i + dx, y = j + dy, z = k + dz;
+        const double v =
+            x >= 0 && y >= 0 && z >= 0 && x < d[0] && y < d[1] && z < d[2] && material.at(x, y, z) != 0;
+        grad += v * Vec3(dx, dy, dz);
+      }
+  // Index-space gradient to a world direction (the inverse transpose of the index-to-world map).
+  const Vec3 world = material.geometry.index_to_world_matrix().inverse().transpose() * grad;
+  return world.norm() > 1e-12 ? Vec3(-world.normalized()) : fallback;
+}
+
+}  // namespace
+
+std::vector<Vec3> tool_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
+                              const ImageSize& image, const ToolStroke& stroke) {
   const auto& g = material.geometry;
   const double spacing = stroke.layer_spacing > 0 ? stroke.layer_spacing : 0.5 * sculpt.params().radius;
   const double step = 0.5 * g.spacing.minCoeff();
   const auto [lo, hi] = g.world_bounds();
   const double extent = (hi - lo).norm() + 2 * g.spacing.maxCoeff();
   const Vec3 centre = (lo + hi) / 2;
-  // Tool-mask samples: a pixel grid over the circle, fine enough that neighbouring rays' points lie
-  // within a kernel radius at the first surface (projected spacing estimated at the volume's depth).
-  const double depth = std::max(camera.view_depth(centre), 1e-9);
-  const double mm_per_px = 2 * depth * std::tan(deg_to_rad(camera.fov_deg) / 2) / image.height;
-  const double px_step = std::max(0.25, std::min(stroke.radius_px, 0.5 * spacing / mm_per_px));
-  std::vector<Vec3> points;
-  for (double y = -stroke.radius_px; y <= stroke.radius_px; y += px_step)
-    for (double x = -stroke.radius_px; x <= stroke.radius_px; x += px_step) {
-      if (x * x + y * y > stroke.radius_px * stroke.radius_px) continue;
-      const Vec3 dir = camera.ray_direction(stroke.centre_px + Vec2(x, y), image).normalized();
-      // March from where the ray meets the volume's bounding sphere to the first material voxel.
-      const double t0 = std::max(0.0, (centre - camera.position).dot(dir) - extent / 2);
-      for (double t = t0; t < t0 + extent; t += step) {
-        const Vec3 p = camera.position + t * dir;
-        const Vec3 ijk = g.world_to_index(p);
-        const int i = static_cast<int>(std::lround(ijk.x())), j = static_cast<int>(std::lround(ijk.y())),
-                  k = static_cast<int>(std::lround(ijk.z()));
-        if (i < 0 || j < 0 || k < 0 || i >= g.dims[0] || j >= g.dims[1] || k >= g.dims[2]) continue;
-        if (material.at(i, j, k) == 0 || sculpt.removed(i, j, k)) continue;
-        for (double s = 0; s <= stroke.depth; s += spacing) points.push_back(p + s * dir);
-        break;
-      }
+  // Tool-mask samples on a pixel grid, fine enough that neighbouring rays' points lie within a
+  // kernel radius of each other at the volume's depth.
+  const double view_depth = std::max(camera.view_depth(centre), 1e-9);
+  const double mm_per_px = 2 * view_depth * std::tan(deg_to_rad(camera.fov_deg) / 2) / image.height;
+  const double px_step = std::max(0.25, std::min(stroke.radius_px, sculpt.params().radius / mm_per_px));
+  std::vector<Vec2> samples;
+  const double r = stroke.radius_px;
+  if (stroke.tool == Tool::laser) {
+    for (std::size_t s = 0; s + 1 < stroke.path_px.size() || (s == 0 && stroke.path_px.size() == 1); ++s) {
+      const Vec2 a = stroke.path_px[s], b = stroke.path_px.size() > 1 ? stroke.path_px[s + 1] : a;
+      const Vec2 along = (b - a).norm() > 0 ? Vec2((b - a).normalized()) : Vec2(1, 0);
+      const Vec2 across(-along.y(), along.x());
+      for (double t = 0; t <= (b - a).norm(); t += px_step)
+        for (double w = -r; w <= r; w += px_step) samples.push_back(a + t * along + w * across);
     }
+  } else {
+    for (double y = -r; y <= r; y += px_step)
+      for (double x = -r; x <= r; x += px_step)
+        if (x * x + y * y <= r * r) samples.push_back(stroke.centre_px + Vec2(x, y));
+  }
+  std::vector<Vec3> points;
+  for (const Vec2& px : samples) {
+    const Vec3 dir = camera.ray_direction(px, image).normalized();
+    // March from where the ray meets the volume's bounding sphere to the first material voxel.
+    const double t0 = std::max(0.0, (centre - camera.position).dot(dir) - extent / 2);
+    for (double t = t0; t < t0 + extent; t += step) {
+      const Vec3 p = camera.position + t * dir;
+      const Vec3 ijk = g.world_to_index(p);
+      const int i = static_cast<int>(std::lround(ijk.x())), j = static_cast<int>(std::lround(ijk.y())),
+                k = static_cast<int>(std::lround(ijk.z()));
+      if (i < 0 || j < 0 || k < 0 || i >= g.dims[0] || j >= g.dims[1] || k >= g.dims[2]) continue;
+      if (material.at(i, j, k) == 0 || sculpt.removed(i, j, k)) continue;
+      const Vec3 inward = stroke.tool == Tool::peel ? Vec3(-outward_normal(material, i, j, k, -dir)) : dir;
+      for (double s = 0; s <= stroke.depth; s += spacing) points.push_back(p + s * inward);
+      break;
+    }
+  }
   return points;
 }
 

@@ -12,3 +12,7 @@ serpentine_target_defaults(bench_tube_render)
 add_executable(bench_volume bench_volume.cpp)
 target_link_libraries(bench_volume PRIVATE serpentine_volume benchmark::benchmark)
 serpentine_target_defaults(bench_volume)
+
+add_executable(bench_sculpt bench_sculpt.cpp)
+target_link_libraries(bench_sculpt PRIVATE serpentine_sculpt benchmark::benchmark)
+serpentine_target_defaults(bench_sculpt)

@@ -112,11 +112,11 @@ TEST(Sculpt, DrillingALayeredCubeStopsAtTheProtectedCore) {
   cam.up = Vec3(0, 1, 0);
   cam.fov_deg = 20;
   const ImageSize image{400, 400};
-  DrillStroke stroke;
+  ToolStroke stroke;
   stroke.centre_px = Vec2(200, 200);
   stroke.radius_px = 8;
   stroke.depth = 30;  // far past the core's face
-  sculpt.radiate(drill_points(labels, sculpt, cam, image, stroke));
+  sculpt.radiate(tool_points(labels, sculpt, cam, image, stroke));
   const Volume removed = sculpt.removed_mask();
   std::size_t removed_core = 0, removed_1 = 0, removed_2 = 0;
   for (std::size_t n = 0; n < removed.values.size(); ++n) {
@@ -133,6 +133,88 @@ TEST(Sculpt, DrillingALayeredCubeStopsAtTheProtectedCore) {
   EXPECT_FALSE(sculpt.removed(20, 20, 39 - 15));  // the core's first voxel stays
   // The original volume is untouched and the sculpt survives a .vdb round trip's worth of bytes.
   EXPECT_GT(sculpt.encode_vdb().size(), 100u);
+}
+
+Volume ball(int n, double radius) {
+  Volume v;
+  v.geometry.dims = {n, n, n};
+  v.values.resize(v.geometry.voxel_count());
+  const Vec3 c = Vec3::Constant((n - 1) / 2.0);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        v.values[v.index(i, j, k)] = (Vec3(i, j, k) - c).norm() <= radius ? 1.0f : 0.0f;
+  return v;
+}
+
+Camera front_camera(double n) {
+  Camera cam;
+  cam.position = Vec3((n - 1) / 2, (n - 1) / 2, 300);
+  cam.look_at = Vec3((n - 1) / 2, (n - 1) / 2, 0);
+  cam.up = Vec3(0, 1, 0);
+  cam.fov_deg = 20;
+  return cam;
+}
+
+// The peel follows the surface inward: what it removes is a shell of the ball no deeper than the
+// stroke's depth plus a kernel radius, where a drill of the same depth along the view would cut
+// deeper at the ball's rim.
+TEST(Sculpt, PeelRemovesAShellAlongTheSurfaceNormal) {
+  const int n = 41;
+  const double radius = 16, depth = 3;
+  const Volume labels = ball(n, radius);
+  RadiationParams p;
+  p.radius = 1.5;
+  SculptGrid sculpt(labels.geometry, p, {}, &labels);
+  ToolStroke stroke;
+  stroke.tool = Tool::peel;
+  stroke.centre_px = Vec2(200, 200);
+  stroke.radius_px = 60;
+  stroke.depth = depth;
+  sculpt.radiate(tool_points(labels, sculpt, front_camera(n), ImageSize{400, 400}, stroke));
+  const Vec3 c = Vec3::Constant((n - 1) / 2.0);
+  std::size_t removed = 0;
+  double deepest = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        if (sculpt.removed(i, j, k) && labels.at(i, j, k) != 0) {
+          ++removed;
+          deepest = std::max(deepest, radius - (Vec3(i, j, k) - c).norm());
+        }
+  EXPECT_GT(removed, 500u);
+  // The first material voxel a ray finds lies up to a voxel inside the surface; the staircase adds
+  // half a voxel.
+  EXPECT_LE(deepest, depth + p.radius + 1.5) << "the peel went deeper than its depth along the normal";
+  EXPECT_GE(deepest, depth - 1.0);
+}
+
+// The laser cuts a groove along its stroke: long along the stroke, as wide as the tool.
+TEST(Sculpt, LaserCutsAGrooveAlongItsStroke) {
+  const int n = 41;
+  Volume slab;
+  slab.geometry.dims = {n, n, n};
+  slab.values.assign(slab.geometry.voxel_count(), 1.0f);
+  RadiationParams p;
+  p.radius = 1.5;
+  SculptGrid sculpt(slab.geometry, p, {}, &slab);
+  ToolStroke stroke;
+  stroke.tool = Tool::laser;
+  stroke.path_px = {Vec2(120, 200), Vec2(280, 200)};  // horizontal, through the image centre
+  stroke.radius_px = 3;
+  stroke.depth = 2;
+  const Camera cam = front_camera(n);
+  sculpt.radiate(tool_points(slab, sculpt, cam, ImageSize{400, 400}, stroke));
+  int xmin = n, xmax = -1, ymin = n, ymax = -1;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        if (sculpt.removed(i, j, k))
+          xmin = std::min(xmin, i), xmax = std::max(xmax, i), ymin = std::min(ymin, j),
+          ymax = std::max(ymax, j);
+  ASSERT_GE(xmax, 0) << "nothing removed";
+  EXPECT_GT(xmax - xmin, 20) << "the groove should run along the stroke";
+  EXPECT_LT(ymax - ymin, 8) << "the groove should be as narrow as the tool";
 }
 
 }  // namespace

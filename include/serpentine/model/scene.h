@@ -73,8 +73,9 @@ struct VolumeSurfaceParams {
 
 /// One sculpting stroke (thesis chapter 5).
 struct SculptStrokeParams {
-  std::string tool = "drill";  ///< the only tool so far
-  Vec2 center{0, 0};           ///< image position of the tool mask's centre, pixels
+  std::string tool = "drill";  ///< "drill", "peel" or "laser"
+  Vec2 center{0, 0};           ///< drill, peel: image position of the tool mask's centre, pixels
+  std::vector<Vec2> path;      ///< laser: the stroke's polyline, pixels
   double radius_px = 20;       ///< the tool mask's radius, pixels
   double depth = 20;           ///< world units past the first surface
   double layer_spacing = 0;    ///< between point layers; 0: half the kernel radius

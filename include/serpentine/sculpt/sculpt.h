@@ -72,18 +72,28 @@ class SculptGrid {
   std::size_t footprints_ = 0;
 };
 
-/// A drill: a circle of the still under the scene camera, cast into the volume.
-struct DrillStroke {
-  Vec2 centre_px{0, 0};      ///< image position (origin top left)
-  double radius_px = 10;     ///< the tool mask's radius
-  double depth = 10;         ///< how far past the first surface points spawn (world units)
-  double layer_spacing = 0;  ///< between point layers along the view; 0: half the kernel radius
+/// The sculpting tools of the thesis: each casts rays from image positions under the camera to the
+/// first voxel of material, then spawns layers of points inward.
+enum class Tool {
+  drill,  ///< a circle of the image; layers along the view direction
+  peel,   ///< a circle of the image; layers along the surface normal, inward
+  laser,  ///< a 2D stroke (polyline) of the image, `radius_px` wide; layers along the view
 };
 
-/// The tool points of a drill stroke: a ray per tool-mask sample (spaced so footprints overlap)
-/// finds the first voxel of material (`material` non-zero and not yet removed by `sculpt`), then
-/// points are spawned in layers along the view direction down to `depth`.
-std::vector<Vec3> drill_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
-                               const ImageSize& image, const DrillStroke& stroke);
+/// One stroke of a tool.
+struct ToolStroke {
+  Tool tool = Tool::drill;
+  Vec2 centre_px{0, 0};       ///< drill, peel: the mask's centre (image pixels, origin top left)
+  std::vector<Vec2> path_px;  ///< laser: the stroke's polyline
+  double radius_px = 10;      ///< the mask's radius (laser: half its width)
+  double depth = 10;          ///< how far past the first surface points spawn (world units)
+  double layer_spacing = 0;   ///< between point layers; 0: half the kernel radius
+};
+
+/// The tool points of a stroke: a ray per tool-mask sample (spaced so footprints overlap at the
+/// volume's depth) finds the first voxel of material (`material` non-zero and not yet removed by
+/// `sculpt`); points are spawned from there in layers down to `depth`.
+std::vector<Vec3> tool_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
+                              const ImageSize& image, const ToolStroke& stroke);
 
 }  // namespace serpentine
