@@ -8,8 +8,9 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <sstream>
+
+#include "serpentine/volume/openvdb_support.h"
 
 namespace serpentine {
 
@@ -25,13 +26,6 @@ struct SculptGrid::Impl {
   openvdb::FloatGrid::Ptr grid;
 };
 
-namespace {
-void ensure_openvdb() {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-}
-}  // namespace
-
 SculptGrid::SculptGrid(const VolumeGeometry& grid, const RadiationParams& params,
                        const SculptConstraint& constraint, const Volume* labels)
     : impl_(std::make_unique<Impl>()),
@@ -43,10 +37,7 @@ SculptGrid::SculptGrid(const VolumeGeometry& grid, const RadiationParams& params
   impl_->grid = openvdb::FloatGrid::create(0.0f);
   impl_->grid->setName("sculpt");
   impl_->grid->setGridClass(openvdb::GRID_FOG_VOLUME);
-  const Eigen::Matrix3d a = grid.index_to_world_matrix();
-  const openvdb::math::Mat4d m(a(0, 0), a(1, 0), a(2, 0), 0.0, a(0, 1), a(1, 1), a(2, 1), 0.0, a(0, 2),
-                               a(1, 2), a(2, 2), 0.0, grid.origin.x(), grid.origin.y(), grid.origin.z(), 1.0);
-  impl_->grid->setTransform(openvdb::math::Transform::createLinearTransform(m));
+  impl_->grid->setTransform(openvdb_transform(grid));
 }
 SculptGrid::~SculptGrid() = default;
 SculptGrid::SculptGrid(SculptGrid&&) noexcept = default;

@@ -17,12 +17,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <sstream>
 
 #include "readers.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/level_set.h"
+#include "serpentine/volume/openvdb_support.h"
 
 namespace serpentine {
 
@@ -52,21 +52,6 @@ double LevelSet::distance(const Vec3& world) const {
 }
 
 namespace {
-
-void ensure_openvdb() {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-}
-
-// OpenVDB maps row vectors: world = [i j k 1] · M.
-openvdb::math::Transform::Ptr transform_of(const VolumeGeometry& g) {
-  const Eigen::Matrix3d a = g.index_to_world_matrix();
-  const openvdb::math::Mat4d m(a(0, 0), a(1, 0), a(2, 0), 0.0,  //
-                               a(0, 1), a(1, 1), a(2, 1), 0.0,  //
-                               a(0, 2), a(1, 2), a(2, 2), 0.0,  //
-                               g.origin.x(), g.origin.y(), g.origin.z(), 1.0);
-  return openvdb::math::Transform::createLinearTransform(m);
-}
 
 using Region = std::pair<std::array<int, 3>, std::array<int, 3>>;
 
@@ -165,7 +150,7 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
       }
   });
   auto field = openvdb::FloatGrid::create(background);
-  field->setTransform(transform_of(g));
+  field->setTransform(openvdb_transform(g));
   openvdb::tools::copyFromDense(dense, *field, 0.0f);
 
   const double h = options.voxel_size > 0 ? options.voxel_size : g.spacing.minCoeff();
@@ -303,7 +288,7 @@ std::string encode_vdb_volume(const Volume& volume, const std::string& name) {
   const openvdb::CoordBBox bbox(openvdb::Coord(0), openvdb::Coord(d[0] - 1, d[1] - 1, d[2] - 1));
   openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(bbox, volume.values.data());
   auto grid = openvdb::FloatGrid::create(0.0f);
-  grid->setTransform(transform_of(volume.geometry));
+  grid->setTransform(openvdb_transform(volume.geometry));
   openvdb::tools::copyFromDense(dense, *grid, 0.0f);
   grid->setName(name);
   grid->setGridClass(openvdb::GRID_FOG_VOLUME);
