@@ -22,11 +22,7 @@ struct SculptOptionsCli {
 
 // removed.EXT in the label volume's own format where we can write it; NRRD otherwise.
 std::filesystem::path removed_path(const std::filesystem::path& dir, const std::filesystem::path& input) {
-  const std::string name = input.filename().string();
-  for (const char* ext : {".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd", ".vdb"})
-    if (name.size() > std::string(ext).size() &&
-        name.compare(name.size() - std::string(ext).size(), std::string::npos, ext) == 0)
-      return dir / (std::string("removed") + ext);
+  if (const std::string ext = writable_volume_extension(input); !ext.empty()) return dir / ("removed" + ext);
   if (std::filesystem::is_directory(input)) return dir / "removed";  // DICOM in, DICOM series out
   return dir / "removed.nrrd";
 }

@@ -18,6 +18,13 @@
 namespace serpentine {
 namespace detail {
 
+bool has_suffix(const std::filesystem::path& path, const char* suffix) {
+  std::string name = path.filename().string();
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  const std::size_t n = std::strlen(suffix);
+  return name.size() >= n && name.compare(name.size() - n, n, suffix) == 0;
+}
+
 std::size_t scalar_size(ScalarType type) {
   switch (type) {
     case ScalarType::u8:

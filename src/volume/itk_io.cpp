@@ -12,13 +12,12 @@
 #include <itkNrrdImageIO.h>
 #include <itkVersion.h>
 
+#include <unistd.h>
+
 #include <algorithm>
-#include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "readers.h"
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 
 namespace serpentine::detail {
@@ -26,22 +25,33 @@ namespace {
 
 using IOComponent = itk::CommonEnums::IOComponent;
 
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 itk::ImageIOBase::Pointer io_for(const std::filesystem::path& path) {
-  const std::string name = lower(path.filename().string());
-  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
-  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return itk::NiftiImageIO::New().GetPointer();
-  if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return itk::MetaImageIO::New().GetPointer();
+  if (has_suffix(path, ".nrrd") || has_suffix(path, ".nhdr")) return itk::NrrdImageIO::New().GetPointer();
+  if (has_suffix(path, ".nii") || has_suffix(path, ".nii.gz")) return itk::NiftiImageIO::New().GetPointer();
+  if (has_suffix(path, ".mha") || has_suffix(path, ".mhd")) return itk::MetaImageIO::New().GetPointer();
   return nullptr;
 }
+
+// ITK writes files, not memory: its writers write into a private directory, removed on every path
+// out, and the bytes are read back.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const void* owner)
+      : path_(std::filesystem::temp_directory_path() /
+              fmt::format("serpentine-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(owner))) {
+    std::filesystem::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
 
 ScalarType scalar_type(IOComponent c, const std::string& source) {
   switch (c) {
@@ -263,10 +273,7 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
         "command line", "--output",
         std::string("DICOM holds 8- and 16-bit integers; this volume is ") + scalar_type_name(volume.type));
   const auto& g = volume.geometry;
-  const auto tmp =
-      std::filesystem::temp_directory_path() /
-      fmt::format("serpentine-dicom-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&volume));
-  std::filesystem::create_directories(tmp);
+  const ScratchDir tmp(&volume);
   // One study and one series for every slice, so readers see one series.
   const std::string root = "1.2.826.0.1.3680043.10.1274";
   const std::string study = fmt::format("{}.1.{}", root, ::getpid()), series = study + ".1";
@@ -306,7 +313,7 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
       io->SetPixelType(itk::CommonEnums::IOPixel::SCALAR);
       io->SetNumberOfComponents(1);
       io->SetComponentType(component_of(volume.type));
-      const auto file = tmp / fmt::format("slice_{:04d}.dcm", k);
+      const auto file = tmp.path() / fmt::format("slice_{:04d}.dcm", k);
       io->SetFileName(file.string());
       itk::ImageIORegion region(3);
       region.SetSize(0, g.dims[0]);
@@ -315,16 +322,11 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
       io->SetIORegion(region);
       const std::string buffer = from_float(volume.values.data() + k * slice, slice, volume.type);
       io->Write(buffer.data());
-      std::ifstream in(file, std::ios::binary);
-      std::ostringstream bytes;
-      bytes << in.rdbuf();
-      out.emplace_back(dir / file.filename(), bytes.str());
+      out.emplace_back(dir / file.filename(), read_file(file));
     }
   } catch (const itk::ExceptionObject& e) {
-    std::filesystem::remove_all(tmp);
     throw IoError(dir.string(), itk_reason(e));
   }
-  std::filesystem::remove_all(tmp);
   return out;
 }
 
@@ -333,11 +335,8 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volu
   auto io = io_for(path);
   if (!io)
     throw InputError("command line", "--output", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
-  // ITK writes files, not memory: write into a private directory, read the bytes back.
-  const auto tmp = std::filesystem::temp_directory_path() /
-                   fmt::format("serpentine-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&volume));
-  std::filesystem::create_directories(tmp);
-  const auto file = tmp / path.filename();
+  const ScratchDir tmp(&volume);
+  const auto file = tmp.path() / path.filename();
   std::vector<std::pair<std::filesystem::path, std::string>> out;
   try {
     const auto& g = volume.geometry;
@@ -358,17 +357,12 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_itk(const Volu
     io->SetIORegion(region);
     const std::string buffer = from_float(volume.values.data(), volume.values.size(), volume.type);
     io->Write(buffer.data());
-    for (const auto& entry : std::filesystem::directory_iterator(tmp)) {
-      std::ifstream in(entry.path(), std::ios::binary);
-      std::ostringstream bytes;
-      bytes << in.rdbuf();
-      out.emplace_back(path.parent_path() / entry.path().filename(), bytes.str());
-    }
+    // Formats with detached data (.nhdr, .mhd) write two files.
+    for (const auto& entry : std::filesystem::directory_iterator(tmp.path()))
+      out.emplace_back(path.parent_path() / entry.path().filename(), read_file(entry.path()));
   } catch (const itk::ExceptionObject& e) {
-    std::filesystem::remove_all(tmp);
     throw IoError(path.string(), itk_reason(e));
   }
-  std::filesystem::remove_all(tmp);
   return out;
 }
 

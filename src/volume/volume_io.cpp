@@ -4,9 +4,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cstring>
-
 #include "readers.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
@@ -46,26 +43,17 @@ LabelTable read_label_table(const std::filesystem::path& path) {
 // ---- dispatch ----
 
 namespace {
-std::string lower_name(const std::filesystem::path& path) {
-  std::string s = path.filename().string();
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-bool ends_with(const std::string& s, const char* suffix) {
-  const std::size_t n = std::strlen(suffix);
-  return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
-}
+using detail::has_suffix;
 }  // namespace
 
 Volume read_volume(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path)) return detail::read_dicom_series(path);
   if (!std::filesystem::exists(path)) throw InputError(path.string(), "file", "does not exist");
-  const std::string name = lower_name(path);
   for (const char* ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd"})
-    if (ends_with(name, ext)) return detail::read_itk(path);
-  if (ends_with(name, ".inr") || ends_with(name, ".inr.gz")) return detail::read_inr(path);
-  if (ends_with(name, ".vdb")) return detail::read_vdb_volume(path);
-  if (ends_with(name, ".raw") || ends_with(name, ".json")) return detail::read_raw(path);
+    if (has_suffix(path, ext)) return detail::read_itk(path);
+  if (has_suffix(path, ".inr") || has_suffix(path, ".inr.gz")) return detail::read_inr(path);
+  if (has_suffix(path, ".vdb")) return detail::read_vdb_volume(path);
+  if (has_suffix(path, ".raw") || has_suffix(path, ".json")) return detail::read_raw(path);
   throw InputError(
       path.string(), "format",
       "a volume expected: .nrrd, .nhdr, .nii, .nii.gz, .mha, .mhd, .inr, .inr.gz, .vdb, .raw (+ .json "
@@ -74,28 +62,24 @@ Volume read_volume(const std::filesystem::path& path) {
 
 std::string volume_format_name(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path)) return "DICOM series";
-  const std::string name = lower_name(path);
-  if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return "NRRD";
-  if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) return "NIfTI";
-  if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return "MetaImage";
-  if (ends_with(name, ".inr") || ends_with(name, ".inr.gz")) return "INRIMAGE";
-  if (ends_with(name, ".vdb")) return "OpenVDB";
+  if (has_suffix(path, ".nrrd") || has_suffix(path, ".nhdr")) return "NRRD";
+  if (has_suffix(path, ".nii") || has_suffix(path, ".nii.gz")) return "NIfTI";
+  if (has_suffix(path, ".mha") || has_suffix(path, ".mhd")) return "MetaImage";
+  if (has_suffix(path, ".inr") || has_suffix(path, ".inr.gz")) return "INRIMAGE";
+  if (has_suffix(path, ".vdb")) return "OpenVDB";
   return "raw";
 }
 
-bool writable_volume_format(const std::filesystem::path& path) {
-  if (path.extension().empty()) return true;  // a directory: a DICOM series
-  const std::string name = lower_name(path);
-  for (const char* ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd", ".vdb"})
-    if (ends_with(name, ext)) return true;
-  return false;
+std::string writable_volume_extension(const std::filesystem::path& path) {
+  for (const char* ext : {".nii.gz", ".nrrd", ".nhdr", ".nii", ".mha", ".mhd", ".vdb"})
+    if (has_suffix(path, ext)) return ext;
+  return "";
 }
 
 std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
                                                                          const std::filesystem::path& path) {
   if (path.extension().empty()) return detail::encode_dicom_series(volume, path);  // a directory
-  if (ends_with(lower_name(path), ".vdb"))
-    return {{path, detail::encode_vdb_volume(volume, path.stem().string())}};
+  if (has_suffix(path, ".vdb")) return {{path, detail::encode_vdb_volume(volume, path.stem().string())}};
   return detail::encode_itk(volume, path);
 }
 

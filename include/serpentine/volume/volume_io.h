@@ -33,8 +33,9 @@ Volume read_volume(const std::filesystem::path& path);
 std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const Volume& volume,
                                                                          const std::filesystem::path& path);
 
-/// Whether `path` names a format encode_volume writes.
-bool writable_volume_format(const std::filesystem::path& path);
+/// The extension (".nii.gz", ".nrrd", ...) of a file format encode_volume writes, lower case, or ""
+/// when `path` is not such a file.
+std::string writable_volume_extension(const std::filesystem::path& path);
 
 /// The sidecar header of a raw volume, JSON:
 /// `{"dims": [nx, ny, nz], "type": "uint16", "spacing": [..], "origin": [..], "direction": [9 values,
