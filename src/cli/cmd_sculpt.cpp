@@ -2,6 +2,7 @@
 // serpentine sculpt: the scene's sculpt strokes alone.
 #include <algorithm>
 #include <memory>
+#include <optional>
 
 #include "command.h"
 #include "pipeline.h"
@@ -41,19 +42,20 @@ void run_sculpt_command(const SculptOptionsCli& o) {
     files.add(path, std::move(bytes));
   // Stills of the context before and after, under the scene's camera.
   if (scene.context) {
+    // The structure is the same in both (the constraint keeps it): meshed once.
+    std::optional<Part> structure;
+    if (scene.structure)
+      structure = surface_part(extract_surface(surface_spec(*scene.structure), scene.source, "structure."),
+                               "structure", scene.structure->color, kStructureColor);
     for (const bool after : {false, true}) {
       SurfaceSpec spec = surface_spec(*scene.context);
       if (after) spec.removed = &r.removed;
-      const Surface s = extract_surface(spec, scene.source, "context.");
       Assembly a;
       a.camera = scene.camera;
       a.image = scene.image;
-      a.parts.push_back(surface_part(s, "context", spec, scene.context->color, Color{0.86, 0.8, 0.72, 1}));
-      if (scene.structure) {
-        const SurfaceSpec st = surface_spec(*scene.structure);
-        a.parts.push_back(surface_part(extract_surface(st, scene.source, "structure."), "structure", st,
-                                       scene.structure->color, Color{0.78, 0.22, 0.18, 1}));
-      }
+      a.parts.push_back(surface_part(extract_surface(spec, scene.source, "context."), "context",
+                                     scene.context->color, kContextColor));
+      if (structure) a.parts.push_back(*structure);
       StillOptions so;
       so.spp = o.spp;
       files.add(dir / (after ? "after.png" : "before.png"), encode_png(render_still(a, so)));

@@ -147,7 +147,7 @@ void run_mesh(const MeshOptionsCli& o) {
     files.add(out, encode_vdb({&s.level_set}));
   } else {
     Assembly a;
-    Part part = surface_part(s, "structure", spec, std::nullopt, Color{0.78, 0.22, 0.18, 1});
+    Part part = surface_part(s, "structure", std::nullopt, kStructureColor);
     const auto [lo, hi] = bounds(s.mesh);
     // Seen from the front of a patient (ITK's LPS: anterior is -y), head up (+z).
     a.camera = frame_bounds(lo, hi, Vec3(0, -1, 0), Vec3(0, 0, 1));

@@ -92,19 +92,17 @@ SculptResult apply_sculpt(const Scene& scene) {
   return r;
 }
 
-Part surface_part(const Surface& surface, const std::string& name, const SurfaceSpec& spec,
-                  const std::optional<Color>& color, const Color& fallback) {
+Part surface_part(const Surface& surface, const std::string& name, const std::optional<Color>& color,
+                  const Color& fallback) {
   Part part;
   part.name = part.material.name = name;
   part.mesh = surface.mesh;
   part.material.base_color = fallback;
-  if (spec.label_table && surface.label_ids.size() == 1) {
-    const LabelTable table = read_label_table(*spec.label_table);
-    if (auto it = table.find(surface.label_ids.front()); it != table.end()) {
+  if (surface.label_ids.size() == 1) {
+    if (auto it = surface.table.find(surface.label_ids.front()); it != surface.table.end()) {
       part.material.name = it->second.name;
       const auto& c = it->second.color;
-      part.material.base_color = *parse_hex_color(fmt::format("#{:02x}{:02x}{:02x}", int(c[0] * 255 + 0.5),
-                                                              int(c[1] * 255 + 0.5), int(c[2] * 255 + 0.5)));
+      part.material.base_color = srgb_to_linear(c[0], c[1], c[2]);
     }
   }
   if (color) part.material.base_color = *color;
@@ -166,9 +164,8 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
       SurfaceSpec spec = surface_spec(**params);
       if (sculpted && std::string(name) == "context") spec.removed = &sculpted->removed;
       Surface s = extract_surface(spec, scene.source, std::string(name) + ".");
-      const Color fallback =
-          std::string(name) == "structure" ? Color{0.78, 0.22, 0.18, 1} : Color{0.86, 0.8, 0.72, 1};
-      a.parts.push_back(surface_part(s, name, spec, (*params)->color, fallback));
+      const Color fallback = std::string(name) == "structure" ? kStructureColor : kContextColor;
+      a.parts.push_back(surface_part(s, name, (*params)->color, fallback));
       a.parts.back().material.base_color.a = (*params)->opacity;
       const MeshTopology topo = inspect_topology(s.mesh);
       volume_report[name] = {{"volume", spec.volume.string()},

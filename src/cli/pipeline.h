@@ -27,10 +27,14 @@ void add_model_files(OutputSet& out, const Assembly& assembly, const std::filesy
 /// The volume stage's spec for a scene's `structure` or `context` block.
 SurfaceSpec surface_spec(const VolumeSurfaceParams& params);
 
+/// The default colours of volume surfaces (linear): a structure's red, a context's bone.
+constexpr Color kStructureColor{0.78, 0.22, 0.18, 1};
+constexpr Color kContextColor{0.86, 0.8, 0.72, 1};
+
 /// A surface as an assembly part: named `name`, or after its label when it is one label of a table,
 /// coloured by `color`, else the label table's colour, else `fallback`.
-Part surface_part(const Surface& surface, const std::string& name, const SurfaceSpec& spec,
-                  const std::optional<Color>& color, const Color& fallback);
+Part surface_part(const Surface& surface, const std::string& name, const std::optional<Color>& color,
+                  const Color& fallback);
 
 /// The scene's sculpt block applied, stroke after stroke, to its label volume.
 struct SculptResult {

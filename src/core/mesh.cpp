@@ -9,15 +9,17 @@
 
 namespace serpentine {
 
+Color srgb_to_linear(double r, double g, double b) {
+  auto linear = [](double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); };
+  return Color{linear(r), linear(g), linear(b), 1};
+}
+
 std::optional<Color> parse_hex_color(const std::string& text) {
   if (text.size() != 7 || text[0] != '#' ||
       text.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos)
     return std::nullopt;
-  auto channel = [&](std::size_t i) {
-    const double v = std::stoi(text.substr(1 + 2 * i, 2), nullptr, 16) / 255.0;
-    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);  // sRGB to linear
-  };
-  return Color{channel(0), channel(1), channel(2), 1};
+  auto channel = [&](std::size_t i) { return std::stoi(text.substr(1 + 2 * i, 2), nullptr, 16) / 255.0; };
+  return srgb_to_linear(channel(0), channel(1), channel(2));
 }
 
 const std::array<const char*, 6>& section_palette() {

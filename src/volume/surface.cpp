@@ -58,7 +58,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   const Volume first = read_volume(spec.volume);
   std::optional<Volume> label_volume;
   if (spec.label_file) label_volume = read_volume(*spec.label_file);
-  const LabelTable table = spec.label_table ? read_label_table(*spec.label_table) : LabelTable{};
+
   // Labels come from the label file when there is one, else from the volume itself.
   const bool by_labels = !spec.labels.empty();
   const Volume* labels = label_volume ? &*label_volume : (by_labels ? &first : nullptr);
@@ -69,6 +69,8 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
 
   MaskSpec mask_spec;
   Surface out;
+  if (spec.label_table) out.table = read_label_table(*spec.label_table);
+  const LabelTable& table = out.table;
   if (by_labels)
     out.label_ids = mask_spec.labels = resolve_labels(spec.labels, table, source, prefix + "labels");
   mask_spec.range = spec.range;
@@ -93,13 +95,10 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   // keeps a surface when iso is the largest value (a 0/1 volume at iso 1).
   const double iso = smooth_iso ? (integer_valued(*intensity) ? std::ceil(*spec.iso) - 0.5 : *spec.iso) : 0.5;
   for (int level = 0; level < spec.level; ++level) field_volume = halve(field_volume, Reduce::mean);
+  // The mask's bounds at this level: a halved mask is a fraction in [0, 1], and any non-zero part
+  // counts, which is what mask_bounds tests.
   std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
-  if (!smooth_iso) {
-    // The mask's bounds at this level (a halved mask is a fraction; any part counts).
-    Volume any = field_volume;
-    for (float& v : any.values) v = v > 0 ? 1.0f : 0.0f;
-    region = mask_bounds(any);
-  }
+  if (!smooth_iso) region = mask_bounds(field_volume);
   logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", name, out.mask_voxels, spec.level,
                  field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2]);
   try {

@@ -28,6 +28,9 @@ struct Color {
   double r = 0.8, g = 0.8, b = 0.8, a = 1.0;
 };
 
+/// An sRGB colour (components in [0, 1], as colour pickers and label tables give them) as linear.
+Color srgb_to_linear(double r, double g, double b);
+
 /// "#rrggbb" (sRGB, as colour pickers show it) as a linear colour; nullopt when `text` is not of that form.
 std::optional<Color> parse_hex_color(const std::string& text);
 

@@ -34,6 +34,7 @@ struct Surface {
   VolumeGeometry grid;          ///< the source volume's grid (level 0)
   std::size_t mask_voxels = 0;  ///< voxels selected at level 0
   std::vector<int> label_ids;   ///< the labels selected (empty for intensity masks)
+  LabelTable table;             ///< the spec's label table (empty when it names none)
   LevelSet level_set;
   TriangleMesh mesh;
 };
