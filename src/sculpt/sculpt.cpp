@@ -139,8 +139,10 @@ std::vector<Vec3> tool_points(const Volume& material, const SculptGrid& sculpt, 
   std::vector<Vec2> samples;
   const double r = stroke.radius_px;
   if (stroke.tool == Tool::laser) {
-    for (std::size_t s = 0; s + 1 < stroke.path_px.size() || (s == 0 && stroke.path_px.size() == 1); ++s) {
-      const Vec2 a = stroke.path_px[s], b = stroke.path_px.size() > 1 ? stroke.path_px[s + 1] : a;
+    // Segment s runs from point s to point s + 1; a single point is a segment of length 0.
+    const std::size_t n = stroke.path_px.size();
+    for (std::size_t s = 0; s + 1 < std::max<std::size_t>(n, 2) && n > 0; ++s) {
+      const Vec2 a = stroke.path_px[s], b = stroke.path_px[std::min(s + 1, n - 1)];
       const Vec2 along = (b - a).norm() > 0 ? Vec2((b - a).normalized()) : Vec2(1, 0);
       const Vec2 across(-along.y(), along.x());
       for (double t = 0; t <= (b - a).norm(); t += px_step)
