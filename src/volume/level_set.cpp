@@ -11,8 +11,11 @@
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetFilter.h>
-#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/MeshToVolume.h>
+#include <openvdb/tools/Morphology.h>
+#include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
+#include <openvdb/tree/LeafManager.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -156,8 +159,31 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   const double h = options.voxel_size > 0 ? options.voxel_size : g.spacing.minCoeff();
   auto xform = openvdb::math::Transform::createLinearTransform(h);
   const float width = static_cast<float>(options.half_width);
+  // The zero crossing of the field as a mesh, then its distance on cubic voxels, as OpenVDB's
+  // levelSetRebuild does, but unsigned: mesh-to-volume tells inside from outside by sweeping in
+  // from the grid's exterior, so an enclosed cavity (the skull's around the brain, a hollow organ)
+  // would come out filled. The field knows the true side: each narrow-band voxel takes its sign
+  // from it, then the tiles are flood-filled from the band.
+  std::vector<openvdb::Vec3s> points;
+  std::vector<openvdb::Vec3I> triangles;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(*field, points, triangles, quads, 0.0);
+  for (auto& p : points) p = xform->worldToIndex(p);
+  quads.reserve(quads.size() + triangles.size());
+  for (const auto& t : triangles) quads.emplace_back(t[0], t[1], t[2], openvdb::util::INVALID_IDX);
+  openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec4I> mesh(points, quads);
   auto impl = std::make_unique<LevelSet::Impl>();
-  impl->grid = openvdb::tools::levelSetRebuild(*field, 0.0f, width, width, xform.get());
+  impl->grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(mesh, *xform, width, width,
+                                                                openvdb::tools::UNSIGNED_DISTANCE_FIELD);
+  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(impl->grid->tree());
+  leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    const auto accessor = field->getConstAccessor();
+    openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler> side(
+        accessor, field->transform());
+    for (auto it = leaf.beginValueOn(); it; ++it)
+      if (side.wsSample(impl->grid->indexToWorld(it.getCoord())) < 0) it.setValue(-*it);  // inside
+  });
+  openvdb::tools::signedFloodFill(impl->grid->tree());
 
   impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
   impl->grid->setName("structure");
@@ -172,6 +198,28 @@ LevelSet level_set_from_mask(const Volume& mask, const LevelSetOptions& options)
   const auto bounds = mask_bounds(mask);
   if (!bounds) throw InputError("mask", "mask", "no voxel selected; nothing to mesh");
   return level_set_from_volume(mask, 0.5, options, bounds);
+}
+
+void smooth_level_set_near(LevelSet& level_set, const Volume& region, int passes, int reach) {
+  if (passes <= 0) return;
+  // The filter's alpha: 1 on the region dilated by `reach` voxels, 0 elsewhere; OpenVDB samples it
+  // trilinearly (in world space, so the grids need not match) and eases it with a smooth step.
+  auto alpha = openvdb::FloatGrid::create(0.0f);
+  alpha->setTransform(openvdb_transform(region.geometry));
+  {
+    auto acc = alpha->getAccessor();
+    const auto& d = region.geometry.dims;
+    for (int k = 0; k < d[2]; ++k)
+      for (int j = 0; j < d[1]; ++j)
+        for (int i = 0; i < d[0]; ++i)
+          if (region.at(i, j, k) != 0) acc.setValue(openvdb::Coord(i, j, k), 1.0f);
+  }
+  if (alpha->activeVoxelCount() == 0) return;
+  openvdb::tools::dilateActiveValues(alpha->tree(), reach, openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                     openvdb::tools::IGNORE_TILES);
+  for (auto it = alpha->beginValueOn(); it; ++it) it.setValue(1.0f);
+  openvdb::tools::LevelSetFilter<openvdb::FloatGrid, openvdb::FloatGrid> filter(*level_set.impl().grid);
+  for (int pass = 0; pass < passes; ++pass) filter.gaussian(1, alpha.get());
 }
 
 TriangleMesh mesh_level_set(const LevelSet& level_set, double adaptivity) {

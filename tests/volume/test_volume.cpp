@@ -110,6 +110,96 @@ TEST(LevelSet, IntensityIsoSurfaceOfABallField) {
   EXPECT_TRUE(inspect_topology(mesh).watertight());
 }
 
+// Smoothing restricted to where the sculpt cut: a cube with a ball cut out of it (the removed
+// voxels, a staircase). Near the cut one extra pass brings the surface's normals closer to the
+// ball's, against the aliasing of thesis Figure 5.6, without moving it off the ball; away from the
+// cut only the narrow band's renormalization moves the surface, by hundredths of a voxel (smoothing
+// everywhere would round the cube's edges by a voxel and more).
+TEST(LevelSet, SmoothingNearTheRemovedRegionOnlyChangesTheCut) {
+  const int n = 48;
+  const double r = 9.3;
+  const Vec3 c(24, 24, 24);  // the ball's centre, inside the cube: a cavity
+  Volume mask, removed;
+  mask.geometry.dims = removed.geometry.dims = {n, n, n};
+  mask.type = removed.type = ScalarType::u8;
+  mask.values.assign(mask.geometry.voxel_count(), 0.0f);
+  removed.values = mask.values;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const bool cut = (Vec3(i, j, k) - c).norm() <= r;
+        removed.values[removed.index(i, j, k)] = cut;
+        mask.values[mask.index(i, j, k)] = !cut && std::min({i, j, k}) >= 4 && std::max({i, j, k}) <= 40;
+      }
+  const LevelSet plain = level_set_from_mask(mask);  // one pass of smoothing everywhere, as always
+  LevelSet smoothed = level_set_from_mask(mask);
+  smooth_level_set_near(smoothed, removed, 1);
+  const TriangleMesh before = mesh_level_set(plain), after = mesh_level_set(smoothed);
+  // Inside the dent (well clear of the cube's face, where the ball's surface meets it at an edge).
+  // The mean normal error (degrees) and the mean radial offset (voxels) of the cut's vertices.
+  auto cut_errors = [&](const TriangleMesh& m) {
+    double angle = 0, radial = 0;
+    int count = 0;
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+      const Vec3 d = m.positions[v] - c;
+      if (std::abs(d.norm() - r) > 1.5) continue;
+      angle += std::acos(std::clamp(m.normals[v].dot(-d.normalized()), -1.0, 1.0));
+      radial += d.norm() - r;
+      ++count;
+    }
+    EXPECT_GT(count, 200);
+    return std::pair{rad_to_deg(angle / count), radial / count};
+  };
+  const auto [angle_before, radial_before] = cut_errors(before);
+  const auto [angle_after, radial_after] = cut_errors(after);
+  EXPECT_LT(angle_after, 0.7 * angle_before)
+      << "mean normal error in the cut " << angle_before << " -> " << angle_after << " deg";
+  EXPECT_LT(std::abs(radial_after - radial_before), 0.5) << "the cut moved " << radial_after - radial_before;
+  EXPECT_LT(std::abs(radial_after), 1.0) << "the cut is off the ball by " << radial_after;
+  // Far from the cut (more than the reach and the filter's width), the surface is where it was.
+  double moved = 0;
+  int far = 0;
+  for (const Vec3& p : before.positions)
+    if ((p - c).norm() > r + 6) moved = std::max(moved, std::abs(smoothed.distance(p))), ++far;
+  EXPECT_GT(far, 1000);
+  EXPECT_LT(moved, 0.05) << "smoothing leaked away from the cut";
+}
+
+// A hollow ball (a shell around an enclosed cavity, as the skull is around the brain) keeps its
+// cavity: two surfaces, the inner one facing the centre, the centre outside, the shell's volume.
+TEST(LevelSet, EnclosedCavityStaysHollow) {
+  const int n = 40;
+  const double outer = 15, inner = 9;
+  const Vec3 c = Vec3::Constant((n - 1) / 2.0);
+  Volume mask;
+  mask.geometry.dims = {n, n, n};
+  mask.type = ScalarType::u8;
+  mask.values.assign(mask.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double d = (Vec3(i, j, k) - c).norm();
+        mask.values[mask.index(i, j, k)] = d <= outer && d > inner;
+      }
+  const LevelSet ls = level_set_from_mask(mask);
+  EXPECT_GT(ls.distance(c), 0.0) << "the cavity's centre must be outside";
+  EXPECT_NEAR(ls.distance(c + Vec3(0, inner - 1.5, 0)), 1.5, 0.5) << "in the cavity, 1.5 from its wall";
+  EXPECT_LT(ls.distance(c + Vec3(12, 0, 0)), 0.0) << "the shell is inside";
+  const TriangleMesh mesh = mesh_level_set(ls);
+  const MeshTopology topo = inspect_topology(mesh);
+  EXPECT_TRUE(topo.watertight());
+  EXPECT_EQ(topo.euler_characteristic(), 4) << "two spheres: the outer surface and the cavity's";
+  int inner_vertices = 0;
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    const Vec3 d = mesh.positions[v] - c;
+    if (d.norm() > (inner + outer) / 2) continue;
+    ++inner_vertices;
+    EXPECT_GT(mesh.normals[v].dot(-d.normalized()), 0.9) << "the cavity's normals face its centre";
+  }
+  EXPECT_GT(inner_vertices, 300);
+  EXPECT_NEAR(signed_volume(mesh) / (4.0 / 3 * kPi * (std::pow(outer, 3) - std::pow(inner, 3))), 1.0, 0.08);
+}
+
 TEST(Mask, VoxelCountsMatchADirectCount) {
   const SampleVolume coax = make_sample("coax", 48);
   const auto& g = coax.labels.geometry;

@@ -84,6 +84,12 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
 /// The level set of a 0/1 mask: the 0.5 iso-surface of the interpolated mask, over its bounds.
 LevelSet level_set_from_mask(const Volume& mask, const LevelSetOptions& options = {});
 
+/// More passes of level-set Gaussian smoothing, only within `reach` voxels of `region`'s non-zero
+/// voxels (a volume on any grid), fading out across a voxel there: how the context is smoothed where
+/// sculpting cut it, so label boundaries uncovered by the cut do not alias (thesis Figure 5.6), and
+/// the rest of the surface stays as it was.
+void smooth_level_set_near(LevelSet& level_set, const Volume& region, int passes, int reach = 3);
+
 /// The zero iso-surface of `level_set` by OpenVDB's volume-to-mesh, triangulated, with normals from
 /// the level set's gradient. @param adaptivity 0 (uniform) to 1 (fewest triangles on flat parts)
 TriangleMesh mesh_level_set(const LevelSet& level_set, double adaptivity = 0);
