@@ -49,7 +49,10 @@ void run_sculpt_command(const SculptOptionsCli& o) {
                                "structure", scene.structure->color, kStructureColor);
     for (const bool after : {false, true}) {
       SurfaceSpec spec = surface_spec(*scene.context);
-      if (after) spec.removed = &r.removed;
+      if (after) {
+        spec.removed = &r.removed;
+        spec.removed_smoothing = scene.sculpt->smoothing;
+      }
       Assembly a;
       a.camera = scene.camera;
       a.image = scene.image;
@@ -72,15 +75,17 @@ CommandSpec sculpt_command() {
       "sculpt", "the scene's sculpt strokes alone: sculpt.vdb, removed voxels, stills", [](CLI::App& sub) {
         auto o = std::make_shared<SculptOptionsCli>();
         sub.footer(
-            "Applies the scene's sculpt strokes in order (thesis chapter 5): each drill casts rays from a "
-            "circle of the image, under the scene's camera, to the first voxel of material (a non-zero "
-            "label not yet removed), then spawns layers of points along the view down to its depth. Every "
-            "point radiates a Gaussian footprint into a separate sculpting volume; voxels whose label the "
-            "constraint protects are never written, voxel by voxel. The label volume is not modified. "
-            "Writes DIR/sculpt.vdb (the sculpting volume, on the label volume's grid), DIR/removed.EXT "
-            "(0/1, in the label volume's format: .nii.gz in, .nii.gz out) and, when the scene has a "
-            "context, DIR/before.png and DIR/after.png (opaque context, the structure, the scene's "
-            "camera). Remove a stroke from the scene to undo it.");
+            "Applies the scene's sculpt strokes in order (thesis chapter 5). Each tool casts rays from its "
+            "mask in the image (a circle, or a polygon), under the scene's camera, to the first voxel of "
+            "material (a label not in sculpt.background, not yet removed), then spawns layers of points down "
+            "to its depth: along the view (drill, and laser along a stroke) or along the surface normal "
+            "(peel). Every point radiates a Gaussian footprint into a separate sculpting volume; voxels "
+            "whose "
+            "label the constraint protects are never written, voxel by voxel. The label volume is not "
+            "modified. Writes DIR/sculpt.vdb (the sculpting volume on the label volume's grid; a scene's "
+            "sculpt.grid reloads it), DIR/removed.EXT (0/1, in the label volume's format: .nii.gz in, "
+            ".nii.gz out) and, when the scene has a context, DIR/before.png and DIR/after.png (opaque "
+            "context, the structure, the scene's camera). Remove a stroke from the scene to undo it.");
         sub.add_option("SCENE", o->scene, "scene file with a sculpt block")->required()->type_name("FILE");
         sub.add_option("-o,--output", o->out, "output directory")->required()->type_name("DIR");
         sub.add_option("--spp", o->spp, "samples per pixel of the stills")

@@ -35,8 +35,10 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"structure",
        {"volume", "label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level",
         "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
-      {"sculpt", {"volume", "forbidden", "only", "background", "radius", "threshold", "cutoff", "strokes"}},
-      {"sculpt.strokes[]", {"tool", "center", "path", "radius_px", "depth", "layer_spacing"}},
+      {"sculpt",
+       {"volume", "grid", "forbidden", "only", "background", "radius", "threshold", "cutoff", "smoothing",
+        "strokes"}},
+      {"sculpt.strokes[]", {"tool", "center", "polygon", "path", "radius_px", "depth", "layer_spacing"}},
       {"context",
        {"volume", "label_file", "label_table", "labels", "range", "iso", "level", "voxel_size", "smoothing",
         "adaptivity", "color", "opacity"}},
@@ -257,8 +259,12 @@ SculptParams read_sculpt(const JsonField& f, const Scene& scene) {
   if (f.has("cutoff")) p.cutoff = f["cutoff"].number(0, 1, true);
   if (!(p.cutoff < p.threshold)) f["cutoff"].fail("a cutoff below the threshold expected");
   if (p.threshold >= 1) f["threshold"].fail("a threshold below 1 expected (a footprint peaks at 1)");
+  if (f.has("grid")) p.grid = read_path(f["grid"], scene.source);
+  if (f.has("smoothing")) p.smoothing = f["smoothing"].integer(0, 50);
+  // A saved sculpt may stand alone; without one there must be something to do.
+  if (!p.grid.empty() && !f.has("strokes")) return p;
   const JsonField strokes = f["strokes"];
-  for (std::size_t i = 0, n = strokes.array(1, 10000); i < n; ++i) {
+  for (std::size_t i = 0, n = strokes.array(p.grid.empty() ? 1 : 0, 10000); i < n; ++i) {
     const JsonField st = strokes[i];
     st.object(keys("sculpt.strokes[]"));
     SculptStrokeParams s;
@@ -266,6 +272,9 @@ SculptParams read_sculpt(const JsonField& f, const Scene& scene) {
     if (s.tool == "laser") {
       for (std::size_t k = 0, m = st["path"].array(1, 100000); k < m; ++k)
         s.path.push_back(st["path"][k].vec2());
+    } else if (st.has("polygon")) {
+      for (std::size_t k = 0, m = st["polygon"].array(3, 100000); k < m; ++k)
+        s.polygon.push_back(st["polygon"][k].vec2());
     } else {
       s.center = st["center"].vec2();
     }

@@ -2,6 +2,8 @@
 // Point radiation into an OpenVDB sculpting grid, constrained by labels; the drill tool.
 #include "serpentine/sculpt/sculpt.h"
 
+#include <fmt/format.h>
+#include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
@@ -10,6 +12,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "serpentine/core/error.h"
 #include "serpentine/volume/openvdb_support.h"
 
 namespace serpentine {
@@ -101,6 +104,35 @@ std::string SculptGrid::encode_vdb() const {
   return bytes.str();
 }
 
+void SculptGrid::load_vdb(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  openvdb::GridBase::Ptr base;
+  try {
+    openvdb::io::File file(source);
+    file.open(false);
+    if (file.hasGrid("sculpt")) base = file.readGrid("sculpt");
+    file.close();
+  } catch (const openvdb::Exception& e) {
+    throw InputError(source, "file", fmt::format("a readable .vdb file expected ({})", e.what()));
+  }
+  const auto saved = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+  if (!saved)
+    throw InputError(source, "sculpt",
+                     "a float grid named 'sculpt' expected (serpentine sculpt's sculpt.vdb)");
+  // The same placement: a sculpt saved on another volume's voxels does not apply to this one.
+  if (!(saved->transform() == impl_->grid->transform()))
+    throw InputError(source, "sculpt",
+                     "a sculpt saved on this label volume's grid (same voxels and placement) expected");
+  auto acc = impl_->grid->getAccessor();
+  const auto& d = grid_.dims;
+  for (auto it = saved->cbeginValueOn(); it; ++it) {
+    const openvdb::Coord ijk = it.getCoord();
+    if (ijk.x() < 0 || ijk.y() < 0 || ijk.z() < 0 || ijk.x() >= d[0] || ijk.y() >= d[1] || ijk.z() >= d[2])
+      throw InputError(source, "sculpt", "values on the label volume's voxels only expected");
+    acc.setValue(ijk, acc.getValue(ijk) + *it);
+  }
+}
+
 namespace {
 
 // The outward normal of the material at a voxel: minus the gradient of its occupancy, from the
@@ -121,6 +153,18 @@ Vec3 outward_normal(const Volume& material, int i, int j, int k, const Vec3& fal
   return world.norm() > 1e-12 ? Vec3(-world.normalized()) : fallback;
 }
 
+// Even-odd rule: a horizontal ray from `p` crosses the polygon's edges an odd number of times.
+bool inside_polygon(const std::vector<Vec2>& polygon, const Vec2& p) {
+  bool inside = false;
+  for (std::size_t a = 0, b = polygon.size() - 1; a < polygon.size(); b = a++) {
+    const Vec2 &u = polygon[a], &v = polygon[b];
+    if ((u.y() > p.y()) != (v.y() > p.y()) &&
+        p.x() < u.x() + (v.x() - u.x()) * (p.y() - u.y()) / (v.y() - u.y()))
+      inside = !inside;
+  }
+  return inside;
+}
+
 }  // namespace
 
 std::vector<Vec3> tool_points(const Volume& material, const SculptGrid& sculpt, const Camera& camera,
@@ -135,7 +179,8 @@ std::vector<Vec3> tool_points(const Volume& material, const SculptGrid& sculpt, 
   // kernel radius of each other at the volume's depth.
   const double view_depth = std::max(camera.view_depth(centre), 1e-9);
   const double mm_per_px = 2 * view_depth * std::tan(deg_to_rad(camera.fov_deg) / 2) / image.height;
-  const double px_step = std::max(0.25, std::min(stroke.radius_px, sculpt.params().radius / mm_per_px));
+  const double px_per_kernel = sculpt.params().radius / mm_per_px;
+  const double px_step = std::max(0.25, std::min(stroke.radius_px, px_per_kernel));
   std::vector<Vec2> samples;
   const double r = stroke.radius_px;
   if (stroke.tool == Tool::laser) {
@@ -148,6 +193,13 @@ std::vector<Vec3> tool_points(const Volume& material, const SculptGrid& sculpt, 
       for (double t = 0; t <= (b - a).norm(); t += px_step)
         for (double w = -r; w <= r; w += px_step) samples.push_back(a + t * along + w * across);
     }
+  } else if (!stroke.polygon_px.empty()) {
+    Vec2 lo_px = stroke.polygon_px.front(), hi_px = lo_px;
+    for (const Vec2& v : stroke.polygon_px) lo_px = lo_px.cwiseMin(v), hi_px = hi_px.cwiseMax(v);
+    const double poly_step = std::max(0.25, std::min((hi_px - lo_px).maxCoeff() / 2, px_per_kernel));
+    for (double y = lo_px.y(); y <= hi_px.y(); y += poly_step)
+      for (double x = lo_px.x(); x <= hi_px.x(); x += poly_step)
+        if (inside_polygon(stroke.polygon_px, Vec2(x, y))) samples.push_back(Vec2(x, y));
   } else {
     for (double y = -r; y <= r; y += px_step)
       for (double x = -r; x <= r; x += px_step)

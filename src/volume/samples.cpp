@@ -48,7 +48,7 @@ double distance_to_vessel(const Vec3& p, const Vec3& extent) {
 }  // namespace
 
 const std::vector<std::string>& sample_names() {
-  static const std::vector<std::string> names{"coax", "vessel", "lshape", "sphere"};
+  static const std::vector<std::string> names{"coax", "vessel", "lshape", "sphere", "layered-cube"};
   return names;
 }
 
@@ -118,6 +118,17 @@ SampleVolume make_sample(const std::string& name, int size) {
     const SphereTruth truth = sphere_truth(s);
     paint(s.labels, [&](const Vec3& p) { return (p - truth.centre).norm() <= truth.radius ? 1 : 0; });
     s.table = {{1, {"ball", {0.8, 0.3, 0.3}}}};
+  } else if (name == "layered-cube") {
+    const int n = check_size(64);
+    s.labels = blank({n, n, n}, Vec3(1, 1, 1), ScalarType::u8);
+    const double last = n - 1, centre = last / 2;
+    paint(s.labels, [&](const Vec3& p) {
+      const double depth = std::min({p.x(), p.y(), p.z(), last - p.x(), last - p.y(), last - p.z()});
+      if ((p - Vec3::Constant(centre)).norm() <= 0.2 * n) return 3;
+      return depth < 0.05 * n ? 0 : depth < 0.2 * n ? 1 : 2;
+    });
+    s.table = {
+        {1, {"skin", {0.91, 0.78, 0.66}}}, {2, {"flesh", {0.72, 0.33, 0.3}}}, {3, {"core", {0.3, 0.5, 0.8}}}};
   } else {
     throw InputError("command line", "NAME",
                      fmt::format("one of {} expected, got '{}'", fmt::join(sample_names(), ", "), name));

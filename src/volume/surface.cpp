@@ -106,6 +106,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   } catch (const InputError& e) {  // the memory check names no file; this is the one
     throw e.with_source(spec.volume.string());
   }
+  if (spec.removed) smooth_level_set_near(out.level_set, *spec.removed, spec.removed_smoothing);
   out.level_set.set_name(name);
   out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
   if (out.mesh.triangles.empty())

@@ -373,6 +373,41 @@ TEST_F(Cli, RunWithStructureAndContext) {
   EXPECT_TRUE(translucent_context);
 }
 
+// A saved sculpt reloads: the layered cube's three strokes, saved, then replayed from sculpt.vdb
+// alone, remove the same voxels; the first stroke saved and the other two on top remove nearly the
+// same (the sum of footprints is the same up to float rounding at the threshold).
+TEST_F(Cli, SavedSculptReloadsAndStrokesContinueFromIt) {
+  const fs::path sample = fs::path(SERPENTINE_SAMPLES_DIR) / "layered_cube_sculpt.json";
+  auto scene = nlohmann::json::parse(slurp(sample));
+  scene.erase("context");  // no stills: the sculpt alone
+  for (const char* key : {"volume", "label_table"})
+    scene["structure"][key] =
+        (fs::path(SERPENTINE_SAMPLES_DIR) / scene["structure"][key].get<std::string>()).string();
+  auto removed_voxels = [&](const nlohmann::json& s, const std::string& name) {
+    const fs::path file = dir_ / (name + ".json"), out = dir_ / name;
+    std::ofstream(file) << s.dump();
+    const Result r = run("-q sculpt " + file.string() + " -o " + out.string() + " --spp 1");
+    EXPECT_EQ(r.code, 0) << r.err;
+    const Result info = run("volume info --json " + (out / "removed.nrrd").string());
+    EXPECT_EQ(info.code, 0) << info.err;
+    return nlohmann::json::parse(info.out)["labels"][1]["voxels"].get<int>();
+  };
+  const int all = removed_voxels(scene, "all");
+  EXPECT_GT(all, 10000);
+  auto replay = scene;
+  replay["sculpt"]["grid"] = (dir_ / "all" / "sculpt.vdb").string();
+  replay["sculpt"]["strokes"] = nlohmann::json::array();
+  EXPECT_EQ(removed_voxels(replay, "replay"), all);
+  auto first = scene;
+  first["sculpt"]["strokes"] = nlohmann::json::array({scene["sculpt"]["strokes"][0]});
+  const int first_only = removed_voxels(first, "first");
+  EXPECT_LT(first_only, all - 1000);
+  auto rest = scene;
+  rest["sculpt"]["grid"] = (dir_ / "first" / "sculpt.vdb").string();
+  rest["sculpt"]["strokes"].erase(0);
+  EXPECT_NEAR(removed_voxels(rest, "rest"), all, all * 0.001);
+}
+
 TEST_F(Cli, SculptDrillsTheMriHeadWithoutTouchingTheProtectedBrain) {
   const Result r = run(std::string("-q sculpt ") + SERPENTINE_SAMPLES_DIR + "/mri_head_drill.json -o " +
                        dir_.string() + " --spp 1");

@@ -114,12 +114,6 @@ TEST(Scene, CurveErrorsAreAttributedToTheSceneFile) {
   }
 }
 
-}  // namespace
-}  // namespace serpentine
-
-namespace serpentine {
-namespace {
-
 TEST(Scene, DocsListEveryFieldTheParserAccepts) {
   std::ifstream in(std::string(SERPENTINE_SOURCE_DIR) + "/docs/scene.md");
   ASSERT_TRUE(in) << "docs/scene.md is missing";
@@ -134,12 +128,6 @@ TEST(Scene, DocsListEveryFieldTheParserAccepts) {
   for (const auto& f : documented)
     EXPECT_TRUE(parsed.count(f)) << f << " is in docs/scene.md but not accepted";
 }
-
-}  // namespace
-}  // namespace serpentine
-
-namespace serpentine {
-namespace {
 
 // Found by the raw-header fuzz harness: nlohmann throws out_of_range, not parse_error, for a number
 // no type can hold. It is bad input like any other.
@@ -180,6 +168,30 @@ TEST(Scene, StructureAndContextBlocks) {
         b + "}";
     EXPECT_THROW(parse_scene(text, "scene.json"), InputError) << b;
   }
+}
+
+TEST(Scene, SculptBlock) {
+  const std::string head =
+      R"({"curve": {"box": [0, 0, 300, 200], "grid": [2, 3], "start": [0, 0], "end": [300, 200]},
+         "structure": {"volume": "labels.nrrd", "labels": [2]}, )";
+  const Scene s =
+      parse_scene(head + R"("sculpt": {"forbidden": [2], "grid": "saved/sculpt.vdb", "smoothing": 3,
+    "strokes": [{"polygon": [[0, 0], [10, 0], [5, 8]]}, {"tool": "laser", "path": [[1, 2]]}]}})",
+                  "/data/scene.json");
+  ASSERT_TRUE(s.sculpt);
+  EXPECT_EQ(s.sculpt->volume, "/data/labels.nrrd");  // the structure's labels
+  EXPECT_EQ(s.sculpt->grid, "/data/saved/sculpt.vdb");
+  EXPECT_EQ(s.sculpt->smoothing, 3);
+  ASSERT_EQ(s.sculpt->strokes.size(), 2u);
+  EXPECT_EQ(s.sculpt->strokes[0].polygon.size(), 3u);
+  // A saved sculpt alone needs no strokes; without one there must be some.
+  EXPECT_TRUE(parse_scene(head + R"("sculpt": {"grid": "s.vdb"}})", "scene.json").sculpt->strokes.empty());
+  EXPECT_EQ(error_of(head + R"("sculpt": {"forbidden": [2]}})"),
+            "scene.json: sculpt.strokes: required field is missing");
+  EXPECT_EQ(error_of(head + R"("sculpt": {"strokes": [{"polygon": [[0, 0], [1, 1]]}]}})"),
+            "scene.json: sculpt.strokes[0].polygon: an array of 3 to 100000 values expected");
+  EXPECT_EQ(error_of(head + R"("sculpt": {"strokes": [{"center": [0, 0]}], "smoothing": -1}})"),
+            "scene.json: sculpt.smoothing: an integer in [0, 50] expected, got -1");
 }
 
 }  // namespace

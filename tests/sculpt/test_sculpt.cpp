@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
+#include "serpentine/core/error.h"
 #include "serpentine/sculpt/sculpt.h"
 
 namespace serpentine {
@@ -215,6 +218,108 @@ TEST(Sculpt, LaserCutsAGrooveAlongItsStroke) {
   ASSERT_GE(xmax, 0) << "nothing removed";
   EXPECT_GT(xmax - xmin, 20) << "the groove should run along the stroke";
   EXPECT_LT(ymax - ymin, 8) << "the groove should be as narrow as the tool";
+}
+
+double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+  return (p - (a + t * (b - a))).norm();
+}
+
+// A polygon mask drills its own shape: on the slab's front face every voxel whose image position
+// lies well inside the L-shaped polygon is removed, and none lies farther outside it than the
+// kernel's reach. The concave corner is where a circle or a convex hull would go wrong.
+TEST(Sculpt, PolygonMaskDrillsItsShape) {
+  const int n = 41;
+  Volume slab;
+  slab.geometry.dims = {n, n, n};
+  slab.values.assign(slab.geometry.voxel_count(), 1.0f);
+  RadiationParams p;
+  p.radius = 1.0;
+  SculptGrid sculpt(slab.geometry, p, {}, &slab);
+  const Camera cam = front_camera(n);
+  const ImageSize image{400, 400};
+  ToolStroke stroke;
+  stroke.polygon_px = {Vec2(120, 120), Vec2(280, 120), Vec2(280, 170),
+                       Vec2(170, 170), Vec2(170, 280), Vec2(120, 280)};
+  stroke.depth = 1;
+  sculpt.radiate(tool_points(slab, sculpt, cam, image, stroke));
+  // Pixels per voxel at the front face, and the polygon's edge distance of a voxel's image position.
+  const double px_per_voxel =
+      (cam.project(Vec3(1, 0, n - 1), image) - cam.project(Vec3(0, 0, n - 1), image)).norm();
+  auto inside = [&](const Vec2& q) {
+    bool in = false;
+    const auto& poly = stroke.polygon_px;
+    for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++)
+      if ((poly[a].y() > q.y()) != (poly[b].y() > q.y()) &&
+          q.x() <
+              poly[a].x() + (poly[b].x() - poly[a].x()) * (q.y() - poly[a].y()) / (poly[b].y() - poly[a].y()))
+        in = !in;
+    return in;
+  };
+  auto edge_distance = [&](const Vec2& q) {
+    double d = 1e9;
+    const auto& poly = stroke.polygon_px;
+    for (std::size_t a = 0, b = poly.size() - 1; a < poly.size(); b = a++)
+      d = std::min(d, distance_to_segment(q, poly[b], poly[a]));
+    return d;
+  };
+  int removed_inside = 0, kept_inside = 0, removed_outside = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const Vec2 q = cam.project(Vec3(i, j, n - 1), image);
+      const double margin = edge_distance(q) / px_per_voxel;  // voxels
+      if (inside(q) && margin > 1.0) sculpt.removed(i, j, n - 1) ? ++removed_inside : ++kept_inside;
+      if (!inside(q) && margin > p.reach() + 0.5 && sculpt.removed(i, j, n - 1)) ++removed_outside;
+    }
+  EXPECT_GT(removed_inside, 100);
+  EXPECT_EQ(kept_inside, 0) << "voxels well inside the polygon must go";
+  EXPECT_EQ(removed_outside, 0) << "nothing outside the polygon past the kernel's reach may go";
+  // The notch of the L (inside its bounding box, outside the polygon) stays.
+  const Vec3 notch(30, 10, n - 1);  // image (~260, ~260): right and below the inner corner
+  const Vec2 notch_px = cam.project(notch, image);
+  ASSERT_FALSE(inside(notch_px));
+  EXPECT_FALSE(sculpt.removed(30, 10, n - 1));
+}
+
+// A saved sculpt reloads to the same values on the same grid, adds to what is there, and is refused
+// on another grid.
+TEST(Sculpt, SavedSculptReloadsAndIsRefusedOnAnotherGrid) {
+  std::mt19937 rng(7);
+  const Volume labels = random_labels(rng);
+  RadiationParams p;
+  p.radius = 1.2;
+  SculptGrid first(labels.geometry, p, {}, &labels);
+  const auto [lo, hi] = labels.geometry.world_bounds();
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int n = 0; n < 20; ++n) first.radiate(Vec3(lo + (hi - lo).cwiseProduct(Vec3(u(rng), u(rng), u(rng)))));
+  const auto path = std::filesystem::temp_directory_path() / "serpentine_test_sculpt.vdb";
+  std::ofstream(path, std::ios::binary) << first.encode_vdb();
+  SculptGrid second(labels.geometry, p, {}, &labels);
+  second.load_vdb(path);
+  const auto& d = labels.geometry.dims;
+  int differing = 0;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i) differing += first.value(i, j, k) != second.value(i, j, k);
+  EXPECT_EQ(differing, 0);
+  EXPECT_EQ(first.removed_mask().values, second.removed_mask().values);
+  // Loading adds: the same sculpt twice doubles every value.
+  second.load_vdb(path);
+  EXPECT_NEAR(second.value(d[0] / 2, d[1] / 2, d[2] / 2), 2 * first.value(d[0] / 2, d[1] / 2, d[2] / 2),
+              1e-6);
+  // Another grid (shifted by a voxel) refuses it, naming the file.
+  VolumeGeometry other = labels.geometry;
+  other.origin += Vec3(other.spacing.x(), 0, 0);
+  SculptGrid elsewhere(other, p, {}, nullptr);
+  try {
+    elsewhere.load_vdb(path);
+    ADD_FAILURE() << "a sculpt from another grid was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+  std::ofstream(path, std::ios::binary) << "not a vdb";
+  EXPECT_THROW(second.load_vdb(path), InputError);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

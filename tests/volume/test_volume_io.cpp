@@ -273,7 +273,7 @@ namespace {
 
 // samples/volumes/ is what `serpentine sample` writes: the committed files cannot drift from it.
 TEST(Samples, CommittedVolumesAreWhatTheGeneratorMakes) {
-  for (const std::string name : {"vessel", "coax"}) {
+  for (const std::string name : {"vessel", "coax", "layered-cube"}) {
     const SampleVolume s = make_sample(name);
     const std::string dir = std::string(SERPENTINE_SAMPLES_DIR) + "/volumes/";
     const Volume labels = read_volume(dir + name + "_labels.nrrd");

@@ -76,6 +76,7 @@ struct SculptStrokeParams {
   std::string tool = "drill";  ///< "drill", "peel" or "laser"
   Vec2 center{0, 0};           ///< drill, peel: image position of the tool mask's centre, pixels
   std::vector<Vec2> path;      ///< laser: the stroke's polyline, pixels
+  std::vector<Vec2> polygon;   ///< drill, peel: a polygon mask instead of the circle, pixels
   double radius_px = 20;       ///< the tool mask's radius, pixels
   double depth = 20;           ///< world units past the first surface
   double layer_spacing = 0;    ///< between point layers; 0: half the kernel radius
@@ -87,6 +88,8 @@ struct SculptParams {
   std::vector<int> forbidden, only;
   std::vector<int> background{0};  ///< labels of empty space: the drill passes through them
   double radius = 2, threshold = 0.5, cutoff = 0.05;
+  std::string grid;   ///< a saved sculpt.vdb to start from (empty: none)
+  int smoothing = 1;  ///< level-set smoothing passes of the context near what was removed
   std::vector<SculptStrokeParams> strokes;
 };
 

@@ -6,6 +6,7 @@
 /// original volume counts as removed, except voxels whose label the constraint protects. The
 /// original volume is never modified. OpenVDB stays inside this stage.
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,6 +62,10 @@ class SculptGrid {
   const VolumeGeometry& grid() const { return grid_; }
   /// The sculpting volume as the bytes of a .vdb file (grid "sculpt", the volume's transform).
   std::string encode_vdb() const;
+  /// Adds a saved sculpting volume (a .vdb written by encode_vdb on the same grid) to this one, so a
+  /// session's sculpt is reloaded and strokes continue from it.
+  /// @throw InputError naming the file: unreadable, no float grid "sculpt", or another grid
+  void load_vdb(const std::filesystem::path& path);
 
  private:
   struct Impl;
@@ -75,19 +80,21 @@ class SculptGrid {
 /// The sculpting tools of the thesis: each casts rays from image positions under the camera to the
 /// first voxel of material, then spawns layers of points inward.
 enum class Tool {
-  drill,  ///< a circle of the image; layers along the view direction
-  peel,   ///< a circle of the image; layers along the surface normal, inward
+  drill,  ///< a circle or polygon of the image; layers along the view direction
+  peel,   ///< a circle or polygon of the image; layers along the surface normal, inward
   laser,  ///< a 2D stroke (polyline) of the image, `radius_px` wide; layers along the view
 };
 
 /// One stroke of a tool.
 struct ToolStroke {
   Tool tool = Tool::drill;
-  Vec2 centre_px{0, 0};       ///< drill, peel: the mask's centre (image pixels, origin top left)
-  std::vector<Vec2> path_px;  ///< laser: the stroke's polyline
-  double radius_px = 10;      ///< the mask's radius (laser: half its width)
-  double depth = 10;          ///< how far past the first surface points spawn (world units)
-  double layer_spacing = 0;   ///< between point layers; 0: half the kernel radius
+  Vec2 centre_px{0, 0};          ///< drill, peel: the mask's centre (image pixels, origin top left)
+  std::vector<Vec2> path_px;     ///< laser: the stroke's polyline
+  std::vector<Vec2> polygon_px;  ///< drill, peel: when not empty, the mask is this polygon (even-odd
+                                 ///< rule), not the circle
+  double radius_px = 10;         ///< the mask's radius (laser: half its width)
+  double depth = 10;             ///< how far past the first surface points spawn (world units)
+  double layer_spacing = 0;      ///< between point layers; 0: half the kernel radius
 };
 
 /// The tool points of a stroke: a ray per tool-mask sample (spaced so footprints overlap at the

@@ -33,6 +33,9 @@ const std::vector<std::string>& sample_names();
 /// - lshape: the L-shaped pair of hexahedra of thesis Figure 4.9 (label 1), spacing 1 mm.
 /// - sphere: a ball of radius 20 mm (label 1) on anisotropic voxels (0.8, 1.0, 1.6 mm) with direction
 ///   cosines rotated 30° about z and 20° about x, the analytic test of world placement.
+/// - layered-cube: the layered cube of thesis Figure 5.4, spacing 1 mm: an outer layer (label 1,
+///   "skin") 15% of the side thick, an inner one (label 2) and a ball at the centre (label 3, radius
+///   20% of the side), the layer a sculpt must stop at.
 SampleVolume make_sample(const std::string& name, int size = 0);
 
 /// The centreline of the vessel sample in world coordinates, `n` points (tests compare against it).

@@ -27,6 +27,7 @@ struct SurfaceSpec {
   LevelSetOptions level_set;
   double adaptivity = 0;            ///< volume-to-mesh adaptivity, 0 to 1
   const Volume* removed = nullptr;  ///< 0/1 on the same grid: voxels sculpted away (sculpt stage)
+  int removed_smoothing = 0;        ///< extra level-set smoothing passes near the removed voxels
 };
 
 /// What the volume stage made of a SurfaceSpec.
