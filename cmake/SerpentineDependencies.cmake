@@ -23,6 +23,7 @@ target_link_libraries(serpentine_stb INTERFACE "${STB_LIBRARY}")
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
 find_package(ZLIB REQUIRED)
 find_package(CGAL 5.5 REQUIRED COMPONENTS ImageIO)
+include(CGAL_Eigen3_support)  # CGAL::Eigen3_support: the flow's sparse solver
 
 # OpenMesh (deform stage). CONFIG: CGAL's FindOpenMesh module would shadow it otherwise.
 find_package(OpenMesh CONFIG REQUIRED)

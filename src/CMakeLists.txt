@@ -41,8 +41,9 @@ serpentine_target_defaults(serpentine_sculpt)
 
 # Stages still to come link their library already, so the build proves it is found and usable.
 
-add_library(serpentine_skeleton skeleton/library_version.cpp)
-target_link_libraries(serpentine_skeleton PUBLIC serpentine_core PRIVATE CGAL::CGAL)
+add_library(serpentine_skeleton skeleton/library_version.cpp skeleton/mcf.cpp skeleton/path.cpp skeleton/thinning.cpp)
+target_link_libraries(serpentine_skeleton PUBLIC serpentine_curve serpentine_volume_formats
+                      PRIVATE serpentine_exporters CGAL::CGAL CGAL::Eigen3_support)
 serpentine_target_defaults(serpentine_skeleton)
 
 add_library(serpentine_deform deform/library_version.cpp)

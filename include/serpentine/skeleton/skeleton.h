@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// Curve skeletons of a structure (thesis sections 4.1.3–4.1.4): CGAL's mean curvature flow on its
+/// mesh and Lee, Kashyap & Chu's medial-axis thinning of its mask, cross-checked; the branchless
+/// path through a skeleton graph, smoothed by cubic B-spline reverse subdivision. CGAL stays inside
+/// this stage (mcf.cpp).
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "serpentine/core/mesh.h"
+#include "serpentine/curve/frames.h"
+#include "serpentine/curve/nurbs.h"
+#include "serpentine/volume/volume.h"
+
+namespace serpentine {
+
+/// A skeleton as a graph in world coordinates.
+struct SkeletonGraph {
+  std::vector<Vec3> nodes;
+  std::vector<std::pair<int, int>> edges;
+  /// Mean curvature flow: the mesh vertices each node was contracted from (empty for thinning).
+  std::vector<std::vector<int>> correspondence;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Mean curvature flow (CGAL)
+
+/// CGAL::Mean_curvature_flow_skeletonization's parameters; a value left at 0 (or unset) takes
+/// CGAL's default, computed from the mesh where CGAL does so.
+struct McfParams {
+  double max_triangle_angle_deg = 0;      ///< CGAL default 110
+  double min_edge_length = 0;             ///< CGAL default 0.002 × the bounding box's diagonal
+  int max_iterations = 0;                 ///< CGAL default 500
+  double area_variation_factor = 0;       ///< CGAL default 0.0001: convergence when the area changes less
+  double quality_speed_tradeoff = 0;      ///< CGAL default 0.1
+  std::optional<bool> medially_centered;  ///< CGAL default true
+  double medially_centered_speed_tradeoff = 0;  ///< CGAL default 0.2
+  double time_limit_s = 120;  ///< contraction stops here (an InputError: the mesh did not converge)
+};
+
+/// What mesh preparation found and repaired before the flow.
+struct MeshRepair {
+  std::size_t merged_vertices = 0;     ///< duplicate points merged
+  std::size_t removed_faces = 0;       ///< degenerate or duplicate faces dropped
+  std::size_t filled_holes = 0;        ///< small holes (at most `max_hole_edges` edges) closed
+  std::size_t dropped_components = 0;  ///< smaller connected components removed (warned)
+  std::vector<std::string> warnings;
+};
+
+/// The flow's result: the graph, the parameters used and how long it ran.
+struct McfResult {
+  SkeletonGraph graph;  ///< correspondence: vertex indices of `mesh`
+  TriangleMesh mesh;    ///< the mesh as repaired and skeletonized
+  McfParams used;       ///< every parameter as CGAL ran it
+  int iterations = 0;
+  bool converged = false;
+  MeshRepair repair;
+};
+
+/// Reads a triangle mesh (OBJ, PLY, OFF, STL through CGAL; glTF/GLB through our reader).
+/// @throw InputError naming the file
+TriangleMesh read_mesh_file(const std::filesystem::path& path);
+
+/// Skeletonizes a mesh. It must become a closed, 2-manifold, single-component triangle mesh:
+/// duplicate points are merged, degenerate faces removed, holes of at most `max_hole_edges` edges
+/// filled and only the largest component kept (each reported in `repair`); anything else, and a
+/// flow that does not converge within `time_limit_s`, is refused.
+/// @param source named in errors (the mesh file, or the volume it came from)
+/// @throw InputError
+McfResult mcf_skeleton(const TriangleMesh& mesh, const McfParams& params, const std::string& source,
+                       int max_hole_edges = 32);
+
+// ---------------------------------------------------------------------------------------------
+// Voxel thinning
+
+/// Lee, Kashyap & Chu's medial-axis thinning (1994) of a 0/1 mask, resampled first to isotropic
+/// voxels of its smallest spacing (nearest voxel) and padded by one voxel. Six border directions a
+/// pass; a border voxel is deleted when it is not an endpoint, its deletion keeps the Euler
+/// characteristic and it is simple, every condition re-checked against the current image just
+/// before the deletion. The graph joins 26-adjacent skeleton voxels (world coordinates).
+SkeletonGraph thin_mask(const Volume& mask);
+
+/// The thinning on a 0/1 array of `dims` (x fastest), in place: the voxel-level algorithm alone,
+/// for tests and the benchmark. Voxels on the array's border count as having background outside.
+void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& dims);
+
+// ---------------------------------------------------------------------------------------------
+// From a skeleton graph to the curve the deformation uses
+
+/// The branchless path through a skeleton graph.
+struct SkeletonPath {
+  std::vector<Vec3> points;    ///< the longest geodesic path, end to end
+  int branches = 0;            ///< side branches longer than the spur length (0: branchless)
+  int loops = 0;               ///< independent cycles longer than the spur length (cut, reported)
+  std::size_t components = 1;  ///< connected components (the largest is used)
+};
+
+/// The longest geodesic path through the graph's largest component (on its shortest-edge spanning
+/// tree, so a loop is cut where the tree leaves it); spurs shorter than `spur_length` (world
+/// units) are not branches, and cycles no longer than it (the triangles of 26-adjacent voxels) are
+/// not loops.
+SkeletonPath main_path(const SkeletonGraph& graph, double spur_length);
+
+/// Extends both ends of a path along their end tangents, to where the structure's surface ahead is
+/// no nearer than its surface around (the centre of the end's largest inscribed ball: a capsule's
+/// cap centre). A flow skeleton stops short of the ends by most of the radius; thinning stops
+/// within a voxel. @param mesh the structure's closed surface
+void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh);
+
+/// Cubic B-spline subdivision of an open polygon with its end points kept: m points to 2m - 1,
+/// vertex points (1, 6, 1)/8, edge points (1, 1)/2. As a matrix P, (2m - 1) × m.
+Eigen::MatrixXd subdivision_matrix(int coarse);
+/// The reverse (decomposition) filters of `subdivision_matrix(coarse)`: A, m × (2m - 1), the least-
+/// squares inverse (A·P = I), and B, (2m - 1) × (2m - 1), the details it leaves (B·P = 0), so that
+/// fine = P·(A·fine) + B·fine exactly (Samavati & Bartels' construction, with the boundary rows of
+/// the open curve included).
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd> reverse_subdivision_filters(int coarse);
+
+/// The smoothed skeleton curve (thesis section 4.1.3, Figure 4.5): the path resampled by arc length
+/// to k·2^levels + 1 points about `sample_spacing` apart, `levels` reverse subdivisions, and the
+/// cubic B-spline whose control polygon is what remains.
+NurbsCurve smooth_skeleton(const std::vector<Vec3>& path, double sample_spacing, int levels = 3);
+
+/// Symmetric Hausdorff and mean distance between two polylines, both resampled by arc length at
+/// `spacing` (distances to the other polyline's segments).
+struct CurveDistance {
+  double hausdorff = 0, mean = 0;
+};
+CurveDistance compare_polylines(const std::vector<Vec3>& a, const std::vector<Vec3>& b, double spacing);
+
+/// A polyline resampled at equal arc-length steps (`count` >= 2 points, both ends kept).
+std::vector<Vec3> resample_polyline(const std::vector<Vec3>& line, int count);
+
+/// Skeleton graphs as OBJ lines ("v" and "l" records), one object each.
+std::string skeleton_obj(const std::vector<std::pair<std::string, SkeletonGraph>>& graphs);
+
+}  // namespace serpentine

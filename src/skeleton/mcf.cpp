@@ -1,0 +1,233 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Mean curvature flow skeletons (CGAL), and the mesh checks and repairs the flow needs.
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Mean_curvature_flow_skeletonization.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/manifoldness.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/remesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/helpers.h>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+#include <sstream>
+
+#include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
+#include "serpentine/exporters/gltf.h"
+#include "serpentine/skeleton/skeleton.h"
+
+namespace serpentine {
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+bool has_suffix(std::string name, const std::string& suffix) {
+  for (char& c : name) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return name.size() >= suffix.size() &&
+         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// CGAL's readers print their complaints to std::cerr; the error we throw says it once.
+struct QuietCerr {
+  std::ostringstream sink;
+  std::streambuf* old = std::cerr.rdbuf(sink.rdbuf());
+  ~QuietCerr() { std::cerr.rdbuf(old); }
+};
+
+}  // namespace
+
+TriangleMesh read_mesh_file(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(source, "file", "an existing mesh file expected");
+  TriangleMesh out;
+  if (has_suffix(source, ".gltf") || has_suffix(source, ".glb")) {
+    for (const Part& part : read_gltf(path).parts) {
+      const int base = int(out.positions.size());
+      out.positions.insert(out.positions.end(), part.mesh.positions.begin(), part.mesh.positions.end());
+      for (auto t : part.mesh.triangles) out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+    }
+  } else {
+    if (!(has_suffix(source, ".obj") || has_suffix(source, ".off") || has_suffix(source, ".ply") ||
+          has_suffix(source, ".stl")))
+      throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
+    std::vector<Point> points;
+    std::vector<std::vector<std::size_t>> polygons;
+    bool ok = false;
+    {
+      QuietCerr quiet;
+      ok = CGAL::IO::read_polygon_soup(source, points, polygons);
+    }
+    if (!ok) throw InputError(source, "file", "a readable mesh expected (the reader failed)");
+    for (const Point& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
+    for (const auto& poly : polygons) {
+      for (std::size_t v : poly)
+        if (v >= points.size())
+          throw InputError(source, "faces", "vertex indices within the vertex list expected");
+      for (std::size_t i = 1; i + 1 < poly.size(); ++i)  // fan: the soup repair handles the rest
+        out.triangles.push_back({int(poly[0]), int(poly[i]), int(poly[i + 1])});
+    }
+  }
+  if (out.triangles.empty()) throw InputError(source, "faces", "a mesh with triangles expected");
+  return out;
+}
+
+McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const std::string& source,
+                       int max_hole_edges) {
+  McfResult result;
+  MeshRepair& repair = result.repair;
+  // A soup first: merge duplicate points, drop degenerate and duplicate faces, orient.
+  std::vector<Point> points;
+  for (const Vec3& p : input.positions) {
+    if (!p.allFinite()) throw InputError(source, "vertices", "finite vertex coordinates expected");
+    points.emplace_back(p.x(), p.y(), p.z());
+  }
+  std::vector<std::vector<std::size_t>> polygons;
+  for (const auto& t : input.triangles)
+    polygons.push_back({std::size_t(t[0]), std::size_t(t[1]), std::size_t(t[2])});
+  const std::size_t points_before = points.size(), faces_before = polygons.size();
+  PMP::repair_polygon_soup(points, polygons);
+  repair.merged_vertices = points_before - std::min(points_before, points.size());
+  repair.removed_faces = faces_before - std::min(faces_before, polygons.size());
+  if (!PMP::orient_polygon_soup(points, polygons))
+    repair.warnings.push_back("some vertices were duplicated to make the mesh orientable and manifold");
+  Mesh mesh;
+  PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
+  if (!CGAL::is_triangle_mesh(mesh)) PMP::triangulate_faces(mesh);
+  // Keep the largest component.
+  auto component = mesh.add_property_map<Mesh::Face_index, std::size_t>("f:component").first;
+  const std::size_t components_before = PMP::connected_components(mesh, component);
+  if (components_before > 1) {
+    PMP::keep_largest_connected_components(mesh, 1);
+    mesh.remove_property_map(component);
+    mesh.collect_garbage();
+    repair.dropped_components = components_before - 1;
+    repair.warnings.push_back(fmt::format("kept the largest of {} connected components", components_before));
+  }
+  // Small holes are filled; larger ones are refused.
+  std::vector<Mesh::Halfedge_index> borders;
+  PMP::extract_boundary_cycles(mesh, std::back_inserter(borders));
+  for (const auto h : borders) {
+    std::size_t edges = 0;
+    for (auto c : CGAL::halfedges_around_face(h, mesh)) (void)c, ++edges;
+    if (int(edges) > max_hole_edges)
+      throw InputError(
+          source, "mesh",
+          fmt::format("a closed mesh expected: it has a hole of {} edges (at most {} are filled)", edges,
+                      max_hole_edges));
+    std::vector<Mesh::Face_index> patch;
+    PMP::triangulate_hole(mesh, h, std::back_inserter(patch));
+    ++repair.filled_holes;
+  }
+  std::vector<Mesh::Halfedge_index> non_manifold;
+  PMP::non_manifold_vertices(mesh, std::back_inserter(non_manifold));
+  if (!non_manifold.empty())
+    throw InputError(source, "mesh",
+                     fmt::format("a 2-manifold mesh expected: {} vertices are shared by separate sheets",
+                                 non_manifold.size()));
+  if (!CGAL::is_closed(mesh) || !CGAL::is_triangle_mesh(mesh) || mesh.number_of_faces() < 4)
+    throw InputError(source, "mesh", "a closed triangle mesh expected after repair");
+  if (!PMP::is_outward_oriented(mesh)) PMP::reverse_face_orientations(mesh);
+  // The flow needs triangles small against the shape: a coarse mesh (a CAD pipe of two rings of
+  // vertices, edges a tenth of its diagonal long) is remeshed isotropically to edges of 1/60 of its
+  // diagonal first.
+  {
+    const CGAL::Bbox_3 box = PMP::bbox(mesh);
+    const double diagonal =
+        std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                  CGAL::square(box.zmax() - box.zmin()));
+    double longest = 0;
+    for (const auto e : mesh.edges()) longest = std::max(longest, PMP::edge_length(e, mesh));
+    const double target = diagonal / 60;
+    if (longest > diagonal / 10) {
+      PMP::isotropic_remeshing(faces(mesh), target, mesh, CGAL::parameters::number_of_iterations(3));
+      mesh.collect_garbage();
+      repair.warnings.push_back(
+          fmt::format("remeshed to edges of {:.3g} (the longest was {:.3g})", target, longest));
+    }
+  }
+  for (const auto v : mesh.vertices()) {
+    const Point& p = mesh.point(v);
+    result.mesh.positions.emplace_back(p.x(), p.y(), p.z());
+  }
+  for (const auto f : mesh.faces()) {
+    std::array<int, 3> t{};
+    int i = 0;
+    for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+      t[std::size_t(i++)] = int(v.idx());
+    result.mesh.triangles.push_back(t);
+  }
+
+  Skeletonization mcs(mesh);
+  if (params.max_triangle_angle_deg > 0)
+    mcs.set_max_triangle_angle(params.max_triangle_angle_deg * CGAL_PI / 180);
+  if (params.min_edge_length > 0) mcs.set_min_edge_length(params.min_edge_length);
+  if (params.max_iterations > 0) mcs.set_max_iterations(std::size_t(params.max_iterations));
+  if (params.area_variation_factor > 0) mcs.set_area_variation_factor(params.area_variation_factor);
+  if (params.quality_speed_tradeoff > 0) mcs.set_quality_speed_tradeoff(params.quality_speed_tradeoff);
+  if (params.medially_centered) mcs.set_is_medially_centered(*params.medially_centered);
+  if (params.medially_centered_speed_tradeoff > 0)
+    mcs.set_medially_centered_speed_tradeoff(params.medially_centered_speed_tradeoff);
+  McfParams& used = result.used;
+  used.max_triangle_angle_deg = mcs.max_triangle_angle() * 180 / CGAL_PI;
+  used.min_edge_length = mcs.min_edge_length();
+  used.max_iterations = int(mcs.max_iterations());
+  used.area_variation_factor = mcs.area_variation_factor();
+  used.quality_speed_tradeoff = mcs.quality_speed_tradeoff();
+  used.medially_centered = mcs.is_medially_centered();
+  used.medially_centered_speed_tradeoff = mcs.medially_centered_speed_tradeoff();
+  used.time_limit_s = params.time_limit_s;
+
+  // contract_until_convergence, with the time bounded as well as the iterations.
+  const double original_area = PMP::area(mesh);
+  const auto start = std::chrono::steady_clock::now();
+  double last_area = 0;
+  for (result.iterations = 0; result.iterations < used.max_iterations;) {
+    mcs.contract();
+    ++result.iterations;
+    const double area = PMP::area(mcs.meso_skeleton());
+    if (std::abs(last_area - area) / original_area < used.area_variation_factor) {
+      result.converged = true;
+      break;
+    }
+    last_area = area;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (elapsed > params.time_limit_s)
+      throw InputError(
+          source, "mesh",
+          fmt::format("a mesh the flow contracts within {} s expected (stopped after {} iterations)",
+                      params.time_limit_s, result.iterations));
+  }
+  Skeletonization::Skeleton skeleton;
+  mcs.convert_to_skeleton(skeleton);
+  // Correspondence: vertex indices of the repaired mesh (result.mesh).
+  SkeletonGraph& g = result.graph;
+  for (const auto v : CGAL::make_range(vertices(skeleton))) {
+    const Point& p = skeleton[v].point;
+    g.nodes.emplace_back(p.x(), p.y(), p.z());
+    std::vector<int> from;
+    for (const auto mv : skeleton[v].vertices) from.push_back(int(mv.idx()));
+    g.correspondence.push_back(std::move(from));
+  }
+  for (const auto e : CGAL::make_range(edges(skeleton)))
+    g.edges.emplace_back(int(boost::source(e, skeleton)), int(boost::target(e, skeleton)));
+  if (g.nodes.empty()) throw InputError(source, "mesh", "a mesh whose skeleton is not empty expected");
+  return result;
+}
+
+}  // namespace serpentine

@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Medial-axis thinning after Lee, Kashyap & Chu (1994).
+//
+// The Euler test is derived here rather than read from Lee's table: a voxel is a closed unit cube,
+// and by inclusion–exclusion χ(X) = χ(X \ p) + χ(p) − χ(p ∩ (X \ p)), so deleting p keeps the Euler
+// characteristic exactly when the part of p's boundary it shares with the remaining foreground (the
+// faces, edges and corners of p that some foreground neighbour's cube contains) has χ = 1.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "serpentine/skeleton/skeleton.h"
+
+namespace serpentine {
+namespace {
+
+// The 3×3×3 neighbourhood as 27 bits, index (dx+1) + 3(dy+1) + 9(dz+1); the centre is bit 13.
+using Cube = std::array<unsigned char, 27>;
+constexpr int at(int dx, int dy, int dz) { return (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1); }
+
+// χ of the subcomplex of the centre cube's boundary covered by foreground neighbours' cubes. A
+// boundary cell is given by a sign per axis: 0 where the cell spans the cube (−½ to ½) and ±1
+// where it lies on that side (at ±½); its dimension is the number of zeros. A neighbour at offset d
+// contains the cell when, along each axis, d is 0 (spanning axes) or 0 or the sign (fixed axes).
+int shared_boundary_euler(const Cube& n) {
+  int chi = 0;
+  for (int sx = -1; sx <= 1; ++sx)
+    for (int sy = -1; sy <= 1; ++sy)
+      for (int sz = -1; sz <= 1; ++sz) {
+        if (sx == 0 && sy == 0 && sz == 0) continue;  // the cube's interior is not on its boundary
+        bool covered = false;
+        for (int dx : {0, sx})
+          for (int dy : {0, sy})
+            for (int dz : {0, sz})
+              if ((dx != 0 || dy != 0 || dz != 0) && n[at(dx, dy, dz)]) covered = true;
+        if (!covered) continue;
+        const int dim = (sx == 0) + (sy == 0) + (sz == 0);
+        chi += dim % 2 == 0 ? 1 : -1;
+      }
+  return chi;
+}
+
+bool euler_invariant(const Cube& n) { return shared_boundary_euler(n) == 1; }
+
+// One 26-connected component among the 26 neighbours (the centre excluded).
+bool one_neighbour_component(const Cube& n) {
+  std::array<unsigned char, 27> seen{};
+  int components = 0;
+  for (int start = 0; start < 27; ++start) {
+    if (start == 13 || !n[start] || seen[start]) continue;
+    if (++components > 1) return false;
+    int stack[27], top = 0;
+    stack[top++] = start;
+    seen[start] = 1;
+    while (top > 0) {
+      const int c = stack[--top];
+      const int cx = c % 3, cy = c / 3 % 3, cz = c / 9;
+      for (int z = std::max(0, cz - 1); z <= std::min(2, cz + 1); ++z)
+        for (int y = std::max(0, cy - 1); y <= std::min(2, cy + 1); ++y)
+          for (int x = std::max(0, cx - 1); x <= std::min(2, cx + 1); ++x) {
+            const int m = x + 3 * y + 9 * z;
+            if (m == 13 || !n[m] || seen[m]) continue;
+            seen[m] = 1;
+            stack[top++] = m;
+          }
+    }
+  }
+  return components == 1;
+}
+
+int neighbour_count(const Cube& n) {
+  int count = 0;
+  for (int m = 0; m < 27; ++m) count += m != 13 && n[m];
+  return count;
+}
+
+// Deletable: not an endpoint (one neighbour), Euler invariant, simple.
+bool deletable(const Cube& n) {
+  return neighbour_count(n) != 1 && euler_invariant(n) && one_neighbour_component(n);
+}
+
+}  // namespace
+
+void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& dims) {
+  // Padded by one voxel of background, so every voxel has 26 neighbours.
+  const int nx = dims[0] + 2, ny = dims[1] + 2, nz = dims[2] + 2;
+  const std::ptrdiff_t sx = 1, sy = nx, sz = std::ptrdiff_t(nx) * ny;
+  std::vector<unsigned char> img(std::size_t(nx) * ny * nz, 0);
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+        img[std::size_t(i + 1) + std::size_t(j + 1) * sy + std::size_t(k + 1) * sz] =
+            voxels[std::size_t(i) + std::size_t(j) * dims[0] + std::size_t(k) * dims[0] * dims[1]] != 0;
+  std::ptrdiff_t offsets[27];
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) offsets[at(dx, dy, dz)] = dx * sx + dy * sy + dz * sz;
+  auto cube = [&](std::ptrdiff_t p) {
+    Cube n;
+    for (int m = 0; m < 27; ++m) n[m] = img[std::size_t(p + offsets[m])];
+    return n;
+  };
+  // The six border directions: the face neighbour that must be background.
+  const std::ptrdiff_t borders[6] = {-sy, sy, sx, -sx, sz, -sz};
+  std::vector<unsigned char> parity(img.size());
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        parity[std::size_t(i + j * sy + k * sz)] = (i & 1) | (j & 1) << 1 | (k & 1) << 2;
+  std::vector<std::ptrdiff_t> foreground, borderline, candidates;
+  for (std::size_t p = 0; p < img.size(); ++p)
+    if (img[p]) foreground.push_back(std::ptrdiff_t(p));
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const std::ptrdiff_t border : borders) {
+      // The border points of this direction, as the image is when the direction starts.
+      borderline.clear();
+      for (const std::ptrdiff_t p : foreground)
+        if (img[std::size_t(p)] && !img[std::size_t(p + border)]) borderline.push_back(p);
+      // Eight subfields by the parity of (i, j, k), one after the other, as Lee et al. do: no two
+      // voxels of a subfield are neighbours, so deleting one cannot make its subfield's others
+      // deletable. Deleting a whole border in one sweep instead lets each deletion expose the next,
+      // and a bar two voxels thick is eaten from its end.
+      for (int subfield = 0; subfield < 8; ++subfield) {
+        candidates.clear();
+        for (const std::ptrdiff_t p : borderline)
+          if (parity[std::size_t(p)] == subfield && deletable(cube(p))) candidates.push_back(p);
+        // Sequential re-check of every condition against the current image, before each deletion:
+        // re-checking simplicity alone deletes whole thick bars and cubes (scikit-image 3757, 6513).
+        for (const std::ptrdiff_t p : candidates)
+          if (deletable(cube(p))) {
+            img[std::size_t(p)] = 0;
+            changed = true;
+          }
+      }
+    }
+    foreground.erase(std::remove_if(foreground.begin(), foreground.end(),
+                                    [&](std::ptrdiff_t p) { return !img[std::size_t(p)]; }),
+                     foreground.end());
+  }
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+        voxels[std::size_t(i) + std::size_t(j) * dims[0] + std::size_t(k) * dims[0] * dims[1]] =
+            img[std::size_t(i + 1) + std::size_t(j + 1) * sy + std::size_t(k + 1) * sz];
+}
+
+SkeletonGraph thin_mask(const Volume& mask) {
+  // Isotropic voxels of the smallest spacing, nearest voxel, in the mask's own frame.
+  const VolumeGeometry& g = mask.geometry;
+  const double h = g.spacing.minCoeff();
+  std::array<int, 3> dims{};
+  for (int a = 0; a < 3; ++a) dims[a] = std::max(1, int(std::lround((g.dims[a] - 1) * g.spacing[a] / h)) + 1);
+  VolumeGeometry iso = g;
+  iso.dims = dims;
+  iso.spacing = Vec3(h, h, h);
+  std::vector<unsigned char> voxels(std::size_t{1} * std::size_t(dims[0]) * std::size_t(dims[1]) *
+                                    std::size_t(dims[2]));
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i) {
+        const Vec3 src = g.world_to_index(iso.index_to_world(Vec3(i, j, k)));
+        const int a = int(std::lround(src.x())), b = int(std::lround(src.y())), c = int(std::lround(src.z()));
+        const bool inside = a >= 0 && b >= 0 && c >= 0 && a < g.dims[0] && b < g.dims[1] && c < g.dims[2];
+        voxels[std::size_t(i) + std::size_t(j) * dims[0] + std::size_t(k) * dims[0] * dims[1]] =
+            inside && mask.at(a, b, c) != 0;
+      }
+  thin_voxels(voxels, dims);
+  SkeletonGraph graph;
+  std::vector<int> node(voxels.size(), -1);
+  auto index = [&](int i, int j, int k) {
+    return std::size_t(i) + std::size_t(j) * dims[0] + std::size_t(k) * dims[0] * dims[1];
+  };
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+        if (voxels[index(i, j, k)]) {
+          node[index(i, j, k)] = int(graph.nodes.size());
+          graph.nodes.push_back(iso.index_to_world(Vec3(i, j, k)));
+        }
+  // 26-adjacency, each pair once (the 13 forward offsets).
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i) {
+        const int a = node[index(i, j, k)];
+        if (a < 0) continue;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (dz * 9 + dy * 3 + dx <= 0) continue;
+              const int x = i + dx, y = j + dy, z = k + dz;
+              if (x < 0 || y < 0 || z < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2]) continue;
+              if (const int b = node[index(x, y, z)]; b >= 0) graph.edges.emplace_back(a, b);
+            }
+      }
+  return graph;
+}
+
+}  // namespace serpentine

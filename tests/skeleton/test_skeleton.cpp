@@ -1,0 +1,307 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Skeletons against known centrelines, topological regressions of the thinning, the reverse
+// subdivision filters' identities, mesh repair, and the real meshes of CGAL's demo data.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+#include "serpentine/core/error.h"
+#include "serpentine/skeleton/skeleton.h"
+#include "serpentine/volume/level_set.h"
+
+namespace serpentine {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 3D arc (a piece of a helix) in world mm.
+std::vector<Vec3> helix(double scale, int n = 200) {
+  std::vector<Vec3> p;
+  for (int i = 0; i < n; ++i) {
+    const double t = 2.2 * i / (n - 1);
+    p.emplace_back(scale * (10 + 6 * std::cos(t)), scale * (10 + 6 * std::sin(t)), scale * (4 + 3.5 * t));
+  }
+  return p;
+}
+
+double distance_to(const Vec3& q, const std::vector<Vec3>& line) {
+  double best = 1e300;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+    const Vec3 d = line[i + 1] - line[i];
+    const double t = std::clamp((q - line[i]).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (q - line[i] - t * d).norm());
+  }
+  return best;
+}
+
+// Every voxel within `radius` of the curve: a capsule-ended tube, whose medial axis is the curve.
+Volume voxelize(const std::vector<Vec3>& curve, double radius, double spacing) {
+  Vec3 lo = curve[0], hi = curve[0];
+  for (const Vec3& p : curve) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  lo -= Vec3::Constant(radius + 3 * spacing);
+  hi += Vec3::Constant(radius + 3 * spacing);
+  Volume v;
+  v.geometry.spacing = Vec3::Constant(spacing);
+  v.geometry.origin = lo;
+  for (int a = 0; a < 3; ++a) v.geometry.dims[a] = int(std::ceil((hi[a] - lo[a]) / spacing)) + 1;
+  v.type = ScalarType::u8;
+  v.values.assign(v.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < v.geometry.dims[2]; ++k)
+    for (int j = 0; j < v.geometry.dims[1]; ++j)
+      for (int i = 0; i < v.geometry.dims[0]; ++i)
+        v.values[v.index(i, j, k)] = distance_to(v.geometry.index_to_world(Vec3(i, j, k)), curve) <= radius;
+  return v;
+}
+
+// Within 1.5 voxels of the centreline away from the ends (more than a radius in), and within 2.5
+// voxels overall: both skeletons stop short of a rounded end, and extend_path_ends brings them back
+// to within about a voxel and a half of the cap's centre, not closer.
+void expect_on_centreline(const std::vector<Vec3>& skeleton, const std::vector<Vec3>& truth, double radius,
+                          double spacing, const char* what) {
+  std::vector<Vec3> inner;
+  double run = 0;
+  double total = 0;
+  for (std::size_t i = 1; i < truth.size(); ++i) total += (truth[i] - truth[i - 1]).norm();
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (i > 0) run += (truth[i] - truth[i - 1]).norm();
+    if (run > radius && run < total - radius) inner.push_back(truth[i]);
+  }
+  double interior = 0;
+  for (const Vec3& q : resample_polyline(inner, 200)) interior = std::max(interior, distance_to(q, skeleton));
+  for (const Vec3& q : resample_polyline(skeleton, 400))
+    if (distance_to(q, inner) <= distance_to(q, truth) + 1e-9)
+      interior = std::max(interior, distance_to(q, truth));
+  EXPECT_LT(interior / spacing, 1.5) << what << " off the centreline inside, spacing " << spacing
+                                     << ", radius " << radius;
+  EXPECT_LT(compare_polylines(skeleton, truth, 0.25 * spacing).hausdorff / spacing, 2.5)
+      << what << " off the centreline at the ends, spacing " << spacing << ", radius " << radius;
+}
+
+TEST(Skeleton, BothSkeletonsOfATubeLieOnItsCentreline) {
+  for (const double spacing : {1.0, 0.6})
+    for (const double radius_voxels : {2.5, 4.0}) {
+      const double radius = radius_voxels * spacing;
+      const std::vector<Vec3> truth = helix(spacing * 1.5);
+      const Volume mask = voxelize(truth, radius, spacing);
+      const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask));
+      SkeletonPath thin = main_path(thin_mask(mask), 2 * radius);
+      extend_path_ends(thin.points, mesh);
+      EXPECT_EQ(thin.branches, 0);
+      EXPECT_EQ(thin.loops, 0);
+      expect_on_centreline(thin.points, truth, radius, spacing, "thinning");
+      const McfResult mcf = mcf_skeleton(mesh, {}, "tube");
+      EXPECT_TRUE(mcf.converged);
+      SkeletonPath flow = main_path(mcf.graph, 2 * radius);
+      extend_path_ends(flow.points, mcf.mesh);
+      EXPECT_EQ(flow.branches, 0);
+      expect_on_centreline(flow.points, truth, radius, spacing, "flow");
+      // The smoothed curve stays on the centreline too.
+      const NurbsCurve smooth = smooth_skeleton(thin.points, spacing);
+      std::vector<Vec3> sampled;
+      for (int i = 0; i <= 100; ++i)
+        sampled.push_back(smooth.point(smooth.u_min() + (smooth.u_max() - smooth.u_min()) * i / 100));
+      expect_on_centreline(sampled, truth, radius, spacing, "smoothed thinning");
+    }
+}
+
+std::vector<unsigned char> box_voxels(const std::array<int, 3>& dims, const std::array<int, 3>& lo,
+                                      const std::array<int, 3>& hi) {
+  std::vector<unsigned char> v(
+      std::size_t{1} * std::size_t(dims[0]) * std::size_t(dims[1]) * std::size_t(dims[2]), 0);
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i) v[std::size_t(i + dims[0] * (j + dims[1] * k))] = 1;
+  return v;
+}
+
+std::size_t count(const std::vector<unsigned char>& v) {
+  return std::size_t(std::count(v.begin(), v.end(), 1));
+}
+
+// scikit-image issues 3757 and 6513: a thick bar and a solid cube must not vanish.
+TEST(Thinning, ThickBarAndCubeKeepASkeleton) {
+  std::vector<unsigned char> bar = box_voxels({4, 4, 20}, {0, 0, 0}, {3, 3, 19});
+  thin_voxels(bar, {4, 4, 20});
+  EXPECT_GE(count(bar), 10u) << "the 4x4x20 bar keeps a line along its length";
+  std::vector<unsigned char> cube = box_voxels({12, 12, 12}, {1, 1, 1}, {10, 10, 10});
+  thin_voxels(cube, {12, 12, 12});
+  EXPECT_GE(count(cube), 1u);
+  // A single voxel and a one-voxel line are already thin.
+  std::vector<unsigned char> line = box_voxels({3, 3, 9}, {1, 1, 1}, {1, 1, 7});
+  thin_voxels(line, {3, 3, 9});
+  EXPECT_EQ(count(line), 7u);
+}
+
+TEST(Thinning, TorusKeepsItsLoopAndAYIsBranched) {
+  Volume torus;
+  torus.geometry.dims = {40, 40, 16};
+  torus.type = ScalarType::u8;
+  torus.values.assign(torus.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i) {
+        const double ring = std::hypot(i - 19.5, j - 19.5) - 13;
+        torus.values[torus.index(i, j, k)] = std::hypot(ring, k - 7.5) <= 4;
+      }
+  const SkeletonGraph g = thin_mask(torus);
+  const SkeletonPath p = main_path(g, 6);
+  EXPECT_EQ(p.loops, 1) << "the torus's skeleton is a ring: one loop, cut";
+  EXPECT_EQ(p.branches, 0);
+  // The cut ring is most of the circumference 2·pi·13.
+  double length = 0;
+  for (std::size_t i = 1; i < p.points.size(); ++i) length += (p.points[i] - p.points[i - 1]).norm();
+  EXPECT_GT(length, 0.85 * 2 * 3.14159 * 13);
+
+  const Vec3 centre(20, 20, 10);
+  const std::vector<std::vector<Vec3>> arms{
+      {centre, Vec3(20, 2, 10)}, {centre, Vec3(36, 30, 10)}, {centre, Vec3(4, 30, 10)}};
+  Volume y;
+  y.geometry.dims = {40, 40, 20};
+  y.type = ScalarType::u8;
+  y.values.assign(y.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i)
+        for (const auto& arm : arms)
+          if (distance_to(Vec3(i, j, k), arm) <= 3) y.values[y.index(i, j, k)] = 1;
+  const SkeletonPath py = main_path(thin_mask(y), 6);
+  EXPECT_EQ(py.branches, 1) << "a Y: the main path through two arms, the third a branch";
+  EXPECT_EQ(py.loops, 0);
+}
+
+TEST(ReverseSubdivision, FiltersInvertSubdivisionAndKeepItsDetailsApart) {
+  for (const int m : {4, 5, 9, 17}) {
+    const Eigen::MatrixXd p = subdivision_matrix(m);
+    const auto [a, b] = reverse_subdivision_filters(m);
+    EXPECT_LT((a * p - Eigen::MatrixXd::Identity(m, m)).cwiseAbs().maxCoeff(), 1e-12) << m;
+    EXPECT_LT((b * p).cwiseAbs().maxCoeff(), 1e-12) << m;
+    // Rows of P sum to one (subdivision is affine), so A's rows do too.
+    EXPECT_LT((a.rowwise().sum() - Eigen::VectorXd::Ones(m)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(ReverseSubdivision, SmoothingAJaggedCurveBringsItCloserToTheTrueOne) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  const std::vector<Vec3> truth = helix(2.0, 400);
+  std::vector<Vec3> jagged;
+  for (const Vec3& p : resample_polyline(truth, 120))  // voxel-like steps: rounded to the grid
+    jagged.emplace_back(std::round(p.x() + jitter(rng)), std::round(p.y() + jitter(rng)),
+                        std::round(p.z() + jitter(rng)));
+  const NurbsCurve smooth = smooth_skeleton(jagged, 1.0, 3);
+  std::vector<Vec3> sampled;
+  for (int i = 0; i <= 300; ++i)
+    sampled.push_back(smooth.point(smooth.u_min() + (smooth.u_max() - smooth.u_min()) * i / 300));
+  const double before = compare_polylines(jagged, truth, 0.2).mean,
+               after = compare_polylines(sampled, truth, 0.2).mean;
+  EXPECT_LT(after, 0.6 * before) << before << " -> " << after;
+}
+
+TEST(CompareCurves, ParallelLinesAreTheirOffsetApart) {
+  const std::vector<Vec3> a{Vec3(0, 0, 0), Vec3(10, 0, 0)}, b{Vec3(0, 2, 0), Vec3(10, 2, 0)};
+  const CurveDistance d = compare_polylines(a, b, 0.1);
+  EXPECT_NEAR(d.hausdorff, 2, 1e-9);
+  EXPECT_NEAR(d.mean, 2, 1e-9);
+  // A longer line: the overhang is the Hausdorff distance.
+  const CurveDistance e = compare_polylines(a, {Vec3(0, 0, 0), Vec3(13, 0, 0)}, 0.1);
+  EXPECT_NEAR(e.hausdorff, 3, 1e-9);
+}
+
+TriangleMesh cube_soup(double size, const Vec3& at) {
+  // Twelve triangles, each with its own three vertices (a soup, as STL gives it).
+  TriangleMesh m;
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  auto corner = [&](int c) -> Vec3 {
+    return at + size * Vec3(double(c & 1), double((c >> 1) & 1), double((c >> 2) & 1));
+  };
+  for (const auto& q : quads)
+    for (const auto& t : {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
+      const int base = int(m.positions.size());
+      for (int c : t) m.positions.push_back(corner(c));
+      m.triangles.push_back({base, base + 1, base + 2});
+    }
+  return m;
+}
+
+TEST(MeshRepair, SoupsAreMergedSmallComponentsDroppedAndOpenMeshesRefused) {
+  const TriangleMesh tube = mesh_level_set(level_set_from_mask(voxelize(helix(1.0), 2.5, 1.0)));
+  // A soup of the tube plus a far-away little cube.
+  TriangleMesh soup;
+  for (const auto& t : tube.triangles) {
+    const int base = int(soup.positions.size());
+    for (int v : t) soup.positions.push_back(tube.positions[std::size_t(v)]);
+    soup.triangles.push_back({base, base + 1, base + 2});
+  }
+  const TriangleMesh cube = cube_soup(1.0, Vec3(100, 100, 100));
+  const int base = int(soup.positions.size());
+  soup.positions.insert(soup.positions.end(), cube.positions.begin(), cube.positions.end());
+  for (auto t : cube.triangles) soup.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  const McfResult r = mcf_skeleton(soup, {}, "soup.stl");
+  EXPECT_GT(r.repair.merged_vertices, tube.positions.size());
+  EXPECT_EQ(r.repair.dropped_components, 1u);
+  EXPECT_FALSE(r.repair.warnings.empty());
+  // The soup merged back to the tube's vertices (a few more where orienting split a pinched vertex).
+  EXPECT_GE(r.mesh.positions.size(), tube.positions.size());
+  EXPECT_LE(r.mesh.positions.size(), tube.positions.size() * 101 / 100);
+  EXPECT_GT(r.graph.nodes.size(), 5u);
+  // Every mesh vertex belongs to exactly one skeleton node.
+  std::vector<int> owner(r.mesh.positions.size(), 0);
+  for (const auto& c : r.graph.correspondence)
+    for (int v : c) ++owner[std::size_t(v)];
+  EXPECT_EQ(std::count(owner.begin(), owner.end(), 1), std::ptrdiff_t(owner.size()));
+
+  // A small hole is filled; a large one is refused, naming the file.
+  TriangleMesh holed = tube;
+  holed.triangles.erase(holed.triangles.begin());
+  EXPECT_EQ(mcf_skeleton(holed, {}, "holed.obj").repair.filled_holes, 1u);
+  TriangleMesh open = tube;
+  open.triangles.resize(open.triangles.size() / 2);
+  try {
+    mcf_skeleton(open, {}, "open.obj");
+    ADD_FAILURE() << "an open mesh was skeletonized";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("open.obj"), std::string::npos) << e.what();
+  }
+  TriangleMesh bad = tube;
+  bad.positions[0].x() = std::nan("");
+  EXPECT_THROW(mcf_skeleton(bad, {}, "nan.obj"), InputError);
+}
+
+// CGAL's own demo meshes (libcgal-demo): skeletonized without crashing, a graph spanning the shape.
+TEST(Skeleton, CgalDemoMeshes) {
+  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+  if (!fs::exists(archive)) GTEST_SKIP() << "libcgal-demo is not installed";
+  const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_meshes";
+  fs::create_directories(dir);
+  const std::string cmd = "tar -xzf " + archive.string() + " -C " + dir.string() +
+                          " data/meshes/elephant.off data/meshes/cactus.off data/meshes/pipe.off";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  for (const char* name : {"elephant", "cactus", "pipe"}) {
+    const TriangleMesh mesh = read_mesh_file(dir / "data/meshes" / (std::string(name) + ".off"));
+    const McfResult r = mcf_skeleton(mesh, {}, name);
+    Vec3 lo = mesh.positions[0], hi = lo;
+    for (const Vec3& p : mesh.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const SkeletonPath p = main_path(r.graph, 0.05 * (hi - lo).norm());
+    double length = 0;
+    for (std::size_t i = 1; i < p.points.size(); ++i) length += (p.points[i] - p.points[i - 1]).norm();
+    EXPECT_GT(length, 0.3 * (hi - lo).norm()) << name;
+    EXPECT_GT(r.graph.nodes.size(), 10u) << name;
+    for (const Vec3& q : r.graph.nodes) {
+      EXPECT_TRUE((q.array() >= lo.array() - 1e-6).all() && (q.array() <= hi.array() + 1e-6).all()) << name;
+    }
+    if (std::string(name) == "pipe") {
+      EXPECT_EQ(p.loops, 1) << "the pipe is a hollow tube: its skeleton is a ring around the bore";
+    } else {
+      EXPECT_GT(p.branches, 0) << name << " has limbs";
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace serpentine
