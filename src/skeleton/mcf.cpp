@@ -36,12 +36,6 @@ using Mesh = CGAL::Surface_mesh<Point>;
 using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
-bool has_suffix(std::string name, const std::string& suffix) {
-  for (char& c : name) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return name.size() >= suffix.size() &&
-         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 // CGAL's readers print their complaints to std::cerr; the error we throw says it once.
 struct QuietCerr {
   std::ostringstream sink;

@@ -189,6 +189,10 @@ std::pair<double, double> surface_distances(const TriangleMesh& mesh, const Vec3
 
 }  // namespace
 
+double surface_distance(const TriangleMesh& mesh, const Vec3& p) {
+  return surface_distances(mesh, p, Vec3(1, 0, 0)).first;
+}
+
 void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
   if (path.size() < 2 || mesh.triangles.empty()) return;
   for (int end = 0; end < 2; ++end) {

@@ -16,7 +16,6 @@
 #include "serpentine/volume/volume_io.h"
 
 namespace serpentine {
-namespace detail {
 
 bool has_suffix(const std::filesystem::path& path, const char* suffix) {
   std::string name = path.filename().string();
@@ -24,6 +23,8 @@ bool has_suffix(const std::filesystem::path& path, const char* suffix) {
   const std::size_t n = std::strlen(suffix);
   return name.size() >= n && name.compare(name.size() - n, n, suffix) == 0;
 }
+
+namespace detail {
 
 std::size_t scalar_size(ScalarType type) {
   switch (type) {

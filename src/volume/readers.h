@@ -28,9 +28,6 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
     const Volume& volume, const std::filesystem::path& dir);
 std::string encode_vdb_volume(const Volume& volume, const std::string& name);
 
-/// Whether `path`'s file name ends with `suffix` (".nii.gz"), ignoring case.
-bool has_suffix(const std::filesystem::path& path, const char* suffix);
-
 /// Bytes per voxel of a stored type.
 std::size_t scalar_size(ScalarType type);
 

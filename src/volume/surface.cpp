@@ -86,6 +86,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   }
   out.grid = mask.geometry;
   for (float v : mask.values) out.mask_voxels += v != 0;
+  if (spec.keep_mask) out.mask = mask;
 
   // An iso-surface of intensities without a box keeps sub-voxel accuracy by meshing the intensities
   // themselves; masks (labels, ranges, boxes) mesh the 0.5 level of the mask.

@@ -42,9 +42,7 @@ LabelTable read_label_table(const std::filesystem::path& path) {
 
 // ---- dispatch ----
 
-namespace {
-using detail::has_suffix;
-}  // namespace
+namespace {}  // namespace
 
 Volume read_volume(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path)) return detail::read_dicom_series(path);

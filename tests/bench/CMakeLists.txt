@@ -16,3 +16,7 @@ serpentine_target_defaults(bench_volume)
 add_executable(bench_sculpt bench_sculpt.cpp)
 target_link_libraries(bench_sculpt PRIVATE serpentine_sculpt benchmark::benchmark)
 serpentine_target_defaults(bench_sculpt)
+
+add_executable(bench_skeleton bench_skeleton.cpp)
+target_link_libraries(bench_skeleton PRIVATE serpentine_skeleton serpentine_volume benchmark::benchmark)
+serpentine_target_defaults(bench_skeleton)

@@ -408,6 +408,42 @@ TEST_F(Cli, SavedSculptReloadsAndStrokesContinueFromIt) {
   EXPECT_NEAR(removed_voxels(rest, "rest"), all, all * 0.001);
 }
 
+// The skeleton stage on the bent vessel: both skeletons agree, the structure is branchless, the
+// smoothed curve runs end to end through the vessel, every file is there; bad input is one line.
+TEST_F(Cli, SkeletonOfTheVesselSample) {
+  const std::string labels = std::string(SERPENTINE_SAMPLES_DIR) + "/volumes/vessel_labels.nrrd";
+  const Result r = run("-q skeleton " + labels + " --labels 2 --spp 1 -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"skeleton_mcf.obj", "skeleton_thinning.obj", "skeleton.obj", "skeleton.glb",
+                        "skeleton.png", "report.json"})
+    EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
+  EXPECT_EQ(report["used"], "thinning");
+  EXPECT_EQ(report["branches"], 0);
+  EXPECT_EQ(report["loops"], 0);
+  EXPECT_LT(report["agreement"]["hausdorff_voxels"].get<double>(), 2.5);
+  EXPECT_LT(report["agreement"]["mean_voxels"].get<double>(), 1.0);
+  EXPECT_TRUE(report["mcf"]["converged"].get<bool>());
+  // The vessel runs from near z = 0 to near the top of its 47 mm block: so does the curve.
+  const double z0 = report["curve"]["start"][2], z1 = report["curve"]["end"][2];
+  EXPECT_GT(std::abs(z1 - z0), 30.0);
+  // OBJ lines: "l" records, and as many "v" as the graph has nodes.
+  const std::string obj = slurp(dir_ / "skeleton.obj");
+  EXPECT_NE(obj.find("\nl 1 2\n"), std::string::npos);
+
+  const Result mesh_labels = run("-q skeleton " + labels + ".obj --labels 2 -o " + (dir_ / "x").string());
+  EXPECT_EQ(mesh_labels.code, 2);
+  const Result no_labels = run("-q skeleton " + labels + " -o " + (dir_ / "y").string());
+  EXPECT_EQ(no_labels.code, 2);
+  EXPECT_NE(no_labels.err.find("--labels"), std::string::npos) << no_labels.err;
+  EXPECT_FALSE(fs::exists(dir_ / "y"));
+  std::ofstream(dir_ / "broken.off") << "OFF\n3 1 0\n0 0 0\n1 0 0\n";
+  const Result broken = run("-q skeleton " + (dir_ / "broken.off").string() + " -o " + (dir_ / "z").string());
+  EXPECT_EQ(broken.code, 2);
+  EXPECT_NE(broken.err.find("broken.off"), std::string::npos) << broken.err;
+  EXPECT_EQ(std::count(broken.err.begin(), broken.err.end(), '\n'), 1) << broken.err;
+}
+
 TEST_F(Cli, SculptDrillsTheMriHeadWithoutTouchingTheProtectedBrain) {
   const Result r = run(std::string("-q sculpt ") + SERPENTINE_SAMPLES_DIR + "/mri_head_drill.json -o " +
                        dir_.string() + " --spp 1");

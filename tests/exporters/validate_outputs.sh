@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every glTF/GLB the program writes passes the Khronos glTF validator with 0 errors and 0 warnings:
 # the demo, a plain-tube scene through `run`, `tube` straight to .gltf and .glb, a scene with a
-# volume structure and translucent context, and `volume mesh` to .gltf and .glb.
+# volume structure and translucent context, `volume mesh` to .gltf and .glb, and `skeleton`'s lines
+# over the mesh.
 # Usage: validate_outputs.sh SERPENTINE_BINARY WORK_DIR
 set -euo pipefail
 bin="$1"
@@ -21,6 +22,7 @@ mkdir -p "$work"
 "$bin" -q run "$samples/vessel_in_tissue.json" -o "$work/volume_run"
 "$bin" -q volume mesh "$samples/volumes/coax_labels.nrrd" --labels 2 -o "$work/volume/coax.gltf"
 "$bin" -q volume mesh "$samples/volumes/vessel.nrrd" --iso 200 --level 1 -o "$work/volume/vessel.glb"
+"$bin" -q skeleton "$samples/volumes/vessel_labels.nrrd" --labels 2 --spp 1 -o "$work/skeleton"
 mapfile -t files < <(find "$work" -name '*.gltf' -o -name '*.glb' | sort)
 echo "validating ${#files[@]} files"
 node "$here/validate_gltf.mjs" "${files[@]}"

@@ -114,6 +114,10 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length);
 /// within a voxel. @param mesh the structure's closed surface
 void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh);
 
+/// The distance from `p` to the nearest point of a mesh (brute force over its triangles): at a
+/// skeleton point, the radius of the structure's largest inscribed ball there.
+double surface_distance(const TriangleMesh& mesh, const Vec3& p);
+
 /// Cubic B-spline subdivision of an open polygon with its end points kept: m points to 2m - 1,
 /// vertex points (1, 6, 1)/8, edge points (1, 1)/2. As a matrix P, (2m - 1) × m.
 Eigen::MatrixXd subdivision_matrix(int coarse);

@@ -28,6 +28,7 @@ struct SurfaceSpec {
   double adaptivity = 0;            ///< volume-to-mesh adaptivity, 0 to 1
   const Volume* removed = nullptr;  ///< 0/1 on the same grid: voxels sculpted away (sculpt stage)
   int removed_smoothing = 0;        ///< extra level-set smoothing passes near the removed voxels
+  bool keep_mask = false;           ///< keep the level-0 mask in Surface::mask (the skeleton stage thins it)
 };
 
 /// What the volume stage made of a SurfaceSpec.
@@ -38,6 +39,7 @@ struct Surface {
   LabelTable table;             ///< the spec's label table (empty when it names none)
   LevelSet level_set;
   TriangleMesh mesh;
+  std::optional<Volume> mask;  ///< the 0/1 mask at level 0, when the spec asked to keep it
 };
 
 /// Reads the files, masks, builds the level set at `spec.level` and meshes it.

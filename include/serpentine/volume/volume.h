@@ -12,6 +12,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <optional>
 #include <string>
@@ -87,5 +88,9 @@ std::size_t available_memory_bytes();
 /// Throws InputError(`source`, field, ...) when allocating `bytes` would exceed what the machine
 /// has, before anything is allocated.
 void check_allocation(std::size_t bytes, const std::string& source, const std::string& field);
+
+/// Whether `path`'s file name ends with `suffix` (".nii.gz"), ignoring case: how every reader and
+/// writer picks a format.
+bool has_suffix(const std::filesystem::path& path, const char* suffix);
 
 }  // namespace serpentine
