@@ -222,6 +222,34 @@ void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
       path.insert(path.begin(), next);
       std::tie(side, ahead) = surface_distances(mesh, next, dir);
     }
+    // A rounded end is a cap of a sphere centred where the medial axis ends: fit one to the surface
+    // ahead of the end (vertices past its plane, within 2.5 radii) and end there. A flat or ragged
+    // end fits no sphere of about the radius, and keeps the extension's end.
+    for (int iteration = 0; iteration < 3; ++iteration) {
+      const Vec3 e = path.front();
+      Eigen::MatrixXd a(0, 4);
+      std::vector<double> rhs;
+      std::vector<Vec3> cap;
+      for (const Vec3& v : mesh.positions)
+        if ((v - e).dot(dir) > 0 && (v - e).norm() < 2.5 * radius) cap.push_back(v);
+      if (cap.size() < 12) break;
+      a.resize(Eigen::Index(cap.size()), 4);
+      Eigen::VectorXd b(Eigen::Index(cap.size()));
+      for (std::size_t i = 0; i < cap.size(); ++i) {  // |v|^2 = 2 c.v + k, k = R^2 - |c|^2
+        a.row(Eigen::Index(i)) << 2 * cap[i].x(), 2 * cap[i].y(), 2 * cap[i].z(), 1;
+        b(Eigen::Index(i)) = cap[i].squaredNorm();
+      }
+      const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
+      const Vec3 c = x.head<3>();
+      const double r2 = x(3) + c.squaredNorm();
+      if (!(r2 > 0) || !c.allFinite()) break;
+      const double r = std::sqrt(r2);
+      if (r > 1.5 * radius || r < 0.5 * radius || (c - e).norm() > radius) break;
+      // Points past the centre's plane go; the centre is the new end.
+      while (path.size() > 2 && (path.front() - c).dot(dir) > 0) path.erase(path.begin());
+      path.insert(path.begin(), c);
+      if ((c - e).norm() < 0.01 * radius) break;
+    }
   }
   std::reverse(path.begin(), path.end());  // back to the original direction
 }

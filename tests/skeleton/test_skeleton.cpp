@@ -57,9 +57,8 @@ Volume voxelize(const std::vector<Vec3>& curve, double radius, double spacing) {
   return v;
 }
 
-// Within 1.5 voxels of the centreline away from the ends (more than a radius in), and within 2.5
-// voxels overall: both skeletons stop short of a rounded end, and extend_path_ends brings them back
-// to within about a voxel and a half of the cap's centre, not closer.
+// Within 1.5 voxels of the centreline, away from the ends and over the whole length: both
+// skeletons stop short of a rounded end, and extend_path_ends brings them to the cap's centre.
 void expect_on_centreline(const std::vector<Vec3>& skeleton, const std::vector<Vec3>& truth, double radius,
                           double spacing, const char* what) {
   std::vector<Vec3> inner;
@@ -77,7 +76,7 @@ void expect_on_centreline(const std::vector<Vec3>& skeleton, const std::vector<V
       interior = std::max(interior, distance_to(q, truth));
   EXPECT_LT(interior / spacing, 1.5) << what << " off the centreline inside, spacing " << spacing
                                      << ", radius " << radius;
-  EXPECT_LT(compare_polylines(skeleton, truth, 0.25 * spacing).hausdorff / spacing, 2.5)
+  EXPECT_LT(compare_polylines(skeleton, truth, 0.25 * spacing).hausdorff / spacing, 1.5)
       << what << " off the centreline at the ends, spacing " << spacing << ", radius " << radius;
 }
 
