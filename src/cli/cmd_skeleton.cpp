@@ -25,6 +25,8 @@ struct SkeletonOptionsCli {
   std::string input, out, labels, label_file, label_table, use;
   double max_disagreement = 2.0, time_limit = 120;
   int levels = 3, spp = 16;
+  McfParams mcf;  ///< 0: CGAL's default
+  bool not_medial = false;
 };
 
 bool is_mesh_file(const std::string& name) {
@@ -101,11 +103,23 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
   }
   logger().info("{}: {} vertices, {} triangles", o.input, mesh.positions.size(), mesh.triangles.size());
 
-  McfParams params;
+  McfParams params = o.mcf;
   params.time_limit_s = o.time_limit;
+  if (o.not_medial) params.medially_centered = false;
+  for (const auto& [value, name] : {std::pair{params.max_triangle_angle_deg, "--mcf-max-angle"},
+                                    {params.min_edge_length, "--mcf-min-edge"},
+                                    {params.area_variation_factor, "--mcf-area-factor"},
+                                    {params.quality_speed_tradeoff, "--mcf-quality"},
+                                    {params.medially_centered_speed_tradeoff, "--mcf-medial-speed"}})
+    if (!(value >= 0)) throw InputError("command line", name, "a number >= 0 expected (0: CGAL's default)");
+  if (params.max_iterations < 0)
+    throw InputError("command line", "--mcf-iterations", "an integer >= 0 expected");
   const McfResult mcf = mcf_skeleton(mesh, params, o.input);
   for (const auto& w : mcf.repair.warnings) logger().warn("{}: {}", o.input, w);
   logger().info("mean curvature flow: {} iterations, {} nodes", mcf.iterations, mcf.graph.nodes.size());
+  if (!mcf.converged)
+    logger().warn("{}: the flow stopped at its {} iterations before converging (raise --mcf-iterations)",
+                  o.input, mcf.iterations);
   if (voxel == 0) {  // a mesh: its mean edge stands in for the voxel
     double sum = 0;
     for (const auto& t : mcf.mesh.triangles)
@@ -245,7 +259,8 @@ CommandSpec skeleton_command() {
             "skeletonized by CGAL's mean curvature flow; a volume's mask is also thinned (Lee, Kashyap & "
             "Chu 1994). Each skeleton's longest path, spurs pruned and ends extended to the end's "
             "inscribed ball, is compared with the other (Hausdorff and mean distance, in voxels), and the "
-            "one used is smoothed by cubic B-spline reverse subdivision. Writes DIR/skeleton_mcf.obj and "
+            "one used is smoothed by cubic B-spline reverse subdivision. The flow's parameters are --mcf-*, "
+            "CGAL's defaults when left out. Writes DIR/skeleton_mcf.obj and "
             "DIR/skeleton_thinning.obj (the skeleton graphs as OBJ lines, world coordinates), "
             "DIR/skeleton.obj (the smoothed curve), DIR/skeleton.glb and DIR/skeleton.png (the lines over "
             "the translucent mesh) and DIR/report.json (agreement, branches, loops, used, the flow's "
@@ -270,6 +285,25 @@ CommandSpec skeleton_command() {
         sub.add_option("--time-limit", o->time_limit, "stop the flow after this long, seconds")
             ->capture_default_str()
             ->type_name("S");
+        sub.add_option("--mcf-max-angle", o->mcf.max_triangle_angle_deg,
+                       "flow: largest triangle angle before a face is split, degrees (0: CGAL's 110)")
+            ->type_name("DEG");
+        sub.add_option("--mcf-min-edge", o->mcf.min_edge_length,
+                       "flow: shortest edge before it is collapsed (0: CGAL's 0.002 of the diagonal)")
+            ->type_name("LEN");
+        sub.add_option("--mcf-iterations", o->mcf.max_iterations,
+                       "flow: most contraction steps (0: CGAL's 500)")
+            ->type_name("N");
+        sub.add_option("--mcf-area-factor", o->mcf.area_variation_factor,
+                       "flow: converged when the area changes less than this fraction (0: CGAL's 0.0001)")
+            ->type_name("F");
+        sub.add_option("--mcf-quality", o->mcf.quality_speed_tradeoff,
+                       "flow: mesh quality against speed weight (0: CGAL's 0.1)")
+            ->type_name("W");
+        sub.add_option("--mcf-medial-speed", o->mcf.medially_centered_speed_tradeoff,
+                       "flow: medial centring against speed weight (0: CGAL's 0.2)")
+            ->type_name("W");
+        sub.add_flag("--mcf-not-medial", o->not_medial, "flow: do not pull the skeleton to the medial axis");
         sub.add_option("--spp", o->spp, "samples per pixel of the still")
             ->capture_default_str()
             ->type_name("N");
