@@ -10,6 +10,7 @@
 #include <random>
 
 #include "serpentine/core/error.h"
+#include "serpentine/curve/arc_length.h"
 #include "serpentine/skeleton/skeleton.h"
 #include "serpentine/volume/level_set.h"
 
@@ -105,6 +106,35 @@ TEST(Skeleton, BothSkeletonsOfATubeLieOnItsCentreline) {
         sampled.push_back(smooth.point(smooth.u_min() + (smooth.u_max() - smooth.u_min()) * i / 100));
       expect_on_centreline(sampled, truth, radius, spacing, "smoothed thinning");
     }
+}
+
+// The deformation's frames along the skeleton curve are the curve stage's rotation-minimizing
+// frames: orthonormal, tangent along the curve, and no roll about it between samples (the normal
+// changes only as much as the tangent turns).
+TEST(Skeleton, SmoothedCurveCarriesRotationMinimizingFrames) {
+  const double spacing = 1.0;
+  const std::vector<Vec3> truth = helix(1.5);
+  const SkeletonPath thin = main_path(thin_mask(voxelize(truth, 3.0, spacing)), 6.0);
+  const NurbsCurve curve = smooth_skeleton(thin.points, spacing);
+  const ArcLength arc(curve);
+  // Samples far enough apart (about 1.5 mm) that the helix's torsion would roll a Frenet frame by
+  // 0.07 between them.
+  const std::vector<Frame> frames = curve_frames(curve, arc, 20, Vec3(0, 0, 1));
+  ASSERT_EQ(frames.size(), 20u);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const Frame& f = frames[i];
+    EXPECT_NEAR(f.tangent.norm(), 1, 1e-9);
+    EXPECT_NEAR(f.tangent.dot(f.normal), 0, 1e-9);
+    EXPECT_NEAR(f.binormal.dot(f.tangent.cross(f.normal)), 1, 1e-9);
+    const Vec3 d = curve.derivatives(f.u, 1)[1].normalized();
+    EXPECT_GT(d.dot(f.tangent), 0.999);
+    if (i == 0) continue;
+    // Rotation minimizing: the normal's change has no component about the tangent beyond what the
+    // tangent's own turn forces (a frame with roll would add a twist term).
+    const Frame& g = frames[i - 1];
+    const double roll = (f.normal - g.normal).dot(0.5 * (f.binormal + g.binormal));
+    EXPECT_LT(std::abs(roll), 0.005) << "frame " << i;
+  }
 }
 
 std::vector<unsigned char> box_voxels(const std::array<int, 3>& dims, const std::array<int, 3>& lo,
