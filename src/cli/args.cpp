@@ -60,6 +60,14 @@ Vec3 parse_vec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) items.push_back(item);
+  return items;
+}
+
 std::vector<double> parse_number_list(const std::string& text, const std::string& option, std::size_t count,
                                       const std::string& what) {
   std::vector<double> v;

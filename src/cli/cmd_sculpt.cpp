@@ -49,10 +49,7 @@ void run_sculpt_command(const SculptOptionsCli& o) {
                                "structure", scene.structure->color, kStructureColor);
     for (const bool after : {false, true}) {
       SurfaceSpec spec = surface_spec(*scene.context);
-      if (after) {
-        spec.removed = &r.removed;
-        spec.removed_smoothing = scene.sculpt->smoothing;
-      }
+      if (after) r.cut(spec);
       Assembly a;
       a.camera = scene.camera;
       a.image = scene.image;
@@ -80,8 +77,7 @@ CommandSpec sculpt_command() {
             "material (a label not in sculpt.background, not yet removed), then spawns layers of points down "
             "to its depth: along the view (drill, and laser along a stroke) or along the surface normal "
             "(peel). Every point radiates a Gaussian footprint into a separate sculpting volume; voxels "
-            "whose "
-            "label the constraint protects are never written, voxel by voxel. The label volume is not "
+            "whose label the constraint protects are never written, voxel by voxel. The label volume is not "
             "modified. Writes DIR/sculpt.vdb (the sculpting volume on the label volume's grid; a scene's "
             "sculpt.grid reloads it), DIR/removed.EXT (0/1, in the label volume's format: .nii.gz in, "
             ".nii.gz out) and, when the scene has a context, DIR/before.png and DIR/after.png (opaque "

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "command.h"
 #include "pipeline.h"
@@ -28,12 +27,6 @@ struct SkeletonOptionsCli {
   McfParams mcf;  ///< 0: CGAL's default
   bool not_medial = false;
 };
-
-bool is_mesh_file(const std::string& name) {
-  for (const char* ext : {".obj", ".ply", ".off", ".stl", ".gltf", ".glb"})
-    if (has_suffix(name, ext)) return true;
-  return false;
-}
 
 // Skeleton edges as thin hexagonal prisms, closed, so they show in the still and in any viewer.
 TriangleMesh edge_tubes(const SkeletonGraph& g, double radius) {
@@ -93,8 +86,7 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
     spec.volume = o.input;
     if (!o.label_file.empty()) spec.label_file = o.label_file;
     if (!o.label_table.empty()) spec.label_table = o.label_table;
-    std::stringstream list(o.labels);
-    for (std::string item; std::getline(list, item, ',');) spec.labels.push_back(item);
+    spec.labels = split_list(o.labels);
     spec.keep_mask = true;
     Surface s = extract_surface(spec, "command line", "--");
     mesh = std::move(s.mesh);
@@ -208,7 +200,8 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
   OutputSet files;
   files.add(dir / "skeleton_mcf.obj", skeleton_obj({{"skeleton_mcf", mcf.graph}}));
   if (thinned) files.add(dir / "skeleton_thinning.obj", skeleton_obj({{"skeleton_thinning", *thinned}}));
-  files.add(dir / "skeleton.obj", skeleton_obj({{"skeleton", polyline_graph(samples)}}));
+  const SkeletonGraph curve_line = polyline_graph(samples);
+  files.add(dir / "skeleton.obj", skeleton_obj({{"skeleton", curve_line}}));
   // The lines over the mesh: the mesh translucent, the smoothed curve and the flow's graph as thin
   // tubes, under a camera framing the mesh.
   Assembly a;
@@ -231,7 +224,7 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
     p.material.base_color = color;
     return p;
   };
-  a.parts.push_back(line_part("skeleton", polyline_graph(samples), srgb_to_linear(0.1, 0.3, 0.9), 1.5));
+  a.parts.push_back(line_part("skeleton", curve_line, srgb_to_linear(0.1, 0.3, 0.9), 1.5));
   a.parts.push_back(line_part("skeleton_mcf", mcf.graph, srgb_to_linear(0.95, 0.75, 0.1), 1.0));
   if (thinned)
     a.parts.push_back(

@@ -34,6 +34,8 @@ std::pair<int, int> parse_grid_size(const std::string& text, const std::string& 
 Cell parse_cell(const std::string& text, const std::string& option);
 Box2 parse_box(const std::string& text, const std::string& option);
 Vec3 parse_vec3(const std::string& text, const std::string& option);
+/// Comma-separated items, as given (label ids or names).
+std::vector<std::string> split_list(const std::string& text);
 /// `count` comma-separated numbers; `what` describes them in the error.
 std::vector<double> parse_number_list(const std::string& text, const std::string& option, std::size_t count,
                                       const std::string& what);

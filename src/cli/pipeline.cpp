@@ -76,7 +76,7 @@ SculptResult apply_sculpt(const Scene& scene) {
   for (float& v : material.values)
     v = std::find(p.background.begin(), p.background.end(), int(v)) == p.background.end() ? 1.0f : 0.0f;
   if (!p.grid.empty()) grid.load_vdb(p.grid);
-  SculptResult r{std::move(labels), std::move(grid), Volume{}, 0};
+  SculptResult r{std::move(labels), std::move(grid), Volume{}, 0, p.smoothing};
   for (const SculptStrokeParams& s : p.strokes) {
     ToolStroke stroke;
     stroke.tool = s.tool == "peel" ? Tool::peel : s.tool == "laser" ? Tool::laser : Tool::drill;
@@ -164,10 +164,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
     for (const auto& [name, params] : blocks) {
       if (!*params) continue;
       SurfaceSpec spec = surface_spec(**params);
-      if (sculpted && std::string(name) == "context") {
-        spec.removed = &sculpted->removed;
-        spec.removed_smoothing = scene.sculpt->smoothing;
-      }
+      if (sculpted && std::string(name) == "context") sculpted->cut(spec);
       Surface s = extract_surface(spec, scene.source, std::string(name) + ".");
       const Color fallback = std::string(name) == "structure" ? kStructureColor : kContextColor;
       a.parts.push_back(surface_part(s, name, (*params)->color, fallback));

@@ -42,6 +42,12 @@ struct SculptResult {
   SculptGrid grid;                 ///< the sculpting volume
   Volume removed;                  ///< 0/1 on the label volume's grid
   std::size_t points = 0;
+  int smoothing = 0;  ///< the scene's sculpt.smoothing
+  /// Makes `spec` (the context's) mesh what is left after the cut, smoothed near it.
+  void cut(SurfaceSpec& spec) const {
+    spec.removed = &removed;
+    spec.removed_smoothing = smoothing;
+  }
 };
 SculptResult apply_sculpt(const Scene& scene);
 

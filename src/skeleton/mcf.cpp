@@ -11,7 +11,6 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
-#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
@@ -45,10 +44,18 @@ struct QuietCerr {
 
 }  // namespace
 
+bool is_mesh_file(const std::filesystem::path& path) {
+  for (const char* ext : {".obj", ".ply", ".off", ".stl", ".gltf", ".glb"})
+    if (has_suffix(path, ext)) return true;
+  return false;
+}
+
 TriangleMesh read_mesh_file(const std::filesystem::path& path) {
   const std::string source = path.string();
   if (!std::filesystem::is_regular_file(path))
     throw InputError(source, "file", "an existing mesh file expected");
+  if (!is_mesh_file(path))
+    throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
   TriangleMesh out;
   if (has_suffix(source, ".gltf") || has_suffix(source, ".glb")) {
     for (const Part& part : read_gltf(path).parts) {
@@ -57,9 +64,6 @@ TriangleMesh read_mesh_file(const std::filesystem::path& path) {
       for (auto t : part.mesh.triangles) out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
     }
   } else {
-    if (!(has_suffix(source, ".obj") || has_suffix(source, ".off") || has_suffix(source, ".ply") ||
-          has_suffix(source, ".stl")))
-      throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
     std::vector<Point> points;
     std::vector<std::vector<std::size_t>> polygons;
     bool ok = false;
@@ -102,7 +106,6 @@ McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const
     repair.warnings.push_back("some vertices were duplicated to make the mesh orientable and manifold");
   Mesh mesh;
   PMP::polygon_soup_to_polygon_mesh(points, polygons, mesh);
-  if (!CGAL::is_triangle_mesh(mesh)) PMP::triangulate_faces(mesh);
   // Keep the largest component.
   auto component = mesh.add_property_map<Mesh::Face_index, std::size_t>("f:component").first;
   const std::size_t components_before = PMP::connected_components(mesh, component);

@@ -165,13 +165,17 @@ Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
-// Distance to the nearest surface point, and along `dir` to the first hit (Möller–Trumbore).
-std::pair<double, double> surface_distances(const TriangleMesh& mesh, const Vec3& p, const Vec3& dir) {
+// Distance to the nearest surface point, and, when a direction is given, along it to the first hit
+// (Möller–Trumbore; infinity without one).
+std::pair<double, double> surface_distances(const TriangleMesh& mesh, const Vec3& p,
+                                            const Vec3* along = nullptr) {
   double side = std::numeric_limits<double>::infinity(), ahead = side;
   for (const auto& t : mesh.triangles) {
     const Vec3 &a = mesh.positions[std::size_t(t[0])], &b = mesh.positions[std::size_t(t[1])],
                &c = mesh.positions[std::size_t(t[2])];
     side = std::min(side, (p - closest_on_triangle(p, a, b, c)).norm());
+    if (!along) continue;
+    const Vec3& dir = *along;
     const Vec3 e1 = b - a, e2 = c - a, h = dir.cross(e2);
     const double det = e1.dot(h);
     if (std::abs(det) < 1e-14) continue;
@@ -189,9 +193,7 @@ std::pair<double, double> surface_distances(const TriangleMesh& mesh, const Vec3
 
 }  // namespace
 
-double surface_distance(const TriangleMesh& mesh, const Vec3& p) {
-  return surface_distances(mesh, p, Vec3(1, 0, 0)).first;
-}
+double surface_distance(const TriangleMesh& mesh, const Vec3& p) { return surface_distances(mesh, p).first; }
 
 void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
   if (path.size() < 2 || mesh.triangles.empty()) return;
@@ -202,7 +204,7 @@ void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
     double run = 0, radius = 0;
     std::size_t cut = 0;
     for (; cut + 2 < path.size(); ++cut) {
-      radius = surface_distances(mesh, path[cut], Vec3(1, 0, 0)).first;
+      radius = surface_distance(mesh, path[cut]);
       if (run >= radius) break;
       run += (path[cut + 1] - path[cut]).norm();
     }
@@ -214,26 +216,24 @@ void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
     // Steps of a tenth of the radius while the surface ahead is farther than the surface around by
     // more than the staircase of a voxelized surface can fake (0.15 radius). Past a rounded end's
     // centre the two are equal, so the end stops within that of the centre.
-    auto [side, ahead] = surface_distances(mesh, path.front(), dir);
+    auto [side, ahead] = surface_distances(mesh, path.front(), &dir);
     const double step = 0.1 * radius, slack = 0.15 * radius;
     for (double moved = 0; ahead > side + slack && moved < 3 * radius && std::isfinite(ahead);
          moved += step) {
       const Vec3 next = path.front() + std::min(step, ahead - side - slack) * dir;
       path.insert(path.begin(), next);
-      std::tie(side, ahead) = surface_distances(mesh, next, dir);
+      std::tie(side, ahead) = surface_distances(mesh, next, &dir);
     }
     // A rounded end is a cap of a sphere centred where the medial axis ends: fit one to the surface
     // ahead of the end (vertices past its plane, within 2.5 radii) and end there. A flat or ragged
     // end fits no sphere of about the radius, and keeps the extension's end.
     for (int iteration = 0; iteration < 3; ++iteration) {
       const Vec3 e = path.front();
-      Eigen::MatrixXd a(0, 4);
-      std::vector<double> rhs;
       std::vector<Vec3> cap;
       for (const Vec3& v : mesh.positions)
         if ((v - e).dot(dir) > 0 && (v - e).norm() < 2.5 * radius) cap.push_back(v);
       if (cap.size() < 12) break;
-      a.resize(Eigen::Index(cap.size()), 4);
+      Eigen::MatrixXd a(Eigen::Index(cap.size()), 4);
       Eigen::VectorXd b(Eigen::Index(cap.size()));
       for (std::size_t i = 0; i < cap.size(); ++i) {  // |v|^2 = 2 c.v + k, k = R^2 - |c|^2
         a.row(Eigen::Index(i)) << 2 * cap[i].x(), 2 * cap[i].y(), 2 * cap[i].z(), 1;

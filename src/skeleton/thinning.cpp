@@ -107,7 +107,7 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
         parity[std::size_t(i + j * sy + k * sz)] = (i & 1) | (j & 1) << 1 | (k & 1) << 2;
-  std::vector<std::ptrdiff_t> foreground, borderline, candidates;
+  std::vector<std::ptrdiff_t> foreground, borderline;
   for (std::size_t p = 0; p < img.size(); ++p)
     if (img[p]) foreground.push_back(std::ptrdiff_t(p));
   for (bool changed = true; changed;) {
@@ -121,18 +121,16 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
       // voxels of a subfield are neighbours, so deleting one cannot make its subfield's others
       // deletable. Deleting a whole border in one sweep instead lets each deletion expose the next,
       // and a bar two voxels thick is eaten from its end.
-      for (int subfield = 0; subfield < 8; ++subfield) {
-        candidates.clear();
+      // Each voxel is checked against the current image just before its deletion (the sequential
+      // re-check: checking against the image as the direction started deletes whole thick bars and
+      // cubes, scikit-image 3757, 6513). Within a subfield that is also the image the subfield
+      // started with, since no deletion there touches another candidate's neighbourhood.
+      for (int subfield = 0; subfield < 8; ++subfield)
         for (const std::ptrdiff_t p : borderline)
-          if (parity[std::size_t(p)] == subfield && deletable(cube(p))) candidates.push_back(p);
-        // Sequential re-check of every condition against the current image, before each deletion:
-        // re-checking simplicity alone deletes whole thick bars and cubes (scikit-image 3757, 6513).
-        for (const std::ptrdiff_t p : candidates)
-          if (deletable(cube(p))) {
+          if (parity[std::size_t(p)] == subfield && deletable(cube(p))) {
             img[std::size_t(p)] = 0;
             changed = true;
           }
-      }
     }
     foreground.erase(std::remove_if(foreground.begin(), foreground.end(),
                                     [&](std::ptrdiff_t p) { return !img[std::size_t(p)]; }),

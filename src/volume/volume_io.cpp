@@ -42,8 +42,6 @@ LabelTable read_label_table(const std::filesystem::path& path) {
 
 // ---- dispatch ----
 
-namespace {}  // namespace
-
 Volume read_volume(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path)) return detail::read_dicom_series(path);
   if (!std::filesystem::exists(path)) throw InputError(path.string(), "file", "does not exist");

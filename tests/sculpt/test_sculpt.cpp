@@ -138,6 +138,14 @@ TEST(Sculpt, DrillingALayeredCubeStopsAtTheProtectedCore) {
   EXPECT_GT(sculpt.encode_vdb().size(), 100u);
 }
 
+// An n³ block of material, label 1 everywhere.
+Volume solid(int n) {
+  Volume v;
+  v.geometry.dims = {n, n, n};
+  v.values.assign(v.geometry.voxel_count(), 1.0f);
+  return v;
+}
+
 Volume ball(int n, double radius) {
   Volume v;
   v.geometry.dims = {n, n, n};
@@ -195,9 +203,7 @@ TEST(Sculpt, PeelRemovesAShellAlongTheSurfaceNormal) {
 // The laser cuts a groove along its stroke: long along the stroke, as wide as the tool.
 TEST(Sculpt, LaserCutsAGrooveAlongItsStroke) {
   const int n = 41;
-  Volume slab;
-  slab.geometry.dims = {n, n, n};
-  slab.values.assign(slab.geometry.voxel_count(), 1.0f);
+  const Volume slab = solid(n);
   RadiationParams p;
   p.radius = 1.5;
   SculptGrid sculpt(slab.geometry, p, {}, &slab);
@@ -230,9 +236,7 @@ double distance_to_segment(const Vec2& p, const Vec2& a, const Vec2& b) {
 // kernel's reach. The concave corner is where a circle or a convex hull would go wrong.
 TEST(Sculpt, PolygonMaskDrillsItsShape) {
   const int n = 41;
-  Volume slab;
-  slab.geometry.dims = {n, n, n};
-  slab.values.assign(slab.geometry.voxel_count(), 1.0f);
+  const Volume slab = solid(n);
   RadiationParams p;
   p.radius = 1.0;
   SculptGrid sculpt(slab.geometry, p, {}, &slab);

@@ -39,23 +39,37 @@ double distance_to(const Vec3& q, const std::vector<Vec3>& line) {
   return best;
 }
 
+// A 0/1 mask on `grid`: 1 where `inside` holds at the voxel's world position.
+template <class Inside>
+Volume mask_of(const VolumeGeometry& grid, Inside inside) {
+  Volume v;
+  v.geometry = grid;
+  v.type = ScalarType::u8;
+  v.values.assign(v.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < grid.dims[2]; ++k)
+    for (int j = 0; j < grid.dims[1]; ++j)
+      for (int i = 0; i < grid.dims[0]; ++i)
+        v.values[v.index(i, j, k)] = inside(grid.index_to_world(Vec3(i, j, k)));
+  return v;
+}
+
+VolumeGeometry unit_grid(const std::array<int, 3>& dims) {
+  VolumeGeometry g;
+  g.dims = dims;
+  return g;
+}
+
 // Every voxel within `radius` of the curve: a capsule-ended tube, whose medial axis is the curve.
 Volume voxelize(const std::vector<Vec3>& curve, double radius, double spacing) {
   Vec3 lo = curve[0], hi = curve[0];
   for (const Vec3& p : curve) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   lo -= Vec3::Constant(radius + 3 * spacing);
   hi += Vec3::Constant(radius + 3 * spacing);
-  Volume v;
-  v.geometry.spacing = Vec3::Constant(spacing);
-  v.geometry.origin = lo;
-  for (int a = 0; a < 3; ++a) v.geometry.dims[a] = int(std::ceil((hi[a] - lo[a]) / spacing)) + 1;
-  v.type = ScalarType::u8;
-  v.values.assign(v.geometry.voxel_count(), 0.0f);
-  for (int k = 0; k < v.geometry.dims[2]; ++k)
-    for (int j = 0; j < v.geometry.dims[1]; ++j)
-      for (int i = 0; i < v.geometry.dims[0]; ++i)
-        v.values[v.index(i, j, k)] = distance_to(v.geometry.index_to_world(Vec3(i, j, k)), curve) <= radius;
-  return v;
+  VolumeGeometry g;
+  g.spacing = Vec3::Constant(spacing);
+  g.origin = lo;
+  for (int a = 0; a < 3; ++a) g.dims[a] = int(std::ceil((hi[a] - lo[a]) / spacing)) + 1;
+  return mask_of(g, [&](const Vec3& p) { return distance_to(p, curve) <= radius; });
 }
 
 // Within 1.5 voxels of the centreline, away from the ends and over the whole length: both
@@ -166,16 +180,9 @@ TEST(Thinning, ThickBarAndCubeKeepASkeleton) {
 }
 
 TEST(Thinning, TorusKeepsItsLoopAndAYIsBranched) {
-  Volume torus;
-  torus.geometry.dims = {40, 40, 16};
-  torus.type = ScalarType::u8;
-  torus.values.assign(torus.geometry.voxel_count(), 0.0f);
-  for (int k = 0; k < 16; ++k)
-    for (int j = 0; j < 40; ++j)
-      for (int i = 0; i < 40; ++i) {
-        const double ring = std::hypot(i - 19.5, j - 19.5) - 13;
-        torus.values[torus.index(i, j, k)] = std::hypot(ring, k - 7.5) <= 4;
-      }
+  const Volume torus = mask_of(unit_grid({40, 40, 16}), [](const Vec3& p) {
+    return std::hypot(std::hypot(p.x() - 19.5, p.y() - 19.5) - 13, p.z() - 7.5) <= 4;
+  });
   const SkeletonGraph g = thin_mask(torus);
   const SkeletonPath p = main_path(g, 6);
   EXPECT_EQ(p.loops, 1) << "the torus's skeleton is a ring: one loop, cut";
@@ -188,15 +195,9 @@ TEST(Thinning, TorusKeepsItsLoopAndAYIsBranched) {
   const Vec3 centre(20, 20, 10);
   const std::vector<std::vector<Vec3>> arms{
       {centre, Vec3(20, 2, 10)}, {centre, Vec3(36, 30, 10)}, {centre, Vec3(4, 30, 10)}};
-  Volume y;
-  y.geometry.dims = {40, 40, 20};
-  y.type = ScalarType::u8;
-  y.values.assign(y.geometry.voxel_count(), 0.0f);
-  for (int k = 0; k < 20; ++k)
-    for (int j = 0; j < 40; ++j)
-      for (int i = 0; i < 40; ++i)
-        for (const auto& arm : arms)
-          if (distance_to(Vec3(i, j, k), arm) <= 3) y.values[y.index(i, j, k)] = 1;
+  const Volume y = mask_of(unit_grid({40, 40, 20}), [&](const Vec3& q) {
+    return std::any_of(arms.begin(), arms.end(), [&](const auto& arm) { return distance_to(q, arm) <= 3; });
+  });
   const SkeletonPath py = main_path(thin_mask(y), 6);
   EXPECT_EQ(py.branches, 1) << "a Y: the main path through two arms, the third a branch";
   EXPECT_EQ(py.loops, 0);

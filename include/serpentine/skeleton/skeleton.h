@@ -64,6 +64,9 @@ struct McfResult {
   MeshRepair repair;
 };
 
+/// Whether a file name is one `read_mesh_file` reads (by its extension, ignoring case).
+bool is_mesh_file(const std::filesystem::path& path);
+
 /// Reads a triangle mesh (OBJ, PLY, OFF, STL through CGAL; glTF/GLB through our reader).
 /// @throw InputError naming the file
 TriangleMesh read_mesh_file(const std::filesystem::path& path);
