@@ -39,15 +39,18 @@ add_library(serpentine_sculpt sculpt/sculpt.cpp)
 target_link_libraries(serpentine_sculpt PUBLIC serpentine_core serpentine_volume_formats PRIVATE OpenVDB::openvdb)
 serpentine_target_defaults(serpentine_sculpt)
 
-# Stages still to come link their library already, so the build proves it is found and usable.
-
+# skeleton: CGAL's mean curvature flow (only mcf.cpp sees CGAL's headers), thinning, paths, smoothing.
 add_library(serpentine_skeleton skeleton/library_version.cpp skeleton/mcf.cpp skeleton/path.cpp skeleton/thinning.cpp)
 target_link_libraries(serpentine_skeleton PUBLIC serpentine_curve serpentine_volume_formats
                       PRIVATE serpentine_exporters CGAL::CGAL CGAL::Eigen3_support)
 serpentine_target_defaults(serpentine_skeleton)
 
-add_library(serpentine_deform deform/library_version.cpp)
-target_link_libraries(serpentine_deform PUBLIC serpentine_core PRIVATE OpenMeshCore)
+# deform: the sweep map, level sets deformed by inverse mapping (OpenVDB, in grid_deform.cpp), mesh
+# vertices by the forward map (OpenMesh reads the meshes, in mesh_deform.cpp).
+add_library(serpentine_deform deform/library_version.cpp deform/sweep.cpp deform/grid_deform.cpp
+            deform/mesh_deform.cpp)
+target_link_libraries(serpentine_deform PUBLIC serpentine_curve serpentine_volume
+                      PRIVATE serpentine_exporters OpenMeshCore OpenVDB::openvdb TBB::tbb fmt::fmt)
 serpentine_target_defaults(serpentine_deform)
 
 # render: Embree stills.

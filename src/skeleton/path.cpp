@@ -10,6 +10,7 @@
 #include <queue>
 #include <tuple>
 
+#include "serpentine/core/error.h"
 #include "serpentine/skeleton/skeleton.h"
 
 namespace serpentine {
@@ -362,6 +363,35 @@ std::string skeleton_obj(const std::vector<std::pair<std::string, SkeletonGraph>
       out += fmt::format("l {} {}\n", base + std::size_t(u), base + std::size_t(v));
     base += g.nodes.size();
   }
+  return out;
+}
+
+StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mask, double voxel,
+                                     const std::string& source, int levels, const McfParams& mcf) {
+  StructureSkeleton out;
+  SkeletonGraph graph;
+  const TriangleMesh* surface = &mesh;
+  McfResult flow;
+  if (mask) {
+    graph = thin_mask(*mask);
+    out.used = "thinning";
+  } else {
+    flow = mcf_skeleton(mesh, mcf, source);
+    graph = flow.graph;
+    surface = &flow.mesh;
+    out.used = "mcf";
+  }
+  const std::vector<Vec3> longest = main_path(graph, 0).points;
+  if (longest.size() < 2) throw InputError(source, "skeleton", "a skeleton longer than one point expected");
+  std::vector<double> radii;
+  for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(surface_distance(*surface, p));
+  std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
+  out.spur_length = std::max(3 * voxel, 2 * radii[radii.size() / 2]);
+  out.path = main_path(graph, out.spur_length);
+  if (out.path.points.size() < 2)
+    throw InputError(source, "skeleton", "a skeleton longer than one point expected");
+  extend_path_ends(out.path.points, *surface);
+  out.curve = smooth_skeleton(out.path.points, voxel, levels);
   return out;
 }
 

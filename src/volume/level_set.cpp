@@ -29,10 +29,6 @@
 
 namespace serpentine {
 
-struct LevelSet::Impl {
-  openvdb::FloatGrid::Ptr grid;
-};
-
 LevelSet::LevelSet() : impl_(std::make_unique<Impl>()) {}
 LevelSet::~LevelSet() = default;
 LevelSet::LevelSet(LevelSet&&) noexcept = default;
@@ -157,8 +153,19 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   openvdb::tools::copyFromDense(dense, *field, 0.0f);
 
   const double h = options.voxel_size > 0 ? options.voxel_size : g.spacing.minCoeff();
+  LevelSet out = level_set_from_field(*field, h, options.half_width);
+  out.set_name("structure");
+  if (options.smoothing > 0) {
+    openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*out.impl().grid);
+    for (int pass = 0; pass < options.smoothing; ++pass) filter.gaussian(1);
+  }
+  return out;
+}
+
+LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double half_width) {
+  ensure_openvdb();
   auto xform = openvdb::math::Transform::createLinearTransform(h);
-  const float width = static_cast<float>(options.half_width);
+  const float width = static_cast<float>(half_width);
   // The zero crossing of the field as a mesh, then its distance on cubic voxels, as OpenVDB's
   // levelSetRebuild does, but unsigned: mesh-to-volume tells inside from outside by sweeping in
   // from the grid's exterior, so an enclosed cavity (the skull's around the brain, a hollow organ)
@@ -167,7 +174,7 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*field, points, triangles, quads, 0.0);
+  openvdb::tools::volumeToMesh(field, points, triangles, quads, 0.0);
   for (auto& p : points) p = xform->worldToIndex(p);
   quads.reserve(quads.size() + triangles.size());
   for (const auto& t : triangles) quads.emplace_back(t[0], t[1], t[2], openvdb::util::INVALID_IDX);
@@ -177,20 +184,36 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
                                                                 openvdb::tools::UNSIGNED_DISTANCE_FIELD);
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(impl->grid->tree());
   leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
-    const auto accessor = field->getConstAccessor();
+    const auto accessor = field.getConstAccessor();
     openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler> side(
-        accessor, field->transform());
+        accessor, field.transform());
     for (auto it = leaf.beginValueOn(); it; ++it)
       if (side.wsSample(impl->grid->indexToWorld(it.getCoord())) < 0) it.setValue(-*it);  // inside
   });
   openvdb::tools::signedFloodFill(impl->grid->tree());
 
   impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
-  impl->grid->setName("structure");
-  if (options.smoothing > 0) {
-    openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*impl->grid);
-    for (int pass = 0; pass < options.smoothing; ++pass) filter.gaussian(1);
-  }
+  return LevelSet(std::move(impl));
+}
+
+LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const std::string& source,
+                             double half_width) {
+  ensure_openvdb();
+  if (!(voxel_size > 0)) throw InputError(source, "voxel_size", "a voxel size > 0 expected");
+  auto xform = openvdb::math::Transform::createLinearTransform(voxel_size);
+  std::vector<openvdb::Vec3s> points;
+  points.reserve(mesh.positions.size());
+  for (const Vec3& p : mesh.positions)
+    points.emplace_back(float(p.x()), float(p.y()), float(p.z()));  // world
+  std::vector<openvdb::Vec3I> triangles;
+  triangles.reserve(mesh.triangles.size());
+  for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  auto impl = std::make_unique<LevelSet::Impl>();
+  impl->grid =
+      openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, points, triangles, float(half_width));
+  if (impl->grid->activeVoxelCount() == 0)
+    throw InputError(source, "mesh", "a closed surface larger than a voxel expected");
+  impl->grid->setName("mesh");
   return LevelSet(std::move(impl));
 }
 

@@ -145,6 +145,22 @@ CurveDistance compare_polylines(const std::vector<Vec3>& a, const std::vector<Ve
 /// A polyline resampled at equal arc-length steps (`count` >= 2 points, both ends kept).
 std::vector<Vec3> resample_polyline(const std::vector<Vec3>& line, int count);
 
+/// The skeleton of a structure as the deformation takes it: the branchless path, ends extended,
+/// smoothed into a curve.
+struct StructureSkeleton {
+  SkeletonPath path;  ///< the branchless path (world units)
+  NurbsCurve curve;   ///< its smoothed curve
+  std::string used;   ///< "thinning" or "mcf"
+  double spur_length = 0;
+};
+
+/// The skeleton of the structure whose closed surface is `mesh`: Lee–Kashyap–Chu thinning of
+/// `mask` when given ("thinning"), else CGAL's mean curvature flow of the mesh ("mcf"). Spurs are
+/// shorter than twice the median inscribed radius along the longest path (at least 3 `voxel`s).
+/// @throw InputError (naming `source`) for a skeleton of one point, or as mcf_skeleton
+StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mask, double voxel,
+                                     const std::string& source, int levels = 3, const McfParams& mcf = {});
+
 /// Skeleton graphs as OBJ lines ("v" and "l" records), one object each.
 std::string skeleton_obj(const std::vector<std::pair<std::string, SkeletonGraph>>& graphs);
 

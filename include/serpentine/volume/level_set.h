@@ -84,6 +84,11 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
 /// The level set of a 0/1 mask: the 0.5 iso-surface of the interpolated mask, over its bounds.
 LevelSet level_set_from_mask(const Volume& mask, const LevelSetOptions& options = {});
 
+/// The level set of a closed, outward-oriented triangle mesh (OpenVDB mesh-to-volume), on cubic
+/// voxels of `voxel_size` world units. @throw InputError (naming `source`) when it is empty
+LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const std::string& source,
+                             double half_width = 3);
+
 /// More passes of level-set Gaussian smoothing, only within `reach` voxels of `region`'s non-zero
 /// voxels (a volume on any grid), fading out across a voxel there: how the context is smoothed where
 /// sculpting cut it, so label boundaries uncovered by the cut do not alias (thesis Figure 5.6), and

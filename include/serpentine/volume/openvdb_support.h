@@ -9,6 +9,7 @@
 
 #include <mutex>
 
+#include "serpentine/volume/level_set.h"
 #include "serpentine/volume/volume.h"
 
 namespace serpentine {
@@ -29,5 +30,16 @@ inline openvdb::math::Transform::Ptr openvdb_transform(const VolumeGeometry& g) 
                                g.origin.x(), g.origin.y(), g.origin.z(), 1.0);
   return openvdb::math::Transform::createLinearTransform(m);
 }
+
+/// What a LevelSet holds.
+struct LevelSet::Impl {
+  openvdb::FloatGrid::Ptr grid;
+};
+
+/// The narrow-band level set of the zero crossing of `field` (any float grid, negative inside, on
+/// any transform), on cubic voxels of `voxel_size`: the crossing meshed, its unsigned distance
+/// rasterized, each band voxel signed by the field, the tiles flood-filled. Unlike OpenVDB's
+/// levelSetRebuild, enclosed cavities stay hollow.
+LevelSet level_set_from_field(const openvdb::FloatGrid& field, double voxel_size, double half_width);
 
 }  // namespace serpentine

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+/// @file
+/// The sweep map of thesis sections 4.1.4–4.1.5: a point's arc length and frame coordinates on the
+/// structure's skeleton, carried to the same coordinates on the snaking curve. Both curves are
+/// sampled densely in arc length with rotation-minimizing frames and extended straight past their
+/// ends, so the rounded ends of a structure map too.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "serpentine/curve/frames.h"
+
+namespace serpentine {
+
+struct NurbsCurve;
+
+/// A curve as rotation-minimizing frames at equal arc-length steps, with a spatial hash for
+/// nearest-point queries. Past either end it continues as the straight line of its end tangent,
+/// with the end frame.
+class SweepCurve {
+ public:
+  /// Frames every `step` (world units) along `curve`, the first normal `normal_hint` made
+  /// orthogonal to the start tangent.
+  SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint);
+  /// A curve from frames already equally spaced in arc length (s of frame i = i * step), >= 2.
+  explicit SweepCurve(std::vector<Frame> frames);
+
+  double length() const { return frames_.back().s; }
+  double step() const { return step_; }
+  const std::vector<Frame>& frames() const { return frames_; }
+  /// The frame at arc length `s` (interpolated between samples; extended past the ends).
+  Frame at(double s) const;
+  /// (s, x, y): `p` = at(s).origin + x·normal + y·binormal, s the nearest point's arc length
+  /// (any real number: past the ends the straight extension counts).
+  Vec3 local(const Vec3& p) const;
+  /// The inverse of local().
+  Vec3 world(const Vec3& local) const;
+  /// The curve's radius of curvature at arc length `s`, from the turn of neighbouring tangents
+  /// (infinite on straight parts).
+  double radius_of_curvature(double s) const;
+
+ private:
+  using CellKey = std::array<int, 3>;
+  std::size_t nearest(const Vec3& p) const;
+  int bucket(const CellKey& c) const;
+  std::vector<Frame> frames_;
+  double step_ = 1;
+  double cell_ = 1;                                  ///< the spatial hash's cell size
+  std::vector<std::pair<std::uint64_t, int>> keys_;  ///< sorted packed cells, with their bucket
+  std::vector<std::vector<int>> buckets_;            ///< sample indices per occupied cell
+  CellKey lo_{}, hi_{};                              ///< bounds of the occupied cells
+};
+
+/// How the structure is laid along its stretch of the snaking curve.
+struct SweepOptions {
+  double target_s0 = 0;   ///< the target arc length where the skeleton's start lands
+  double target_s1 = -1;  ///< where its end lands (< 0: the target's length)
+  /// Scale the cross-section by 1/sqrt(stretch) so that the volume is kept; otherwise the
+  /// cross-section keeps its size and the volume grows with the stretch.
+  bool preserve_volume = false;
+  double roll_deg = 0;  ///< twist about the curve, growing linearly to this angle at target_s1
+  /// An extra cross-section scale as a function of the target arc length (focal caps); null: 1.
+  std::function<double(double)> profile;
+};
+
+/// Source point ↔ target point.
+class SweepMap {
+ public:
+  /// @param source the structure's skeleton, start to end
+  /// @param target the snaking curve; its first normal should be the source's for no roll at the start
+  SweepMap(SweepCurve source, SweepCurve target, SweepOptions options);
+
+  const SweepCurve& source() const { return source_; }
+  const SweepCurve& target() const { return target_; }
+  /// Target length over source length.
+  double stretch() const { return stretch_; }
+  /// The cross-section scale before the profile: 1, or 1/sqrt(stretch) when the volume is kept.
+  double cross_scale() const { return cross_; }
+  double target_s0() const { return s0_; }
+  double target_s1() const { return s1_; }
+
+  /// Where a point of the structure goes.
+  Vec3 forward(const Vec3& p) const;
+  /// Where the structure point that lands at `q` comes from (the inverse map, for grids).
+  /// @param target_local if given, receives q's (s, x, y) on the target
+  Vec3 inverse(const Vec3& q, Vec3* target_local = nullptr) const;
+  /// Source arc length → target arc length.
+  double to_target(double s) const { return s0_ + stretch_ * s; }
+  /// The total cross-section scale at target arc length `st`.
+  double scale_at(double st) const;
+
+ private:
+  double roll_at(double st) const;
+  SweepCurve source_, target_;
+  SweepOptions options_;
+  double s0_ = 0, s1_ = 0, stretch_ = 1, cross_ = 1;
+};
+
+/// A place where the deformed structure folds over or touches itself.
+struct FoldOver {
+  std::string kind;        ///< "curvature" (radius > radius of curvature) or "overlap" (rows touch)
+  double s = 0;            ///< target arc length of the worst point
+  double other_s = 0;      ///< overlap: the arc length of the row it touches
+  double ratio = 0;        ///< curvature: radius / radius of curvature; overlap: sum of radii / gap
+  Vec3 position{0, 0, 0};  ///< world position on the curve
+  std::string remedy;      ///< what to change
+};
+
+/// Where the structure, of radial extent `radius(s)` about its skeleton (source arc length s, world
+/// units), folds once mapped: the mapped radius against the target's radius of curvature, and
+/// against the distance to parts of the curve more than a few radii away along it. Each place is
+/// reported once, at the worst point of its run.
+std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<double(double)>& radius);
+
+/// The extent of a structure about the map's source skeleton.
+struct RadialProfile {
+  double bin = 1;               ///< source arc length per bin
+  std::vector<double> radius;   ///< max distance from the skeleton per bin (and its neighbours)
+  double s_min = 0, s_max = 0;  ///< source arc lengths of the points' extremes (past the ends too)
+  double r_max = 0;             ///< the largest distance from the skeleton
+  double at(double s) const;    ///< the radius of the bin nearest `s`
+};
+
+/// The radial extent of `points` (the structure's surface) about the map's source skeleton.
+RadialProfile radial_profile(const SweepMap& map, const std::vector<Vec3>& points, double bin);
+
+}  // namespace serpentine

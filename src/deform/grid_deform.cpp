@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The sweep deformation of a VDB level set by inverse mapping, and surface-to-surface distances.
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+#include "serpentine/deform/deform.h"
+#include "serpentine/volume/openvdb_support.h"
+
+namespace serpentine {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using Sampler = openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>;
+
+}  // namespace
+
+GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& profile, double voxel_size) {
+  GridDeformOptions o;
+  const double band = 4 * voxel_size;
+  // The largest cross-section scale along the structure's stretch of the target.
+  double scale = 0;
+  const double a = map.to_target(profile.s_min), b = map.to_target(profile.s_max);
+  for (int i = 0; i <= 200; ++i) scale = std::max(scale, map.scale_at(a + (b - a) * i / 200));
+  o.reach = profile.r_max * scale + band;
+  o.s_min = a - band;
+  o.s_max = b + band;
+  return o;
+}
+
+LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const GridDeformOptions& options,
+                          GridDeformStats* stats) {
+  ensure_openvdb();
+  const auto t0 = Clock::now();
+  const openvdb::FloatGrid& src = *source.impl().grid;
+  const double h = src.voxelSize()[0];
+  const float background = src.background();
+  auto field = openvdb::FloatGrid::create(background);
+  field->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  const auto& xform = field->transform();
+
+  // The leaf nodes that balls of radius `reach` along the target's visited stretch touch.
+  std::vector<openvdb::Coord> origins;
+  const SweepCurve& target = map.target();
+  for (double s = options.s_min; s <= options.s_max + h; s += h) {
+    const Vec3 c = target.at(std::min(s, options.s_max)).origin;
+    const openvdb::Coord lo = xform.worldToIndexCellCentered(
+        openvdb::Vec3d(c.x() - options.reach, c.y() - options.reach, c.z() - options.reach));
+    const openvdb::Coord hi = xform.worldToIndexCellCentered(
+        openvdb::Vec3d(c.x() + options.reach, c.y() + options.reach, c.z() + options.reach));
+    for (int k = lo.z() & ~7; k <= hi.z(); k += 8)
+      for (int j = lo.y() & ~7; j <= hi.y(); j += 8)
+        for (int i = lo.x() & ~7; i <= hi.x(); i += 8) origins.emplace_back(i, j, k);
+  }
+  std::sort(origins.begin(), origins.end());
+  origins.erase(std::unique(origins.begin(), origins.end()), origins.end());
+
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  std::vector<Leaf*> leaves(origins.size(), nullptr);
+  std::atomic<std::size_t> sampled{0};
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size(), 16), [&](const auto& range) {
+    const auto accessor = src.getConstAccessor();
+    const Sampler sample(accessor, src.transform());
+    std::size_t count = 0;
+    for (std::size_t n = range.begin(); n != range.end(); ++n) {
+      auto leaf = std::make_unique<Leaf>(origins[n], background, false);
+      bool any = false;
+      for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
+        const openvdb::Coord ijk = leaf->offsetToGlobalCoord(v);
+        const openvdb::Vec3d w = xform.indexToWorld(ijk);
+        Vec3 l;
+        const Vec3 p = map.inverse(Vec3(w.x(), w.y(), w.z()), &l);
+        if (l.x() < options.s_min || l.x() > options.s_max || std::hypot(l.y(), l.z()) > options.reach)
+          continue;
+        double value = sample.wsSample(openvdb::Vec3d(p.x(), p.y(), p.z()));
+        if (options.clip)
+          value = std::max({value, options.clip->first - l.x(), l.x() - options.clip->second});
+        leaf->setValueOn(v, float(std::clamp(value, -double(background), double(background))));
+        any = true;
+        ++count;
+      }
+      if (any) leaves[n] = leaf.release();
+    }
+    sampled += count;
+  });
+  for (Leaf* leaf : leaves)
+    if (leaf) field->tree().addLeaf(leaf);
+  const double sample_s = since(t0);
+  const auto t1 = Clock::now();
+  LevelSet out = level_set_from_field(*field, h, options.half_width);
+  out.set_name(source.name().empty() ? "deformed" : source.name() + "_deformed");
+  if (stats) {
+    stats->leaves = origins.size();
+    stats->voxels = sampled;
+    stats->sample_seconds = sample_s;
+    stats->rebuild_seconds = since(t1);
+  }
+  return out;
+}
+
+SurfaceDistance compare_surfaces(const LevelSet& a, const TriangleMesh& a_mesh, const TriangleMesh& b,
+                                 double voxel_size) {
+  // A wide band, so that a distance of several voxels is still measured, not the background.
+  const LevelSet b_set = level_set_from_mesh(b, voxel_size, "deformed mesh", 12);
+  SurfaceDistance d;
+  double sum = 0;
+  std::size_t count = 0;
+  for (const auto& [mesh, set] : {std::pair{&a_mesh, &b_set}, std::pair{&b, &a}})
+    for (const Vec3& p : mesh->positions) {
+      const double e = std::abs(set->distance(p));
+      d.hausdorff = std::max(d.hausdorff, e);
+      sum += e;
+      ++count;
+    }
+  d.mean = count ? sum / double(count) : 0;
+  return d;
+}
+
+}  // namespace serpentine

@@ -1,0 +1,305 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "serpentine/deform/sweep.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <unordered_map>
+
+#include "serpentine/core/error.h"
+#include "serpentine/curve/arc_length.h"
+#include "serpentine/curve/nurbs.h"
+
+namespace serpentine {
+namespace {
+
+using CellKey = std::array<int, 3>;
+
+CellKey cell_of(const Vec3& p, double cell) {
+  return {int(std::floor(p.x() / cell)), int(std::floor(p.y() / cell)), int(std::floor(p.z() / cell))};
+}
+
+std::uint64_t pack(const CellKey& c) {
+  auto u = [](int v) { return std::uint64_t(std::uint32_t(v + (1 << 20)) & 0x1fffff); };
+  return u(c[0]) | (u(c[1]) << 21) | (u(c[2]) << 42);
+}
+
+}  // namespace
+
+SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint) {
+  if (!(step > 0)) throw InputError("", "step", "a sample spacing > 0 expected");
+  const ArcLength arc(curve);
+  const int count = std::max(2, int(std::ceil(arc.total() / step)) + 1);
+  *this = SweepCurve(curve_frames(curve, arc, count, normal_hint));
+}
+
+SweepCurve::SweepCurve(std::vector<Frame> frames) : frames_(std::move(frames)) {
+  if (frames_.size() < 2) throw InputError("", "curve", "a curve of at least two frames expected");
+  step_ = frames_[1].s - frames_[0].s;
+  if (!(step_ > 0)) throw InputError("", "curve", "frames at increasing arc length expected");
+  // Cells of a few steps: a query near the curve looks at a handful of samples.
+  cell_ = 6 * step_;
+  std::vector<std::pair<std::uint64_t, int>> keyed;
+  for (std::size_t i = 0; i < frames_.size(); ++i)
+    keyed.emplace_back(pack(cell_of(frames_[i].origin, cell_)), int(i));
+  std::sort(keyed.begin(), keyed.end());
+  buckets_.clear();
+  keys_.clear();
+  for (const auto& [key, i] : keyed) {
+    if (keys_.empty() || keys_.back().first != key) {
+      keys_.emplace_back(key, int(buckets_.size()));
+      buckets_.emplace_back();
+    }
+    buckets_.back().push_back(i);
+  }
+  lo_ = hi_ = cell_of(frames_[0].origin, cell_);
+  for (const Frame& f : frames_) {
+    const CellKey c = cell_of(f.origin, cell_);
+    for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], c[a]), hi_[a] = std::max(hi_[a], c[a]);
+  }
+}
+
+int SweepCurve::bucket(const CellKey& c) const {
+  const std::uint64_t k = pack(c);
+  auto it = std::lower_bound(keys_.begin(), keys_.end(), std::make_pair(k, std::numeric_limits<int>::min()));
+  return it != keys_.end() && it->first == k ? it->second : -1;
+}
+
+std::size_t SweepCurve::nearest(const Vec3& p) const {
+  const CellKey c = cell_of(p, cell_);
+  std::size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  auto consider = [&](int b) {
+    for (int i : buckets_[std::size_t(b)]) {
+      const double d = (frames_[std::size_t(i)].origin - p).squaredNorm();
+      if (d < best_d) best_d = d, best = std::size_t(i);
+    }
+  };
+  // Rings of cells at growing Chebyshev distance; a ring r + 1 holds nothing nearer than r cells.
+  int reach = 0;
+  for (int a = 0; a < 3; ++a) reach = std::max({reach, lo_[a] - c[a], c[a] - hi_[a]});
+  constexpr int kMaxRing = 4;
+  for (int r = 0; r <= kMaxRing; ++r) {
+    if (best_d < std::pow(std::max(0, r - 1) * cell_, 2)) return best;
+    if (r < reach) continue;
+    for (int dz = -r; dz <= r; ++dz)
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
+          const int b = bucket({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (b >= 0) consider(b);
+        }
+  }
+  if (best_d < std::pow(kMaxRing * cell_, 2)) return best;
+  for (std::size_t i = 0; i < frames_.size(); ++i) {  // far from the curve: every sample
+    const double d = (frames_[i].origin - p).squaredNorm();
+    if (d < best_d) best_d = d, best = i;
+  }
+  return best;
+}
+
+Frame SweepCurve::at(double s) const {
+  const double length = this->length();
+  if (s <= 0 || s >= length) {
+    Frame f = s <= 0 ? frames_.front() : frames_.back();
+    f.origin += (s <= 0 ? s : s - length) * f.tangent;
+    f.s = s;
+    return f;
+  }
+  const double x = s / step_;
+  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
+  const double w = x - double(i);
+  const Frame &a = frames_[i], &b = frames_[i + 1];
+  Frame f;
+  f.origin = (1 - w) * a.origin + w * b.origin;
+  f.tangent = ((1 - w) * a.tangent + w * b.tangent).normalized();
+  f.normal = orthogonal_to(f.tangent, (1 - w) * a.normal + w * b.normal);
+  f.binormal = f.tangent.cross(f.normal);
+  f.s = s;
+  f.u = (1 - w) * a.u + w * b.u;
+  return f;
+}
+
+Vec3 SweepCurve::local(const Vec3& p) const {
+  const std::size_t i = nearest(p);
+  const Frame& fi = frames_[i];
+  // The foot point: (p - origin(s)) · tangent(s) = 0, by Newton's method from the nearest sample,
+  // within a few samples of it (past the curve's end when that sample is an end).
+  const double inf = std::numeric_limits<double>::infinity();
+  const double lo = i == 0 ? -inf : fi.s - 4 * step_;
+  const double hi = i + 1 == frames_.size() ? inf : fi.s + 4 * step_;
+  double s = std::clamp(fi.s + (p - fi.origin).dot(fi.tangent), lo, hi);
+  for (int it = 0; it < 20; ++it) {
+    const Frame f = at(s);
+    const double g = (p - f.origin).dot(f.tangent);
+    // g'(s) = -origin'·tangent + (p - origin)·tangent', by differences over a sample step.
+    const double h = 0.5 * step_;
+    const Frame a = at(s - h), b = at(s + h);
+    const double dg =
+        -(b.origin - a.origin).dot(f.tangent) / (2 * h) + (p - f.origin).dot(b.tangent - a.tangent) / (2 * h);
+    const double delta = dg < -0.1 ? -g / dg : g;
+    const double next = std::clamp(s + delta, lo, hi);
+    if (std::abs(next - s) < 1e-12 * std::max(1.0, step_)) break;
+    s = next;
+  }
+  const Frame f = at(s);
+  const Vec3 d = p - f.origin;
+  return {s, d.dot(f.normal), d.dot(f.binormal)};
+}
+
+Vec3 SweepCurve::world(const Vec3& l) const {
+  const Frame f = at(l.x());
+  return f.origin + l.y() * f.normal + l.z() * f.binormal;
+}
+
+double SweepCurve::radius_of_curvature(double s) const {
+  const double h = 2 * step_;
+  const Frame a = at(std::max(0.0, s - h)), b = at(std::min(length(), s + h));
+  const double angle = std::acos(std::clamp(a.tangent.dot(b.tangent), -1.0, 1.0));
+  const double span = b.s - a.s;
+  return angle > 1e-12 && span > 0 ? span / angle : std::numeric_limits<double>::infinity();
+}
+
+SweepMap::SweepMap(SweepCurve source, SweepCurve target, SweepOptions options)
+    : source_(std::move(source)), target_(std::move(target)), options_(std::move(options)) {
+  s0_ = options_.target_s0;
+  s1_ = options_.target_s1 < 0 ? target_.length() : options_.target_s1;
+  if (!(s1_ > s0_)) throw InputError("", "sections", "a stretch of the curve of positive length expected");
+  stretch_ = (s1_ - s0_) / source_.length();
+  cross_ = options_.preserve_volume ? 1 / std::sqrt(stretch_) : 1.0;
+}
+
+double SweepMap::roll_at(double st) const { return deg_to_rad(options_.roll_deg) * (st - s0_) / (s1_ - s0_); }
+
+double SweepMap::scale_at(double st) const {
+  return cross_ * (options_.profile ? options_.profile(st) : 1.0);
+}
+
+Vec3 SweepMap::forward(const Vec3& p) const {
+  const Vec3 l = source_.local(p);
+  const double st = to_target(l.x());
+  const double phi = roll_at(st), c = std::cos(phi), s = std::sin(phi), k = scale_at(st);
+  return target_.world({st, k * (c * l.y() - s * l.z()), k * (s * l.y() + c * l.z())});
+}
+
+Vec3 SweepMap::inverse(const Vec3& q, Vec3* target_local) const {
+  const Vec3 l = target_.local(q);
+  if (target_local) *target_local = l;
+  const double st = l.x();
+  const double phi = roll_at(st), c = std::cos(phi), s = std::sin(phi), k = scale_at(st);
+  return source_.world({(st - s0_) / stretch_, (c * l.y() + s * l.z()) / k, (-s * l.y() + c * l.z()) / k});
+}
+
+double RadialProfile::at(double s) const {
+  if (radius.empty()) return 0;
+  return radius[std::size_t(std::clamp(std::lround(s / bin), 0L, long(radius.size()) - 1))];
+}
+
+RadialProfile radial_profile(const SweepMap& map, const std::vector<Vec3>& points, double bin) {
+  RadialProfile out;
+  out.bin = bin;
+  const std::size_t n = std::size_t(std::ceil(map.source().length() / bin)) + 1;
+  std::vector<double> r(n, -1);
+  out.s_min = std::numeric_limits<double>::infinity();
+  out.s_max = -out.s_min;
+  for (const Vec3& p : points) {
+    const Vec3 l = map.source().local(p);
+    const std::size_t b = std::size_t(std::clamp(std::lround(l.x() / bin), 0L, long(n) - 1));
+    const double d = std::hypot(l.y(), l.z());
+    r[b] = std::max(r[b], d);
+    out.r_max = std::max(out.r_max, d);
+    out.s_min = std::min(out.s_min, l.x());
+    out.s_max = std::max(out.s_max, l.x());
+  }
+  if (points.empty()) out.s_min = out.s_max = 0;
+  // Empty bins take the nearest filled one's radius; then each bin the max of itself and neighbours.
+  for (std::size_t b = 0; b < n; ++b)
+    if (r[b] < 0)
+      for (std::size_t d = 1; d < n; ++d) {
+        if (b >= d && r[b - d] >= 0) {
+          r[b] = r[b - d];
+          break;
+        }
+        if (b + d < n && r[b + d] >= 0) {
+          r[b] = r[b + d];
+          break;
+        }
+      }
+  out.radius.assign(n, 0);
+  for (std::size_t b = 0; b < n; ++b)
+    out.radius[b] = std::max({r[b], b > 0 ? r[b - 1] : 0.0, b + 1 < n ? r[b + 1] : 0.0, 0.0});
+  return out;
+}
+
+std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<double(double)>& radius) {
+  const SweepCurve& target = map.target();
+  const double length = map.source().length();
+  constexpr int kSamples = 400;
+  std::vector<double> st(kSamples + 1), rt(kSamples + 1);
+  std::vector<Vec3> at(kSamples + 1);
+  for (int i = 0; i <= kSamples; ++i) {
+    const double s = length * i / kSamples;
+    st[std::size_t(i)] = map.to_target(s);
+    rt[std::size_t(i)] = radius(s) * map.scale_at(st[std::size_t(i)]);
+    at[std::size_t(i)] = target.at(st[std::size_t(i)]).origin;
+  }
+  std::vector<FoldOver> out;
+  // Curvature: runs of samples whose mapped radius exceeds the radius of curvature.
+  for (int i = 0; i <= kSamples;) {
+    const auto ratio = [&](int j) {
+      return rt[std::size_t(j)] / target.radius_of_curvature(st[std::size_t(j)]);
+    };
+    if (ratio(i) < 1) {
+      ++i;
+      continue;
+    }
+    FoldOver f;
+    f.kind = "curvature";
+    for (; i <= kSamples && ratio(i) >= 1; ++i)
+      if (ratio(i) > f.ratio) f.ratio = ratio(i), f.s = st[std::size_t(i)], f.position = at[std::size_t(i)];
+    f.remedy = fmt::format(
+        "the structure is {:.2f} times the bend's radius of curvature: scale it by {:.2f} or less, raise "
+        "curve.depth.change to open the bend, or compress the inside of the bend",
+        f.ratio, 1 / f.ratio);
+    out.push_back(f);
+  }
+  // Overlap: samples far apart along the curve (more than half a turn around their radii) closer
+  // than the sum of their radii. One report per run of the first sample.
+  for (int i = 0; i <= kSamples;) {
+    FoldOver f;
+    f.kind = "overlap";
+    bool any = false;
+    for (; i <= kSamples; ++i) {
+      bool hit = false;
+      for (int j = i + 1; j <= kSamples; ++j) {
+        const double sum = rt[std::size_t(i)] + rt[std::size_t(j)];
+        if (st[std::size_t(j)] - st[std::size_t(i)] < kPi * sum) continue;
+        const double gap = (at[std::size_t(i)] - at[std::size_t(j)]).norm();
+        if (gap >= sum) continue;
+        hit = true;
+        const double ratio = sum / std::max(gap, 1e-12);
+        if (ratio > f.ratio)
+          f.ratio = ratio, f.s = st[std::size_t(i)], f.other_s = st[std::size_t(j)],
+          f.position = at[std::size_t(i)];
+      }
+      if (hit)
+        any = true;
+      else if (any)
+        break;
+    }
+    if (!any) break;
+    f.remedy = fmt::format(
+        "the rows at arc lengths {:.1f} and {:.1f} touch: raise curve.depth.change or enlarge curve.box so "
+        "they "
+        "part, or scale the structure by {:.2f} or less",
+        f.s, f.other_s, 1 / f.ratio);
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace serpentine

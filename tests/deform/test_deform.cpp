@@ -1,0 +1,248 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The sweep map and both deformations against analytic truths: a straight structure on a straight
+// curve (the identity, a rigid motion, an affine stretch with the predicted length and volume), a
+// bent curve where the grid and vertex results must agree, round trips of the map, a roll, folds
+// on curves built to fold, and UVs carried through.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "serpentine/core/error.h"
+#include "serpentine/curve/nurbs.h"
+#include "serpentine/deform/deform.h"
+#include "serpentine/volume/level_set.h"
+
+namespace serpentine {
+namespace {
+
+namespace fs = std::filesystem;
+
+NurbsCurve curve_through(const std::vector<Vec3>& control, int degree = 3) {
+  NurbsCurve c;
+  c.degree = std::min(degree, int(control.size()) - 1);
+  c.control_points = control;
+  c.weights.assign(control.size(), 1.0);
+  c.knots = clamped_uniform_knots(int(control.size()), c.degree);
+  return c;
+}
+
+NurbsCurve straight(const Vec3& a, const Vec3& b) {
+  return curve_through({a, (2 * a + b) / 3, (a + 2 * b) / 3, b});
+}
+
+// A capsule of radius r (world units) around the segment a–b, as a 0/1 mask on a unit grid, and
+// its level set and mesh.
+struct Structure {
+  LevelSet level_set;
+  TriangleMesh mesh;
+};
+
+Structure capsule(const Vec3& a, const Vec3& b, double r, const std::array<int, 3>& dims) {
+  Volume v;
+  v.geometry.dims = dims;
+  v.type = ScalarType::u8;
+  v.values.assign(v.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i) {
+        const Vec3 p(i, j, k), d = b - a;
+        const double t = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+        v.values[v.index(i, j, k)] = (p - a - t * d).norm() <= r ? 1.0f : 0.0f;
+      }
+  Structure s;
+  LevelSetOptions o;
+  o.smoothing = 1;
+  s.level_set = level_set_from_mask(v, o);
+  s.mesh = mesh_level_set(s.level_set);
+  return s;
+}
+
+SweepMap make_map(const NurbsCurve& source, const NurbsCurve& target, SweepOptions options = {}) {
+  const SweepCurve src(source, 0.25, Vec3(0, 0, 1));
+  const SweepCurve tgt(target, 0.25, src.frames().front().normal);
+  return SweepMap(src, tgt, std::move(options));
+}
+
+struct Deformed {
+  LevelSet grid;
+  TriangleMesh grid_mesh, vertex_mesh;
+};
+
+Deformed deform_both(const Structure& s, const SweepMap& map) {
+  Deformed d;
+  const RadialProfile profile = radial_profile(map, s.mesh.positions, 1.0);
+  d.grid = deform_level_set(s.level_set, map, grid_options_for(map, profile, s.level_set.voxel_size()));
+  d.grid_mesh = mesh_level_set(d.grid);
+  d.vertex_mesh = deform_vertices(s.mesh, map);
+  return d;
+}
+
+TEST(SweepCurve, LocalAndWorldAreInverseOnABentCurve) {
+  const NurbsCurve c = curve_through({{0, 0, 0}, {20, 0, 0}, {20, 20, 5}, {0, 20, 10}, {0, 0, 20}});
+  const SweepCurve sc(c, 0.25, Vec3(0, 0, 1));
+  for (const Vec3& p : {Vec3(10, 2, 1), Vec3(18, 10, 3), Vec3(-3, 1, 0), Vec3(2, 18, 9), Vec3(1, 1, 24)}) {
+    const Vec3 l = sc.local(p);
+    EXPECT_LT((sc.world(l) - p).norm(), 1e-6) << p.transpose();
+    // The nearest point: its offset is orthogonal to the tangent (within the sampling).
+    if (l.x() > 0 && l.x() < sc.length()) {
+      EXPECT_LT(std::abs((p - sc.at(l.x()).origin).dot(sc.at(l.x()).tangent)), 1e-3);
+    }
+  }
+  // Past the start: the straight extension.
+  const Frame f0 = sc.at(0);
+  const Vec3 behind = f0.origin - 3 * f0.tangent + 0.5 * f0.normal;
+  EXPECT_NEAR(sc.local(behind).x(), -3, 1e-9);
+}
+
+TEST(SweepMap, ForwardThenInverseIsTheIdentity) {
+  const NurbsCurve src = curve_through({{0, 0, 0}, {10, 3, 0}, {20, 0, 2}, {30, -2, 4}});
+  const NurbsCurve tgt = curve_through({{5, 5, 5}, {30, 5, 5}, {30, 40, 10}, {0, 40, 20}, {0, 0, 30}});
+  SweepOptions o;
+  o.preserve_volume = true;
+  o.roll_deg = 40;
+  const SweepMap map = make_map(src, tgt, o);
+  for (const Vec3& p : {Vec3(3, 1, 1), Vec3(15, 3, -1), Vec3(28, -1, 5), Vec3(10, 2.5, 1.5)})
+    EXPECT_LT((map.inverse(map.forward(p)) - p).norm(), 1e-5) << p.transpose();
+}
+
+TEST(SweepDeform, StraightOnTheSameStraightCurveDeformsToItself) {
+  const Vec3 a(8, 12, 12), b(40, 12, 12);
+  const Structure s = capsule(a, b, 5, {48, 24, 24});
+  const SweepMap map = make_map(straight(a, b), straight(a, b));
+  const Deformed d = deform_both(s, map);
+  const SurfaceDistance grid = compare_surfaces(s.level_set, s.mesh, d.grid_mesh, 1.0);
+  const SurfaceDistance vertex = compare_surfaces(s.level_set, s.mesh, d.vertex_mesh, 1.0);
+  EXPECT_LT(grid.hausdorff, 0.5);
+  EXPECT_LT(vertex.hausdorff, 0.5);
+  EXPECT_LT(grid.mean, 0.1);
+}
+
+TEST(SweepDeform, AStraightCurveElsewhereMovesItRigidly) {
+  const Vec3 a(8, 12, 12), b(40, 12, 12);
+  const Structure s = capsule(a, b, 5, {48, 24, 24});
+  // The same length, from another start, along another direction; frames start from the source's
+  // normal carried by the rotation that takes one tangent to the other.
+  const Vec3 dir = Vec3(1, 2, 2).normalized(), start(60, -10, 30);
+  const SweepCurve src(straight(a, b), 0.25, Vec3(0, 0, 1));
+  const Eigen::Quaterniond rot = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitX(), dir);
+  const SweepCurve tgt(straight(start, start + (b - a).norm() * dir), 0.25, rot * src.frames()[0].normal);
+  const SweepMap map(src, tgt, {});
+  const Deformed d = deform_both(s, map);
+  TriangleMesh expected = s.mesh;
+  for (Vec3& p : expected.positions) p = start + rot * (p - a);
+  const LevelSet expected_set = level_set_from_mesh(expected, 0.5, "expected");
+  EXPECT_LT(compare_surfaces(expected_set, expected, d.grid_mesh, 0.5).hausdorff, 0.5);
+  EXPECT_LT(compare_surfaces(expected_set, expected, d.vertex_mesh, 0.5).hausdorff, 0.5);
+}
+
+TEST(SweepDeform, StretchGivesThePredictedLengthAndVolume) {
+  const Vec3 a(8, 12, 12), b(32, 12, 12);
+  const Structure s = capsule(a, b, 5, {40, 24, 24});
+  const double v0 = signed_volume(s.mesh);
+  const auto [lo0, hi0] = bounds(s.mesh);
+  // The grid method's own volume at no stretch: resampling shrinks a convex surface slightly.
+  const double v0_grid = signed_volume(deform_both(s, make_map(straight(a, b), straight(a, b))).grid_mesh);
+  EXPECT_NEAR(v0_grid / v0, 1, 0.03);
+  for (const bool keep : {false, true}) {
+    SweepOptions o;
+    o.preserve_volume = keep;
+    // Twice as long: the map is affine on a straight line, so the predictions are exact.
+    const Vec3 c(10, 40, 12);
+    const SweepMap map = make_map(straight(a, b), straight(c, c + Vec3(2 * (b - a).norm(), 0, 0)), o);
+    EXPECT_NEAR(map.stretch(), 2, 1e-9);
+    const Deformed d = deform_both(s, map);
+    for (const TriangleMesh* m : {&d.grid_mesh, &d.vertex_mesh}) {
+      const auto [lo, hi] = bounds(*m);
+      EXPECT_NEAR((hi.x() - lo.x()) / (hi0.x() - lo0.x()), 2, 0.04) << "preserve_volume " << keep;
+      // The vertex map is affine here, so exact; the grid's shrink grows as the cross-section thins
+      // (the volume-keeping radius is 3.5 voxels): 4% at most.
+      const bool grid = m == &d.grid_mesh;
+      EXPECT_NEAR(signed_volume(*m) / (grid ? v0_grid : v0), keep ? 1.0 : 2.0, grid ? 0.04 : 0.005)
+          << "preserve_volume " << keep;
+      EXPECT_NEAR((hi.y() - lo.y()) / (hi0.y() - lo0.y()), keep ? 1 / std::sqrt(2.0) : 1.0, 0.05);
+    }
+  }
+}
+
+TEST(SweepDeform, GridAndVertexAgreeWithinAVoxelOnABentCurve) {
+  const Vec3 a(8, 12, 12), b(40, 12, 12);
+  const Structure s = capsule(a, b, 4, {48, 24, 24});
+  const NurbsCurve tgt =
+      curve_through({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}});
+  const SweepMap map = make_map(straight(a, b), tgt);
+  const Deformed d = deform_both(s, map);
+  const SurfaceDistance agree = compare_surfaces(d.grid, d.grid_mesh, d.vertex_mesh, 0.5);
+  EXPECT_LT(agree.hausdorff, 1.0);
+  EXPECT_LT(agree.mean, 0.2);
+  // Both closed; the volume grows with the stretch (cross-section kept).
+  EXPECT_TRUE(inspect_topology(d.grid_mesh, 1e-6).watertight());
+  EXPECT_NEAR(signed_volume(d.grid_mesh) / signed_volume(s.mesh), map.stretch(), 0.08 * map.stretch());
+}
+
+TEST(SweepMap, RollTurnsTheCrossSection) {
+  const NurbsCurve line = straight({0, 0, 0}, {10, 0, 0});
+  SweepOptions o;
+  o.roll_deg = 90;
+  const SweepMap map = make_map(line, line, o);
+  const Frame f = map.source().at(10);
+  // At the end the normal direction has turned onto the binormal.
+  const Vec3 q = map.forward(f.origin + 2 * f.normal);
+  EXPECT_LT((q - (f.origin + 2 * f.binormal)).norm(), 1e-6);
+  // Halfway, by 45 degrees.
+  const Frame h = map.source().at(5);
+  const Vec3 qh = map.forward(h.origin + 2 * h.normal);
+  EXPECT_NEAR((qh - h.origin).normalized().dot(h.normal), std::cos(kPi / 4), 1e-6);
+}
+
+TEST(FoldOver, ATightBendFoldsAndAGentleOneDoesNot) {
+  const NurbsCurve src = straight({0, 0, 0}, {40, 0, 0});
+  // A hairpin: the curve turns 180 degrees within a few units.
+  const NurbsCurve hairpin = curve_through({{0, 0, 0}, {20, 0, 0}, {24, 3, 0}, {20, 6, 0}, {0, 6, 0}});
+  const SweepMap tight = make_map(src, hairpin);
+  const auto folds = find_fold_overs(tight, [](double) { return 5.0; });
+  ASSERT_FALSE(folds.empty());
+  bool curvature = false, overlap = false;
+  for (const FoldOver& f : folds) {
+    curvature |= f.kind == "curvature";
+    overlap |= f.kind == "overlap";
+    EXPECT_GT(f.ratio, 1);
+    EXPECT_FALSE(f.remedy.empty());
+  }
+  EXPECT_TRUE(curvature);
+  EXPECT_TRUE(overlap);  // the two legs are 6 apart, the structure 10 across
+  // The worst curvature lies at the bend, about half way along.
+  for (const FoldOver& f : folds)
+    if (f.kind == "curvature") {
+      EXPECT_NEAR(f.s / tight.target().length(), 0.5, 0.15);
+    }
+  const NurbsCurve gentle = curve_through({{0, 0, 0}, {20, 0, 0}, {60, 30, 0}, {20, 60, 0}, {0, 60, 0}});
+  EXPECT_TRUE(find_fold_overs(make_map(src, gentle), [](double) { return 5.0; }).empty());
+}
+
+TEST(MeshIo, UvsSurviveReadingAndDeformation) {
+  const fs::path dir = fs::temp_directory_path() / "serpentine_test_deform";
+  fs::create_directories(dir);
+  const fs::path obj = dir / "quad.obj";
+  std::ofstream(obj) << "v 0 -1 -1\nv 10 -1 -1\nv 10 1 1\nv 0 1 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                        "f 1/1 2/2 3/3 4/4\n";
+  const TriangleMesh m = read_mesh_with_attributes(obj);
+  ASSERT_EQ(m.triangles.size(), 2u);
+  ASSERT_EQ(m.uvs.size(), 4u);
+  EXPECT_NEAR(m.uvs[2].x(), 1, 1e-6);
+  EXPECT_NEAR(m.uvs[2].y(), 1, 1e-6);
+  const NurbsCurve line = straight({0, 0, 0}, {10, 0, 0});
+  const TriangleMesh d = deform_vertices(m, make_map(line, straight({0, 0, 0}, {20, 0, 0})));
+  EXPECT_EQ(d.uvs, m.uvs);
+  EXPECT_NEAR(d.positions[2].x(), 20, 1e-6);
+  ASSERT_EQ(d.normals.size(), 4u);
+  std::ofstream(dir / "bad.obj") << "not a mesh\n";
+  EXPECT_THROW(read_mesh_with_attributes(dir / "bad.obj"), InputError);
+  EXPECT_THROW(read_mesh_with_attributes(dir / "missing.ply"), InputError);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace serpentine
