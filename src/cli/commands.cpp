@@ -14,11 +14,13 @@ CommandSpec volume_command();
 CommandSpec sample_command();
 CommandSpec sculpt_command();
 CommandSpec skeleton_command();
+CommandSpec deform_command();
 
 const std::vector<CommandSpec>& commands() {
-  static const std::vector<CommandSpec> list{
-      path_command(),   curve_command(),    tube_command(),   volume_command(), sample_command(),
-      sculpt_command(), skeleton_command(), render_command(), run_command(),    demo_command()};
+  static const std::vector<CommandSpec> list{path_command(),     curve_command(),  tube_command(),
+                                             volume_command(),   sample_command(), sculpt_command(),
+                                             skeleton_command(), deform_command(), render_command(),
+                                             run_command(),      demo_command()};
   return list;
 }
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "pipeline.h"
 
+#include "structure.h"
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -126,43 +128,71 @@ void add_model_files(OutputSet& out, const Assembly& a, const std::filesystem::p
   }
 }
 
-void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base) {
+void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base,
+               bool deform_only) {
   const auto t_start = Clock::now();
   nlohmann::json timings;
-  // Step 1: the snaking curve.
+  if (deform_only && !scene.has_structure_sections())
+    throw InputError(scene.source, "sections", "a section whose source is \"structure\" expected to deform");
+  // Step 1: the structure's surface and skeleton, when sections lay it along the curve (the curve
+  // starts where its skeleton does); then the snaking curve.
   auto t = Clock::now();
+  std::optional<StructureSource> structure;
+  SnakingCurve curve;
   Progress path_progress("path", std::size_t(scene.curve.rows * scene.curve.cols));
-  const SnakingCurve curve = make_scene_curve(scene, &path_progress);
+  if (scene.has_structure_sections()) {
+    const SnakingCurve planned = make_scene_curve(scene);
+    structure = prepare_structure(
+        scene, planned.node_points[std::min<std::size_t>(1, planned.node_points.size() - 1)]);
+    timings["structure_s"] = structure->seconds;
+    Scene attached = scene;
+    attached.curve = attached_curve(scene, *structure);
+    t = Clock::now();
+    curve = make_scene_curve(attached, &path_progress);
+  } else {
+    curve = make_scene_curve(scene, &path_progress);
+  }
   const CurveMetrics metrics = measure_curve(curve, scene.camera, scene.image);
   timings["curve_s"] = since(t);
   logger().info("{}x{} grid: total turn {:.1f} deg (optimal), {} switchbacks, {:.0f}% toward the viewer",
                 curve.grid.rows, curve.grid.cols, rad_to_deg(curve.path.total_turn_rad), metrics.switchbacks,
                 100 * metrics.toward_viewer);
-  // Step 2: the tubes.
+  // Step 2: the tubes (of the tube sections).
   t = Clock::now();
-  const TubeAssembly tubes = make_tube_assembly(scene, curve);
+  Scene tube_scene = scene;
+  if (deform_only)
+    for (SectionParams& sp : tube_scene.sections) sp.source = "structure";
+  const TubeAssembly tubes = make_tube_assembly(tube_scene, curve);
   Assembly a = tubes.assembly;
   timings["tube_s"] = since(t);
   logger().info("{} parts, {} triangles; clearance: {}", a.parts.size(), a.triangle_count(),
                 tubes.clearance.describe());
-  // Step 2b: the structure and its context from the volume, in the volume's world coordinates. (Until
-  // the deformation stage lands they are not yet laid along the curve.)
+  // Step 2b: the structure laid along its sections, both ways.
+  std::optional<DeformedStructure> deformed;
+  if (structure) {
+    t = Clock::now();
+    deformed = deform_structure(scene, curve, *structure);
+    for (const Part& part : deformed->parts) a.parts.push_back(part);
+    timings["deform_s"] = since(t);
+  }
+  // Step 2c: the context (and the structure, when no section takes it) from the volume, in the
+  // volume's world coordinates.
   t = Clock::now();
   nlohmann::json volume_report = nullptr;
   std::vector<Surface> surfaces;
-  if (scene.structure || scene.context) {
+  if (!deform_only && ((scene.structure && !structure) || scene.context)) {
     volume_report = nlohmann::json::object();
     const std::pair<const char*, const std::optional<VolumeSurfaceParams>*> blocks[] = {
         {"structure", &scene.structure}, {"context", &scene.context}};
     std::optional<SculptResult> sculpted;
-    if (scene.sculpt && scene.context) {
+    if (scene.sculpt && scene.context && !deform_only) {
       sculpted = apply_sculpt(scene);
       logger().info("sculpt: {} strokes, {} points, {} voxels removed", scene.sculpt->strokes.size(),
                     sculpted->points,
                     std::count(sculpted->removed.values.begin(), sculpted->removed.values.end(), 1.0f));
     }
     for (const auto& [name, params] : blocks) {
-      if (!*params) continue;
+      if (!*params || (structure && std::string(name) == "structure")) continue;
       SurfaceSpec spec = surface_spec(**params);
       if (sculpted && std::string(name) == "context") sculpted->cut(spec);
       Surface s = extract_surface(spec, scene.source, std::string(name) + ".");
@@ -191,11 +221,21 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   const std::string glb = scene.output.glb || scene.output.still ? write_glb(a) : std::string();
   add_model_files(out, a, dir, base, {scene.output.gltf, scene.output.glb, scene.output.obj}, glb);
   out.add(dir / "path.svg", path_svg(curve, metrics, scene.camera, scene.image));
-  if (!surfaces.empty()) {
-    std::vector<const LevelSet*> grids;
-    for (const Surface& s : surfaces) grids.push_back(&s.level_set);
-    out.add(dir / (base + ".vdb"), encode_vdb(grids));
+  std::vector<const LevelSet*> grids;
+  for (const Surface& s : surfaces) grids.push_back(&s.level_set);
+  if (deformed) {
+    for (const LevelSet& g : deformed->grids) grids.push_back(&g);
+    for (const auto& [stem, mesh] : {std::pair{"deformed_grid", &deformed->grid_mesh},
+                                     std::pair{"deformed_vertices", &deformed->vertex_mesh}}) {
+      Assembly one;
+      Part part{stem, *mesh, {}};
+      part.material.name = stem;
+      part.material.base_color = kStructureColor;
+      one.parts.push_back(std::move(part));
+      add_model_files(out, one, dir, stem, {false, false, true});
+    }
   }
+  if (!grids.empty()) out.add(dir / (base + ".vdb"), encode_vdb(grids));
   timings["export_s"] = since(t);
   // Step 4: the still, from the glTF model exactly as written.
   nlohmann::json render;
@@ -240,6 +280,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
         {"shrink_factor", tubes.shrink_factor},
         {"parts", parts_report(tubes.assembly)}}},
       {"volume", volume_report},
+      {"deformation", deformed ? deformed->report : nlohmann::json(nullptr)},
       {"counts",
        {{"parts", a.parts.size()}, {"vertices", a.vertex_count()}, {"triangles", a.triangle_count()}}},
       {"render", render},

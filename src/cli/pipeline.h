@@ -53,7 +53,10 @@ SculptResult apply_sculpt(const Scene& scene);
 
 /// Runs `scene` and writes DIR/<base>.gltf (+ .bin), .glb, .obj (+ .mtl), .png, path.svg and
 /// report.json, as the scene's `output` block asks.
-void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base);
+/// @param deform_only the deform stage alone: the structure's sections, the curve and the still,
+///        without tubes, context or sculpting
+void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base,
+               bool deform_only = false);
 
 /// The built-in demo scene (samples/demo_coax.json, compiled in).
 const char* demo_scene_text();

@@ -112,6 +112,7 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
   sc.depths = depth_spacing(int(sc.pixels.size()), p.spacing, p.depth_change);
   for (std::size_t i = 0; i < sc.pixels.size(); ++i)
     sc.node_points.push_back(lift_to_depth(camera, image, sc.pixels[i], sc.depths[i], p.depth_offset));
+  if (p.start_point) sc.node_points.front() = *p.start_point;
   // Step 3: the NURBS curve.
   make_control_points(p, sc);
   const int n_ctrl = int(sc.nurbs.control_points.size());

@@ -30,19 +30,19 @@ std::uint64_t pack(const CellKey& c) {
 
 }  // namespace
 
-SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint) {
+SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint, double cell) {
   if (!(step > 0)) throw InputError("", "step", "a sample spacing > 0 expected");
   const ArcLength arc(curve);
   const int count = std::max(2, int(std::ceil(arc.total() / step)) + 1);
-  *this = SweepCurve(curve_frames(curve, arc, count, normal_hint));
+  *this = SweepCurve(curve_frames(curve, arc, count, normal_hint), cell);
 }
 
-SweepCurve::SweepCurve(std::vector<Frame> frames) : frames_(std::move(frames)) {
+SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : frames_(std::move(frames)) {
   if (frames_.size() < 2) throw InputError("", "curve", "a curve of at least two frames expected");
   step_ = frames_[1].s - frames_[0].s;
   if (!(step_ > 0)) throw InputError("", "curve", "frames at increasing arc length expected");
   // Cells of a few steps: a query near the curve looks at a handful of samples.
-  cell_ = 6 * step_;
+  cell_ = cell > 0 ? std::max(cell, step_) : 6 * step_;
   std::vector<std::pair<std::uint64_t, int>> keyed;
   for (std::size_t i = 0; i < frames_.size(); ++i)
     keyed.emplace_back(pack(cell_of(frames_[i].origin, cell_)), int(i));
@@ -124,8 +124,35 @@ Frame SweepCurve::at(double s) const {
   return f;
 }
 
-Vec3 SweepCurve::local(const Vec3& p) const {
-  const std::size_t i = nearest(p);
+std::vector<int> SweepCurve::samples_near(const Vec3& centre, double radius) const {
+  std::vector<int> out;
+  const CellKey lo = cell_of(centre - Vec3::Constant(radius), cell_),
+                hi = cell_of(centre + Vec3::Constant(radius), cell_);
+  for (int z = std::max(lo[2], lo_[2]); z <= std::min(hi[2], hi_[2]); ++z)
+    for (int y = std::max(lo[1], lo_[1]); y <= std::min(hi[1], hi_[1]); ++y)
+      for (int x = std::max(lo[0], lo_[0]); x <= std::min(hi[0], hi_[0]); ++x) {
+        const int b = bucket({x, y, z});
+        if (b < 0) continue;
+        for (int i : buckets_[std::size_t(b)])
+          if ((frames_[std::size_t(i)].origin - centre).squaredNorm() <= radius * radius) out.push_back(i);
+      }
+  return out;
+}
+
+std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& candidates, double reach) const {
+  double best_d = reach * reach;
+  int best = -1;
+  for (int i : candidates) {
+    const double d = (frames_[std::size_t(i)].origin - p).squaredNorm();
+    if (d <= best_d) best_d = d, best = i;
+  }
+  if (best < 0) return std::nullopt;
+  return refine(p, std::size_t(best));
+}
+
+Vec3 SweepCurve::local(const Vec3& p) const { return refine(p, nearest(p)); }
+
+Vec3 SweepCurve::refine(const Vec3& p, std::size_t i) const {
   const Frame& fi = frames_[i];
   // The foot point: (p - origin(s)) · tangent(s) = 0, by Newton's method from the nearest sample,
   // within a few samples of it (past the curve's end when that sample is an end).
@@ -189,6 +216,10 @@ Vec3 SweepMap::forward(const Vec3& p) const {
 Vec3 SweepMap::inverse(const Vec3& q, Vec3* target_local) const {
   const Vec3 l = target_.local(q);
   if (target_local) *target_local = l;
+  return inverse_local(l);
+}
+
+Vec3 SweepMap::inverse_local(const Vec3& l) const {
   const double st = l.x();
   const double phi = roll_at(st), c = std::cos(phi), s = std::sin(phi), k = scale_at(st);
   return source_.world({(st - s0_) / stretch_, (c * l.y() + s * l.z()) / k, (-s * l.y() + c * l.z()) / k});

@@ -23,7 +23,9 @@ std::vector<TubeSection> tube_sections(const Scene& scene, const SnakingCurve& c
   std::vector<TubeSection> out;
   for (std::size_t k = 0; k < scene.sections.size(); ++k) {
     const SectionParams& sp = scene.sections[k];
+    if (sp.source != "tube") continue;  // the deformed structure fills it
     TubeSection t;
+    t.index = int(k);
     t.s0 = curve.sections[k].start * length;
     t.s1 = curve.sections[k].end * length;
     t.cap_scale = sp.cap.scale;

@@ -16,8 +16,8 @@ namespace {
 const std::map<std::string, std::set<std::string>>& blocks() {
   static const std::map<std::string, std::set<std::string>> table{
       {"",
-       {"camera", "image", "curve", "layers", "sections", "tube", "output", "structure", "context",
-        "sculpt"}},
+       {"camera", "image", "curve", "layers", "sections", "tube", "output", "structure", "context", "sculpt",
+        "deform"}},
       {"camera", {"position", "look_at", "up", "fov_deg"}},
       {"image", {"width", "height"}},
       {"curve",
@@ -27,14 +27,15 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"curve.depth", {"spacing", "change", "offset"}},
       {"curve.weights[]", {"node", "weight"}},
       {"layers[]", {"name", "radius", "color", "metallic", "roughness"}},
-      {"sections[]", {"length", "source", "radius", "color", "strip", "cap"}},
+      {"sections[]", {"length", "source", "level", "radius", "color", "strip", "cap"}},
       {"sections[].cap", {"scale", "tilt_deg"}},
       {"tube", {"segments", "on_overlap"}},
       {"output", {"gltf", "glb", "obj", "still"}},
       {"output.still", {"spp"}},
       {"structure",
-       {"volume", "label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level",
-        "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+       {"volume", "mesh", "axis", "label_file", "label_table", "labels", "range", "iso", "box", "box_units",
+        "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+      {"deform", {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels"}},
       {"sculpt",
        {"volume", "grid", "forbidden", "only", "background", "radius", "threshold", "cutoff", "smoothing",
         "strokes"}},
@@ -153,7 +154,11 @@ SectionParams read_section(const JsonField& f, bool layered) {
   f.object(keys("sections[]"));
   SectionParams s;
   if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
-  if (f.has("source")) s.source = f["source"].one_of({"tube"});
+  if (f.has("source")) s.source = f["source"].one_of({"tube", "structure"});
+  if (f.has("level")) {
+    if (s.source != "structure") f["level"].fail("only used when the section's source is \"structure\"");
+    s.level = f["level"].integer(0, 6);
+  }
   if (layered && (f.has("radius") || f.has("color")))
     f[f.has("radius") ? "radius" : "color"].fail(
         "not used when the scene has layers (each layer has its own)");
@@ -182,6 +187,24 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
                                         const std::string& source, const VolumeSurfaceParams* fallback) {
   f.object(keys(block));
   VolumeSurfaceParams v;
+  if (f.has("mesh")) {
+    if (f.has("volume")) f["mesh"].fail("a mesh or a volume expected, not both");
+    v.mesh = read_path(f["mesh"], source);
+    for (const char* k : {"label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level"})
+      if (f.has(k)) f[k].fail("not used for a mesh structure");
+  }
+  if (f.has("axis")) {
+    if (v.mesh.empty()) f["axis"].fail("only used with mesh (a volume's skeleton is computed)");
+    f["axis"].array(2, 2);
+    v.axis = std::make_pair(f["axis"][0].vec3(), f["axis"][1].vec3());
+    if (!((v.axis->second - v.axis->first).norm() > 0)) f["axis"].fail("two different points expected");
+  }
+  if (!v.mesh.empty()) {
+    if (f.has("voxel_size")) v.voxel_size = f["voxel_size"].number(0, 1e6);
+    if (f.has("color")) v.color = read_color(f["color"]);
+    v.opacity = f.has("opacity") ? f["opacity"].number(0, 1, true) : 1.0;
+    return v;
+  }
   if (f.has("volume"))
     v.volume = read_path(f["volume"], source);
   else if (fallback)
@@ -375,7 +398,36 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     scene.context = read_volume_surface(root["context"], "context", source,
                                         scene.structure ? &*scene.structure : nullptr);
   if (root.has("sculpt")) scene.sculpt = read_sculpt(root["sculpt"], scene);
+  if (root.has("deform")) {
+    const JsonField d = root["deform"];
+    d.object(keys("deform"));
+    if (d.has("attach")) scene.deform.attach = d["attach"].boolean();
+    if (d.has("reverse")) scene.deform.reverse = d["reverse"].boolean();
+    if (d.has("preserve_volume")) scene.deform.preserve_volume = d["preserve_volume"].boolean();
+    if (d.has("roll_deg")) scene.deform.roll_deg = d["roll_deg"].number(-36000, 36000);
+    if (d.has("skeleton")) scene.deform.skeleton = d["skeleton"].one_of({"thinning", "mcf"});
+    if (d.has("levels")) scene.deform.levels = d["levels"].integer(0, 6);
+    if (scene.deform.skeleton == "thinning" && scene.structure && !scene.structure->mesh.empty())
+      d["skeleton"].fail("\"mcf\" expected for a mesh structure (thinning needs a volume)");
+  }
+  // Structure sections: a structure to fill them, one after another.
+  int first = -1, last = -1;
+  for (std::size_t i = 0; i < scene.sections.size(); ++i)
+    if (scene.sections[i].source == "structure") {
+      if (!scene.structure) root["sections"][i]["source"].fail("a structure block to deform expected");
+      if (last >= 0 && last != int(i) - 1)
+        root["sections"][i]["source"].fail("structure sections one after another expected");
+      if (first < 0) first = int(i);
+      last = int(i);
+    }
+  if (scene.context && scene.structure && !scene.structure->mesh.empty() && !root["context"].has("volume"))
+    root["context"].fail("a volume expected (the structure is a mesh)");
   return scene;
+}
+
+bool Scene::has_structure_sections() const {
+  return std::any_of(sections.begin(), sections.end(),
+                     [](const SectionParams& s) { return s.source == "structure"; });
 }
 
 SnakingCurve make_scene_curve(const Scene& scene, Progress* progress) {

@@ -252,7 +252,7 @@ std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye,
     const std::vector<Ring> rings = section_rings(t, previous_cap, eye, frames, o);
     for (std::size_t i = 0; i < t.radii.size(); ++i) {
       Part p;
-      p.name = "section_" + std::to_string(k + 1) + "/" + t.names[i];
+      p.name = "section_" + std::to_string((t.index >= 0 ? std::size_t(t.index) : k) + 1) + "/" + t.names[i];
       p.material = t.materials[i];
       const double r_in = i + 1 < t.radii.size() ? t.radii[i + 1] : 0.0;
       add_wall(p.mesh, rings, t.radii[i], o.segments, false);

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,9 +26,11 @@ class SweepCurve {
  public:
   /// Frames every `step` (world units) along `curve`, the first normal `normal_hint` made
   /// orthogonal to the start tangent.
-  SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint);
+  /// @param cell the spatial hash's cell size: about the distance of typical queries from the
+  ///        curve (0: six steps)
+  SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint, double cell = 0);
   /// A curve from frames already equally spaced in arc length (s of frame i = i * step), >= 2.
-  explicit SweepCurve(std::vector<Frame> frames);
+  explicit SweepCurve(std::vector<Frame> frames, double cell = 0);
 
   double length() const { return frames_.back().s; }
   double step() const { return step_; }
@@ -37,6 +40,11 @@ class SweepCurve {
   /// (s, x, y): `p` = at(s).origin + x·normal + y·binormal, s the nearest point's arc length
   /// (any real number: past the ends the straight extension counts).
   Vec3 local(const Vec3& p) const;
+  /// The samples within `radius` of `centre` (for many queries near one place).
+  std::vector<int> samples_near(const Vec3& centre, double radius) const;
+  /// local(), the nearest sample taken from `candidates` (which must hold it); nullopt when none
+  /// of them is within `reach` of `p`.
+  std::optional<Vec3> local(const Vec3& p, const std::vector<int>& candidates, double reach) const;
   /// The inverse of local().
   Vec3 world(const Vec3& local) const;
   /// The curve's radius of curvature at arc length `s`, from the turn of neighbouring tangents
@@ -46,6 +54,7 @@ class SweepCurve {
  private:
   using CellKey = std::array<int, 3>;
   std::size_t nearest(const Vec3& p) const;
+  Vec3 refine(const Vec3& p, std::size_t i) const;
   int bucket(const CellKey& c) const;
   std::vector<Frame> frames_;
   double step_ = 1;
@@ -88,6 +97,8 @@ class SweepMap {
   /// Where the structure point that lands at `q` comes from (the inverse map, for grids).
   /// @param target_local if given, receives q's (s, x, y) on the target
   Vec3 inverse(const Vec3& q, Vec3* target_local = nullptr) const;
+  /// inverse() of q whose (s, x, y) on the target is `target_local`.
+  Vec3 inverse_local(const Vec3& target_local) const;
   /// Source arc length → target arc length.
   double to_target(double s) const { return s0_ + stretch_ * s; }
   /// The total cross-section scale at target arc length `st`.

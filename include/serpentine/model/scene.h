@@ -31,11 +31,14 @@ struct LayerParams {
 
 /// One section of the curve (SPEC section 4, hybrid sections).
 struct SectionParams {
-  double length = 1;            ///< relative arc length (> 0); normalized over all sections
-  std::string source = "tube";  ///< what fills the section; "tube" (a generalized cylinder)
-  double radius = 14;           ///< tube radius when the scene has no layers, world units, > 0
-  std::optional<Color> color;   ///< colour when the scene has no layers
-  std::optional<int> strip;     ///< outer layers removed here (default: the section's index)
+  double length = 1;  ///< relative arc length (> 0); normalized over all sections
+  /// What fills the section: "tube" (a generalized cylinder) or "structure" (the scene's structure,
+  /// deformed along the curve; the structure sections must follow one another)
+  std::string source = "tube";
+  std::optional<int> level;    ///< structure: the pyramid level (default: finest nearest the viewer)
+  double radius = 14;          ///< tube radius when the scene has no layers, world units, > 0
+  std::optional<Color> color;  ///< colour when the scene has no layers
+  std::optional<int> strip;    ///< outer layers removed here (default: the section's index)
   CapParams cap;
 };
 
@@ -56,6 +59,8 @@ struct OutputParams {
 /// paths are resolved against the scene file's directory when parsed.
 struct VolumeSurfaceParams {
   std::string volume;                              ///< intensities, or labels alone
+  std::string mesh;                                ///< structure: an existing mesh instead of a volume
+  std::optional<std::pair<Vec3, Vec3>> axis;       ///< structure: a straight skeleton from, to (world)
   std::string label_file;                          ///< labels on the same grid (empty: none)
   std::string label_table;                         ///< label names and colours (empty: none)
   std::vector<std::string> labels;                 ///< ids or names
@@ -93,6 +98,16 @@ struct SculptParams {
   std::vector<SculptStrokeParams> strokes;
 };
 
+/// The scene's `deform` block: how the structure is laid along its sections of the curve.
+struct DeformParams {
+  bool attach = true;            ///< the curve starts at the skeleton's end, along its tangent
+  bool reverse = false;          ///< take the skeleton from its other end
+  bool preserve_volume = false;  ///< scale the cross-section by 1/sqrt(stretch)
+  double roll_deg = 0;           ///< twist about the curve over the structure's stretch
+  std::string skeleton;          ///< "thinning" or "mcf" (default: thinning for a volume, mcf for a mesh)
+  int levels = 3;                ///< reverse-subdivision levels of the skeleton
+};
+
 /// A parsed scene.
 struct Scene {
   std::string source;  ///< the file it came from (for error messages)
@@ -106,6 +121,10 @@ struct Scene {
   std::optional<VolumeSurfaceParams> structure;  ///< the focal structure, from a volume
   std::optional<VolumeSurfaceParams> context;    ///< the context around it
   std::optional<SculptParams> sculpt;            ///< material removed from the context
+  DeformParams deform;
+
+  /// Whether any section is filled by the deformed structure.
+  bool has_structure_sections() const;
 
   /// Relative section lengths, in order.
   std::vector<double> section_lengths() const;

@@ -21,6 +21,7 @@ struct TubeSection {
   std::vector<Material> materials;  ///< #L
   double cap_scale = 1.6;           ///< radius of the cap over the tube's radius, >= 1
   double cap_tilt_deg = 25;         ///< tilt of the cap plane toward the eye, degrees in [0, 90]
+  int index = -1;                   ///< the scene's section index in part names (-1: the list's)
 };
 
 /// Tessellation of the tubes.

@@ -1,0 +1,285 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "structure.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "pipeline.h"
+#include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
+#include "serpentine/curve/arc_length.h"
+
+namespace serpentine::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+nlohmann::json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+NurbsCurve reversed(const NurbsCurve& c) {
+  NurbsCurve r = c;
+  std::reverse(r.control_points.begin(), r.control_points.end());
+  std::reverse(r.weights.begin(), r.weights.end());
+  const double a = c.u_min(), b = c.u_max();
+  for (std::size_t i = 0; i < c.knots.size(); ++i) r.knots[i] = a + b - c.knots[c.knots.size() - 1 - i];
+  return r;
+}
+
+NurbsCurve segment(const Vec3& a, const Vec3& b) {
+  NurbsCurve c;
+  c.degree = 1;
+  c.control_points = {a, b};
+  c.weights = {1, 1};
+  c.knots = {0, 0, 1, 1};
+  return c;
+}
+
+// The structure sections: the first and last index.
+std::pair<std::size_t, std::size_t> structure_sections(const Scene& scene) {
+  std::size_t first = scene.sections.size(), last = 0;
+  for (std::size_t i = 0; i < scene.sections.size(); ++i)
+    if (scene.sections[i].source == "structure") first = std::min(first, i), last = i;
+  return {first, last};
+}
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+}  // namespace
+
+StructureSource prepare_structure(const Scene& scene, const Vec3& next_node) {
+  const auto t0 = Clock::now();
+  const VolumeSurfaceParams& p = *scene.structure;
+  StructureSource out;
+  const int levels = scene.deform.levels;
+  if (!p.mesh.empty()) {
+    out.is_mesh = true;
+    out.mesh = read_mesh_with_attributes(p.mesh);
+    const auto [lo, hi] = bounds(out.mesh);
+    out.voxel = p.voxel_size > 0 ? p.voxel_size : (hi - lo).norm() / 128;
+    out.level_set = level_set_from_mesh(out.mesh, out.voxel, p.mesh);
+    if (p.axis) {
+      out.skeleton = segment(p.axis->first, p.axis->second);
+    } else {
+      out.found = structure_skeleton(out.mesh, nullptr, out.voxel, p.mesh, levels);
+      out.skeleton = out.found.curve;
+    }
+  } else {
+    SurfaceSpec spec = surface_spec(p);
+    spec.keep_mask = true;
+    Surface s = extract_surface(spec, scene.source, "structure.");
+    out.mesh = std::move(s.mesh);
+    out.level_set = std::move(s.level_set);
+    out.voxel = out.level_set.voxel_size();
+    out.label_ids = s.label_ids;
+    out.table = s.table;
+    const bool thinning = scene.deform.skeleton != "mcf";
+    out.found = structure_skeleton(out.mesh, thinning ? &*s.mask : nullptr,
+                                   s.mask->geometry.spacing.minCoeff(), scene.source, levels);
+    out.skeleton = out.found.curve;
+    if (out.found.path.branches > 0)
+      logger().warn("{}: structure: the skeleton has {} side branches; the main path is laid along the curve",
+                    scene.source, out.found.path.branches);
+  }
+  // Start from the end whose tangent heads more toward the curve's second node (the curve then
+  // turns least where it leaves the structure's place), or the other when asked.
+  const auto da = out.skeleton.derivatives(out.skeleton.u_min(), 1);
+  const auto db = out.skeleton.derivatives(out.skeleton.u_max(), 1);
+  const double score_a = da[1].normalized().dot((next_node - da[0]).normalized());
+  const double score_b = (-db[1]).normalized().dot((next_node - db[0]).normalized());
+  const bool flip = (score_b > score_a) != scene.deform.reverse;
+  if (flip) out.skeleton = reversed(out.skeleton);
+  out.seconds = since(t0);
+  return out;
+}
+
+CurveParams attached_curve(const Scene& scene, const StructureSource& source) {
+  CurveParams c = scene.curve;
+  const auto [first, last] = structure_sections(scene);
+  (void)last;
+  if (!scene.deform.attach || first != 0) return c;
+  const auto d = source.skeleton.derivatives(source.skeleton.u_min(), 1);
+  c.start_point = d[0];
+  c.start_tangent = d[1].normalized();
+  return c;
+}
+
+DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve,
+                                   const StructureSource& source) {
+  const auto t0 = Clock::now();
+  const VolumeSurfaceParams& p = *scene.structure;
+  const auto [first, last] = structure_sections(scene);
+  const double length = ArcLength(curve.nurbs).total();
+  const double s0 = curve.sections[first].start * length, s1 = curve.sections[last].end * length;
+
+  // Both curves sampled at a quarter voxel (at most 20,000 samples); the curve's frames start from
+  // the skeleton's, so the structure does not turn about its axis where it leaves its place.
+  const double cell = 8 * source.voxel;  // about the structure's radius: the queries' distance
+  const SweepCurve src(source.skeleton, std::max(0.25 * source.voxel, 1e-4), Vec3(0, 0, 1), cell);
+  const SweepCurve tgt(curve.nurbs, std::max(0.25 * source.voxel, length / 20000),
+                       src.frames().front().normal, cell);
+  SweepOptions base;
+  base.target_s0 = s0;
+  base.target_s1 = s1;
+  base.preserve_volume = scene.deform.preserve_volume;
+  base.roll_deg = scene.deform.roll_deg;
+  const SweepMap whole(src, tgt, base);
+  const RadialProfile radius = radial_profile(whole, source.mesh.positions, source.voxel);
+
+  // Focal caps: each structure section widens to its cap scale over its last quarter.
+  struct Cap {
+    double a, b, scale;
+  };
+  std::vector<Cap> caps;
+  for (std::size_t k = first; k <= last; ++k) {
+    const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
+    caps.push_back({b - 0.25 * (b - a), b, scene.sections[k].cap.scale});
+  }
+  SweepOptions capped = base;
+  capped.profile = [caps](double st) {
+    for (const Cap& c : caps)
+      if (st >= c.a && st <= c.b) return 1 + (c.scale - 1) * smoothstep((st - c.a) / (c.b - c.a));
+    return 1.0;
+  };
+  const SweepMap shown(src, tgt, capped);
+  const std::vector<FoldOver> folds = find_fold_overs(shown, [&](double s) { return radius.at(s); });
+  for (const FoldOver& f : folds)
+    logger().warn("{}: structure: folds over ({}) at arc length {:.1f}: {}", scene.source, f.kind, f.s,
+                  f.remedy);
+
+  DeformedStructure out;
+  // The whole structure both ways, without caps, for the agreement.
+  auto t = Clock::now();
+  GridDeformStats whole_stats;
+  const LevelSet whole_grid =
+      deform_level_set(source.level_set, whole, grid_options_for(whole, radius, source.voxel), &whole_stats);
+  out.grid_mesh = mesh_level_set(whole_grid);
+  const double grid_s = since(t);
+  t = Clock::now();
+  out.vertex_mesh = deform_vertices(source.mesh, whole);
+  const double vertex_s = since(t);
+  const SurfaceDistance agree = compare_surfaces(whole_grid, out.grid_mesh, out.vertex_mesh, source.voxel);
+  logger().info(
+      "structure deformed: stretch {:.2f}, grid and vertices agree within {:.2f} voxels ({:.2f} mean)",
+      whole.stretch(), agree.hausdorff / source.voxel, agree.mean / source.voxel);
+
+  // The sections.
+  Material material;
+  material.name = "structure";
+  material.base_color = kStructureColor;
+  if (source.label_ids.size() == 1)
+    if (auto it = source.table.find(source.label_ids.front()); it != source.table.end()) {
+      material.name = it->second.name;
+      material.base_color = srgb_to_linear(it->second.color[0], it->second.color[1], it->second.color[2]);
+    }
+  if (p.color) material.base_color = *p.color;
+  material.base_color.a = p.opacity;
+  nlohmann::json sections = nlohmann::json::array();
+  if (source.is_mesh) {
+    // The user's mesh, vertex-deformed with its UVs, over all the structure sections.
+    out.parts.push_back({"structure", out.vertex_mesh, material});
+    out.grids.push_back(
+        deform_level_set(source.level_set, whole, grid_options_for(whole, radius, source.voxel)));
+    out.grids.back().set_name("structure_deformed");
+    sections.push_back({{"sections", {first, last}}, {"method", "vertices"}, {"s0", s0}, {"s1", s1}});
+  } else {
+    const std::size_t m = last - first + 1;
+    for (std::size_t k = first; k <= last; ++k) {
+      const int level = scene.sections[k].level.value_or(p.level + int(last - k));
+      t = Clock::now();
+      std::optional<LevelSet> own;
+      if (level != p.level) {
+        SurfaceSpec spec = surface_spec(p);
+        spec.level = level;
+        own = extract_surface(spec, scene.source, "structure.").level_set;
+      }
+      const LevelSet& grid = own ? *own : source.level_set;
+      const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
+      const double h = grid.voxel_size();
+      GridDeformOptions o = grid_options_for(shown, radius, h);
+      // Only this section's stretch, cut flat where it meets the next (and the previous) section.
+      if (k > first) o.s_min = std::max(o.s_min, a - 2 * h);
+      o.s_max = std::min(o.s_max, b + 2 * h);
+      o.clip = std::make_pair(k > first ? a : -std::numeric_limits<double>::infinity(), b);
+      GridDeformStats stats;
+      LevelSet deformed = deform_level_set(grid, shown, o, &stats);
+      deformed.set_name(fmt::format("section_{}_structure", k + 1));
+      Part part{fmt::format("section_{}/structure", k + 1), mesh_level_set(deformed), material};
+      const MeshTopology topo = inspect_topology(part.mesh, 1e-6);
+      sections.push_back({{"section", k},
+                          {"level", level},
+                          {"voxel_size", h},
+                          {"s0", a},
+                          {"s1", b},
+                          {"cap_scale", scene.sections[k].cap.scale},
+                          {"leaves", stats.leaves},
+                          {"voxels_sampled", stats.voxels},
+                          {"sample_seconds", stats.sample_seconds},
+                          {"rebuild_seconds", stats.rebuild_seconds},
+                          {"seconds", since(t)},
+                          {"triangles", part.mesh.triangles.size()},
+                          {"watertight", topo.watertight()}});
+      logger().info("section {}: structure at level {} ({} voxels sampled, {} triangles)", k + 1, level,
+                    stats.voxels, part.mesh.triangles.size());
+      out.parts.push_back(std::move(part));
+      out.grids.push_back(std::move(deformed));
+    }
+    (void)m;
+  }
+
+  nlohmann::json fold = nlohmann::json::array();
+  for (const FoldOver& f : folds)
+    fold.push_back({{"kind", f.kind},
+                    {"s", f.s},
+                    {"other_s", f.other_s},
+                    {"ratio", f.ratio},
+                    {"position", vec3(f.position)},
+                    {"remedy", f.remedy}});
+  const Frame start = tgt.at(s0);
+  out.report = {
+      {"grid_vs_vertex_hausdorff_voxels", agree.hausdorff / source.voxel},
+      {"grid_vs_vertex_mean_voxels", agree.mean / source.voxel},
+      {"fold_over", fold},
+      {"voxel", source.voxel},
+      {"source", source.is_mesh ? p.mesh : p.volume},
+      {"skeleton",
+       {{"used", source.is_mesh && p.axis ? "axis" : source.found.used},
+        {"length", src.length()},
+        {"branches", source.found.path.branches},
+        {"loops", source.found.path.loops},
+        {"start", vec3(src.frames().front().origin)},
+        {"end", vec3(src.frames().back().origin)}}},
+      {"target", {{"s0", s0}, {"s1", s1}, {"start", vec3(start.origin)}, {"tangent", vec3(start.tangent)}}},
+      {"attached", scene.deform.attach && first == 0},
+      {"stretch", whole.stretch()},
+      {"cross_scale", whole.cross_scale()},
+      {"preserve_volume", scene.deform.preserve_volume},
+      {"roll_deg", scene.deform.roll_deg},
+      {"volume_ratio", signed_volume(out.vertex_mesh) / signed_volume(source.mesh)},
+      {"radius_max", radius.r_max},
+      {"grid",
+       {{"leaves", whole_stats.leaves},
+        {"voxels_sampled", whole_stats.voxels},
+        {"sample_seconds", whole_stats.sample_seconds},
+        {"rebuild_seconds", whole_stats.rebuild_seconds},
+        {"seconds", grid_s},
+        {"voxels_per_second", double(whole_stats.voxels) / std::max(whole_stats.sample_seconds, 1e-9)}}},
+      {"vertices",
+       {{"count", source.mesh.positions.size()},
+        {"seconds", vertex_s},
+        {"vertices_per_second", double(source.mesh.positions.size()) / std::max(vertex_s, 1e-9)}}},
+      {"sections", sections},
+      {"prepare_seconds", source.seconds},
+      {"seconds", since(t0)},
+  };
+  return out;
+}
+
+}  // namespace serpentine::cli
