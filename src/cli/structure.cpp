@@ -119,12 +119,12 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
   const double length = ArcLength(curve.nurbs).total();
   const double s0 = curve.sections[first].start * length, s1 = curve.sections[last].end * length;
 
-  // Both curves sampled at a quarter voxel (at most 20,000 samples); the curve's frames start from
+  // Both curves sampled every half voxel (at most 20,000 samples); the curve's frames start from
   // the skeleton's, so the structure does not turn about its axis where it leaves its place.
   const double cell = 8 * source.voxel;  // about the structure's radius: the queries' distance
-  const SweepCurve src(source.skeleton, std::max(0.25 * source.voxel, 1e-4), Vec3(0, 0, 1), cell);
-  const SweepCurve tgt(curve.nurbs, std::max(0.25 * source.voxel, length / 20000),
-                       src.frames().front().normal, cell);
+  const SweepCurve src(source.skeleton, std::max(0.5 * source.voxel, 1e-4), Vec3(0, 0, 1), cell);
+  const SweepCurve tgt(curve.nurbs, std::max(0.5 * source.voxel, length / 20000), src.frames().front().normal,
+                       cell);
   SweepOptions base;
   base.target_s0 = s0;
   base.target_s1 = s1;
@@ -158,7 +158,7 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
   // The whole structure both ways, without caps, for the agreement.
   auto t = Clock::now();
   GridDeformStats whole_stats;
-  const LevelSet whole_grid =
+  LevelSet whole_grid =
       deform_level_set(source.level_set, whole, grid_options_for(whole, radius, source.voxel), &whole_stats);
   out.grid_mesh = mesh_level_set(whole_grid);
   const double grid_s = since(t);
@@ -185,8 +185,7 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
   if (source.is_mesh) {
     // The user's mesh, vertex-deformed with its UVs, over all the structure sections.
     out.parts.push_back({"structure", out.vertex_mesh, material});
-    out.grids.push_back(
-        deform_level_set(source.level_set, whole, grid_options_for(whole, radius, source.voxel)));
+    out.grids.push_back(std::move(whole_grid));
     out.grids.back().set_name("structure_deformed");
     sections.push_back({{"sections", {first, last}}, {"method", "vertices"}, {"s0", s0}, {"s1", s1}});
   } else {

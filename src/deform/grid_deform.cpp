@@ -61,6 +61,8 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
   std::sort(origins.begin(), origins.end());
   origins.erase(std::unique(origins.begin(), origins.end()), origins.end());
 
+  const Vec3 first = target.at(0).origin, last = target.at(target.length()).origin;
+  const double beyond = std::max({0.0, -options.s_min, options.s_max - target.length()});
   using Leaf = openvdb::FloatTree::LeafNodeType;
   std::vector<Leaf*> leaves(origins.size(), nullptr);
   std::atomic<std::size_t> sampled{0};
@@ -70,14 +72,27 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
     std::size_t count = 0;
     for (std::size_t n = range.begin(); n != range.end(); ++n) {
       auto leaf = std::make_unique<Leaf>(origins[n], background, false);
+      // The target's samples that can be nearest to a voxel of this leaf within reach.
+      const openvdb::Vec3d c = xform.indexToWorld(origins[n].asVec3d() + openvdb::Vec3d(3.5));
+      const double half_diagonal = 3.5 * std::sqrt(3.0) * h;
+      // Past the curve's ends the structure continues along the end tangents, farther from the
+      // end sample than `reach`.
+      const Vec3 centre(c.x(), c.y(), c.z());
+      const bool near_end =
+          std::min((centre - first).norm(), (centre - last).norm()) < options.reach + half_diagonal + beyond;
+      const double reach = options.reach + (near_end ? beyond : 0.0) + target.step();
+      const std::vector<int> candidates = target.samples_near(centre, reach + half_diagonal);
+      if (candidates.empty()) continue;
       bool any = false;
       for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
         const openvdb::Coord ijk = leaf->offsetToGlobalCoord(v);
         const openvdb::Vec3d w = xform.indexToWorld(ijk);
-        Vec3 l;
-        const Vec3 p = map.inverse(Vec3(w.x(), w.y(), w.z()), &l);
+        const std::optional<Vec3> local = target.local(Vec3(w.x(), w.y(), w.z()), candidates, reach);
+        if (!local) continue;
+        const Vec3& l = *local;
         if (l.x() < options.s_min || l.x() > options.s_max || std::hypot(l.y(), l.z()) > options.reach)
           continue;
+        const Vec3 p = map.inverse_local(l);
         double value = sample.wsSample(openvdb::Vec3d(p.x(), p.y(), p.z()));
         if (options.clip)
           value = std::max({value, options.clip->first - l.x(), l.x() - options.clip->second});

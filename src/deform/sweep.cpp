@@ -136,15 +136,33 @@ std::vector<int> SweepCurve::samples_near(const Vec3& centre, double radius) con
         for (int i : buckets_[std::size_t(b)])
           if ((frames_[std::size_t(i)].origin - centre).squaredNorm() <= radius * radius) out.push_back(i);
       }
+  std::sort(out.begin(), out.end());  // in curve order: neighbours in the list are neighbours on the curve
   return out;
 }
 
 std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& candidates, double reach) const {
+  // Every k-th candidate first; the nearest sample is within k/2 steps of a coarse one no farther
+  // than the coarse best plus k/2 steps (the triangle inequality along the curve), so only those
+  // neighbourhoods are searched in full.
+  constexpr std::size_t k = 8;
+  const std::size_t n = candidates.size();
+  double coarse_best = std::numeric_limits<double>::infinity();
+  std::vector<double> coarse((n + k - 1) / k);
+  for (std::size_t c = 0; c < coarse.size(); ++c) {
+    coarse[c] = (frames_[std::size_t(candidates[c * k])].origin - p).norm();
+    coarse_best = std::min(coarse_best, coarse[c]);
+  }
+  const double slack = double(k) * step_;
+  if (coarse_best > reach + slack) return std::nullopt;
   double best_d = reach * reach;
   int best = -1;
-  for (int i : candidates) {
-    const double d = (frames_[std::size_t(i)].origin - p).squaredNorm();
-    if (d <= best_d) best_d = d, best = i;
+  for (std::size_t c = 0; c < coarse.size(); ++c) {
+    if (coarse[c] > coarse_best + slack) continue;
+    for (std::size_t j = c * k >= k ? c * k - k : 0; j < std::min(n, c * k + k + 1); ++j) {
+      const int i = candidates[j];
+      const double d = (frames_[std::size_t(i)].origin - p).squaredNorm();
+      if (d <= best_d) best_d = d, best = i;
+    }
   }
   if (best < 0) return std::nullopt;
   return refine(p, std::size_t(best));

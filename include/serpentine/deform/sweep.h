@@ -40,7 +40,7 @@ class SweepCurve {
   /// (s, x, y): `p` = at(s).origin + x·normal + y·binormal, s the nearest point's arc length
   /// (any real number: past the ends the straight extension counts).
   Vec3 local(const Vec3& p) const;
-  /// The samples within `radius` of `centre` (for many queries near one place).
+  /// The samples within `radius` of `centre` (for many queries near one place), in curve order.
   std::vector<int> samples_near(const Vec3& centre, double radius) const;
   /// local(), the nearest sample taken from `candidates` (which must hold it); nullopt when none
   /// of them is within `reach` of `p`.
