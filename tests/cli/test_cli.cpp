@@ -444,6 +444,124 @@ TEST_F(Cli, SkeletonOfTheVesselSample) {
   EXPECT_EQ(std::count(broken.err.begin(), broken.err.end(), '\n'), 1) << broken.err;
 }
 
+// The deform stage on the bent vessel: two structure sections from two pyramid levels, attached
+// where the skeleton starts; the grid and vertex results agree within a voxel; no fold.
+TEST_F(Cli, DeformLaysTheVesselAlongTheCurve) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
+  const Result r = run("-q deform " + sample + " --name vessel -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"vessel.gltf", "vessel.bin", "vessel.glb", "vessel.obj", "vessel.mtl", "vessel.vdb",
+                        "vessel.png", "deformed_grid.obj", "deformed_vertices.obj", "path.svg", "report.json"})
+    EXPECT_TRUE(fs::exists(dir_ / f)) << f;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
+  const auto& d = report["deformation"];
+  EXPECT_LT(d["grid_vs_vertex_hausdorff_voxels"].get<double>(), 1.0);
+  EXPECT_LT(d["grid_vs_vertex_mean_voxels"].get<double>(), 0.2);
+  EXPECT_TRUE(d["fold_over"].empty()) << d["fold_over"].dump();
+  EXPECT_TRUE(d["attached"].get<bool>());
+  for (int a = 0; a < 3; ++a)  // the curve starts where the skeleton does
+    EXPECT_NEAR(d["target"]["start"][a].get<double>(), d["skeleton"]["start"][a].get<double>(), 1e-6);
+  // Cross-section kept: the volume grows with the stretch.
+  EXPECT_NEAR(d["volume_ratio"].get<double>() / d["stretch"].get<double>(), 1, 0.03);
+  ASSERT_EQ(d["sections"].size(), 2u);
+  EXPECT_EQ(d["sections"][0]["level"], 1);  // coarser farther from the viewer
+  EXPECT_EQ(d["sections"][1]["level"], 0);
+  for (const auto& s : d["sections"]) EXPECT_TRUE(s["watertight"].get<bool>()) << s.dump();
+  EXPECT_NEAR(d["sections"][0]["s1"].get<double>(), d["sections"][1]["s0"].get<double>(), 1e-9);
+  // No tubes in the deform stage alone; the parts are the two sections.
+  std::vector<std::string> names;
+  for (const auto& p : report["tube"]["parts"]) names.push_back(p["name"]);
+  EXPECT_TRUE(names.empty());
+  EXPECT_EQ(report["counts"]["parts"], 2);
+}
+
+// The whole scene: the tube section after the structure sections keeps its scene index.
+TEST_F(Cli, RunAddsTheTubeSectionAndTheContext) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
+  auto scene = nlohmann::json::parse(slurp(sample));
+  for (const char* key : {"volume", "label_file", "label_table"})
+    scene["structure"][key] = std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+  scene["output"] = {{"still", false}, {"gltf", false}, {"obj", false}};
+  const fs::path file = write("scene.json", scene.dump());
+  const Result r = run("-q run " + file.string() + " -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
+  ASSERT_EQ(report["tube"]["parts"].size(), 1u);
+  EXPECT_EQ(report["tube"]["parts"][0]["name"], "section_3/tube");
+  EXPECT_TRUE(report["volume"].contains("context"));
+  EXPECT_FALSE(report["volume"].contains("structure"));  // deformed instead of left in place
+  EXPECT_EQ(report["counts"]["parts"], 4);
+}
+
+// A curve too tight for the vessel: fold-over is reported with where and what to change.
+TEST_F(Cli, DeformReportsFoldOver) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
+  auto scene = nlohmann::json::parse(slurp(sample));
+  for (const char* key : {"volume", "label_file", "label_table"})
+    scene["structure"][key] = std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+  scene["curve"]["box"] = {900, 400, 960, 460};  // a few millimetres across at this depth
+  scene["curve"]["start"] = {900, 400};
+  scene["curve"]["end"] = {960, 460};
+  scene["curve"]["depth"] = {{"spacing", "uniform"}, {"change", 2}, {"offset", 150}};
+  scene["deform"] = {{"attach", false}};  // else the first leg runs from the vessel to the box
+  scene["output"] = {{"still", false}, {"gltf", false}, {"obj", false}, {"glb", false}};
+  const Result r = run("deform " + write("fold.json", scene.dump()).string() + " -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("folds over"), std::string::npos) << r.err;
+  const auto folds = nlohmann::json::parse(slurp(dir_ / "report.json"))["deformation"]["fold_over"];
+  ASSERT_FALSE(folds.empty());
+  for (const auto& f : folds) {
+    EXPECT_GT(f["ratio"].get<double>(), 1.0);
+    EXPECT_FALSE(f["remedy"].get<std::string>().empty());
+  }
+}
+
+// An existing mesh with UVs on a straight axis: the UVs survive, the two methods agree.
+TEST_F(Cli, DeformAnExistingMeshKeepsItsUvs) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/mesh_stem_deform.json";
+  const Result r = run("-q deform " + sample + " --name stem -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto d = nlohmann::json::parse(slurp(dir_ / "report.json"))["deformation"];
+  EXPECT_EQ(d["skeleton"]["used"], "axis");
+  EXPECT_LT(d["grid_vs_vertex_hausdorff_voxels"].get<double>(), 1.0);
+  const std::string obj = slurp(dir_ / "deformed_vertices.obj");
+  EXPECT_NE(obj.find("\nvt "), std::string::npos);
+  EXPECT_NE(slurp(dir_ / "stem.gltf").find("TEXCOORD_0"), std::string::npos);
+}
+
+TEST_F(Cli, DeformErrorsAreOneLineWithNothingWritten) {
+  const std::string vessel = std::string(SERPENTINE_SAMPLES_DIR) + "/volumes/vessel_labels.nrrd";
+  const std::string base = R"({"curve": {"box": [100, 100, 500, 400], "grid": [2, 3], "start": [100, 100],
+    "end": [500, 400]}, )";
+  struct Case {
+    std::string json, field;
+  };
+  const std::vector<Case> cases{
+      {base + R"("sections": [{"source": "structure"}]})", "sections[0].source"},
+      {base + R"("sections": [{"source": "structure"}, {}, {"source": "structure"}], "structure": {"volume": ")" +
+           vessel + R"(", "labels": [2]}})",
+       "sections[2].source"},
+      {base + R"("sections": [{"source": "structure"}], "structure": {"volume": ")" + vessel +
+           R"(", "mesh": "a.obj", "labels": [2]}})",
+       "structure.mesh"},
+      {base + R"("sections": [{"source": "structure"}], "structure": {"mesh": "a.obj"},
+         "deform": {"skeleton": "thinning"}})",
+       "deform.skeleton"},
+      {base + R"("sections": [{"level": 1}]})", "sections[0].level"},
+      {base + R"("sections": [{}]})", "sections"},  // nothing to deform
+      {base + R"("sections": [{"source": "structure"}], "structure": {"mesh": "missing.obj"}})", "missing.obj"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const fs::path file = write("bad" + std::to_string(i) + ".json", cases[i].json);
+    const fs::path out = dir_ / ("out" + std::to_string(i));
+    const Result r = run("deform " + file.string() + " -o " + out.string());
+    EXPECT_EQ(r.code, 2) << cases[i].json << "\n" << r.err;
+    EXPECT_NE(r.err.find(cases[i].field), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << out;
+  }
+}
+
 TEST_F(Cli, SculptDrillsTheMriHeadWithoutTouchingTheProtectedBrain) {
   const Result r = run(std::string("-q sculpt ") + SERPENTINE_SAMPLES_DIR + "/mri_head_drill.json -o " +
                        dir_.string() + " --spp 1");

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Every glTF/GLB the program writes passes the Khronos glTF validator with 0 errors and 0 warnings:
 # the demo, a plain-tube scene through `run`, `tube` straight to .gltf and .glb, a scene with a
-# volume structure and translucent context, `volume mesh` to .gltf and .glb, and `skeleton`'s lines
-# over the mesh.
+# volume structure and translucent context, `volume mesh` to .gltf and .glb, `skeleton`'s lines
+# over the mesh, and the deformed structures of the bent vessel (with its tube and context) and of
+# the stem mesh (with its UVs).
 # Usage: validate_outputs.sh SERPENTINE_BINARY WORK_DIR
 set -euo pipefail
 bin="$1"
@@ -23,6 +24,8 @@ mkdir -p "$work"
 "$bin" -q volume mesh "$samples/volumes/coax_labels.nrrd" --labels 2 -o "$work/volume/coax.gltf"
 "$bin" -q volume mesh "$samples/volumes/vessel.nrrd" --iso 200 --level 1 -o "$work/volume/vessel.glb"
 "$bin" -q skeleton "$samples/volumes/vessel_labels.nrrd" --labels 2 --spp 1 -o "$work/skeleton"
+"$bin" -q run "$samples/bent_vessel_sections.json" -o "$work/deform_run"
+"$bin" -q deform "$samples/mesh_stem_deform.json" -o "$work/deform_mesh"
 mapfile -t files < <(find "$work" -name '*.gltf' -o -name '*.glb' | sort)
 echo "validating ${#files[@]} files"
 node "$here/validate_gltf.mjs" "${files[@]}"
