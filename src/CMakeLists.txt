@@ -48,7 +48,7 @@ serpentine_target_defaults(serpentine_skeleton)
 # deform: the sweep map, level sets deformed by inverse mapping (OpenVDB, in grid_deform.cpp), mesh
 # vertices by the forward map (OpenMesh reads the meshes, in mesh_deform.cpp).
 add_library(serpentine_deform deform/library_version.cpp deform/sweep.cpp deform/grid_deform.cpp
-            deform/mesh_deform.cpp)
+            deform/mesh_deform.cpp deform/cross_section.cpp)
 target_link_libraries(serpentine_deform PUBLIC serpentine_curve serpentine_volume
                       PRIVATE serpentine_exporters OpenMeshCore OpenVDB::openvdb TBB::tbb fmt::fmt)
 serpentine_target_defaults(serpentine_deform)

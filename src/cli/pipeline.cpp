@@ -175,6 +175,16 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
     for (const Part& part : deformed->parts) a.parts.push_back(part);
     timings["deform_s"] = since(t);
   }
+  // Step 2b': the cross-section image swept along its sections.
+  std::optional<SweptSections> swept;
+  if (scene.cross_section && !deform_only &&
+      std::any_of(scene.sections.begin(), scene.sections.end(),
+                  [](const SectionParams& sp) { return sp.source == "image"; })) {
+    t = Clock::now();
+    swept = sweep_image_sections(scene, curve);
+    for (const Part& part : swept->parts) a.parts.push_back(part);
+    timings["cross_section_s"] = since(t);
+  }
   // Step 2c: the context (and the structure, when no section takes it) from the volume, in the
   // volume's world coordinates.
   t = Clock::now();
@@ -223,6 +233,8 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   out.add(dir / "path.svg", path_svg(curve, metrics, scene.camera, scene.image));
   std::vector<const LevelSet*> grids;
   for (const Surface& s : surfaces) grids.push_back(&s.level_set);
+  if (swept)
+    for (const LevelSet& g : swept->grids) grids.push_back(&g);
   if (deformed) {
     for (const LevelSet& g : deformed->grids) grids.push_back(&g);
     for (const auto& [stem, mesh] : {std::pair{"deformed_grid", &deformed->grid_mesh},
@@ -281,6 +293,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
         {"parts", parts_report(tubes.assembly)}}},
       {"volume", volume_report},
       {"deformation", deformed ? deformed->report : nlohmann::json(nullptr)},
+      {"cross_section", swept ? swept->report : nlohmann::json(nullptr)},
       {"counts",
        {{"parts", a.parts.size()}, {"vertices", a.vertex_count()}, {"triangles", a.triangle_count()}}},
       {"render", render},

@@ -12,6 +12,7 @@
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/curve/arc_length.h"
+#include "serpentine/deform/cross_section.h"
 
 namespace serpentine::cli {
 namespace {
@@ -278,6 +279,80 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
       {"prepare_seconds", source.seconds},
       {"seconds", since(t0)},
   };
+  return out;
+}
+
+SweptSections sweep_image_sections(const Scene& scene, const SnakingCurve& curve) {
+  const auto t0 = Clock::now();
+  const CrossSectionParams& p = *scene.cross_section;
+  const CrossSection image = read_cross_section(p.image, p.pixel_size);
+  const std::size_t n = image.layers.size();
+  if (!scene.layers.empty() && scene.layers.size() != n)
+    throw InputError(scene.source, "layers",
+                     fmt::format("as many layers as {} has colours ({}, outermost first) expected, got {}",
+                                 p.image, n, scene.layers.size()));
+  const double length = ArcLength(curve.nurbs).total();
+  const double h = p.voxel_size > 0 ? p.voxel_size : p.pixel_size;
+  const SweepCurve target(curve.nurbs, std::max(0.5 * h, length / 20000), Vec3(0, 0, 1), 8 * h);
+  // The roll grows over the image sections; each section widens to its cap over its last quarter.
+  double r0 = length, r1 = 0;
+  for (std::size_t k = 0; k < scene.sections.size(); ++k)
+    if (scene.sections[k].source == "image")
+      r0 = std::min(r0, curve.sections[k].start * length), r1 = std::max(r1, curve.sections[k].end * length);
+  const double roll = deg_to_rad(p.roll_deg);
+  auto roll_at = [=](double s) { return roll * (s - r0) / std::max(r1 - r0, 1e-12); };
+  SweptSections out;
+  nlohmann::json sections = nlohmann::json::array(), layers = nlohmann::json::array();
+  for (std::size_t i = 0; i < n; ++i)
+    layers.push_back({{"name", scene.layers.empty() ? fmt::format("layer_{}", i + 1) : scene.layers[i].name},
+                      {"color", image.layers[i].hex},
+                      {"pixels", image.layers[i].pixels},
+                      {"outer_radius", image.layers[i].outer_radius}});
+  int j = 0;
+  for (std::size_t k = 0; k < scene.sections.size(); ++k) {
+    const SectionParams& sp = scene.sections[k];
+    if (sp.source != "image") continue;
+    const std::size_t strip = std::size_t(sp.strip.value_or(std::min(j++, int(n) - 1)));
+    if (strip >= n)
+      throw InputError(scene.source, fmt::format("sections[{}].strip", k),
+                       fmt::format("fewer than the {} layers of {} expected", n, p.image));
+    const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
+    const double ramp = b - 0.25 * (b - a), scale = sp.cap.scale;
+    auto profile = [=](double s) {
+      return s <= ramp ? 1.0 : 1 + (scale - 1) * smoothstep((s - ramp) / (b - ramp));
+    };
+    for (std::size_t i = strip; i < n; ++i) {
+      GridDeformOptions o;
+      o.reach = image.layers[i].outer_radius * scale + 4 * h;
+      o.s_min = a - 2 * h;
+      o.s_max = b + 2 * h;
+      o.clip = std::make_pair(a, b);
+      GridDeformStats stats;
+      LevelSet grid = sweep_cross_section(image, i, target, profile, roll_at, h, o, &stats);
+      const std::string name = layers[i]["name"];
+      grid.set_name(fmt::format("section_{}_{}", k + 1, name));
+      Part part;
+      part.name = fmt::format("section_{}/{}", k + 1, name);
+      if (scene.layers.empty()) {
+        part.material.name = name;
+        part.material.base_color = image.layers[i].color;
+      } else {
+        part.material = scene.layers[i].material;
+      }
+      part.mesh = mesh_level_set(grid, p.adaptivity);
+      sections.push_back({{"section", k},
+                          {"layer", name},
+                          {"voxels_sampled", stats.voxels},
+                          {"triangles", part.mesh.triangles.size()},
+                          {"watertight", inspect_topology(part.mesh, 1e-6).watertight()}});
+      out.parts.push_back(std::move(part));
+      out.grids.push_back(std::move(grid));
+    }
+  }
+  out.report = {{"image", p.image},           {"width", image.width}, {"height", image.height},
+                {"pixel_size", p.pixel_size}, {"voxel_size", h},      {"roll_deg", p.roll_deg},
+                {"layers", layers},           {"parts", sections},    {"seconds", since(t0)}};
+  logger().info("cross-section {}: {} layers swept into {} parts", p.image, n, out.parts.size());
   return out;
 }
 

@@ -47,4 +47,14 @@ struct DeformedStructure {
 DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve,
                                    const StructureSource& source);
 
+/// The sections whose source is "image": the scene's cross-section image swept along the curve,
+/// one part per layer left (a section strips its index among the image sections, or its `strip`).
+struct SweptSections {
+  std::vector<Part> parts;
+  std::vector<LevelSet> grids;
+  nlohmann::json report;  ///< the report's `cross_section` object
+};
+
+SweptSections sweep_image_sections(const Scene& scene, const SnakingCurve& curve);
+
 }  // namespace serpentine::cli

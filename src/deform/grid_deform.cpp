@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "serpentine/deform/deform.h"
 #include "serpentine/volume/openvdb_support.h"
@@ -34,20 +35,17 @@ GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& pro
   return o;
 }
 
-LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const GridDeformOptions& options,
-                          GridDeformStats* stats) {
+LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalField()>& make_field, double h,
+                         double half_width, const GridDeformOptions& options, GridDeformStats* stats) {
   ensure_openvdb();
   const auto t0 = Clock::now();
-  const openvdb::FloatGrid& src = *source.impl().grid;
-  const double h = src.voxelSize()[0];
-  const float background = src.background();
+  const float background = float(half_width * h);
   auto field = openvdb::FloatGrid::create(background);
   field->setTransform(openvdb::math::Transform::createLinearTransform(h));
   const auto& xform = field->transform();
 
   // The leaf nodes that balls of radius `reach` along the target's visited stretch touch.
   std::vector<openvdb::Coord> origins;
-  const SweepCurve& target = map.target();
   for (double s = options.s_min; s <= options.s_max + h; s += h) {
     const Vec3 c = target.at(std::min(s, options.s_max)).origin;
     const openvdb::Coord lo = xform.worldToIndexCellCentered(
@@ -67,8 +65,7 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
   std::vector<Leaf*> leaves(origins.size(), nullptr);
   std::atomic<std::size_t> sampled{0};
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, origins.size(), 16), [&](const auto& range) {
-    const auto accessor = src.getConstAccessor();
-    const Sampler sample(accessor, src.transform());
+    const LocalField value_at = make_field();
     std::size_t count = 0;
     for (std::size_t n = range.begin(); n != range.end(); ++n) {
       auto leaf = std::make_unique<Leaf>(origins[n], background, false);
@@ -92,8 +89,7 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
         const Vec3& l = *local;
         if (l.x() < options.s_min || l.x() > options.s_max || std::hypot(l.y(), l.z()) > options.reach)
           continue;
-        const Vec3 p = map.inverse_local(l);
-        double value = sample.wsSample(openvdb::Vec3d(p.x(), p.y(), p.z()));
+        double value = value_at(l);
         if (options.clip)
           value = std::max({value, options.clip->first - l.x(), l.x() - options.clip->second});
         leaf->setValueOn(v, float(std::clamp(value, -double(background), double(background))));
@@ -109,13 +105,30 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
   const double sample_s = since(t0);
   const auto t1 = Clock::now();
   LevelSet out = level_set_from_field(*field, h, options.half_width);
-  out.set_name(source.name().empty() ? "deformed" : source.name() + "_deformed");
   if (stats) {
     stats->leaves = origins.size();
     stats->voxels = sampled;
     stats->sample_seconds = sample_s;
     stats->rebuild_seconds = since(t1);
   }
+  return out;
+}
+
+LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const GridDeformOptions& options,
+                          GridDeformStats* stats) {
+  const openvdb::FloatGrid& src = *source.impl().grid;
+  const double h = src.voxelSize()[0];
+  auto make_field = [&]() -> LocalField {
+    // One accessor per task: the sampler keeps a reference to it.
+    auto accessor = std::make_shared<openvdb::FloatGrid::ConstAccessor>(src.getConstAccessor());
+    auto sampler = std::make_shared<Sampler>(*accessor, src.transform());
+    return [&map, accessor, sampler](const Vec3& l) {
+      const Vec3 p = map.inverse_local(l);
+      return double(sampler->wsSample(openvdb::Vec3d(p.x(), p.y(), p.z())));
+    };
+  };
+  LevelSet out = sweep_level_set(map.target(), make_field, h, src.background() / h, options, stats);
+  out.set_name(source.name().empty() ? "deformed" : source.name() + "_deformed");
   return out;
 }
 

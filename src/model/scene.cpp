@@ -17,7 +17,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
   static const std::map<std::string, std::set<std::string>> table{
       {"",
        {"camera", "image", "curve", "layers", "sections", "tube", "output", "structure", "context", "sculpt",
-        "deform"}},
+        "deform", "cross_section"}},
       {"camera", {"position", "look_at", "up", "fov_deg"}},
       {"image", {"width", "height"}},
       {"curve",
@@ -35,6 +35,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"structure",
        {"volume", "mesh", "axis", "label_file", "label_table", "labels", "range", "iso", "box", "box_units",
         "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+      {"cross_section", {"image", "pixel_size", "voxel_size", "roll_deg", "adaptivity"}},
       {"deform", {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels"}},
       {"sculpt",
        {"volume", "grid", "forbidden", "only", "background", "radius", "threshold", "cutoff", "smoothing",
@@ -154,7 +155,7 @@ SectionParams read_section(const JsonField& f, bool layered) {
   f.object(keys("sections[]"));
   SectionParams s;
   if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
-  if (f.has("source")) s.source = f["source"].one_of({"tube", "structure"});
+  if (f.has("source")) s.source = f["source"].one_of({"tube", "structure", "image"});
   if (f.has("level")) {
     if (s.source != "structure") f["level"].fail("only used when the section's source is \"structure\"");
     s.level = f["level"].integer(0, 6);
@@ -162,7 +163,8 @@ SectionParams read_section(const JsonField& f, bool layered) {
   if (layered && (f.has("radius") || f.has("color")))
     f[f.has("radius") ? "radius" : "color"].fail(
         "not used when the scene has layers (each layer has its own)");
-  if (!layered && f.has("strip")) f["strip"].fail("only used when the scene has layers");
+  if (!layered && f.has("strip") && s.source != "image")
+    f["strip"].fail("only used when the scene has layers or the section sweeps an image");
   if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
   if (f.has("color")) s.color = read_color(f["color"]);
   if (f.has("strip")) s.strip = f["strip"].integer(0, 255);
@@ -380,7 +382,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     for (std::size_t i = 0, n = root["sections"].array(1, 256); i < n; ++i) {
       scene.sections.push_back(read_section(root["sections"][i], !scene.layers.empty()));
       const auto& strip = scene.sections.back().strip;
-      if (strip && *strip >= int(scene.layers.size()))
+      if (strip && !scene.layers.empty() && *strip >= int(scene.layers.size()))
         root["sections"][i]["strip"].fail("fewer than the " + std::to_string(scene.layers.size()) +
                                           " layers expected");
     }
@@ -410,6 +412,20 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     if (scene.deform.skeleton == "thinning" && scene.structure && !scene.structure->mesh.empty())
       d["skeleton"].fail("\"mcf\" expected for a mesh structure (thinning needs a volume)");
   }
+  if (root.has("cross_section")) {
+    const JsonField c = root["cross_section"];
+    c.object(keys("cross_section"));
+    CrossSectionParams p;
+    p.image = read_path(c["image"], source);
+    p.pixel_size = c["pixel_size"].number(0, 1e6, true);
+    if (c.has("voxel_size")) p.voxel_size = c["voxel_size"].number(0, 1e6);
+    if (c.has("roll_deg")) p.roll_deg = c["roll_deg"].number(-36000, 36000);
+    if (c.has("adaptivity")) p.adaptivity = c["adaptivity"].number(0, 1);
+    scene.cross_section = p;
+  }
+  for (std::size_t i = 0; i < scene.sections.size(); ++i)
+    if (scene.sections[i].source == "image" && !scene.cross_section)
+      root["sections"][i]["source"].fail("a cross_section block (the image to sweep) expected");
   // Structure sections: a structure to fill them, one after another.
   int first = -1, last = -1;
   for (std::size_t i = 0; i < scene.sections.size(); ++i)

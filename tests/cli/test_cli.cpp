@@ -450,8 +450,9 @@ TEST_F(Cli, DeformLaysTheVesselAlongTheCurve) {
   const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
   const Result r = run("-q deform " + sample + " --name vessel -o " + dir_.string());
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"vessel.gltf", "vessel.bin", "vessel.glb", "vessel.obj", "vessel.mtl", "vessel.vdb",
-                        "vessel.png", "deformed_grid.obj", "deformed_vertices.obj", "path.svg", "report.json"})
+  for (const char* f :
+       {"vessel.gltf", "vessel.bin", "vessel.glb", "vessel.obj", "vessel.mtl", "vessel.vdb", "vessel.png",
+        "deformed_grid.obj", "deformed_vertices.obj", "path.svg", "report.json"})
     EXPECT_TRUE(fs::exists(dir_ / f)) << f;
   const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
   const auto& d = report["deformation"];
@@ -480,7 +481,8 @@ TEST_F(Cli, RunAddsTheTubeSectionAndTheContext) {
   const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
   auto scene = nlohmann::json::parse(slurp(sample));
   for (const char* key : {"volume", "label_file", "label_table"})
-    scene["structure"][key] = std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+    scene["structure"][key] =
+        std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
   scene["output"] = {{"still", false}, {"gltf", false}, {"obj", false}};
   const fs::path file = write("scene.json", scene.dump());
   const Result r = run("-q run " + file.string() + " -o " + dir_.string());
@@ -498,7 +500,8 @@ TEST_F(Cli, DeformReportsFoldOver) {
   const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
   auto scene = nlohmann::json::parse(slurp(sample));
   for (const char* key : {"volume", "label_file", "label_table"})
-    scene["structure"][key] = std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+    scene["structure"][key] =
+        std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
   scene["curve"]["box"] = {900, 400, 960, 460};  // a few millimetres across at this depth
   scene["curve"]["start"] = {900, 400};
   scene["curve"]["end"] = {960, 460};
@@ -529,6 +532,33 @@ TEST_F(Cli, DeformAnExistingMeshKeepsItsUvs) {
   EXPECT_NE(slurp(dir_ / "stem.gltf").find("TEXCOORD_0"), std::string::npos);
 }
 
+// The coaxial cable swept from its cross-section image: four colours as the four layers, each
+// section stripping the outermost; a layers block that does not match the image is refused.
+TEST_F(Cli, CrossSectionImageSweepsTheCoax) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/coax_image_sweep.json";
+  auto scene = nlohmann::json::parse(slurp(sample));
+  scene["cross_section"]["image"] = std::string(SERPENTINE_SAMPLES_DIR) + "/images/coax_section.png";
+  scene["cross_section"]["voxel_size"] = 0.6;  // coarse: quick
+  scene["output"] = {{"still", false}, {"gltf", false}, {"obj", false}};
+  const Result r = run("-q run " + write("coax.json", scene.dump()).string() + " -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto c = nlohmann::json::parse(slurp(dir_ / "report.json"))["cross_section"];
+  ASSERT_EQ(c["layers"].size(), 4u);
+  const std::vector<std::string> names{"jacket", "shield", "dielectric", "copper"};
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(c["layers"][i]["name"], names[i]);
+  EXPECT_NEAR(c["layers"][0]["outer_radius"].get<double>(), 7.5, 0.15);
+  EXPECT_NEAR(c["layers"][3]["outer_radius"].get<double>(), 3.42, 0.15);
+  ASSERT_EQ(c["parts"].size(), 10u);  // 4 + 3 + 2 + 1
+  EXPECT_EQ(c["parts"][9]["layer"], "copper");
+  EXPECT_EQ(c["parts"][9]["section"], 3);
+  scene["layers"].erase(3);
+  const Result bad =
+      run("-q run " + write("bad.json", scene.dump()).string() + " -o " + (dir_ / "bad").string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("layers: as many layers as"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(Cli, DeformErrorsAreOneLineWithNothingWritten) {
   const std::string vessel = std::string(SERPENTINE_SAMPLES_DIR) + "/volumes/vessel_labels.nrrd";
   const std::string base = R"({"curve": {"box": [100, 100, 500, 400], "grid": [2, 3], "start": [100, 100],
@@ -538,7 +568,8 @@ TEST_F(Cli, DeformErrorsAreOneLineWithNothingWritten) {
   };
   const std::vector<Case> cases{
       {base + R"("sections": [{"source": "structure"}]})", "sections[0].source"},
-      {base + R"("sections": [{"source": "structure"}, {}, {"source": "structure"}], "structure": {"volume": ")" +
+      {base +
+           R"("sections": [{"source": "structure"}, {}, {"source": "structure"}], "structure": {"volume": ")" +
            vessel + R"(", "labels": [2]}})",
        "sections[2].source"},
       {base + R"("sections": [{"source": "structure"}], "structure": {"volume": ")" + vessel +
@@ -549,7 +580,8 @@ TEST_F(Cli, DeformErrorsAreOneLineWithNothingWritten) {
        "deform.skeleton"},
       {base + R"("sections": [{"level": 1}]})", "sections[0].level"},
       {base + R"("sections": [{}]})", "sections"},  // nothing to deform
-      {base + R"("sections": [{"source": "structure"}], "structure": {"mesh": "missing.obj"}})", "missing.obj"},
+      {base + R"("sections": [{"source": "structure"}], "structure": {"mesh": "missing.obj"}})",
+       "missing.obj"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const fs::path file = write("bad" + std::to_string(i) + ".json", cases[i].json);

@@ -12,7 +12,9 @@
 
 #include "serpentine/core/error.h"
 #include "serpentine/curve/nurbs.h"
+#include "serpentine/deform/cross_section.h"
 #include "serpentine/deform/deform.h"
+#include "serpentine/exporters/png.h"
 #include "serpentine/volume/level_set.h"
 
 namespace serpentine {
@@ -241,6 +243,62 @@ TEST(MeshIo, UvsSurviveReadingAndDeformation) {
   std::ofstream(dir / "bad.obj") << "not a mesh\n";
   EXPECT_THROW(read_mesh_with_attributes(dir / "bad.obj"), InputError);
   EXPECT_THROW(read_mesh_with_attributes(dir / "missing.ply"), InputError);
+  fs::remove_all(dir);
+}
+
+// A cross-section image of a ring around a disc, antialiased, white around: two layers, ring
+// first; swept along a straight line they are a pipe and a rod of the predicted volumes, and the
+// distances of the 2D field are Euclidean.
+TEST(CrossSection, RingAndDiscSweepToAPipeAndARod) {
+  const fs::path dir = fs::temp_directory_path() / "serpentine_test_cross_section";
+  fs::create_directories(dir);
+  RgbaImage image;
+  image.width = image.height = 80;
+  image.pixels.assign(80 * 80 * 4, 255);
+  for (int y = 0; y < 80; ++y)
+    for (int x = 0; x < 80; ++x) {
+      double ring = 0, disc = 0;  // 4x4 supersampled coverage
+      for (int sy = 0; sy < 4; ++sy)
+        for (int sx = 0; sx < 4; ++sx) {
+          const double r = std::hypot(x + (sx + 0.5) / 4 - 40, y + (sy + 0.5) / 4 - 40);
+          ring += (r > 20 && r <= 30) / 16.0;
+          disc += (r <= 14) / 16.0;
+        }
+      std::uint8_t* p = image.at(x, y);
+      const double white = 1 - ring - disc;
+      p[0] = std::uint8_t(std::lround(255 * white + 40 * ring + 200 * disc));
+      p[1] = std::uint8_t(std::lround(255 * white + 40 * ring + 120 * disc));
+      p[2] = std::uint8_t(std::lround(255 * white + 160 * ring + 60 * disc));
+    }
+  std::ofstream(dir / "ring.png", std::ios::binary) << encode_png(image);
+  const CrossSection cs = read_cross_section(dir / "ring.png", 0.25);  // 20 x 20 world units
+  ASSERT_EQ(cs.layers.size(), 2u);
+  EXPECT_GT(cs.layers[0].color.b, 2 * cs.layers[0].color.r);  // the ring (40, 40, 160) first
+  EXPECT_GT(cs.layers[1].color.r, 2 * cs.layers[1].color.b);
+  EXPECT_NEAR(cs.layers[0].outer_radius, 30 * 0.25, 0.4);
+  EXPECT_NEAR(cs.layers[1].outer_radius, 14 * 0.25, 0.4);
+  // Euclidean distances, within a pixel and a half (0.375): pixel centres stand for pixels, and
+  // the edge pixels went to one side or the other. The disc's edge at 3.5, its centre 3.5 inside,
+  // a point 2 outside it; the ring's inner edge 5 from the centre.
+  EXPECT_NEAR(cs.distance(1, 0, 0), -3.5, 0.375);
+  EXPECT_NEAR(cs.distance(1, 3.5, 0), 0, 0.375);
+  EXPECT_NEAR(cs.distance(1, 0, 5.5), 2, 0.375);
+  EXPECT_NEAR(cs.distance(0, 0, 0), 5, 0.375);
+  const NurbsCurve line = straight({0, 0, 0}, {30, 0, 0});
+  const SweepCurve target(line, 0.1, Vec3(0, 0, 1));
+  GridDeformOptions o;
+  o.s_min = -1, o.s_max = 31, o.clip = std::make_pair(0.0, 30.0);
+  for (std::size_t k : {0u, 1u}) {
+    o.reach = cs.layers[k].outer_radius + 1;
+    const TriangleMesh m = mesh_level_set(sweep_cross_section(cs, k, target, nullptr, nullptr, 0.2, o));
+    const double r_out = k == 0 ? 7.5 : 3.5, r_in = k == 0 ? 5.0 : 0.0;
+    EXPECT_NEAR(signed_volume(m) / (kPi * (r_out * r_out - r_in * r_in) * 30), 1, 0.04) << "layer " << k;
+    EXPECT_TRUE(inspect_topology(m, 1e-6).watertight());
+  }
+  std::ofstream(dir / "blank.png", std::ios::binary)
+      << encode_png(RgbaImage{4, 4, std::vector<std::uint8_t>(64, 255)});
+  EXPECT_THROW(read_cross_section(dir / "blank.png", 0.25), InputError);
+  EXPECT_THROW(read_cross_section(dir / "missing.png", 0.25), InputError);
   fs::remove_all(dir);
 }
 

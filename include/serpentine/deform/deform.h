@@ -6,6 +6,7 @@
 /// apart two deformed surfaces are.
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <utility>
 
@@ -31,6 +32,18 @@ struct GridDeformStats {
   double sample_seconds = 0;   ///< the inverse mapping and sampling
   double rebuild_seconds = 0;  ///< the narrow-band rebuild
 };
+
+/// A signed value (negative inside, world units) of a target's local coordinates (s, x, y); one is
+/// made per task, so it may keep state.
+using LocalField = std::function<double(const Vec3& local)>;
+
+/// The narrow-band level set of `make_field()`'s zero crossing along `target`: every voxel (cubic,
+/// `voxel_size`) within options.reach of the target over [s_min, s_max] takes its value, cut by
+/// options.clip, then the band is rebuilt. Multi-threaded over leaf nodes; the ground the grid and
+/// image sweeps share. @param half_width the band the values are clamped to, in voxels
+LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalField()>& make_field,
+                         double voxel_size, double half_width, const GridDeformOptions& options,
+                         GridDeformStats* stats = nullptr);
 
 /// The options that visit everything the structure of `profile` can map to, with a band to spare.
 GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& profile, double voxel_size);

@@ -32,8 +32,9 @@ struct LayerParams {
 /// One section of the curve (SPEC section 4, hybrid sections).
 struct SectionParams {
   double length = 1;  ///< relative arc length (> 0); normalized over all sections
-  /// What fills the section: "tube" (a generalized cylinder) or "structure" (the scene's structure,
-  /// deformed along the curve; the structure sections must follow one another)
+  /// What fills the section: "tube" (a generalized cylinder), "structure" (the scene's structure,
+  /// deformed along the curve; the structure sections must follow one another) or "image" (the
+  /// scene's cross_section image swept along the curve)
   std::string source = "tube";
   std::optional<int> level;    ///< structure: the pyramid level (default: finest nearest the viewer)
   double radius = 14;          ///< tube radius when the scene has no layers, world units, > 0
@@ -108,6 +109,15 @@ struct DeformParams {
   int levels = 3;                ///< reverse-subdivision levels of the skeleton
 };
 
+/// The scene's `cross_section` block: the 2D image that sections of source "image" sweep.
+struct CrossSectionParams {
+  std::string image;      ///< a PNG, resolved against the scene file's directory
+  double pixel_size = 0;  ///< world units per pixel, > 0
+  double voxel_size = 0;  ///< of the swept level sets (0: the pixel size)
+  double roll_deg = 0;    ///< twist about the curve over the image sections (stranded wires)
+  double adaptivity = 0;  ///< volume-to-mesh adaptivity of the swept layers, 0 to 1
+};
+
 /// A parsed scene.
 struct Scene {
   std::string source;  ///< the file it came from (for error messages)
@@ -122,6 +132,7 @@ struct Scene {
   std::optional<VolumeSurfaceParams> context;    ///< the context around it
   std::optional<SculptParams> sculpt;            ///< material removed from the context
   DeformParams deform;
+  std::optional<CrossSectionParams> cross_section;
 
   /// Whether any section is filled by the deformed structure.
   bool has_structure_sections() const;
