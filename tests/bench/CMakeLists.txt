@@ -20,3 +20,10 @@ serpentine_target_defaults(bench_sculpt)
 add_executable(bench_skeleton bench_skeleton.cpp)
 target_link_libraries(bench_skeleton PRIVATE serpentine_skeleton serpentine_volume benchmark::benchmark)
 serpentine_target_defaults(bench_skeleton)
+
+add_executable(bench_deform bench_deform.cpp)
+target_link_libraries(bench_deform PRIVATE serpentine_deform serpentine_volume benchmark::benchmark)
+target_compile_definitions(bench_deform PRIVATE SERPENTINE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+                           SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
+add_dependencies(bench_deform serpentine)
+serpentine_target_defaults(bench_deform)

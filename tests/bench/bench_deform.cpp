@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The deform stage: the grid deformation of a capsule of ~1M output voxels (output voxels sampled
+// per second, and with the narrow-band rebuild), the vertex deformation of a 1M-vertex tube
+// (vertices per second), and the whole pipeline on the bent-vessel sample (the program, run as a
+// user runs it, still included).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "serpentine/curve/nurbs.h"
+#include "serpentine/deform/deform.h"
+
+namespace {
+
+using namespace serpentine;
+
+NurbsCurve curve_through(const std::vector<Vec3>& control) {
+  NurbsCurve c;
+  c.degree = 3;
+  c.control_points = control;
+  c.weights.assign(control.size(), 1.0);
+  c.knots = clamped_uniform_knots(int(control.size()), 3);
+  return c;
+}
+
+// The capsule of radius 12 voxels along x from 16 to 516, and its straight skeleton.
+struct Capsule {
+  LevelSet level_set;
+  TriangleMesh mesh;
+  NurbsCurve skeleton = curve_through({{16, 16, 16}, {183, 16, 16}, {349, 16, 16}, {516, 16, 16}});
+};
+
+const Capsule& capsule() {
+  static const Capsule c = [] {
+    Capsule out;
+    Volume v;
+    v.geometry.dims = {532, 32, 32};
+    v.type = ScalarType::u8;
+    v.values.assign(v.geometry.voxel_count(), 0.0f);
+    for (int k = 0; k < 32; ++k)
+      for (int j = 0; j < 32; ++j)
+        for (int i = 0; i < 532; ++i) {
+          const double x = std::clamp(double(i), 16.0, 516.0);
+          v.values[v.index(i, j, k)] = std::hypot(i - x, std::hypot(j - 16.0, k - 16.0)) <= 12 ? 1.0f : 0.0f;
+        }
+    out.level_set = level_set_from_mask(v);
+    out.mesh = mesh_level_set(out.level_set);
+    return out;
+  }();
+  return c;
+}
+
+// A snaking target 1.5 times as long as the skeleton.
+SweepMap make_map(const NurbsCurve& skeleton) {
+  const NurbsCurve target =
+      curve_through({{0, 0, 0}, {250, 0, 0}, {300, 150, 40}, {50, 200, 80}, {50, 350, 120}, {300, 400, 160}});
+  const SweepCurve src(skeleton, 0.5, Vec3(0, 0, 1), 8);
+  const SweepCurve tgt(target, 0.5, src.frames().front().normal, 8);
+  SweepOptions o;
+  o.target_s1 = 1.5 * src.length();
+  return SweepMap(src, tgt, o);
+}
+
+void BM_GridDeformCapsule(benchmark::State& state) {
+  const Capsule& c = capsule();
+  const SweepMap map = make_map(c.skeleton);
+  const GridDeformOptions o = grid_options_for(map, radial_profile(map, c.mesh.positions, 1.0), 1.0);
+  double sampled = 0, sample_s = 0, voxels_out = 0;
+  for (auto _ : state) {
+    GridDeformStats stats;
+    const LevelSet out = deform_level_set(c.level_set, map, o, &stats);
+    sampled += double(stats.voxels);
+    sample_s += stats.sample_seconds;
+    voxels_out = double(out.active_voxels());
+    benchmark::DoNotOptimize(&out);
+  }
+  state.counters["voxels_sampled"] = sampled / double(state.iterations());
+  state.counters["sampled_voxels_per_s"] = sampled / sample_s;
+  state.counters["voxels_per_s"] = benchmark::Counter(sampled, benchmark::Counter::kIsRate);
+  state.counters["band_voxels_out"] = voxels_out;
+}
+BENCHMARK(BM_GridDeformCapsule)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+void BM_VertexDeformMillion(benchmark::State& state) {
+  // A tube of radius 12 around the same skeleton, 1000 × 1000 vertices.
+  TriangleMesh m;
+  const int around = 1000, along = 1000;
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double t = 2 * kPi * i / around;
+      m.positions.emplace_back(16 + 500.0 * j / (along - 1), 16 + 12 * std::cos(t), 16 + 12 * std::sin(t));
+    }
+  for (int j = 0; j + 1 < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const int a = j * around + i, b = j * around + (i + 1) % around;
+      m.triangles.push_back({a, b, b + around});
+      m.triangles.push_back({a, b + around, a + around});
+    }
+  const SweepMap map = make_map(capsule().skeleton);
+  for (auto _ : state) {
+    const TriangleMesh out = deform_vertices(m, map);
+    benchmark::DoNotOptimize(out.positions.data());
+  }
+  state.counters["vertices"] = double(m.positions.size());
+  state.counters["vertices_per_s"] = benchmark::Counter(
+      double(m.positions.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_VertexDeformMillion)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+void BM_PipelineBentVessel(benchmark::State& state) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "serpentine_bench_deform";
+  const std::string cmd = std::string(SERPENTINE_BIN) + " -q run " + SERPENTINE_SAMPLES_DIR +
+                          "/bent_vessel_sections.json -o " + out.string();
+  for (auto _ : state)
+    if (std::system(cmd.c_str()) != 0) state.SkipWithError("serpentine run failed");
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_PipelineBentVessel)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
