@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// serpentine run and serpentine demo: the whole pipeline of a scene.
+// serpentine run and serpentine demo: the whole pipeline of a scene; serpentine deform: its
+// structure sections alone.
 #include <memory>
 
 #include "command.h"
@@ -20,27 +21,35 @@ struct RunOptions {
   std::string scene, out, name;
 };
 
+// SCENE, -o DIR and --name, shared by run and deform.
+std::shared_ptr<RunOptions> scene_options(CLI::App& sub) {
+  auto o = std::make_shared<RunOptions>();
+  sub.add_option("SCENE", o->scene, "scene file (JSON, docs/scene.md)")->required()->type_name("FILE");
+  sub.add_option("-o,--output", o->out, "output directory (created if missing)")
+      ->required()
+      ->type_name("DIR");
+  sub.add_option("--name", o->name, "base name of the files")->type_name("NAME");
+  return o;
+}
+
+std::string base_name(const RunOptions& o) {
+  return o.name.empty() ? std::filesystem::path(o.scene).stem().string() : o.name;
+}
+
 }  // namespace
 
 CommandSpec run_command() {
   return {
       "run", "the whole pipeline of a scene: glTF, OBJ, PNG still, report", [](CLI::App& sub) {
-        auto o = std::make_shared<RunOptions>();
-        sub.footer(std::string(
-                       "Builds the snaking curve of SCENE, the tube of every section (nested layers stripped "
-                       "one per section, focal caps flared and tilted toward the viewer) and the still. ") +
-                   kRunFiles +
-                   " NAME is the scene file's name without its extension unless --name is given.");
-        sub.add_option("SCENE", o->scene, "scene file (JSON, docs/scene.md)")->required()->type_name("FILE");
-        sub.add_option("-o,--output", o->out, "output directory (created if missing)")
-            ->required()
-            ->type_name("DIR");
-        sub.add_option("--name", o->name, "base name of the files")->type_name("NAME");
-        return [o] {
-          const Scene scene = load_scene(o->scene);
-          run_scene(scene, o->out,
-                    o->name.empty() ? std::filesystem::path(o->scene).stem().string() : o->name);
-        };
+        sub.footer(
+            std::string(
+                "Builds the snaking curve of SCENE and fills each section: a tube (nested layers "
+                "stripped one per section), the structure deformed along it (docs/deformation.md; the "
+                "report's deformation object and deformed_grid.obj, deformed_vertices.obj), or the "
+                "cross-section image swept along it; each section ends in a focal cap. Then the still. ") +
+            kRunFiles + " NAME is the scene file's name without its extension unless --name is given.");
+        auto o = scene_options(sub);
+        return [o] { run_scene(load_scene(o->scene), o->out, base_name(*o)); };
       }};
 }
 
@@ -57,6 +66,28 @@ CommandSpec demo_command() {
             ->required()
             ->type_name("DIR");
         return [o] { run_scene(parse_scene(demo_scene_text(), "built-in demo scene"), o->out, "demo"); };
+      }};
+}
+
+CommandSpec deform_command() {
+  return {
+      "deform", "lay a scene's structure along its snaking curve: grid and vertex deformation",
+      [](CLI::App& sub) {
+        sub.footer(
+            "Meshes the scene's structure (a volume's labels, range or iso-value, or an existing mesh: OBJ, "
+            "PLY, OFF, STL, glTF), finds its skeleton (thinning for a volume, the mean curvature flow for a "
+            "mesh, or the straight structure.axis), starts the snaking curve at the skeleton's end along its "
+            "tangent (deform.attach), and maps the structure onto the sections whose source is \"structure\" "
+            "by arc length and rotation-minimizing frames: its level set by inverse mapping, its mesh "
+            "vertex by vertex. Each section takes its pyramid level (finest nearest the viewer) and ends in "
+            "a focal cap. Writes DIR/NAME.gltf + .bin, NAME.glb, NAME.obj + .mtl, NAME.vdb (the deformed "
+            "sections' level sets), NAME.png, deformed_grid.obj and deformed_vertices.obj (the whole "
+            "structure by each method), path.svg and report.json, whose deformation object holds the "
+            "grid/vertex agreement in voxels and the places where the structure folds over. No tubes, "
+            "context or sculpting: `run` does the whole scene. NAME is the scene file's name without its "
+            "extension unless --name is given. All files are written or none.");
+        auto o = scene_options(sub);
+        return [o] { run_scene(load_scene(o->scene), o->out, base_name(*o), true); };
       }};
 }
 

@@ -31,15 +31,6 @@ NurbsCurve reversed(const NurbsCurve& c) {
   return r;
 }
 
-NurbsCurve segment(const Vec3& a, const Vec3& b) {
-  NurbsCurve c;
-  c.degree = 1;
-  c.control_points = {a, b};
-  c.weights = {1, 1};
-  c.knots = {0, 0, 1, 1};
-  return c;
-}
-
 // The structure sections: the first and last index.
 std::pair<std::size_t, std::size_t> structure_sections(const Scene& scene) {
   std::size_t first = scene.sections.size(), last = 0;
@@ -67,7 +58,7 @@ StructureSource prepare_structure(const Scene& scene, const Vec3& next_node) {
     out.voxel = p.voxel_size > 0 ? p.voxel_size : (hi - lo).norm() / 128;
     out.level_set = level_set_from_mesh(out.mesh, out.voxel, p.mesh);
     if (p.axis) {
-      out.skeleton = segment(p.axis->first, p.axis->second);
+      out.skeleton = clamped_bspline({p.axis->first, p.axis->second}, 1);
     } else {
       out.found = structure_skeleton(out.mesh, nullptr, out.voxel, p.mesh, levels);
       out.skeleton = out.found.curve;
@@ -103,9 +94,7 @@ StructureSource prepare_structure(const Scene& scene, const Vec3& next_node) {
 
 CurveParams attached_curve(const Scene& scene, const StructureSource& source) {
   CurveParams c = scene.curve;
-  const auto [first, last] = structure_sections(scene);
-  (void)last;
-  if (!scene.deform.attach || first != 0) return c;
+  if (!scene.deform.attach || structure_sections(scene).first != 0) return c;
   const auto d = source.skeleton.derivatives(source.skeleton.u_min(), 1);
   c.start_point = d[0];
   c.start_tangent = d[1].normalized();
@@ -190,7 +179,6 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
     out.grids.back().set_name("structure_deformed");
     sections.push_back({{"sections", {first, last}}, {"method", "vertices"}, {"s0", s0}, {"s1", s1}});
   } else {
-    const std::size_t m = last - first + 1;
     for (std::size_t k = first; k <= last; ++k) {
       const int level = scene.sections[k].level.value_or(p.level + int(last - k));
       t = Clock::now();
@@ -231,7 +219,6 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
       out.parts.push_back(std::move(part));
       out.grids.push_back(std::move(deformed));
     }
-    (void)m;
   }
 
   nlohmann::json fold = nlohmann::json::array();

@@ -181,4 +181,14 @@ NurbsCurve insert_knot(const NurbsCurve& c, double u) {
   return out;
 }
 
+NurbsCurve clamped_bspline(const std::vector<Vec3>& control, int degree) {
+  NurbsCurve c;
+  c.degree = std::min(degree, int(control.size()) - 1);
+  c.control_points = control;
+  c.weights.assign(control.size(), 1.0);
+  c.knots = clamped_uniform_knots(int(control.size()), c.degree);
+  c.validate();
+  return c;
+}
+
 }  // namespace serpentine

@@ -313,12 +313,7 @@ NurbsCurve smooth_skeleton(const std::vector<Vec3>& path, double sample_spacing,
     points.clear();
     for (Eigen::Index i = 0; i < c.rows(); ++i) points.emplace_back(c(i, 0), c(i, 1), c(i, 2));
   }
-  NurbsCurve curve;
-  curve.degree = 3;
-  curve.control_points = points;
-  curve.weights.assign(points.size(), 1.0);
-  curve.knots = clamped_uniform_knots(int(points.size()), 3);
-  return curve;
+  return clamped_bspline(points);
 }
 
 namespace {

@@ -17,20 +17,11 @@ namespace {
 
 using namespace serpentine;
 
-NurbsCurve curve_through(const std::vector<Vec3>& control) {
-  NurbsCurve c;
-  c.degree = 3;
-  c.control_points = control;
-  c.weights.assign(control.size(), 1.0);
-  c.knots = clamped_uniform_knots(int(control.size()), 3);
-  return c;
-}
-
 // The capsule of radius 12 voxels along x from 16 to 516, and its straight skeleton.
 struct Capsule {
   LevelSet level_set;
   TriangleMesh mesh;
-  NurbsCurve skeleton = curve_through({{16, 16, 16}, {183, 16, 16}, {349, 16, 16}, {516, 16, 16}});
+  NurbsCurve skeleton = clamped_bspline({{16, 16, 16}, {183, 16, 16}, {349, 16, 16}, {516, 16, 16}});
 };
 
 const Capsule& capsule() {
@@ -55,8 +46,8 @@ const Capsule& capsule() {
 
 // A snaking target 1.5 times as long as the skeleton.
 SweepMap make_map(const NurbsCurve& skeleton) {
-  const NurbsCurve target =
-      curve_through({{0, 0, 0}, {250, 0, 0}, {300, 150, 40}, {50, 200, 80}, {50, 350, 120}, {300, 400, 160}});
+  const NurbsCurve target = clamped_bspline(
+      {{0, 0, 0}, {250, 0, 0}, {300, 150, 40}, {50, 200, 80}, {50, 350, 120}, {300, 400, 160}});
   const SweepCurve src(skeleton, 0.5, Vec3(0, 0, 1), 8);
   const SweepCurve tgt(target, 0.5, src.frames().front().normal, 8);
   SweepOptions o;

@@ -444,6 +444,16 @@ TEST_F(Cli, SkeletonOfTheVesselSample) {
   EXPECT_EQ(std::count(broken.err.begin(), broken.err.end(), '\n'), 1) << broken.err;
 }
 
+// The bent-vessel deformation sample, its file paths made absolute (to be written elsewhere).
+nlohmann::json vessel_sections_scene() {
+  auto scene =
+      nlohmann::json::parse(slurp(std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json"));
+  for (const char* key : {"volume", "label_file", "label_table"})
+    scene["structure"][key] =
+        std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+  return scene;
+}
+
 // The deform stage on the bent vessel: two structure sections from two pyramid levels, attached
 // where the skeleton starts; the grid and vertex results agree within a voxel; no fold.
 TEST_F(Cli, DeformLaysTheVesselAlongTheCurve) {
@@ -478,11 +488,7 @@ TEST_F(Cli, DeformLaysTheVesselAlongTheCurve) {
 
 // The whole scene: the tube section after the structure sections keeps its scene index.
 TEST_F(Cli, RunAddsTheTubeSectionAndTheContext) {
-  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
-  auto scene = nlohmann::json::parse(slurp(sample));
-  for (const char* key : {"volume", "label_file", "label_table"})
-    scene["structure"][key] =
-        std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+  auto scene = vessel_sections_scene();
   scene["output"] = {{"still", false}, {"gltf", false}, {"obj", false}};
   const fs::path file = write("scene.json", scene.dump());
   const Result r = run("-q run " + file.string() + " -o " + dir_.string());
@@ -497,11 +503,7 @@ TEST_F(Cli, RunAddsTheTubeSectionAndTheContext) {
 
 // A curve too tight for the vessel: fold-over is reported with where and what to change.
 TEST_F(Cli, DeformReportsFoldOver) {
-  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/bent_vessel_sections.json";
-  auto scene = nlohmann::json::parse(slurp(sample));
-  for (const char* key : {"volume", "label_file", "label_table"})
-    scene["structure"][key] =
-        std::string(SERPENTINE_SAMPLES_DIR) + "/" + scene["structure"][key].get<std::string>();
+  auto scene = vessel_sections_scene();
   scene["curve"]["box"] = {900, 400, 960, 460};  // a few millimetres across at this depth
   scene["curve"]["start"] = {900, 400};
   scene["curve"]["end"] = {960, 460};

@@ -22,17 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-NurbsCurve curve_through(const std::vector<Vec3>& control, int degree = 3) {
-  NurbsCurve c;
-  c.degree = std::min(degree, int(control.size()) - 1);
-  c.control_points = control;
-  c.weights.assign(control.size(), 1.0);
-  c.knots = clamped_uniform_knots(int(control.size()), c.degree);
-  return c;
-}
-
 NurbsCurve straight(const Vec3& a, const Vec3& b) {
-  return curve_through({a, (2 * a + b) / 3, (a + 2 * b) / 3, b});
+  return clamped_bspline({a, (2 * a + b) / 3, (a + 2 * b) / 3, b});
 }
 
 // A capsule of radius r (world units) around the segment a–b, as a 0/1 mask on a unit grid, and
@@ -83,7 +74,7 @@ Deformed deform_both(const Structure& s, const SweepMap& map) {
 }
 
 TEST(SweepCurve, LocalAndWorldAreInverseOnABentCurve) {
-  const NurbsCurve c = curve_through({{0, 0, 0}, {20, 0, 0}, {20, 20, 5}, {0, 20, 10}, {0, 0, 20}});
+  const NurbsCurve c = clamped_bspline({{0, 0, 0}, {20, 0, 0}, {20, 20, 5}, {0, 20, 10}, {0, 0, 20}});
   const SweepCurve sc(c, 0.25, Vec3(0, 0, 1));
   for (const Vec3& p : {Vec3(10, 2, 1), Vec3(18, 10, 3), Vec3(-3, 1, 0), Vec3(2, 18, 9), Vec3(1, 1, 24)}) {
     const Vec3 l = sc.local(p);
@@ -100,8 +91,8 @@ TEST(SweepCurve, LocalAndWorldAreInverseOnABentCurve) {
 }
 
 TEST(SweepMap, ForwardThenInverseIsTheIdentity) {
-  const NurbsCurve src = curve_through({{0, 0, 0}, {10, 3, 0}, {20, 0, 2}, {30, -2, 4}});
-  const NurbsCurve tgt = curve_through({{5, 5, 5}, {30, 5, 5}, {30, 40, 10}, {0, 40, 20}, {0, 0, 30}});
+  const NurbsCurve src = clamped_bspline({{0, 0, 0}, {10, 3, 0}, {20, 0, 2}, {30, -2, 4}});
+  const NurbsCurve tgt = clamped_bspline({{5, 5, 5}, {30, 5, 5}, {30, 40, 10}, {0, 40, 20}, {0, 0, 30}});
   SweepOptions o;
   o.preserve_volume = true;
   o.roll_deg = 40;
@@ -173,7 +164,7 @@ TEST(SweepDeform, GridAndVertexAgreeWithinAVoxelOnABentCurve) {
   const Vec3 a(8, 12, 12), b(40, 12, 12);
   const Structure s = capsule(a, b, 4, {48, 24, 24});
   const NurbsCurve tgt =
-      curve_through({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}});
+      clamped_bspline({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}});
   const SweepMap map = make_map(straight(a, b), tgt);
   const Deformed d = deform_both(s, map);
   const SurfaceDistance agree = compare_surfaces(d.grid, d.grid_mesh, d.vertex_mesh, 0.5);
@@ -202,7 +193,7 @@ TEST(SweepMap, RollTurnsTheCrossSection) {
 TEST(FoldOver, ATightBendFoldsAndAGentleOneDoesNot) {
   const NurbsCurve src = straight({0, 0, 0}, {40, 0, 0});
   // A hairpin: the curve turns 180 degrees within a few units.
-  const NurbsCurve hairpin = curve_through({{0, 0, 0}, {20, 0, 0}, {24, 3, 0}, {20, 6, 0}, {0, 6, 0}});
+  const NurbsCurve hairpin = clamped_bspline({{0, 0, 0}, {20, 0, 0}, {24, 3, 0}, {20, 6, 0}, {0, 6, 0}});
   const SweepMap tight = make_map(src, hairpin);
   const auto folds = find_fold_overs(tight, [](double) { return 5.0; });
   ASSERT_FALSE(folds.empty());
@@ -220,7 +211,7 @@ TEST(FoldOver, ATightBendFoldsAndAGentleOneDoesNot) {
     if (f.kind == "curvature") {
       EXPECT_NEAR(f.s / tight.target().length(), 0.5, 0.15);
     }
-  const NurbsCurve gentle = curve_through({{0, 0, 0}, {20, 0, 0}, {60, 30, 0}, {20, 60, 0}, {0, 60, 0}});
+  const NurbsCurve gentle = clamped_bspline({{0, 0, 0}, {20, 0, 0}, {60, 30, 0}, {20, 60, 0}, {0, 60, 0}});
   EXPECT_TRUE(find_fold_overs(make_map(src, gentle), [](double) { return 5.0; }).empty());
 }
 

@@ -37,6 +37,10 @@ struct NurbsCurve {
 /// A clamped knot vector on [0, 1] with uniform interior knots for `count` control points.
 std::vector<double> clamped_uniform_knots(int count, int degree);
 
+/// The clamped uniform B-spline of `control` (unit weights), its degree lowered to fit when there
+/// are too few points (at least two).
+NurbsCurve clamped_bspline(const std::vector<Vec3>& control, int degree = 3);
+
 /// The same curve with knot `u` inserted once (Boehm's algorithm in homogeneous coordinates).
 NurbsCurve insert_knot(const NurbsCurve& curve, double u);
 
