@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "pipeline.h"
 #include "serpentine/core/error.h"
@@ -179,45 +180,89 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
     out.grids.back().set_name("structure_deformed");
     sections.push_back({{"sections", {first, last}}, {"method", "vertices"}, {"s0", s0}, {"s1", s1}});
   } else {
-    for (std::size_t k = first; k <= last; ++k) {
-      const int level = scene.sections[k].level.value_or(p.level + int(last - k));
-      t = Clock::now();
-      std::optional<LevelSet> own;
-      if (level != p.level) {
+    // The layers: the structure as one, or (deform.strip_labels) each of its labels, outermost
+    // first, section j showing them from its j-th (or its strip) inward.
+    struct Layer {
+      std::string name;
+      std::vector<std::string> labels;
+      Material material;
+    };
+    std::vector<Layer> layers;
+    if (scene.deform.strip_labels) {
+      for (std::size_t i = 0; i < p.labels.size(); ++i) {
+        Layer l{p.labels[i], {p.labels[i]}, material};
+        const int id = source.label_ids[i];
+        l.material.name = l.name;
+        if (auto it = source.table.find(id); it != source.table.end()) {
+          l.name = l.material.name = it->second.name;
+          l.material.base_color =
+              srgb_to_linear(it->second.color[0], it->second.color[1], it->second.color[2]);
+          l.material.base_color.a = p.opacity;
+        }
+        layers.push_back(std::move(l));
+      }
+    } else {
+      layers.push_back({"structure", p.labels, material});
+    }
+    std::map<std::pair<int, std::size_t>, LevelSet> cache;  // (level, layer)
+    auto layer_grid = [&](int level, std::size_t i) -> const LevelSet& {
+      if (!scene.deform.strip_labels && level == p.level) return source.level_set;
+      auto it = cache.find({level, i});
+      if (it == cache.end()) {
         SurfaceSpec spec = surface_spec(p);
         spec.level = level;
-        own = extract_surface(spec, scene.source, "structure.").level_set;
+        spec.labels = layers[i].labels;
+        it = cache
+                 .emplace(std::make_pair(level, i),
+                          extract_surface(spec, scene.source, "structure.").level_set)
+                 .first;
       }
-      const LevelSet& grid = own ? *own : source.level_set;
+      return it->second;
+    };
+    for (std::size_t k = first; k <= last; ++k) {
+      const int level = scene.sections[k].level.value_or(p.level + int(last - k));
+      const std::size_t strip =
+          scene.deform.strip_labels
+              ? std::size_t(scene.sections[k].strip.value_or(int(std::min(k - first, layers.size() - 1))))
+              : 0;
+      if (strip >= layers.size())
+        throw InputError(scene.source, fmt::format("sections[{}].strip", k),
+                         fmt::format("fewer than the structure's {} labels expected", layers.size()));
       const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
-      const double h = grid.voxel_size();
-      GridDeformOptions o = grid_options_for(shown, radius, h);
-      // Only this section's stretch, cut flat where it meets the next (and the previous) section.
-      if (k > first) o.s_min = std::max(o.s_min, a - 2 * h);
-      o.s_max = std::min(o.s_max, b + 2 * h);
-      o.clip = std::make_pair(k > first ? a : -std::numeric_limits<double>::infinity(), b);
-      GridDeformStats stats;
-      LevelSet deformed = deform_level_set(grid, shown, o, &stats);
-      deformed.set_name(fmt::format("section_{}_structure", k + 1));
-      Part part{fmt::format("section_{}/structure", k + 1), mesh_level_set(deformed), material};
-      const MeshTopology topo = inspect_topology(part.mesh, 1e-6);
-      sections.push_back({{"section", k},
-                          {"level", level},
-                          {"voxel_size", h},
-                          {"s0", a},
-                          {"s1", b},
-                          {"cap_scale", scene.sections[k].cap.scale},
-                          {"leaves", stats.leaves},
-                          {"voxels_sampled", stats.voxels},
-                          {"sample_seconds", stats.sample_seconds},
-                          {"rebuild_seconds", stats.rebuild_seconds},
-                          {"seconds", since(t)},
-                          {"triangles", part.mesh.triangles.size()},
-                          {"watertight", topo.watertight()}});
-      logger().info("section {}: structure at level {} ({} voxels sampled, {} triangles)", k + 1, level,
-                    stats.voxels, part.mesh.triangles.size());
-      out.parts.push_back(std::move(part));
-      out.grids.push_back(std::move(deformed));
+      for (std::size_t i = strip; i < layers.size(); ++i) {
+        t = Clock::now();
+        const LevelSet& grid = layer_grid(level, i);
+        const double h = grid.voxel_size();
+        GridDeformOptions o = grid_options_for(shown, radius, h);
+        // Only this section's stretch, cut flat where it meets the next (and the previous) section.
+        if (k > first) o.s_min = std::max(o.s_min, a - 2 * h);
+        o.s_max = std::min(o.s_max, b + 2 * h);
+        o.clip = std::make_pair(k > first ? a : -std::numeric_limits<double>::infinity(), b);
+        GridDeformStats stats;
+        LevelSet deformed = deform_level_set(grid, shown, o, &stats);
+        deformed.set_name(fmt::format("section_{}_{}", k + 1, layers[i].name));
+        Part part{fmt::format("section_{}/{}", k + 1, layers[i].name), mesh_level_set(deformed),
+                  layers[i].material};
+        const MeshTopology topo = inspect_topology(part.mesh, 1e-6);
+        sections.push_back({{"section", k},
+                            {"layer", layers[i].name},
+                            {"level", level},
+                            {"voxel_size", h},
+                            {"s0", a},
+                            {"s1", b},
+                            {"cap_scale", scene.sections[k].cap.scale},
+                            {"leaves", stats.leaves},
+                            {"voxels_sampled", stats.voxels},
+                            {"sample_seconds", stats.sample_seconds},
+                            {"rebuild_seconds", stats.rebuild_seconds},
+                            {"seconds", since(t)},
+                            {"triangles", part.mesh.triangles.size()},
+                            {"watertight", topo.watertight()}});
+        logger().info("section {}: {} at level {} ({} voxels sampled, {} triangles)", k + 1, layers[i].name,
+                      level, stats.voxels, part.mesh.triangles.size());
+        out.parts.push_back(std::move(part));
+        out.grids.push_back(std::move(deformed));
+      }
     }
   }
 

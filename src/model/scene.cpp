@@ -36,7 +36,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
        {"volume", "mesh", "axis", "label_file", "label_table", "labels", "range", "iso", "box", "box_units",
         "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
       {"cross_section", {"image", "pixel_size", "voxel_size", "roll_deg", "adaptivity"}},
-      {"deform", {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels"}},
+      {"deform", {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels", "strip_labels"}},
       {"sculpt",
        {"volume", "grid", "forbidden", "only", "background", "radius", "threshold", "cutoff", "smoothing",
         "strokes"}},
@@ -163,8 +163,8 @@ SectionParams read_section(const JsonField& f, bool layered) {
   if (layered && (f.has("radius") || f.has("color")))
     f[f.has("radius") ? "radius" : "color"].fail(
         "not used when the scene has layers (each layer has its own)");
-  if (!layered && f.has("strip") && s.source != "image")
-    f["strip"].fail("only used when the scene has layers or the section sweeps an image");
+  if (!layered && f.has("strip") && s.source == "tube")
+    f["strip"].fail("only used when the scene has layers, or by image and structure sections");
   if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
   if (f.has("color")) s.color = read_color(f["color"]);
   if (f.has("strip")) s.strip = f["strip"].integer(0, 255);
@@ -409,6 +409,11 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     if (d.has("roll_deg")) scene.deform.roll_deg = d["roll_deg"].number(-36000, 36000);
     if (d.has("skeleton")) scene.deform.skeleton = d["skeleton"].one_of({"thinning", "mcf"});
     if (d.has("levels")) scene.deform.levels = d["levels"].integer(0, 6);
+    if (d.has("strip_labels")) {
+      scene.deform.strip_labels = d["strip_labels"].boolean();
+      if (scene.deform.strip_labels && (!scene.structure || scene.structure->labels.size() < 2))
+        d["strip_labels"].fail("a structure of two or more labels expected (listed outermost first)");
+    }
     if (scene.deform.skeleton == "thinning" && scene.structure && !scene.structure->mesh.empty())
       d["skeleton"].fail("\"mcf\" expected for a mesh structure (thinning needs a volume)");
   }
@@ -426,6 +431,9 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   for (std::size_t i = 0; i < scene.sections.size(); ++i)
     if (scene.sections[i].source == "image" && !scene.cross_section)
       root["sections"][i]["source"].fail("a cross_section block (the image to sweep) expected");
+  for (std::size_t i = 0; i < scene.sections.size(); ++i)
+    if (scene.sections[i].source == "structure" && scene.sections[i].strip && !scene.deform.strip_labels)
+      root["sections"][i]["strip"].fail("only used with deform.strip_labels");
   // Structure sections: a structure to fill them, one after another.
   int first = -1, last = -1;
   for (std::size_t i = 0; i < scene.sections.size(); ++i)

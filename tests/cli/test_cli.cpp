@@ -561,6 +561,25 @@ TEST_F(Cli, CrossSectionImageSweepsTheCoax) {
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
+// The coaxial cable's label volume, deformed with its nested labels stripped one per section.
+TEST_F(Cli, DeformStripsNestedLabelsOnePerSection) {
+  const std::string sample = std::string(SERPENTINE_SAMPLES_DIR) + "/coax_volume_sections.json";
+  const Result r = run("-q deform " + sample + " --name coax -o " + dir_.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
+  const auto& d = report["deformation"];
+  EXPECT_LT(d["grid_vs_vertex_hausdorff_voxels"].get<double>(), 1.0);
+  EXPECT_TRUE(d["fold_over"].empty()) << d["fold_over"].dump();
+  EXPECT_NEAR(d["volume_ratio"].get<double>(), 1.0, 0.03);  // preserve_volume
+  std::vector<std::string> parts;
+  for (const auto& s : d["sections"])
+    parts.push_back(std::to_string(s["section"].get<int>()) + "/" + s["layer"].get<std::string>());
+  const std::vector<std::string> expected{"0/jacket",     "0/shield", "0/insulation", "0/core", "1/shield",
+                                          "1/insulation", "1/core",   "2/insulation", "2/core", "3/core"};
+  EXPECT_EQ(parts, expected);
+  for (const auto& s : d["sections"]) EXPECT_TRUE(s["watertight"].get<bool>()) << s.dump();
+}
+
 TEST_F(Cli, DeformErrorsAreOneLineWithNothingWritten) {
   const std::string vessel = std::string(SERPENTINE_SAMPLES_DIR) + "/volumes/vessel_labels.nrrd";
   const std::string base = R"({"curve": {"box": [100, 100, 500, 400], "grid": [2, 3], "start": [100, 100],
@@ -581,6 +600,12 @@ TEST_F(Cli, DeformErrorsAreOneLineWithNothingWritten) {
          "deform": {"skeleton": "thinning"}})",
        "deform.skeleton"},
       {base + R"("sections": [{"level": 1}]})", "sections[0].level"},
+      {base + R"("sections": [{"source": "structure"}], "structure": {"volume": ")" + vessel +
+           R"(", "labels": [2]}, "deform": {"strip_labels": true}})",
+       "deform.strip_labels"},
+      {base + R"("sections": [{"source": "structure", "strip": 1}], "structure": {"volume": ")" + vessel +
+           R"(", "labels": [2]}})",
+       "sections[0].strip"},
       {base + R"("sections": [{}]})", "sections"},  // nothing to deform
       {base + R"("sections": [{"source": "structure"}], "structure": {"mesh": "missing.obj"}})",
        "missing.obj"},

@@ -107,6 +107,9 @@ struct DeformParams {
   double roll_deg = 0;           ///< twist about the curve over the structure's stretch
   std::string skeleton;          ///< "thinning" or "mcf" (default: thinning for a volume, mcf for a mesh)
   int levels = 3;                ///< reverse-subdivision levels of the skeleton
+  /// Each of structure.labels (outermost first) its own part, structure section j showing them
+  /// from its j-th (or its strip) inward: nested labels stripped one per section.
+  bool strip_labels = false;
 };
 
 /// The scene's `cross_section` block: the 2D image that sections of source "image" sweep.
