@@ -175,6 +175,28 @@ TEST(SweepDeform, GridAndVertexAgreeWithinAVoxelOnABentCurve) {
   EXPECT_NEAR(signed_volume(d.grid_mesh) / signed_volume(s.mesh), map.stretch(), 0.08 * map.stretch());
 }
 
+// Two sections cut where they meet: each closed, and together exactly the uncut structure (no
+// gap, no overlap at the seam).
+TEST(SweepDeform, SectionsMeetWithoutAGap) {
+  const Vec3 a(8, 12, 12), b(40, 12, 12);
+  const Structure s = capsule(a, b, 5, {48, 24, 24});
+  const NurbsCurve tgt = clamped_bspline({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}});
+  const SweepMap map = make_map(straight(a, b), tgt);
+  const RadialProfile profile = radial_profile(map, s.mesh.positions, 1.0);
+  const GridDeformOptions all = grid_options_for(map, profile, 1.0);
+  const double whole = signed_volume(mesh_level_set(deform_level_set(s.level_set, map, all)));
+  const double seam = 0.5 * map.target().length();
+  double parts = 0;
+  for (const auto& clip : {std::pair{-1e30, seam}, std::pair{seam, 1e30}}) {
+    GridDeformOptions o = all;
+    o.clip = clip;
+    const TriangleMesh m = mesh_level_set(deform_level_set(s.level_set, map, o));
+    EXPECT_TRUE(inspect_topology(m, 1e-6).watertight());
+    parts += signed_volume(m);
+  }
+  EXPECT_NEAR(parts / whole, 1, 0.01);
+}
+
 TEST(SweepMap, RollTurnsTheCrossSection) {
   const NurbsCurve line = straight({0, 0, 0}, {10, 0, 0});
   SweepOptions o;
