@@ -141,28 +141,29 @@ std::vector<int> SweepCurve::samples_near(const Vec3& centre, double radius) con
 }
 
 std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& candidates, double reach) const {
-  // Every k-th candidate first; the nearest sample is within k/2 steps of a coarse one no farther
-  // than the coarse best plus k/2 steps (the triangle inequality along the curve), so only those
-  // neighbourhoods are searched in full.
+  // Coarse samples first: every k-th candidate and the first of every run of consecutive samples,
+  // so each candidate is fewer than k steps along the curve after a coarse one. The nearest sample
+  // is then searched in full only around coarse samples no farther than the coarse best plus k
+  // steps (the triangle inequality along the curve).
   constexpr std::size_t k = 8;
   const std::size_t n = candidates.size();
+  auto is_coarse = [&](std::size_t q) { return q % k == 0 || candidates[q] != candidates[q - 1] + 1; };
+  auto distance = [&](std::size_t q) { return (frames_[std::size_t(candidates[q])].origin - p).norm(); };
   double coarse_best = std::numeric_limits<double>::infinity();
-  std::vector<double> coarse((n + k - 1) / k);
-  for (std::size_t c = 0; c < coarse.size(); ++c) {
-    coarse[c] = (frames_[std::size_t(candidates[c * k])].origin - p).norm();
-    coarse_best = std::min(coarse_best, coarse[c]);
-  }
+  for (std::size_t q = 0; q < n; ++q)
+    if (is_coarse(q)) coarse_best = std::min(coarse_best, distance(q));
   const double slack = double(k) * step_;
   if (coarse_best > reach + slack) return std::nullopt;
   double best_d = reach * reach;
   int best = -1;
-  for (std::size_t c = 0; c < coarse.size(); ++c) {
-    if (coarse[c] > coarse_best + slack) continue;
-    for (std::size_t j = c * k >= k ? c * k - k : 0; j < std::min(n, c * k + k + 1); ++j) {
-      const int i = candidates[j];
-      const double d = (frames_[std::size_t(i)].origin - p).squaredNorm();
-      if (d <= best_d) best_d = d, best = i;
+  std::size_t searched = 0;  // positions below this were searched already
+  for (std::size_t q = 0; q < n; ++q) {
+    if (!is_coarse(q) || distance(q) > coarse_best + slack) continue;
+    for (std::size_t j = std::max(searched, q >= k ? q - k : 0); j < std::min(n, q + k + 1); ++j) {
+      const double d = (frames_[std::size_t(candidates[j])].origin - p).squaredNorm();
+      if (d <= best_d) best_d = d, best = candidates[j];
     }
+    searched = std::min(n, q + k + 1);
   }
   if (best < 0) return std::nullopt;
   return refine(p, std::size_t(best));
