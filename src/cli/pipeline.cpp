@@ -141,14 +141,16 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   SnakingCurve curve;
   Progress path_progress("path", std::size_t(scene.curve.rows * scene.curve.cols));
   if (scene.has_structure_sections()) {
-    const SnakingCurve planned = make_scene_curve(scene);
+    const SnakingCurve planned = make_scene_curve(scene, &path_progress);
+    const auto t_structure = Clock::now();
     structure = prepare_structure(
         scene, planned.node_points[std::min<std::size_t>(1, planned.node_points.size() - 1)]);
     timings["structure_s"] = structure->seconds;
     Scene attached = scene;
     attached.curve = attached_curve(scene, *structure);
-    t = Clock::now();
-    curve = make_scene_curve(attached, &path_progress);
+    attached.curve.known_path = planned.path;  // the same grid: the path is not searched again
+    curve = make_scene_curve(attached);
+    t += Clock::now() - t_structure;  // curve_s: the curve's own time
   } else {
     curve = make_scene_curve(scene, &path_progress);
   }
@@ -160,7 +162,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   // Step 2: the tubes (of the tube sections).
   t = Clock::now();
   Scene tube_scene = scene;
-  if (deform_only)
+  if (deform_only)  // no tubes: the assembly keeps the curve line and the camera only
     for (SectionParams& sp : tube_scene.sections) sp.source = "structure";
   const TubeAssembly tubes = make_tube_assembly(tube_scene, curve);
   Assembly a = tubes.assembly;

@@ -100,12 +100,16 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
   exclude_cells(sc.grid, p.exclude);
   sc.start = nearest_node(sc.grid, p.start_px);
   sc.end = nearest_node(sc.grid, p.end_px);
-  try {
-    PathOptions options;
-    options.time_limit_s = p.time_limit_s;
-    sc.path = min_turn_path(sc.grid, sc.start, sc.end, options, progress);
-  } catch (const InfeasibleError& e) {
-    throw InfeasibleError("", e.field(), e.expected());
+  if (p.known_path) {
+    sc.path = *p.known_path;
+  } else {
+    try {
+      PathOptions options;
+      options.time_limit_s = p.time_limit_s;
+      sc.path = min_turn_path(sc.grid, sc.start, sc.end, options, progress);
+    } catch (const InfeasibleError& e) {
+      throw InfeasibleError("", e.field(), e.expected());
+    }
   }
   // Step 2: move nodes in 2D, assign depths, lift to 3D.
   sc.pixels = moved_pixels(sc.grid, sc.path.nodes, p.moves);

@@ -44,9 +44,11 @@ struct CurveParams {
   double turn_weight_135 = 0.75;  ///< weight of control points where the path turns by 135°
   std::vector<NodeWeight> weights;
   std::optional<Vec3> start_tangent, end_tangent;  ///< forced tangents, world directions
-  std::optional<Vec3>
-      start_point;          ///< the first node's world position (default: its pixel lifted to its depth)
   double time_limit_s = 0;  ///< seconds for the exact path search (0: none); past it, the best path found
+  /// The first node's world position (default: its pixel lifted to its depth).
+  std::optional<Vec3> start_point;
+  /// The path of these grid parameters, already found: the search is skipped.
+  std::optional<PathResult> known_path;
 };
 
 /// One section of the curve, as fractions of its arc length.
