@@ -132,7 +132,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
                bool deform_only) {
   const auto t_start = Clock::now();
   nlohmann::json timings;
-  if (deform_only && !scene.has_structure_sections())
+  if (deform_only && !scene.has_sections("structure"))
     throw InputError(scene.source, "sections", "a section whose source is \"structure\" expected to deform");
   // Step 1: the structure's surface and skeleton, when sections lay it along the curve (the curve
   // starts where its skeleton does); then the snaking curve.
@@ -140,7 +140,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   std::optional<StructureSource> structure;
   SnakingCurve curve;
   Progress path_progress("path", std::size_t(scene.curve.rows * scene.curve.cols));
-  if (scene.has_structure_sections()) {
+  if (scene.has_sections("structure")) {
     const SnakingCurve planned = make_scene_curve(scene, &path_progress);
     const auto t_structure = Clock::now();
     structure = prepare_structure(
@@ -179,9 +179,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   }
   // Step 2b': the cross-section image swept along its sections.
   std::optional<SweptSections> swept;
-  if (scene.cross_section && !deform_only &&
-      std::any_of(scene.sections.begin(), scene.sections.end(),
-                  [](const SectionParams& sp) { return sp.source == "image"; })) {
+  if (!deform_only && scene.has_sections("image")) {  // the parser made sure of cross_section
     t = Clock::now();
     swept = sweep_image_sections(scene, curve);
     for (const Part& part : swept->parts) a.parts.push_back(part);
@@ -197,7 +195,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
     const std::pair<const char*, const std::optional<VolumeSurfaceParams>*> blocks[] = {
         {"structure", &scene.structure}, {"context", &scene.context}};
     std::optional<SculptResult> sculpted;
-    if (scene.sculpt && scene.context && !deform_only) {
+    if (scene.sculpt && scene.context) {
       sculpted = apply_sculpt(scene);
       logger().info("sculpt: {} strokes, {} points, {} voxels removed", scene.sculpt->strokes.size(),
                     sculpted->points,

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -40,9 +41,13 @@ std::pair<std::size_t, std::size_t> structure_sections(const Scene& scene) {
   return {first, last};
 }
 
-double smoothstep(double x) {
-  x = std::clamp(x, 0.0, 1.0);
-  return x * x * (3 - 2 * x);
+// The focal cap's cross-section scale at arc length s of a section [s0, s1]: 1, widening smoothly
+// to `scale` over the section's last quarter (1 outside the section).
+double focal_cap(double s, double s0, double s1, double scale) {
+  const double ramp = s1 - 0.25 * (s1 - s0);
+  if (s < ramp || s > s1) return 1.0;
+  const double x = (s - ramp) / (s1 - ramp);
+  return 1 + (scale - 1) * x * x * (3 - 2 * x);
 }
 
 }  // namespace
@@ -125,19 +130,15 @@ DeformedStructure deform_structure(const Scene& scene, const SnakingCurve& curve
   const RadialProfile radius = radial_profile(whole, source.mesh.positions, source.voxel);
 
   // Focal caps: each structure section widens to its cap scale over its last quarter.
-  struct Cap {
-    double a, b, scale;
-  };
-  std::vector<Cap> caps;
-  for (std::size_t k = first; k <= last; ++k) {
-    const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
-    caps.push_back({b - 0.25 * (b - a), b, scene.sections[k].cap.scale});
-  }
+  std::vector<std::array<double, 3>> caps;  // s0, s1, scale
+  for (std::size_t k = first; k <= last; ++k)
+    caps.push_back(
+        {curve.sections[k].start * length, curve.sections[k].end * length, scene.sections[k].cap.scale});
   SweepOptions capped = base;
   capped.profile = [caps](double st) {
-    for (const Cap& c : caps)
-      if (st >= c.a && st <= c.b) return 1 + (c.scale - 1) * smoothstep((st - c.a) / (c.b - c.a));
-    return 1.0;
+    double scale = 1;
+    for (const auto& [a, b, c] : caps) scale = std::max(scale, focal_cap(st, a, b, c));
+    return scale;
   };
   const SweepMap shown(src, tgt, capped);
   const std::vector<FoldOver> folds = find_fold_overs(shown, [&](double s) { return radius.at(s); });
@@ -349,10 +350,8 @@ SweptSections sweep_image_sections(const Scene& scene, const SnakingCurve& curve
       throw InputError(scene.source, fmt::format("sections[{}].strip", k),
                        fmt::format("fewer than the {} layers of {} expected", n, p.image));
     const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
-    const double ramp = b - 0.25 * (b - a), scale = sp.cap.scale;
-    auto profile = [=](double s) {
-      return s <= ramp ? 1.0 : 1 + (scale - 1) * smoothstep((s - ramp) / (b - ramp));
-    };
+    const double scale = sp.cap.scale;
+    auto profile = [=](double s) { return focal_cap(s, a, b, scale); };
     for (std::size_t i = strip; i < n; ++i) {
       GridDeformOptions o;
       o.reach = image.layers[i].outer_radius * scale + 4 * h;

@@ -449,9 +449,9 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   return scene;
 }
 
-bool Scene::has_structure_sections() const {
+bool Scene::has_sections(const std::string& kind) const {
   return std::any_of(sections.begin(), sections.end(),
-                     [](const SectionParams& s) { return s.source == "structure"; });
+                     [&](const SectionParams& s) { return s.source == kind; });
 }
 
 SnakingCurve make_scene_curve(const Scene& scene, Progress* progress) {

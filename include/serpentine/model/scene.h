@@ -137,8 +137,8 @@ struct Scene {
   DeformParams deform;
   std::optional<CrossSectionParams> cross_section;
 
-  /// Whether any section is filled by the deformed structure.
-  bool has_structure_sections() const;
+  /// Whether any section's source is `kind` ("tube", "structure", "image").
+  bool has_sections(const std::string& kind) const;
 
   /// Relative section lengths, in order.
   std::vector<double> section_lengths() const;
