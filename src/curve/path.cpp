@@ -14,12 +14,10 @@
 // Every fragment that does not end in s or t has exactly two frontier ends with the same label.
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
-#include <future>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <string>
@@ -52,9 +50,15 @@ Key encode(const Slots& a, int n, bool done) {
   return k;
 }
 
-void decode(const Key& k, int n, Slots& a) {
-  for (int i = 0; i < n && i < 16; ++i) a[std::size_t(i)] = std::uint8_t((k.lo >> (4 * i)) & 15);
-  for (int i = 16; i < n; ++i) a[std::size_t(i)] = std::uint8_t((k.hi >> (4 * (i - 16))) & 15);
+/// Unpacks `k` into `a` and returns its occupancy (a bit per slot that holds an edge).
+std::uint32_t decode(const Key& k, int n, Slots& a) {
+  std::uint32_t occ = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t word = i < 16 ? k.lo >> (4 * i) : k.hi >> (4 * (i - 16));
+    a[std::size_t(i)] = std::uint8_t(word & 15);
+    occ |= std::uint32_t((word & 15) != 0) << i;
+  }
+  return occ;
 }
 
 std::uint64_t hash_key(const Key& k) {
@@ -98,13 +102,15 @@ class Layer {
     keys.push_back(k), costs.push_back(cost), parents.push_back(parent), outs.push_back(out);
   }
   /// Keeps the `width` cheapest states (ties broken by key, so the result is deterministic).
-  void keep_best(std::size_t width) {
+  /// With `to_go`, states rank by their cost plus to_go's estimate of what completing them costs.
+  void keep_best(std::size_t width, const std::vector<double>& to_go = {}) {
     if (keys.size() <= width) return;
     std::vector<std::uint32_t> order(keys.size());
     for (std::uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    auto rank = [&](std::uint32_t i) { return to_go.empty() ? costs[i] : costs[i] + to_go[i]; };
     std::nth_element(order.begin(), order.begin() + std::ptrdiff_t(width), order.end(),
                      [&](std::uint32_t a, std::uint32_t b) {
-                       if (costs[a] != costs[b]) return costs[a] < costs[b];
+                       if (rank(a) != rank(b)) return rank(a) < rank(b);
                        return keys[a].hi != keys[b].hi ? keys[a].hi < keys[b].hi : keys[a].lo < keys[b].lo;
                      });
     order.resize(width);
@@ -115,20 +121,6 @@ class Layer {
     *this = std::move(kept);
   }
   std::size_t size() const { return keys.size(); }
-  /// The cost of state `k`, or infinity when the layer does not hold it.
-  double find(const Key& k) const {
-    const std::uint64_t hash = hash_key(k);
-    const auto tag = std::uint32_t(hash >> 32);
-    for (std::size_t h = std::size_t(hash) & mask_; table_[h].index; h = (h + 1) & mask_)
-      if (table_[h].tag == tag && keys[table_[h].index - 1] == k) return costs[table_[h].index - 1];
-    return std::numeric_limits<double>::infinity();
-  }
-  /// Drops what only path recovery needs.
-  void drop_back_pointers() {
-    parents = {};
-    outs = {};
-  }
-
   std::vector<Key> keys;
   std::vector<double> costs;
   std::vector<std::uint32_t> parents;
@@ -153,15 +145,14 @@ class Layer {
   std::size_t mask_ = 0;
 };
 
-enum class Mode { exact, beam, relaxed };
+enum class Mode { exact, beam };
 
 struct TimeLimitReached {};
-struct Cancelled {};
 struct StateLimitReached {};
 
 /// What one run of the program found.
 struct Outcome {
-  std::vector<int> ids;  ///< the path (exact and beam), empty when none was found
+  std::vector<int> ids;  ///< the path, empty when none was found
   double cost = 0;
   bool found = false;
   std::size_t states = 0, peak = 0;
@@ -169,6 +160,382 @@ struct Outcome {
 
 constexpr std::array<int, 4> kOutDir{0, 1, 2, 3};  // E, SE, S, SW (grid.h direction indices)
 
+/// What the frontier's occupancy alone decides, precomputed once per grid and shared by every run
+/// on it. At node v = (r, c) only eleven slots matter: the three of columns c-1, c and c+1, the
+/// west slot and the parked one (the node's "pattern"). For each pattern the table lists the
+/// node's allowed sets of outgoing edges (bit 0 E, 1 SE, 2 S, 3 SW) with the turn they make:
+/// degree 2 for inner nodes, 1 for s and t, 0 for excluded ones; no node entered more often than
+/// its degree; never both diagonals of a square. An occupancy is a bit per frontier slot.
+class Transitions {
+ public:
+  struct Move {
+    std::uint8_t out;  ///< outgoing edges
+    double turn;       ///< turning angle at v, radians (0 unless v has degree 2)
+  };
+
+  Transitions(const Grid& g, int s, int t) : g_(g), s_(s), t_(t), W_(g.cols), n_(3 * g.cols + 2) {
+    const std::size_t nodes = std::size_t(g.size());
+    offset_.assign(nodes * (kPatterns + 1), 0);
+    clear_.resize(nodes);
+    out_bits_.resize(nodes);
+    for (int v = 0; v < g.size(); ++v) {
+      const Cell cv = g.cell(v);
+      const int c = cv.col, deg = degree(v);
+      // Turning angles between any two of v's neighbours, by direction index.
+      std::array<double, 64> turn{};
+      for (int a = 0; a < 8; ++a)
+        for (int b = 0; b < 8; ++b) {
+          const Cell na{cv.row + kDirections[std::size_t(a)].row, cv.col + kDirections[std::size_t(a)].col};
+          const Cell nb{cv.row + kDirections[std::size_t(b)].row, cv.col + kDirections[std::size_t(b)].col};
+          if (a != b && g.inside(na) && g.inside(nb))
+            turn[std::size_t(a * 8 + b)] =
+                turn_angle(g.position[std::size_t(g.id(na))], g.position[std::size_t(v)],
+                           g.position[std::size_t(g.id(nb))]);
+        }
+      // Outgoing edge sets allowed by the grid alone (bounds, excluded targets).
+      std::vector<std::uint8_t> masks;
+      for (unsigned mask = 0; mask < 16; ++mask) {
+        bool ok = __builtin_popcount(mask) <= 2;
+        for (int j = 0; j < 4 && ok; ++j) {
+          if (!(mask & (1u << j))) continue;
+          const Cell d = kDirections[std::size_t(kOutDir[std::size_t(j)])];
+          const Cell to{cv.row + d.row, cv.col + d.col};
+          ok = g.inside(to) && !g.is_excluded(to);
+        }
+        if (ok) masks.push_back(std::uint8_t(mask));
+      }
+      constexpr std::array<int, 4> in_dir{5, 6, 7, 4};  // NW, N, NE, W as seen from v
+      for (std::uint32_t p = 0; p < kPatterns; ++p) {
+        offset_[std::size_t(v) * (kPatterns + 1) + p] = std::uint32_t(moves_.size());
+        // Pattern bits: 0-2 column c-1, 3-5 column c (v's NW, N, NE edges), 6-8 column c+1, 9 west, 10
+        // parked.
+        const std::uint32_t in = ((p >> 3) & 7) | ((p >> 6) & 8);
+        const bool parked = p & 1024u;
+        const int d_in = __builtin_popcount(in);
+        if (d_in > deg) continue;
+        for (std::uint8_t mask : masks) {
+          if (__builtin_popcount(mask) != deg - d_in) continue;
+          if ((mask & 1u) && __builtin_popcount((p >> 6) & 7) >= degree(v + 1)) continue;
+          if ((mask & 4u) && int(parked) >= degree(v + W_)) continue;
+          if ((mask & 8u) && (parked || __builtin_popcount(p & 7) >= degree(v + W_ - 1))) continue;
+          std::array<int, 2> dirs{};
+          int k = 0;
+          for (int j = 0; j < 4; ++j)
+            if (in & (1u << j)) dirs[std::size_t(k++)] = in_dir[std::size_t(j)];
+          for (int j = 0; j < 4; ++j)
+            if (mask & (1u << j)) dirs[std::size_t(k++)] = kOutDir[std::size_t(j)];
+          moves_.push_back({mask, deg == 2 ? turn[std::size_t(dirs[0] * 8 + dirs[1])] : 0.0});
+        }
+      }
+      offset_[std::size_t(v) * (kPatterns + 1) + kPatterns] = std::uint32_t(moves_.size());
+      // After v: column c waits for (r+1, c), its NW slot taking the parked edge; west and parked clear.
+      clear_[std::size_t(v)] = bits(c, 0) | bits(c, 1) | bits(c, 2) | bits(W_, 0) | bits(W_, 1);
+      for (unsigned mask = 0; mask < 16; ++mask) {
+        std::uint32_t o = 0;
+        if (mask & 1u) o |= bits(W_, 0);              // E enters (r, c+1) from the west
+        if (mask & 2u) o |= bits(W_, 1);              // SE is parked until column c+1 moves on
+        if (mask & 4u) o |= bits(c, 1);               // S enters (r+1, c) from above
+        if (mask & 8u && c > 0) o |= bits(c - 1, 2);  // SW enters (r+1, c-1) from its upper right
+        out_bits_[std::size_t(v)][mask] = o;
+      }
+    }
+  }
+
+  int slots() const { return n_; }
+  int degree(int id) const {
+    if (id < 0 || id >= g_.size() || g_.excluded[std::size_t(id)]) return 0;
+    return (id == s_ || id == t_) ? 1 : 2;
+  }
+
+  /// The pattern of occupancy `occ` around node v.
+  std::uint32_t pattern(int v, std::uint32_t occ) const {
+    const int c = v % W_;
+    std::uint32_t p = ((occ >> (3 * c)) & 7) << 3;
+    if (c > 0) p |= (occ >> (3 * (c - 1))) & 7;
+    if (c + 1 < W_) p |= ((occ >> (3 * (c + 1))) & 7) << 6;
+    return p | ((occ >> (3 * W_)) & 3) << 9;
+  }
+  const Move* begin(int v, std::uint32_t p) const { return moves_.data() + offset_[index(v, p)]; }
+  const Move* end(int v, std::uint32_t p) const { return moves_.data() + offset_[index(v, p) + 1]; }
+  /// The occupancy after node v takes outgoing edges `out`.
+  std::uint32_t apply(int v, std::uint32_t occ, std::uint8_t out) const {
+    const std::uint32_t parked = (occ >> (3 * W_ + 1)) & 1;
+    return (occ & ~clear_[std::size_t(v)]) | (parked << (3 * (v % W_))) | out_bits_[std::size_t(v)][out];
+  }
+
+ private:
+  static constexpr std::uint32_t kPatterns = 2048;
+  std::uint32_t bits(int col, int k) const { return 1u << (3 * col + k); }
+  std::size_t index(int v, std::uint32_t p) const { return std::size_t(v) * (kPatterns + 1) + p; }
+  const Grid& g_;
+  int s_, t_, W_, n_;
+  std::vector<std::uint32_t> offset_;
+  std::vector<Move> moves_;
+  std::vector<std::uint32_t> clear_;
+  std::vector<std::array<std::uint32_t, 16>> out_bits_;
+};
+
+/// Occupancies with their least cost, in an open-addressing table of (key, cost) buckets. A
+/// relaxation layer is two of them, split by one bit of the hash so that two threads can fill a
+/// layer at once.
+class OccupancyTable {
+ public:
+  static std::uint32_t hash(std::uint32_t k) {  // murmur3's finaliser
+    k ^= k >> 16, k *= 0x85ebca6bu, k ^= k >> 13, k *= 0xc2b2ae35u;
+    return k ^ (k >> 16);
+  }
+  static int part(std::uint32_t k) { return int(hash(k) & 1); }
+
+  /// Empties the table for about `expected` states, keeping its memory.
+  void reset(std::size_t expected) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected) cap *= 2;
+    table_.assign(cap, Bucket{});
+    size_ = 0;
+  }
+  void offer(std::uint32_t k, double cost) {
+    if (2 * (size_ + 1) > table_.size()) grow();
+    for (std::size_t h = slot(k, table_.size());; h = (h + 1) & (table_.size() - 1)) {
+      Bucket& b = table_[h];
+      if (b.key == kEmpty) {
+        b = {k, cost};
+        ++size_;
+        return;
+      }
+      if (b.key == k) {
+        b.cost = std::min(b.cost, cost);
+        return;
+      }
+    }
+  }
+  /// Fetches the bucket where `k` starts its probe into the cache, ahead of offer(k).
+  void prefetch(std::uint32_t k) const { __builtin_prefetch(&table_[slot(k, table_.size())], 1); }
+  std::size_t size() const { return size_; }
+  /// Calls f(key, cost) for every state, in table order.
+  template <class F>
+  void for_each(F&& f) const {
+    for (const Bucket& b : table_)
+      if (b.key != kEmpty) f(b.key, b.cost);
+  }
+
+  /// The table for lookups only: 8-byte buckets at the same places, each cost rounded down to a
+  /// float (still a lower bound).
+  class Sealed {
+   public:
+    Sealed() = default;
+    explicit Sealed(const OccupancyTable& t) : buckets_(t.table_.size()) {
+      for (std::size_t h = 0; h < buckets_.size(); ++h) {
+        const Bucket& b = t.table_[h];
+        float c = float(b.cost);
+        if (double(c) > b.cost) c = std::nextafter(c, -std::numeric_limits<float>::infinity());
+        buckets_[h] = {b.key, c};
+      }
+    }
+    /// The cost of occupancy `k`, or infinity when the layer does not hold it.
+    double find(std::uint32_t k) const {
+      if (buckets_.empty()) return std::numeric_limits<double>::infinity();
+      for (std::size_t h = slot(k, buckets_.size()); buckets_[h].key != kEmpty;
+           h = (h + 1) & (buckets_.size() - 1))
+        if (buckets_[h].key == k) return double(buckets_[h].cost);
+      return std::numeric_limits<double>::infinity();
+    }
+
+   private:
+    struct Entry {
+      std::uint32_t key = kEmpty;
+      float cost = 0;
+    };
+    std::vector<Entry> buckets_;
+  };
+
+ private:
+  static constexpr std::uint32_t kEmpty = ~0u;  // occupancies use at most 29 bits
+  struct Bucket {
+    std::uint32_t key = kEmpty;
+    double cost = 0;
+  };
+  static std::size_t slot(std::uint32_t k, std::size_t cap) { return std::size_t(hash(k) >> 1) & (cap - 1); }
+  void grow() {
+    std::vector<Bucket> old(table_.size() * 2);
+    old.swap(table_);
+    for (const Bucket& b : old) {
+      if (b.key == kEmpty) continue;
+      std::size_t h = slot(b.key, table_.size());
+      while (table_[h].key != kEmpty) h = (h + 1) & (table_.size() - 1);
+      table_[h] = b;
+    }
+  }
+  std::vector<Bucket> table_;
+  std::size_t size_ = 0;
+};
+
+/// The edges the frontier slots stand for just before `next` is processed (node ids of `g`;
+/// {-1, -1} for slots that cannot hold an edge there).
+std::vector<std::pair<int, int>> slot_edges(const Grid& g, int next) {
+  const int W = g.cols, H = g.rows;
+  std::vector<std::pair<int, int>> e(std::size_t(3 * W + 2), {-1, -1});
+  if (next >= g.size()) return e;
+  const Cell n = g.cell(next);
+  constexpr std::array<Cell, 3> from{{{-1, -1}, {-1, 0}, {-1, 1}}};  // NW, N, NE of the target
+  for (int j = 0; j < W; ++j)
+    for (int k = 0; k < 3; ++k) {
+      const Cell target{j >= n.col ? n.row : n.row + 1, j};
+      const Cell source{target.row + from[std::size_t(k)].row, target.col + from[std::size_t(k)].col};
+      if (g.inside(target) && g.inside(source)) e[std::size_t(3 * j + k)] = {g.id(source), g.id(target)};
+    }
+  if (n.col >= 1) e[std::size_t(3 * W)] = {g.id({n.row, n.col - 1}), next};
+  if (n.col >= 1 && n.row + 1 < H)
+    e[std::size_t(3 * W + 1)] = {g.id({n.row, n.col - 1}), g.id({n.row + 1, n.col})};
+  return e;
+}
+
+/// Runs f(0) and f(1), on two threads when `parallel`; an exception in either is rethrown.
+template <class F>
+void both(bool parallel, F&& f) {
+  if (!parallel) {
+    f(0), f(1);
+    return;
+  }
+  std::exception_ptr error;
+  std::thread helper([&] {
+    try {
+      f(1);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  try {
+    f(0);
+  } catch (...) {
+    helper.join();
+    throw;
+  }
+  helper.join();
+  if (error) std::rethrow_exception(error);
+}
+
+/// The relaxation: the same program with fragment labels forgotten, so that a state is only the
+/// occupancy of the frontier. It admits a path from s to t plus disjoint cycles, a superset of the
+/// Hamiltonian paths, so its optimum is a proven lower bound (and if it has no solution, no path
+/// exists). It runs on the grid turned by 180 degrees, which has the same paths and turns and
+/// processes the same nodes in reverse order, and keeps every layer: after forward node v and
+/// reversed node n-2-v both programs see the same edges crossing the cut, so the reversed layer's
+/// cost for a set of edges is the least turning any relaxed completion of a forward state with
+/// those edges needs, and a set it never reached has no completion at all. That cost-to-go
+/// prunes the exact search.
+class Relaxation {
+ public:
+  Relaxation(const Grid& g, int s, int t, std::size_t max_states)
+      : n_nodes_(g.size()), n_slots_(3 * g.cols + 2) {
+    Grid r = g;
+    for (int id = 0; id < g.size(); ++id) {
+      r.position[std::size_t(n_nodes_ - 1 - id)] = g.position[std::size_t(id)];
+      r.excluded[std::size_t(n_nodes_ - 1 - id)] = g.excluded[std::size_t(id)];
+    }
+    const Transitions moves(r, n_nodes_ - 1 - s, n_nodes_ - 1 - t);
+    layers_.resize(std::size_t(n_nodes_));
+    int done = 0;  // nodes processed
+    std::array<OccupancyTable, 2> live, next;
+    std::array<std::array<std::vector<std::pair<std::uint32_t, double>>, 2>, 2> moved;  // [from][to part]
+    live[0].reset(1), live[1].reset(1);
+    live[std::size_t(OccupancyTable::part(0))].offer(0, 0.0);
+    for (int v = 0; v < n_nodes_; ++v) {
+      const std::size_t n = live[0].size() + live[1].size();
+      if (n == 0) break;
+      // Two phases, each on both threads: thread k takes the states of live part k and sorts their
+      // moves by the part they land in; then thread k offers everything that lands in part k, in a
+      // fixed order, and seals it. The tables are larger than the cache, so each bucket is
+      // prefetched a few states before its offer.
+      auto generate = [&](int k) {
+        for (auto& out : moved[std::size_t(k)]) out.clear();
+        live[std::size_t(k)].for_each([&](std::uint32_t occ, double cost) {
+          const std::uint32_t p = moves.pattern(v, occ);
+          for (const auto* m = moves.begin(v, p); m != moves.end(v, p); ++m) {
+            const std::uint32_t after = moves.apply(v, occ, m->out);
+            moved[std::size_t(k)][std::size_t(OccupancyTable::part(after))].push_back(
+                {after, cost + m->turn});
+          }
+        });
+      };
+      auto insert = [&](int k) {
+        OccupancyTable& into = next[std::size_t(k)];
+        into.reset(n / 2);  // layers change size slowly
+        for (const auto& from : moved) {
+          const auto& list = from[std::size_t(k)];
+          constexpr std::size_t kAhead = 8;
+          for (std::size_t i = 0; i < list.size(); ++i) {
+            if (i + kAhead < list.size()) into.prefetch(list[i + kAhead].first);
+            into.offer(list[i].first, list[i].second);
+          }
+        }
+        layers_[std::size_t(v)][std::size_t(k)] = OccupancyTable::Sealed(into);
+      };
+      both(n >= 4096, generate);
+      both(n >= 4096, insert);
+      const std::size_t size = next[0].size() + next[1].size();
+      if (size > max_states) throw StateLimitReached{};
+      states_ += size;
+      peak_ = std::max(peak_, size);
+      std::swap(live, next);
+      done = v + 1;
+    }
+    if (done == n_nodes_ && live[0].size() + live[1].size() == 1)
+      live[std::size_t(OccupancyTable::part(0))].for_each([&](std::uint32_t occ, double cost) {
+        feasible_ = occ == 0;
+        bound_ = cost;
+      });
+    // Forward slot -> reversed slot, cut by cut.
+    map_.assign(std::size_t(n_nodes_), std::vector<std::int8_t>(std::size_t(n_slots_), -1));
+    for (int v = 0; v + 1 < n_nodes_; ++v) {
+      const auto fwd = slot_edges(g, v + 1);
+      const auto rev = slot_edges(r, n_nodes_ - 1 - v);
+      for (int a = 0; a < n_slots_; ++a) {
+        if (fwd[std::size_t(a)].first < 0) continue;
+        for (int b = 0; b < n_slots_; ++b) {
+          const auto& e = rev[std::size_t(b)];
+          if (e.first < 0) continue;
+          const int x = n_nodes_ - 1 - e.first, y = n_nodes_ - 1 - e.second;
+          if ((x == fwd[std::size_t(a)].first && y == fwd[std::size_t(a)].second) ||
+              (y == fwd[std::size_t(a)].first && x == fwd[std::size_t(a)].second))
+            map_[std::size_t(v)][std::size_t(a)] = std::int8_t(b);
+        }
+      }
+    }
+  }
+
+  /// Whether any path-plus-cycles cover exists; when not, no Hamiltonian path does either.
+  bool feasible() const { return feasible_; }
+  /// The relaxation's optimum: a lower bound on every path's turning.
+  double bound() const { return bound_; }
+  std::size_t states() const { return states_; }
+  std::size_t peak() const { return peak_; }
+
+  /// Least cost of completing a forward state with occupancy `occ` after node v (infinity: no
+  /// completion exists).
+  double cost_to_go(int v, std::uint32_t occ) const {
+    if (v + 1 >= n_nodes_) return occ ? std::numeric_limits<double>::infinity() : 0.0;
+    std::uint32_t r = 0;
+    const auto& map = map_[std::size_t(v)];
+    for (std::uint32_t rest = occ; rest; rest &= rest - 1) {
+      const int j = map[std::size_t(__builtin_ctz(rest))];
+      if (j < 0) return std::numeric_limits<double>::infinity();
+      r |= 1u << j;
+    }
+    const std::size_t m = std::size_t(n_nodes_ - 2 - v);
+    return m < layers_.size() ? layers_[m][std::size_t(OccupancyTable::part(r))].find(r)
+                              : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  int n_nodes_, n_slots_;
+  bool feasible_ = false;
+  double bound_ = 0;
+  std::size_t states_ = 0, peak_ = 0;
+  std::vector<std::array<OccupancyTable::Sealed, 2>> layers_;  ///< after each reversed node, by part
+  std::vector<std::vector<std::int8_t>> map_;
+};
+
+/// The exact program and the beam (see the top of the file).
 class FrontierDP {
  public:
   FrontierDP(const Grid& g, int s, int t, Mode mode, std::size_t beam_width, std::size_t max_states,
@@ -182,12 +549,12 @@ class FrontierDP {
         deadline_(deadline),
         has_deadline_(has_deadline),
         progress_(progress),
+        moves_(g, s, t),
         W_(g.cols),
         n_(3 * g.cols + 2) {
     last_included_ = -1;
     for (int id = 0; id < g.size(); ++id)
       if (!g.excluded[std::size_t(id)]) last_included_ = id;
-    precompute();
   }
 
   /// States costing more than `bound` (a known path's cost) are dropped: they cannot lead to a
@@ -196,51 +563,40 @@ class FrontierDP {
 
   /// Uses both cores for large layers.
   void use_two_threads() { parallel_ = true; }
-  /// Stops the run (throwing Cancelled) soon after `*flag` turns true.
-  void cancel_when(const std::atomic<bool>* flag) { cancel_ = flag; }
-  /// Keeps every layer (for the cost-to-go table of a reversed relaxation).
-  void keep_layers() { keep_layers_ = true; }
-  std::vector<Layer>& kept_layers() { return kept_; }
-  /// Prunes with `h`: a lower bound on the cost of completing a state after node v.
-  void use_cost_to_go(const class CostToGo* h) { cost_to_go_ = h; }
+  /// Prunes with the relaxation's cost-to-go.
+  void use_cost_to_go(const Relaxation* h) { cost_to_go_ = h; }
 
   Outcome run() {
     Outcome out;
-    // The live layer; with keep_layers() every layer stays in kept_ and `layer` refers to the last.
-    Layer own;
-    own.clear(1);
-    own.offer(Key{}, 0.0, 0, 0);
-    if (keep_layers_) kept_.reserve(std::size_t(g_.size()));
-    const Layer* live = &own;
+    Layer live;
+    live.clear(1);
+    live.offer(Key{}, 0.0, 0, 0);
     for (int v = 0; v < g_.size(); ++v) {
       Layer next;
-      next.clear(live->size());
-      step(v, *live, next);
-      if (mode_ == Mode::beam) next.keep_best(beam_width_);
+      next.clear(live.size());
+      step(v, live, next);
+      if (mode_ == Mode::beam && cost_to_go_ && next.size() > beam_width_) {
+        std::vector<double> to_go(next.size());
+        Slots a{};
+        for (std::size_t i = 0; i < next.size(); ++i)
+          to_go[i] = cost_to_go_->cost_to_go(v, decode(next.keys[i], n_, a));
+        next.keep_best(beam_width_, to_go);
+      } else if (mode_ == Mode::beam) {
+        next.keep_best(beam_width_);
+      }
       out.states += next.size();
       out.peak = std::max(out.peak, next.size());
-      if (mode_ != Mode::relaxed) {
-        back_parents_.push_back(std::move(next.parents));
-        back_outs_.push_back(std::move(next.outs));
-      }
-      if (keep_layers_) {
-        next.drop_back_pointers();
-        kept_.push_back(std::move(next));
-        live = &kept_.back();
-      } else {
-        own = std::move(next);
-        live = &own;
-      }
+      back_parents_.push_back(std::move(next.parents));
+      back_outs_.push_back(std::move(next.outs));
+      live = std::move(next);
       if (progress_) progress_->update(std::size_t(v + 1));
-      if (live->size() == 0) return out;
+      if (live.size() == 0) return out;
     }
-    const Layer& layer = *live;
-    for (std::uint32_t i = 0; i < layer.size(); ++i) {
-      const bool accept = mode_ == Mode::relaxed ? (layer.keys[i] == Key{}) : layer.keys[i].done();
-      if (!accept) continue;
+    for (std::uint32_t i = 0; i < live.size(); ++i) {
+      if (!live.keys[i].done()) continue;
       out.found = true;
-      out.cost = layer.costs[i];
-      if (mode_ != Mode::relaxed) out.ids = recover(i);
+      out.cost = live.costs[i];
+      out.ids = recover(i);
       break;
     }
     return out;
@@ -250,40 +606,6 @@ class FrontierDP {
   int slot(int col, int k) const { return 3 * col + k; }
   int west() const { return 3 * W_; }
   int hold() const { return 3 * W_ + 1; }
-  int degree(int id) const { return g_.excluded[std::size_t(id)] ? 0 : (id == s_ || id == t_) ? 1 : 2; }
-
-  void precompute() {
-    turn_.assign(std::size_t(g_.size()), {});
-    masks_.assign(std::size_t(g_.size()), {});
-    for (int id = 0; id < g_.size(); ++id) {
-      const Cell c = g_.cell(id);
-      for (int a = 0; a < 8; ++a)
-        for (int b = 0; b < 8; ++b) {
-          const Cell na{c.row + kDirections[std::size_t(a)].row, c.col + kDirections[std::size_t(a)].col};
-          const Cell nb{c.row + kDirections[std::size_t(b)].row, c.col + kDirections[std::size_t(b)].col};
-          if (a == b || !g_.inside(na) || !g_.inside(nb)) continue;
-          turn_[std::size_t(id)][std::size_t(a * 8 + b)] =
-              turn_angle(g_.position[std::size_t(g_.id(na))], g_.position[std::size_t(id)],
-                         g_.position[std::size_t(g_.id(nb))]);
-        }
-      // Outgoing edge sets allowed by the grid alone (bounds, excluded targets), by edge count.
-      for (unsigned mask = 0; mask < 16; ++mask) {
-        bool ok = __builtin_popcount(mask) <= 2;
-        for (int j = 0; j < 4 && ok; ++j) {
-          if (!(mask & (1u << j))) continue;
-          const Cell d = kDirections[std::size_t(kOutDir[std::size_t(j)])];
-          const Cell to{c.row + d.row, c.col + d.col};
-          ok = g_.inside(to) && !g_.is_excluded(to);
-        }
-        if (ok) masks_[std::size_t(id)][std::size_t(__builtin_popcount(mask))].push_back(std::uint8_t(mask));
-      }
-    }
-  }
-
-  int pending(const Slots& a, int col) const {
-    return (a[std::size_t(slot(col, 0))] != 0) + (a[std::size_t(slot(col, 1))] != 0) +
-           (a[std::size_t(slot(col, 2))] != 0);
-  }
 
   void replace(Slots& a, std::uint8_t from, std::uint8_t to) const {
     for (int i = 0; i < n_; ++i)
@@ -304,10 +626,6 @@ class FrontierDP {
     for (int i = 0; i < n_; ++i) {
       std::uint8_t& v = a[std::size_t(i)];
       if (v == 0 || v == kTerminal) continue;
-      if (mode_ == Mode::relaxed) {
-        v = 1;
-        continue;
-      }
       if (!map[v]) map[v] = next++;
       v = map[v];
     }
@@ -343,72 +661,53 @@ class FrontierDP {
   }
 
   void step_range(int v, const Layer& prev, std::uint32_t begin, std::uint32_t end, Layer& next) const {
-    const Cell cv = g_.cell(v);
-    const int c = cv.col, deg = degree(v);
-    constexpr std::array<int, 4> in_dir{5, 6, 7, 4};  // NW, N, NE, W as seen from v
+    const int c = v % W_;
+    const bool deg0 = moves_.degree(v) == 0;
     Slots a{}, base{}, b{};
     for (std::uint32_t i = begin; i < end; ++i) {
-      if ((i & 4095) == 0 && cancel_ && cancel_->load(std::memory_order_relaxed)) throw Cancelled{};
       if (has_deadline_ && (i & 4095) == 0 && std::chrono::steady_clock::now() > deadline_)
         throw TimeLimitReached{};
       const Key& key = prev.keys[i];
-      decode(key, n_, a);
+      if (key.done() && !deg0) continue;
+      const std::uint32_t occ = decode(key, n_, a);
       const std::array<std::uint8_t, 4> in{a[std::size_t(slot(c, 0))], a[std::size_t(slot(c, 1))],
                                            a[std::size_t(slot(c, 2))], a[std::size_t(west())]};
-      const std::uint8_t parked = a[std::size_t(hold())];
       // Column c now waits for (r+1, c): clear it and move the parked SE edge of (r, c-1) into it.
       base = a;
-      base[std::size_t(slot(c, 0))] = parked;
+      base[std::size_t(slot(c, 0))] = a[std::size_t(hold())];
       base[std::size_t(slot(c, 1))] = base[std::size_t(slot(c, 2))] = base[std::size_t(west())] =
           base[std::size_t(hold())] = 0;
-      int d_in = 0;
-      for (std::uint8_t l : in) d_in += l != 0;
-      if (d_in > deg || (key.done() && deg > 0)) continue;
-      const int need = deg - d_in;
-      for (std::uint8_t mask : masks_[std::size_t(v)][std::size_t(need)]) {
-        // The frontier's own conditions: no crossing diagonals, no node entered more than its degree.
-        if ((mask & 1u) && pending(base, c + 1) >= degree(v + 1)) continue;
-        if ((mask & 4u) && pending(base, c) >= degree(v + W_)) continue;
-        if ((mask & 8u) && (parked != 0 || pending(base, c - 1) >= degree(v + W_ - 1))) continue;
-        b = base;
-        double cost = prev.costs[i];
-        std::array<int, 2> dirs{};
-        std::array<std::uint8_t, 2> labels{};
-        int n = 0;
-        for (int j = 0; j < 4; ++j)
-          if (in[std::size_t(j)])
-            dirs[std::size_t(n)] = in_dir[std::size_t(j)], labels[std::size_t(n++)] = in[std::size_t(j)];
-        const int n_in = n;
-        for (int j = 0; j < 4; ++j)
-          if (mask & (1u << j)) dirs[std::size_t(n++)] = kOutDir[std::size_t(j)];
-        if (deg == 2) cost += turn_[std::size_t(v)][std::size_t(dirs[0] * 8 + dirs[1])];
-        std::uint8_t out_label = 1;
-        bool completes = false;
-        if (mode_ != Mode::relaxed) {
-          if (!connect(b, labels, n_in, need, out_label, completes)) continue;
-          if (completes) {
-            bool empty = true;
-            for (int k = 0; k < n_ && empty; ++k) empty = b[std::size_t(k)] == 0;
-            if (v != last_included_ || !empty) continue;  // s and t met before every node was visited
-          }
-        }
-        if (mask & 1u) b[std::size_t(west())] = out_label;
-        if (mask & 2u) b[std::size_t(hold())] = out_label;
-        if (mask & 4u) b[std::size_t(slot(c, 1))] = out_label;
-        if (mask & 8u) b[std::size_t(slot(c - 1, 2))] = out_label;
+      std::array<std::uint8_t, 2> labels{};
+      int n_in = 0;
+      for (std::uint8_t l : in)
+        if (l) labels[std::size_t(n_in++)] = l;
+      const std::uint32_t p = moves_.pattern(v, occ);
+      for (const auto* m = moves_.begin(v, p); m != moves_.end(v, p); ++m) {
+        const double cost = prev.costs[i] + m->turn;
         if (cost > prune_above_) continue;  // already worse than a known path
+        const std::uint32_t after = moves_.apply(v, occ, m->out);
         if (cost_to_go_) {  // no relaxed completion, or none cheap enough to beat the known path
-          const double rest = remaining(v, b);
+          const double rest = cost_to_go_->cost_to_go(v, after);
           if (std::isinf(rest) || cost + rest > prune_above_) continue;
         }
+        b = base;
+        std::uint8_t out_label = 1;
+        bool completes = false;
+        if (!connect(b, labels, n_in, __builtin_popcount(m->out), out_label, completes)) continue;
+        if (completes && (v != last_included_ || after != 0))
+          continue;  // s and t met before every node was visited
+        if (m->out & 1u) b[std::size_t(west())] = out_label;
+        if (m->out & 2u) b[std::size_t(hold())] = out_label;
+        if (m->out & 4u) b[std::size_t(slot(c, 1))] = out_label;
+        if (m->out & 8u) b[std::size_t(slot(c - 1, 2))] = out_label;
         canonicalize(b);
-        next.offer(encode(b, n_, key.done() || completes), cost, i, mask);
+        next.offer(encode(b, n_, key.done() || completes), cost, i, m->out);
       }
       if (next.size() > max_states_) throw StateLimitReached{};
     }
   }
 
-  /// Joins fragments at the node (exact and beam): false when that would close a cycle.
+  /// Joins fragments at the node: false when that would close a cycle.
   bool connect(Slots& b, const std::array<std::uint8_t, 2>& labels, int n_in, int need,
                std::uint8_t& out_label, bool& completes) const {
     if (n_in == 2) {
@@ -435,8 +734,6 @@ class FrontierDP {
     }
     return true;
   }
-
-  double remaining(int v, const Slots& b) const;
 
   std::vector<int> recover(std::uint32_t final_index) const {
     std::vector<std::array<int, 2>> adj(std::size_t(g_.size()), {-1, -1});
@@ -475,110 +772,15 @@ class FrontierDP {
   std::chrono::steady_clock::time_point deadline_;
   bool has_deadline_;
   Progress* progress_;
+  Transitions moves_;
   int W_, n_;
   int last_included_;
-  std::vector<std::array<double, 64>> turn_;
-  std::vector<std::array<std::vector<std::uint8_t>, 3>> masks_;  ///< per node, per edge count
   std::vector<std::vector<std::uint32_t>> back_parents_;
   std::vector<std::vector<std::uint8_t>> back_outs_;
   double prune_above_ = std::numeric_limits<double>::infinity();
-  bool keep_layers_ = false;
-  std::vector<Layer> kept_;
-  const CostToGo* cost_to_go_ = nullptr;
-  const std::atomic<bool>* cancel_ = nullptr;
+  const Relaxation* cost_to_go_ = nullptr;
   bool parallel_ = false;
 };
-
-/// The edges the frontier slots stand for just before `next` is processed (node ids of `g`;
-/// {-1, -1} for slots that cannot hold an edge there).
-std::vector<std::pair<int, int>> slot_edges(const Grid& g, int next) {
-  const int W = g.cols, H = g.rows;
-  std::vector<std::pair<int, int>> e(std::size_t(3 * W + 2), {-1, -1});
-  if (next >= g.size()) return e;
-  const Cell n = g.cell(next);
-  constexpr std::array<Cell, 3> from{{{-1, -1}, {-1, 0}, {-1, 1}}};  // NW, N, NE of the target
-  for (int j = 0; j < W; ++j)
-    for (int k = 0; k < 3; ++k) {
-      const Cell target{j >= n.col ? n.row : n.row + 1, j};
-      const Cell source{target.row + from[std::size_t(k)].row, target.col + from[std::size_t(k)].col};
-      if (g.inside(target) && g.inside(source)) e[std::size_t(3 * j + k)] = {g.id(source), g.id(target)};
-    }
-  if (n.col >= 1) e[std::size_t(3 * W)] = {g.id({n.row, n.col - 1}), next};
-  if (n.col >= 1 && n.row + 1 < H)
-    e[std::size_t(3 * W + 1)] = {g.id({n.row, n.col - 1}), g.id({n.row + 1, n.col})};
-  return e;
-}
-
-/// A lower bound on the cost of completing any frontier state: the relaxation run on the grid
-/// turned by 180 degrees, which processes the same nodes in reverse order. After forward node v
-/// and reversed node n-2-v both programs have the same edges crossing the cut; the reversed one's
-/// cost for that set of edges is the least turning any relaxed completion needs, and a set it
-/// never reaches has no completion at all.
-class CostToGo {
- public:
-  CostToGo(const Grid& g, int s, int t, std::size_t max_states, const std::atomic<bool>* cancel = nullptr)
-      : n_nodes_(g.size()), n_slots_(3 * g.cols + 2) {
-    Grid r = g;
-    for (int id = 0; id < g.size(); ++id) {
-      r.position[std::size_t(n_nodes_ - 1 - id)] = g.position[std::size_t(id)];
-      r.excluded[std::size_t(n_nodes_ - 1 - id)] = g.excluded[std::size_t(id)];
-    }
-    // The certificate: not bounded by the caller's time limit, only by the state limit.
-    FrontierDP reversed(r, n_nodes_ - 1 - s, n_nodes_ - 1 - t, Mode::relaxed, 0, max_states,
-                        std::chrono::steady_clock::time_point{}, false, nullptr);
-    reversed.keep_layers();
-    reversed.cancel_when(cancel);
-    outcome_ = reversed.run();
-    layers_ = std::move(reversed.kept_layers());
-    // Forward slot -> reversed slot, cut by cut.
-    map_.assign(std::size_t(n_nodes_), std::vector<int>(std::size_t(n_slots_), -1));
-    for (int v = 0; v + 1 < n_nodes_; ++v) {
-      const auto fwd = slot_edges(g, v + 1);
-      const auto rev = slot_edges(r, n_nodes_ - 1 - v);
-      for (int a = 0; a < n_slots_; ++a) {
-        if (fwd[std::size_t(a)].first < 0) continue;
-        for (int b = 0; b < n_slots_; ++b) {
-          const auto& e = rev[std::size_t(b)];
-          if (e.first < 0) continue;
-          const int x = n_nodes_ - 1 - e.first, y = n_nodes_ - 1 - e.second;
-          if ((x == fwd[std::size_t(a)].first && y == fwd[std::size_t(a)].second) ||
-              (y == fwd[std::size_t(a)].first && x == fwd[std::size_t(a)].second))
-            map_[std::size_t(v)][std::size_t(a)] = b;
-        }
-      }
-    }
-  }
-  /// Least cost of completing frontier `b` after node v (infinity: no completion exists).
-  double operator()(int v, const Slots& b) const {
-    if (v + 1 >= n_nodes_) {
-      for (int i = 0; i < n_slots_; ++i)
-        if (b[std::size_t(i)]) return std::numeric_limits<double>::infinity();
-      return 0;
-    }
-    Slots r{};
-    for (int i = 0; i < n_slots_; ++i) {
-      if (!b[std::size_t(i)]) continue;
-      const int j = map_[std::size_t(v)][std::size_t(i)];
-      if (j < 0) return std::numeric_limits<double>::infinity();
-      r[std::size_t(j)] = 1;
-    }
-    const std::size_t m = std::size_t(n_nodes_ - 2 - v);
-    return m < layers_.size() ? layers_[m].find(encode(r, n_slots_, false))
-                              : std::numeric_limits<double>::infinity();
-  }
-
-  /// The relaxation's own run: `found` false means no Hamiltonian path exists; `cost` bounds the
-  /// optimum from below (the rotated grid has the same paths and turning angles).
-  const Outcome& relaxation() const { return outcome_; }
-
- private:
-  int n_nodes_, n_slots_;
-  Outcome outcome_;
-  std::vector<Layer> layers_;
-  std::vector<std::vector<int>> map_;
-};
-
-double FrontierDP::remaining(int v, const Slots& b) const { return (*cost_to_go_)(v, b); }
 
 Grid transposed(const Grid& g) {
   Grid t;
@@ -653,24 +855,15 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   double lower = 0;
   bool have_lower = false;
   Outcome best;
-  // One beam of `width` states per node; its path, if better, becomes `into`, and its states are counted.
+  // One beam of `width` states per node; its path, if cheaper, becomes `into`, and its states are counted.
+  std::unique_ptr<Relaxation> relaxation;
   auto run_beam = [&](std::size_t width, Outcome& into, std::size_t& states, std::size_t& peak) {
     FrontierDP beam(g, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
+    if (relaxation) beam.use_cost_to_go(relaxation.get());
     const Outcome o = beam.run();
     states += o.states;
     peak = std::max(peak, o.peak);
-    if (o.found && (!into.found || o.cost < into.cost)) into = o;
-  };
-  auto try_beam = [&](std::size_t width) { run_beam(width, best, result.states, result.peak_states); };
-  // The cost-to-go table of the rotated relaxation, or none when it is cancelled or too large (the
-  // exact search then runs without it).
-  auto build_cost_to_go = [&](const std::atomic<bool>* cancel) -> std::unique_ptr<CostToGo> {
-    try {
-      return std::make_unique<CostToGo>(g, si, ti, options.max_states_per_node, cancel);
-    } catch (const StateLimitReached&) {
-    } catch (const Cancelled&) {
-    }
-    return nullptr;
+    if (o.found && (!into.found || o.cost < into.cost - 1e-9)) into = o;
   };
   auto met = [&] { return have_lower && best.found && best.cost - lower < 1e-9; };
   auto answer = [&](const Outcome& o, bool optimal, double bound, const char* method) {
@@ -682,72 +875,27 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     result.method = method;
     return result;
   };
-  // The bounds, on both cores: this thread runs the relaxation; the other runs the beams and then,
-  // in case the bounds do not meet, the cost-to-go table the exact search prunes with. Each result
-  // is deterministic and they are combined only when both are in, so the answer is too.
-  std::unique_ptr<CostToGo> h;
+  // The bounds: the relaxation (on both cores), then the beam guided by its cost-to-go.
   if (options.bounds_first) {
-    std::atomic<bool> cancel{false};
-    std::promise<void> beams_done;
-    std::future<void> beams_ready = beams_done.get_future();
-    Outcome beam_best;
-    std::size_t beam_states = 0, beam_peak = 0;
-    std::exception_ptr second_error;
-    // Small grids finish before a thread would start: there the beams run first, on this thread.
-    const bool two_threads = g.size() >= 36;
-    auto second_work = [&](bool build_h) {
-      try {
-        for (std::size_t width = options.beam_width / 10; width <= options.beam_width; width *= 10)
-          run_beam(width, beam_best, beam_states, beam_peak);
-      } catch (...) {
-        second_error = std::current_exception();
-      }
-      beams_done.set_value();
-      if (second_error || !build_h) return;
-      try {  // nothing may leave the thread
-        h = build_cost_to_go(&cancel);
-      } catch (...) {
-        h.reset();
-      }
-    };
-    std::thread second;
-    if (two_threads)
-      second = std::thread(second_work, true);
-    else
-      second_work(false);
-    std::exception_ptr first_error;
     try {  // the certificate is not bounded by the caller's time limit, only by the state limit
-      FrontierDP relaxed(g, si, ti, Mode::relaxed, 0, options.max_states_per_node,
-                         std::chrono::steady_clock::time_point{}, false, nullptr);
-      const Outcome o = relaxed.run();
-      result.states += o.states;
-      result.peak_states = o.peak;
-      if (!o.found) throw no_path(s, t);
-      lower = o.cost;
+      relaxation = std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node);
+      result.states += relaxation->states();
+      result.peak_states = relaxation->peak();
+      if (!relaxation->feasible()) throw no_path(s, t);
+      lower = relaxation->bound();
       have_lower = true;
     } catch (const StateLimitReached&) {
-    } catch (...) {
-      first_error = std::current_exception();
+      relaxation.reset();
     }
-    beams_ready.wait();
-    best = beam_best;
-    result.states += beam_states;
-    result.peak_states = std::max(result.peak_states, beam_peak);
-    if (first_error || second_error || met() || (limited && std::chrono::steady_clock::now() >= deadline))
-      cancel = true;
-    if (second.joinable()) second.join();
-    if (first_error) std::rethrow_exception(first_error);
-    if (second_error) std::rethrow_exception(second_error);
+    run_beam(options.beam_width, best, result.states, result.peak_states);
     if (met()) return answer(best, true, lower, "bounds");
-    if (!h && !two_threads && have_lower && (!limited || std::chrono::steady_clock::now() < deadline))
-      h = build_cost_to_go(nullptr);
-    if (h) result.states += h->relaxation().states;
   }
-  // The exact program, within the time and state limits.
+  // The exact program, within the time and state limits, pruned by the best path and the
+  // relaxation's cost-to-go.
   try {
     FrontierDP exact(g, si, ti, Mode::exact, 0, options.max_states_per_node, deadline, limited, progress);
     if (best.found) exact.prune_above(best.cost);
-    if (h) exact.use_cost_to_go(h.get());
+    if (relaxation) exact.use_cost_to_go(relaxation.get());
     exact.use_two_threads();
     const Outcome o = exact.run();
     result.states += o.states;
@@ -760,7 +908,7 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // Anytime: the best path found and the proven bound (0 when even the relaxation did not finish).
   for (std::size_t width = options.beam_width * 4; width <= options.beam_width * 64 && !best.found;
        width *= 4)
-    try_beam(width);
+    run_beam(width, best, result.states, result.peak_states);
   if (!best.found)
     throw InputError(
         "", "grid",

@@ -24,7 +24,7 @@ struct PathOptions {
   std::size_t max_states_per_node = 50'000'000;
   /// Largest beam: beams of beam_width/10 and beam_width states per node look for a path that meets
   /// the relaxation's bound (widened up to 64x when the exact search gives up and no path was found).
-  std::size_t beam_width = 20'000;
+  std::size_t beam_width = 2'000;
   /// Try the bounds (relaxation and beam) before the exact search; false forces the exact search.
   bool bounds_first = true;
 };
