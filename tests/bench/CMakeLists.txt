@@ -27,3 +27,7 @@ target_compile_definitions(bench_deform PRIVATE SERPENTINE_SAMPLES_DIR="${PROJEC
                            SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
 add_dependencies(bench_deform serpentine)
 serpentine_target_defaults(bench_deform)
+
+add_executable(bench_path_requests bench_path_requests.cpp)
+target_link_libraries(bench_path_requests PRIVATE serpentine_curve)
+serpentine_target_defaults(bench_path_requests)

@@ -2,6 +2,7 @@
 #pragma once
 // Brute-force enumeration of every non-crossing Hamiltonian path on a small grid: the independent
 // truth the frontier DP is tested against.
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -50,6 +51,54 @@ inline std::vector<double> brute_force_min_turn(const Grid& g, Cell s) {
     }
   };
   dfs(dfs, 0.0);
+  return best;
+}
+
+/// The least total turn of any set of grid edges in which s and t have degree 1, every other
+/// included node degree 2 and no square has both diagonals: a path from s to t plus any number of
+/// disjoint cycles, the relaxation's feasible set, by enumeration (infinity where none exists).
+inline double brute_force_path_plus_cycles(const Grid& g, Cell s, Cell t) {
+  const int n = g.size();
+  const Cell out[4] = {
+      {0, 1}, {1, 1}, {1, 0}, {1, -1}};  // E, SE, S, SW: each edge once, from its earlier node
+  std::vector<std::vector<int>> nb(static_cast<std::size_t>(n));
+  std::vector<char> se(static_cast<std::size_t>(n), 0);  // the SE edge of a node is used
+  auto need = [&](int id) {
+    const Cell c = g.cell(id);
+    return g.is_excluded(c) ? 0 : (c == s || c == t) ? 1 : 2;
+  };
+  double best = std::numeric_limits<double>::infinity();
+  auto dfs = [&](auto&& self, int u, double cost) -> void {
+    if (u == n) {
+      best = std::min(best, cost);
+      return;
+    }
+    const Cell cu = g.cell(u);
+    for (unsigned mask = 0; mask < 16; ++mask) {
+      std::vector<int> targets;
+      bool ok = true;
+      for (int j = 0; j < 4 && ok; ++j) {
+        if (!(mask & (1u << j))) continue;
+        const Cell to{cu.row + out[j].row, cu.col + out[j].col};
+        ok = g.inside(to) && int(nb[std::size_t(g.id(to))].size()) < need(g.id(to));
+        if (ok && j == 3) ok = !se[std::size_t(g.id({cu.row, cu.col - 1}))];  // the square's other diagonal
+        if (ok) targets.push_back(g.id(to));
+      }
+      if (!ok || int(nb[std::size_t(u)].size() + targets.size()) != need(u)) continue;
+      std::vector<int> mine = nb[std::size_t(u)];
+      mine.insert(mine.end(), targets.begin(), targets.end());
+      const double turn = mine.size() == 2
+                              ? turn_angle(g.position[std::size_t(mine[0])], g.position[std::size_t(u)],
+                                           g.position[std::size_t(mine[1])])
+                              : 0.0;
+      for (int v : targets) nb[std::size_t(v)].push_back(u);
+      se[std::size_t(u)] = (mask & 2u) != 0;
+      self(self, u + 1, cost + turn);
+      se[std::size_t(u)] = 0;
+      for (int v : targets) nb[std::size_t(v)].pop_back();
+    }
+  };
+  dfs(dfs, 0, 0.0);
   return best;
 }
 

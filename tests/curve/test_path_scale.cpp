@@ -113,6 +113,47 @@ TEST(PathScale, RelaxationBoundsBruteForceFromBelowOnSmallGrids) {
   }
 }
 
+TEST(PathScale, RelaxationIsThePathPlusCyclesOptimum) {
+  // The bound is exactly the least turning of a path plus disjoint cycles, found by enumeration.
+  // With no time at all for the exact search, the answer's bound is the relaxation's.
+  int loose = 0;
+  for (const auto& [rows, cols] : {std::pair{3, 3}, std::pair{3, 4}, std::pair{5, 2}}) {
+    Grid g = make_grid({0, 0, 100.0 * cols, 70.0 * rows}, rows, cols);
+    for (int s = 0; s < g.size(); ++s) {
+      const auto paths = test::brute_force_min_turn(g, g.cell(s));
+      for (int t = s + 1; t < g.size(); ++t) {
+        const double truth = test::brute_force_path_plus_cycles(g, g.cell(s), g.cell(t));
+        EXPECT_LE(truth, paths[std::size_t(t)] + 1e-9);
+        PathOptions o;
+        o.time_limit_s = 1e-9;
+        if (std::isinf(truth)) {
+          EXPECT_THROW(min_turn_path(g, g.cell(s), g.cell(t), o), InfeasibleError);
+          continue;
+        }
+        if (std::isinf(paths[std::size_t(t)])) {  // cycles but no path: unproven without the search
+          EXPECT_ANY_THROW(min_turn_path(g, g.cell(s), g.cell(t), o));
+          continue;
+        }
+        const PathResult p = min_turn_path(g, g.cell(s), g.cell(t), o);
+        EXPECT_NEAR(p.lower_bound_rad, truth, 1e-9) << rows << "x" << cols << " " << s << "->" << t;
+        loose += paths[std::size_t(t)] > truth + 1e-9;
+      }
+    }
+  }
+  EXPECT_GT(loose, 0) << "some requests were expected to have cycles cheaper than any path";
+}
+
+TEST(PathScale, AnswersAreTheSameOnEveryRun) {
+  // Two threads share the relaxation and the exact search; the answer must not depend on timing.
+  const Grid g = make_grid({0, 0, 600, 600}, 6, 6);
+  for (const auto& [s, t] : {std::pair{Cell{0, 0}, Cell{0, 5}}, std::pair{Cell{1, 0}, Cell{5, 0}}}) {
+    const PathResult a = min_turn_path(g, s, t), b = min_turn_path(g, s, t);
+    EXPECT_EQ(a.nodes, b.nodes);
+    EXPECT_EQ(a.states, b.states);
+    EXPECT_EQ(a.method, b.method);
+  }
+}
+
 TEST(PathScale, NarrowSideNineIsTheLimit) {
   const Grid g = make_grid({0, 0, 1000, 1000}, 10, 10);
   try {

@@ -22,8 +22,8 @@ struct PathOptions {
   double time_limit_s = 0;
   /// Largest number of frontier states kept for one node by the exact search.
   std::size_t max_states_per_node = 50'000'000;
-  /// Largest beam: beams of beam_width/10 and beam_width states per node look for a path that meets
-  /// the relaxation's bound (widened up to 64x when the exact search gives up and no path was found).
+  /// States per node the beam keeps, ranked by their cost plus the relaxation's cost-to-go
+  /// (widened up to 64x when the exact search gives up and no path was found).
   std::size_t beam_width = 2'000;
   /// Try the bounds (relaxation and beam) before the exact search; false forces the exact search.
   bool bounds_first = true;
@@ -60,12 +60,15 @@ std::string check_path(const Grid& grid, const std::vector<Cell>& nodes, Cell s,
 /// a node is charged when the node is processed, since both its edges are known then; the two
 /// diagonals of a square are compared when the second is chosen. Cost is O(cells × states).
 ///
-/// Two variants of the same program bound the optimum first: a relaxation that forgets which
-/// fragment an edge belongs to (it admits a path plus disjoint cycles, so its optimum is a proven
-/// lower bound) and a beam that keeps the cheapest states per node (a valid path, so an upper
-/// bound). When they meet, the beam's path is a proven optimum (`method` "bounds"). Otherwise the
-/// full exact search runs; when it exceeds `options.time_limit_s` or its state limit, the best path
-/// found is returned with `optimal` false and the relaxation's bound in `lower_bound_rad`.
+/// Two variants of the same program bound the optimum first. The relaxation forgets which
+/// fragment an edge belongs to, so that a state is only which frontier slots hold an edge: it
+/// admits a path plus disjoint cycles, and its optimum is a proven lower bound. It runs on the
+/// grid turned by 180 degrees and keeps its layers, which makes it a cost-to-go: the least turning
+/// any relaxed completion of a frontier needs. The beam keeps the states whose cost plus
+/// cost-to-go is smallest: a valid path, so an upper bound. When they meet, the beam's path is a
+/// proven optimum (`method` "bounds"). Otherwise the full exact search runs, pruned by both; when
+/// it exceeds `options.time_limit_s` or its state limit, the best path found is returned with
+/// `optimal` false and the relaxation's bound in `lower_bound_rad`.
 /// \code
 ///   Grid g = make_grid({0, 0, 400, 300}, 3, 4);
 ///   PathResult p = min_turn_path(g, {0, 0}, {2, 3});
