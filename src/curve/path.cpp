@@ -211,6 +211,7 @@ class Transitions {
         // parked.
         const std::uint32_t in = ((p >> 3) & 7) | ((p >> 6) & 8);
         const bool parked = p & 1024u;
+        if ((c == 0 && (p & 7u)) || (c + 1 == W_ && (p & 0x1C0u))) continue;  // no such column
         const int d_in = __builtin_popcount(in);
         if (d_in > deg) continue;
         for (std::uint8_t mask : masks) {
@@ -538,8 +539,9 @@ class Relaxation {
 /// The exact program and the beam (see the top of the file).
 class FrontierDP {
  public:
-  FrontierDP(const Grid& g, int s, int t, Mode mode, std::size_t beam_width, std::size_t max_states,
-             std::chrono::steady_clock::time_point deadline, bool has_deadline, Progress* progress)
+  FrontierDP(const Grid& g, const Transitions& moves, int s, int t, Mode mode, std::size_t beam_width,
+             std::size_t max_states, std::chrono::steady_clock::time_point deadline, bool has_deadline,
+             Progress* progress)
       : g_(g),
         s_(s),
         t_(t),
@@ -549,7 +551,7 @@ class FrontierDP {
         deadline_(deadline),
         has_deadline_(has_deadline),
         progress_(progress),
-        moves_(g, s, t),
+        moves_(moves),
         W_(g.cols),
         n_(3 * g.cols + 2) {
     last_included_ = -1;
@@ -639,22 +641,8 @@ class FrontierDP {
     if (!parallel_ || n < 16384) return step_range(v, prev, 0, n, next);
     Layer other;
     other.clear(prev.size() / 2);
-    std::exception_ptr error;
-    std::thread helper([&] {
-      try {
-        step_range(v, prev, n / 2, n, other);
-      } catch (...) {
-        error = std::current_exception();
-      }
-    });
-    try {
-      step_range(v, prev, 0, n / 2, next);
-    } catch (...) {
-      helper.join();
-      throw;
-    }
-    helper.join();
-    if (error) std::rethrow_exception(error);
+    both(true,
+         [&](int k) { k == 0 ? step_range(v, prev, 0, n / 2, next) : step_range(v, prev, n / 2, n, other); });
     for (std::uint32_t i = 0; i < other.size(); ++i)
       next.offer(other.keys[i], other.costs[i], other.parents[i], other.outs[i]);
     if (next.size() > max_states_) throw StateLimitReached{};
@@ -772,7 +760,7 @@ class FrontierDP {
   std::chrono::steady_clock::time_point deadline_;
   bool has_deadline_;
   Progress* progress_;
-  Transitions moves_;
+  const Transitions& moves_;
   int W_, n_;
   int last_included_;
   std::vector<std::vector<std::uint32_t>> back_parents_;
@@ -844,6 +832,7 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     }
     return cells;
   };
+  const Transitions moves(g, si, ti);  // shared by the beams and the exact search
   const auto start = std::chrono::steady_clock::now();
   const bool limited = options.time_limit_s > 0;
   const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -858,7 +847,7 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // One beam of `width` states per node; its path, if cheaper, becomes `into`, and its states are counted.
   std::unique_ptr<Relaxation> relaxation;
   auto run_beam = [&](std::size_t width, Outcome& into, std::size_t& states, std::size_t& peak) {
-    FrontierDP beam(g, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
+    FrontierDP beam(g, moves, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
     if (relaxation) beam.use_cost_to_go(relaxation.get());
     const Outcome o = beam.run();
     states += o.states;
@@ -893,7 +882,8 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // The exact program, within the time and state limits, pruned by the best path and the
   // relaxation's cost-to-go.
   try {
-    FrontierDP exact(g, si, ti, Mode::exact, 0, options.max_states_per_node, deadline, limited, progress);
+    FrontierDP exact(g, moves, si, ti, Mode::exact, 0, options.max_states_per_node, deadline, limited,
+                     progress);
     if (best.found) exact.prune_above(best.cost);
     if (relaxation) exact.use_cost_to_go(relaxation.get());
     exact.use_two_threads();

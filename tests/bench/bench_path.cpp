@@ -2,8 +2,9 @@
 // The min-turn path solver on grids 3x3 to 8x8 and 7x12 (narrow side first, as the solver sees it),
 // corner to opposite corner and corner to adjacent corner (where the relaxation's bound does not
 // meet the optimum and the exact search must decide), and the first exact solver's figures where it
-// runs. Counters: frontier states created, the largest layer, the turn found and the process's peak
-// resident memory so far (the cases run in increasing size, so it bounds each case's own peak).
+// runs (bench_path_requests times every request of one grid). Counters: frontier states created, the largest
+// layer, the turn found and the process's peak resident memory so far (the cases run in increasing size, so
+// it bounds each case's own peak).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -64,6 +65,18 @@ BENCHMARK(BM_CornerToAdjacentCorner)
     ->Args({6, 6})
     ->Args({7, 7})
     ->Args({12, 7})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(3)
+    ->UseRealTime();
+
+// From one end of the long side to the other: on 7x12 the request the previous release took 1.7 s for.
+void BM_AlongTheLongSide(benchmark::State& state) {
+  const int r = int(state.range(0)), c = int(state.range(1));
+  run(state, r, c, {r - 1, 0}, solve);
+}
+BENCHMARK(BM_AlongTheLongSide)
+    ->Args({12, 7})
+    ->Args({8, 8})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(3)
     ->UseRealTime();
