@@ -19,12 +19,13 @@ struct CurveOptionsCli {
 
 void run_curve(const CurveOptionsCli& o) {
   const Scene scene = load_scene(o.scene);
-  Progress progress("path", std::size_t(scene.curve.rows * scene.curve.cols));
+  Progress progress("path", 2 * std::size_t(scene.curve.rows * scene.curve.cols));  // path_progress_steps
   const SnakingCurve curve = make_scene_curve(scene, &progress);
   const CurveMetrics m = measure_curve(curve, scene.camera, scene.image);
-  logger().info("{}x{} grid: path of {} nodes, total turn {:.1f} deg (optimal), {} switchbacks across {}",
+  logger().info("{}x{} grid: path of {} nodes, total turn {:.1f} deg ({}), {} switchbacks across {}",
                 curve.grid.rows, curve.grid.cols, curve.path.nodes.size(),
-                rad_to_deg(curve.path.total_turn_rad), m.switchbacks, m.sweep_axis);
+                rad_to_deg(curve.path.total_turn_rad), optimality_text(curve.path), m.switchbacks,
+                m.sweep_axis);
   logger().info("curve length {:.1f}, {:.0f}% oriented toward the viewer, {}/{} caps facing the camera",
                 m.length, 100 * m.toward_viewer, m.caps_facing_camera, curve.sections.size());
   const std::filesystem::path dir(o.out);

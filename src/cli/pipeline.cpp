@@ -139,7 +139,8 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   auto t = Clock::now();
   std::optional<StructureSource> structure;
   SnakingCurve curve;
-  Progress path_progress("path", std::size_t(scene.curve.rows * scene.curve.cols));
+  Progress path_progress("path",
+                         2 * std::size_t(scene.curve.rows * scene.curve.cols));  // path_progress_steps
   if (scene.has_sections("structure")) {
     const SnakingCurve planned = make_scene_curve(scene, &path_progress);
     const auto t_structure = Clock::now();
@@ -156,9 +157,9 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   }
   const CurveMetrics metrics = measure_curve(curve, scene.camera, scene.image);
   timings["curve_s"] = since(t);
-  logger().info("{}x{} grid: total turn {:.1f} deg (optimal), {} switchbacks, {:.0f}% toward the viewer",
-                curve.grid.rows, curve.grid.cols, rad_to_deg(curve.path.total_turn_rad), metrics.switchbacks,
-                100 * metrics.toward_viewer);
+  logger().info("{}x{} grid: total turn {:.1f} deg ({}), {} switchbacks, {:.0f}% toward the viewer",
+                curve.grid.rows, curve.grid.cols, rad_to_deg(curve.path.total_turn_rad),
+                optimality_text(curve.path), metrics.switchbacks, 100 * metrics.toward_viewer);
   // Step 2: the tubes (of the tube sections).
   t = Clock::now();
   Scene tube_scene = scene;

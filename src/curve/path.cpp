@@ -426,7 +426,7 @@ void both(bool parallel, F&& f) {
 /// prunes the exact search.
 class Relaxation {
  public:
-  Relaxation(const Grid& g, int s, int t, std::size_t max_states)
+  Relaxation(const Grid& g, int s, int t, std::size_t max_states, Progress* progress)
       : n_nodes_(g.size()), n_slots_(3 * g.cols + 2) {
     Grid r = g;
     for (int id = 0; id < g.size(); ++id) {
@@ -479,6 +479,7 @@ class Relaxation {
       peak_ = std::max(peak_, size);
       std::swap(live, next);
       done = v + 1;
+      if (progress) progress->update(std::size_t(done));
     }
     if (done == n_nodes_ && live[0].size() + live[1].size() == 1)
       live[std::size_t(OccupancyTable::part(0))].for_each([&](std::uint32_t occ, double cost) {
@@ -591,7 +592,7 @@ class FrontierDP {
       back_parents_.push_back(std::move(next.parents));
       back_outs_.push_back(std::move(next.outs));
       live = std::move(next);
-      if (progress_) progress_->update(std::size_t(v + 1));
+      if (progress_) progress_->update(std::size_t(g_.size() + v + 1));  // after the relaxation's steps
       if (live.size() == 0) return out;
     }
     for (std::uint32_t i = 0; i < live.size(); ++i) {
@@ -867,7 +868,7 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // The bounds: the relaxation (on both cores), then the beam guided by its cost-to-go.
   if (options.bounds_first) {
     try {  // the certificate is not bounded by the caller's time limit, only by the state limit
-      relaxation = std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node);
+      relaxation = std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node, progress);
       result.states += relaxation->states();
       result.peak_states = relaxation->peak();
       if (!relaxation->feasible()) throw no_path(s, t);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Turning angles and path validity, shared by the solver, the tests and the metrics.
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 #include <utility>
@@ -59,6 +60,13 @@ std::string check_path(const Grid& grid, const std::vector<Cell>& nodes, Cell s,
       return "both diagonals of the square at " + describe(a) + " are used (the path crosses itself)";
   }
   return {};
+}
+
+std::string optimality_text(const PathResult& p) {
+  if (p.optimal) return "optimal";
+  char bound[64];
+  std::snprintf(bound, sizeof bound, "%.1f", rad_to_deg(p.lower_bound_rad));
+  return std::string("best found; proven lower bound ") + bound + " deg";
 }
 
 }  // namespace serpentine

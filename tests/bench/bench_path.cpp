@@ -81,15 +81,17 @@ BENCHMARK(BM_AlongTheLongSide)
     ->Repetitions(3)
     ->UseRealTime();
 
-void BM_AnytimeQuarterSecond(benchmark::State& state) {
+// A limit shorter than the relaxation: the exact search gets no time, the answer is the guided
+// beam's path and the relaxation's bound (7x7 between adjacent corners: a gap of 90 degrees).
+void BM_AnytimeTwentiethOfASecond(benchmark::State& state) {
   const int r = int(state.range(0)), c = int(state.range(1));
   run(state, r, c, {0, c - 1}, [](const Grid& g, Cell s, Cell t) {
     PathOptions o;
-    o.time_limit_s = 0.25;
+    o.time_limit_s = 0.05;
     return min_turn_path(g, s, t, o);
   });
 }
-BENCHMARK(BM_AnytimeQuarterSecond)
+BENCHMARK(BM_AnytimeTwentiethOfASecond)
     ->Args({7, 7})
     ->Args({8, 8})
     ->Unit(benchmark::kMillisecond)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "brute_force_path.h"
@@ -79,6 +80,7 @@ TEST(PathScale, AnytimeBoundsBracketTheOptimum) {
   const PathResult any = min_turn_path(g, {0, 0}, {0, 6}, quick);
   const PathResult exact = min_turn_path(g, {0, 0}, {0, 6});
   EXPECT_TRUE(exact.optimal);
+  EXPECT_EQ(optimality_text(exact), "optimal");
   EXPECT_NEAR(rad_to_deg(exact.total_turn_rad), 1170, 1e-9);
   EXPECT_EQ(check_path(g, any.nodes, {0, 0}, {0, 6}), "");
   EXPECT_NEAR(total_turn(g, any.nodes), any.total_turn_rad, 1e-9);
@@ -108,6 +110,11 @@ TEST(PathScale, RelaxationBoundsBruteForceFromBelowOnSmallGrids) {
       EXPECT_EQ(check_path(g, p.nodes, s, g.cell(t)), "");
       if (p.optimal) {
         EXPECT_NEAR(p.total_turn_rad, best[std::size_t(t)], 1e-9);
+      } else {
+        char text[80];
+        std::snprintf(text, sizeof text, "best found; proven lower bound %.1f deg",
+                      rad_to_deg(p.lower_bound_rad));
+        EXPECT_EQ(optimality_text(p), text);
       }
     }
   }

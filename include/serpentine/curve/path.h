@@ -52,6 +52,9 @@ double total_turn(const Grid& grid, const std::vector<Cell>& nodes);
 /// @return an empty string when valid, otherwise what is wrong.
 std::string check_path(const Grid& grid, const std::vector<Cell>& nodes, Cell s, Cell t);
 
+/// "optimal", or for an anytime answer "best found; proven lower bound X deg" (for logs).
+std::string optimality_text(const PathResult& p);
+
 /// The exact minimum-turn Hamiltonian path from `s` to `t`.
 ///
 /// A frontier ("plug") dynamic program over the grid in row-major order along its narrower side:
@@ -77,7 +80,12 @@ std::string check_path(const Grid& grid, const std::vector<Cell>& nodes, Cell s,
 ///        node, the non-excluded nodes fall apart into several pieces, or no Hamiltonian path exists
 /// @throw InputError when the narrow side exceeds 9, or when neither the exact search nor the beam
 ///        finds a path within the limits
+/// `progress`, when given, counts path_progress_steps(grid) steps.
 PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& options = {},
                          Progress* progress = nullptr);
+
+/// Steps min_turn_path reports: one per node for the relaxation, then one per node for the exact
+/// search (skipped when the bounds meet).
+inline std::size_t path_progress_steps(const Grid& grid) { return 2 * std::size_t(grid.size()); }
 
 }  // namespace serpentine
