@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The min-turn path solver on grids 3x3 to 8x8 and 7x12 (narrow side first, as the solver sees it),
-// corner to opposite corner and corner to adjacent corner (where the relaxation's bound does not
-// meet the optimum and the exact search must decide), and the first exact solver's figures where it
-// runs (bench_path_requests times every request of one grid). Counters: frontier states created, the largest
-// layer, the turn found and the process's peak resident memory so far (the cases run in increasing size, so
-// it bounds each case's own peak).
+// The min-turn path solver on grids 3x3 to 8x8 and 7x12 (narrow side first, as the solver sees it):
+// corner to opposite corner, corner to adjacent corner and along the long side (where the
+// relaxation's bound may not meet the optimum and the exact search must decide), an anytime
+// answer, and the first exact solver's figures where it runs (bench_path_requests times every
+// request of one grid). Counters: frontier states created, the largest layer, the turn found, the
+// bound, and the case's own peak resident memory.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+
+#include <cstdio>
 
 #include "../curve/reference_path_solver.h"
 #include "serpentine/curve/path.h"
@@ -15,7 +17,23 @@ namespace {
 
 using namespace serpentine;
 
+// The process's peak resident size since the last reset_peak_rss(), from /proc (Linux resets the
+// high-water mark when "5" is written to clear_refs); the lifetime peak elsewhere.
+void reset_peak_rss() {
+  if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+    std::fputs("5", f);
+    std::fclose(f);
+  }
+}
 double peak_rss_mb() {
+  if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    double kb = -1;
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmHWM: %lf kB", &kb) == 1) break;
+    std::fclose(f);
+    if (kb >= 0) return kb / 1024.0;
+  }
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_maxrss) / 1024.0;
@@ -25,6 +43,7 @@ template <class Solve>
 void run(benchmark::State& state, int rows, int cols, Cell t, Solve solve) {
   const Grid g = make_grid({0, 0, 100.0 * cols, 100.0 * rows}, rows, cols);
   PathResult p;
+  reset_peak_rss();
   for (auto _ : state) {
     p = solve(g, Cell{0, 0}, t);
     benchmark::DoNotOptimize(p.nodes.data());
