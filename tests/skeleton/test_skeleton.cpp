@@ -3,6 +3,8 @@
 // subdivision filters' identities, mesh repair, and the real meshes of CGAL's demo data.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdlib>
@@ -72,10 +74,11 @@ Volume voxelize(const std::vector<Vec3>& curve, double radius, double spacing) {
   return mask_of(g, [&](const Vec3& p) { return distance_to(p, curve) <= radius; });
 }
 
-// Within 1.5 voxels of the centreline, away from the ends and over the whole length: both
-// skeletons stop short of a rounded end, and extend_path_ends brings them to the cap's centre.
+// Within 1.5 voxels of the centreline away from the ends, and within `ends` voxels over the whole
+// length: both skeletons stop short of a rounded end, and extend_path_ends brings them to the
+// cap's centre.
 void expect_on_centreline(const std::vector<Vec3>& skeleton, const std::vector<Vec3>& truth, double radius,
-                          double spacing, const char* what) {
+                          double spacing, const char* what, double ends = 1.5) {
   std::vector<Vec3> inner;
   double run = 0;
   double total = 0;
@@ -91,7 +94,7 @@ void expect_on_centreline(const std::vector<Vec3>& skeleton, const std::vector<V
       interior = std::max(interior, distance_to(q, truth));
   EXPECT_LT(interior / spacing, 1.5) << what << " off the centreline inside, spacing " << spacing
                                      << ", radius " << radius;
-  EXPECT_LT(compare_polylines(skeleton, truth, 0.25 * spacing).hausdorff / spacing, 1.5)
+  EXPECT_LT(compare_polylines(skeleton, truth, 0.25 * spacing).hausdorff / spacing, ends)
       << what << " off the centreline at the ends, spacing " << spacing << ", radius " << radius;
 }
 
@@ -112,7 +115,11 @@ TEST(Skeleton, BothSkeletonsOfATubeLieOnItsCentreline) {
       SkeletonPath flow = main_path(mcf.graph, 2 * radius);
       extend_path_ends(flow.points, mcf.mesh);
       EXPECT_EQ(flow.branches, 0);
-      expect_on_centreline(flow.points, truth, radius, spacing, "flow");
+      // CGAL's flow collapses edges in the order of a std::set of Polyhedron_3 handles, that is by
+      // heap address, so its ends move from run to run: on tubes 2.5 voxels in radius they landed
+      // 1.4 to 2.4 voxels off the centreline over 30 runs each (0.6 to 0.8 at 4 voxels). Its ends
+      // are held to one radius.
+      expect_on_centreline(flow.points, truth, radius, spacing, "flow", std::max(1.5, radius_voxels));
       // The smoothed curve stays on the centreline too.
       const NurbsCurve smooth = smooth_skeleton(thin.points, spacing);
       std::vector<Vec3> sampled;
