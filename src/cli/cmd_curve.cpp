@@ -19,7 +19,7 @@ struct CurveOptionsCli {
 
 void run_curve(const CurveOptionsCli& o) {
   const Scene scene = load_scene(o.scene);
-  Progress progress("path", 2 * std::size_t(scene.curve.rows * scene.curve.cols));  // path_progress_steps
+  Progress progress("path", path_progress_steps(scene.curve.rows * scene.curve.cols));
   const SnakingCurve curve = make_scene_curve(scene, &progress);
   const CurveMetrics m = measure_curve(curve, scene.camera, scene.image);
   logger().info("{}x{} grid: path of {} nodes, total turn {:.1f} deg ({}), {} switchbacks across {}",

@@ -42,7 +42,7 @@ void run_path(const PathOptionsCli& o) {
   PathResult p;
   try {
     exclude_cells(grid, excluded);
-    Progress progress("path", path_progress_steps(grid));
+    Progress progress("path", path_progress_steps(grid.size()));
     PathOptions options;
     options.time_limit_s = o.time_limit;
     p = min_turn_path(grid, parse_cell(o.start, "--start"), parse_cell(o.end, "--end"), options, &progress);

@@ -139,8 +139,7 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   auto t = Clock::now();
   std::optional<StructureSource> structure;
   SnakingCurve curve;
-  Progress path_progress("path",
-                         2 * std::size_t(scene.curve.rows * scene.curve.cols));  // path_progress_steps
+  Progress path_progress("path", path_progress_steps(scene.curve.rows * scene.curve.cols));
   if (scene.has_sections("structure")) {
     const SnakingCurve planned = make_scene_curve(scene, &path_progress);
     const auto t_structure = Clock::now();

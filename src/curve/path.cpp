@@ -173,7 +173,7 @@ class Transitions {
     double turn;       ///< turning angle at v, radians (0 unless v has degree 2)
   };
 
-  Transitions(const Grid& g, int s, int t) : g_(g), s_(s), t_(t), W_(g.cols), n_(3 * g.cols + 2) {
+  Transitions(const Grid& g, int s, int t) : g_(g), s_(s), t_(t), W_(g.cols) {
     const std::size_t nodes = std::size_t(g.size());
     offset_.assign(nodes * (kPatterns + 1), 0);
     clear_.resize(nodes);
@@ -242,7 +242,6 @@ class Transitions {
     }
   }
 
-  int slots() const { return n_; }
   int degree(int id) const {
     if (id < 0 || id >= g_.size() || g_.excluded[std::size_t(id)]) return 0;
     return (id == s_ || id == t_) ? 1 : 2;
@@ -258,6 +257,8 @@ class Transitions {
   }
   const Move* begin(int v, std::uint32_t p) const { return moves_.data() + offset_[index(v, p)]; }
   const Move* end(int v, std::uint32_t p) const { return moves_.data() + offset_[index(v, p) + 1]; }
+  /// The frontier slots node v's outgoing edges `out` enter (a bit per slot).
+  std::uint32_t out_slots(int v, std::uint8_t out) const { return out_bits_[std::size_t(v)][out]; }
   /// The occupancy after node v takes outgoing edges `out`.
   std::uint32_t apply(int v, std::uint32_t occ, std::uint8_t out) const {
     const std::uint32_t parked = (occ >> (3 * W_ + 1)) & 1;
@@ -269,7 +270,7 @@ class Transitions {
   std::uint32_t bits(int col, int k) const { return 1u << (3 * col + k); }
   std::size_t index(int v, std::uint32_t p) const { return std::size_t(v) * (kPatterns + 1) + p; }
   const Grid& g_;
-  int s_, t_, W_, n_;
+  int s_, t_, W_;
   std::vector<std::uint32_t> offset_;
   std::vector<Move> moves_;
   std::vector<std::uint32_t> clear_;
@@ -685,10 +686,8 @@ class FrontierDP {
         if (!connect(b, labels, n_in, __builtin_popcount(m->out), out_label, completes)) continue;
         if (completes && (v != last_included_ || after != 0))
           continue;  // s and t met before every node was visited
-        if (m->out & 1u) b[std::size_t(west())] = out_label;
-        if (m->out & 2u) b[std::size_t(hold())] = out_label;
-        if (m->out & 4u) b[std::size_t(slot(c, 1))] = out_label;
-        if (m->out & 8u) b[std::size_t(slot(c - 1, 2))] = out_label;
+        for (std::uint32_t o = moves_.out_slots(v, m->out); o; o &= o - 1)
+          b[std::size_t(__builtin_ctz(o))] = out_label;
         canonicalize(b);
         next.offer(encode(b, n_, key.done() || completes), cost, i, m->out);
       }

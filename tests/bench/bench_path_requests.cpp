@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,7 +43,14 @@ int main(int argc, char** argv) {
         if (k++ % every) continue;
         const Cell s{sr, sc};
         const auto start = std::chrono::steady_clock::now();
-        const PathResult p = min_turn_path(g, s, g.cell(t));
+        PathResult p;
+        try {
+          p = min_turn_path(g, s, g.cell(t));
+        } catch (const std::exception& e) {  // a grid too wide, or a request with no path
+          std::fprintf(stderr, "%dx%d (%d,%d) -> (%d,%d): %s\n", rows, cols, sr, sc, g.cell(t).row,
+                       g.cell(t).col, e.what());
+          return 2;
+        }
         const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         runs.push_back({dt, s, g.cell(t), p.method, rad_to_deg(p.total_turn_rad)});
         ++by_method[p.method];

@@ -80,12 +80,12 @@ std::string optimality_text(const PathResult& p);
 ///        node, the non-excluded nodes fall apart into several pieces, or no Hamiltonian path exists
 /// @throw InputError when the narrow side exceeds 9, or when neither the exact search nor the beam
 ///        finds a path within the limits
-/// `progress`, when given, counts path_progress_steps(grid) steps.
+/// @param progress when given, counts path_progress_steps(grid.size()) steps
 PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& options = {},
                          Progress* progress = nullptr);
 
-/// Steps min_turn_path reports: one per node for the relaxation, then one per node for the exact
-/// search (skipped when the bounds meet).
-inline std::size_t path_progress_steps(const Grid& grid) { return 2 * std::size_t(grid.size()); }
+/// Steps min_turn_path reports on a grid of `nodes` nodes: one per node for the relaxation, then one
+/// per node for the exact search (skipped when the bounds meet).
+inline std::size_t path_progress_steps(int nodes) { return 2 * std::size_t(nodes); }
 
 }  // namespace serpentine
