@@ -4,8 +4,7 @@ cmake_minimum_required(VERSION 3.25)
 project(serpentine VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Focus+context illustrations along snaking paths")
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
+# C++17 is a compile feature of every Serpentine target (serpentine_target_defaults), not a global.
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -19,6 +18,7 @@ option(SERPENTINE_TESTS "Build the tests" ON)
 option(SERPENTINE_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(SerpentineCompiler)
 include(SerpentineDependencies)
 # Static stage libraries linked into one program (a dependency pre-seeds BUILD_SHARED_LIBS).
@@ -26,6 +26,7 @@ set(BUILD_SHARED_LIBS OFF)
 
 add_subdirectory(src)
 add_subdirectory(exporters)
+include(SerpentineInstall)
 
 # Our own switch: a dependency's CMake code pre-seeds BUILD_TESTING=OFF in the cache.
 if(SERPENTINE_TESTS)

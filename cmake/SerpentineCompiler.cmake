@@ -6,9 +6,19 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
-# serpentine_target_defaults(<target>): warnings (as errors when SERPENTINE_WERROR) for our code only;
-# third-party headers come in as SYSTEM includes through their imported targets.
+# serpentine_target_defaults(<target>): C++17, position-independent code (the Python module links
+# the static libraries), warnings (as errors when SERPENTINE_WERROR) for our code only; third-party
+# headers come in as SYSTEM includes through their imported targets. A library serpentine_<x> also
+# gets its alias serpentine::<x> and joins the installed set (cmake/SerpentineInstall.cmake).
 function(serpentine_target_defaults target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "STATIC_LIBRARY" AND target MATCHES "^serpentine_(.+)$")
+    add_library(serpentine::${CMAKE_MATCH_1} ALIAS ${target})
+    set_target_properties(${target} PROPERTIES EXPORT_NAME ${CMAKE_MATCH_1})
+    set_property(GLOBAL APPEND PROPERTY SERPENTINE_LIBRARIES ${target})
+  endif()
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wold-style-cast -Wcast-align -Woverloaded-virtual)
   if(SERPENTINE_WERROR)

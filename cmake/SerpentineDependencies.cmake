@@ -1,22 +1,27 @@
-# Finds every library Serpentine builds on. The Debian packages that provide them are listed in
+# Finds every library Serpentine builds on; also installed beside SerpentineConfig.cmake, which
+# includes it (with SERPENTINE_FIND_FOR_CONSUMER) so a consumer finds the same libraries. The Debian packages that provide them are listed in
 # cmake/debian-packages.txt and installed by cmake/setup.sh. All five mandated geometry libraries are
-# found from the start, each to be linked only by the stage that needs it (STYLE.md).
+# found from the start, each to be linked only by the stage that needs it (docs/architecture.md).
 
 # Light, shared by every stage.
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(fmt REQUIRED)
-find_package(CLI11 REQUIRED)
+if(NOT SERPENTINE_FIND_FOR_CONSUMER)
+  find_package(CLI11 REQUIRED)  # the program only
+endif()
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
 
 # stb (image writing): Debian ships the implementations prebuilt in libstb.
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)
-add_library(serpentine_stb INTERFACE)
-target_include_directories(serpentine_stb SYSTEM INTERFACE "${STB_INCLUDE_DIR}")
-target_link_libraries(serpentine_stb INTERFACE "${STB_LIBRARY}")
+if(NOT TARGET serpentine_stb AND NOT TARGET serpentine::serpentine_stb)
+  add_library(serpentine_stb INTERFACE)
+  target_include_directories(serpentine_stb SYSTEM INTERFACE "${STB_INCLUDE_DIR}")
+  target_link_libraries(serpentine_stb INTERFACE "${STB_LIBRARY}")
+endif()
 
 # CGAL (skeleton stage): mean curvature flow skeletons.
 # CGAL's ImageIO (volume stage) reads INRIMAGE; it needs zlib for .inr.gz.

@@ -1,9 +1,15 @@
-# Writers of every file format Serpentine produces; tinygltf stays inside this target.
-add_library(serpentine_exporters src/curve_json.cpp src/curve_obj.cpp src/path_svg.cpp src/gltf_version.cpp
-  src/gltf_write.cpp src/gltf_read.cpp src/obj_write.cpp src/png.cpp)
-target_include_directories(serpentine_exporters PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(serpentine_exporters PUBLIC serpentine_curve serpentine_core nlohmann_json::nlohmann_json
-                      PRIVATE fmt::fmt TinyGLTF::TinyGLTF serpentine_stb)
-target_compile_definitions(serpentine_exporters PRIVATE SERPENTINE_TINYGLTF_VERSION="${TinyGLTF_VERSION}"
-                                                   SERPENTINE_VERSION_STRING="${PROJECT_VERSION}")
-serpentine_target_defaults(serpentine_exporters)
+# io: the readers and writers of files other programs make or open (docs/architecture.md): mesh
+# files (OpenMesh, CGAL's polygon soup), glTF/GLB (tinygltf), OBJ/MTL, PNG (stb), curve.json, SVG.
+# tinygltf and OpenMesh stay inside this target. Volume files have their own readers in the volume
+# stage (ITK, CGAL ImageIO, OpenVDB).
+add_library(serpentine_io
+  src/mesh_read.cpp src/gltf_read.cpp src/png.cpp
+  src/curve_json.cpp src/curve_obj.cpp src/path_svg.cpp src/gltf_write.cpp src/obj_write.cpp
+  src/library_version.cpp)
+target_include_directories(serpentine_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(serpentine_io PUBLIC serpentine_curve serpentine_core nlohmann_json::nlohmann_json
+                      PRIVATE serpentine_volume_formats fmt::fmt TinyGLTF::TinyGLTF serpentine_stb OpenMeshCore CGAL::CGAL)
+target_compile_definitions(serpentine_io PRIVATE SERPENTINE_TINYGLTF_VERSION="${TinyGLTF_VERSION}"
+                                            SERPENTINE_VERSION_STRING="${PROJECT_VERSION}")
+serpentine_target_defaults(serpentine_io)

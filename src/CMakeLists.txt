@@ -1,9 +1,11 @@
-# One library target per pipeline stage; each heavy dependency stays inside its stage (STYLE.md).
+# One library target per pipeline stage; each heavy dependency stays inside its stage
+# (docs/architecture.md: the stages and the dependency arrows between them).
 
 # core: types, errors, logging, progress, atomic output. Eigen, spdlog only.
 add_library(serpentine_core
   core/error.cpp core/camera.cpp core/log.cpp core/progress.cpp core/atomic_write.cpp core/mesh.cpp)
-target_include_directories(serpentine_core PUBLIC "${PROJECT_SOURCE_DIR}/include")
+target_include_directories(serpentine_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt)
 serpentine_target_defaults(serpentine_core)
 
@@ -32,30 +34,46 @@ target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume
                       PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} ${GDCM_COMMON_LIBRARY} TBB::tbb
                               nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIR})
+target_include_directories(serpentine_volume PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/volume/private")
 serpentine_target_defaults(serpentine_volume)
+# The volume stage's OpenVDB side (openvdb_support.h: LevelSet::Impl, the shared transform), for the
+# stages that declare OpenVDB as their own dependency: sculpt and deform link it explicitly.
+add_library(serpentine_volume_openvdb INTERFACE)
+target_include_directories(serpentine_volume_openvdb INTERFACE
+                           $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/volume/private>)
+target_link_libraries(serpentine_volume_openvdb INTERFACE serpentine_volume OpenVDB::openvdb)
 
 # sculpt: constrained point radiation into an OpenVDB sculpting grid (thesis chapter 5).
 add_library(serpentine_sculpt sculpt/sculpt.cpp)
-target_link_libraries(serpentine_sculpt PUBLIC serpentine_core serpentine_volume_formats PRIVATE OpenVDB::openvdb)
+target_link_libraries(serpentine_sculpt PUBLIC serpentine_core serpentine_volume_formats PRIVATE serpentine_volume_openvdb)
 serpentine_target_defaults(serpentine_sculpt)
 
 # skeleton: CGAL's mean curvature flow (only mcf.cpp sees CGAL's headers), thinning, paths, smoothing.
 add_library(serpentine_skeleton skeleton/library_version.cpp skeleton/mcf.cpp skeleton/path.cpp skeleton/thinning.cpp)
 target_link_libraries(serpentine_skeleton PUBLIC serpentine_curve serpentine_volume_formats
-                      PRIVATE serpentine_exporters CGAL::CGAL CGAL::Eigen3_support)
+                      PRIVATE CGAL::CGAL CGAL::Eigen3_support fmt::fmt)
 serpentine_target_defaults(serpentine_skeleton)
 
 # deform: the sweep map, level sets deformed by inverse mapping (OpenVDB, in grid_deform.cpp), mesh
-# vertices by the forward map (OpenMesh reads the meshes, in mesh_deform.cpp).
-add_library(serpentine_deform deform/library_version.cpp deform/sweep.cpp deform/grid_deform.cpp
-            deform/mesh_deform.cpp deform/cross_section.cpp)
+# vertices by the forward map. It takes meshes and images, never paths of mesh files.
+add_library(serpentine_deform deform/sweep.cpp deform/grid_deform.cpp deform/mesh_deform.cpp
+            deform/cross_section.cpp)
 target_link_libraries(serpentine_deform PUBLIC serpentine_curve serpentine_volume
-                      PRIVATE serpentine_exporters OpenMeshCore OpenVDB::openvdb TBB::tbb fmt::fmt)
+                      PRIVATE serpentine_volume_openvdb TBB::tbb fmt::fmt)
 serpentine_target_defaults(serpentine_deform)
 
 # render: Embree stills.
 add_library(serpentine_render render/library_version.cpp render/still.cpp)
 target_link_libraries(serpentine_render PUBLIC serpentine_core PRIVATE embree TBB::tbb)
 serpentine_target_defaults(serpentine_render)
+
+# pipeline: the scene's job as a library (docs/architecture.md): build_illustration() runs the
+# stages in order and returns a typed Illustration; illustration_files() turns it into the output.
+add_library(serpentine_pipeline pipeline/illustration.cpp pipeline/steps.cpp pipeline/report.cpp
+            pipeline/skeleton_figure.cpp)
+target_link_libraries(serpentine_pipeline PUBLIC serpentine_model serpentine_volume serpentine_sculpt
+                      serpentine_skeleton serpentine_deform
+                      PRIVATE serpentine_io serpentine_render nlohmann_json::nlohmann_json fmt::fmt)
+serpentine_target_defaults(serpentine_pipeline)
 
 add_subdirectory(cli)

@@ -19,14 +19,16 @@ serpentine_test(test_curve LABEL unit
   LIBS serpentine_curve)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
-  LIBS serpentine_exporters serpentine_model nlohmann_json::nlohmann_json)
+  LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json)
 serpentine_test(test_render LABEL unit SOURCES render/test_still.cpp
-  LIBS serpentine_render serpentine_exporters serpentine_model TBB::tbb)
+  LIBS serpentine_render serpentine_io serpentine_model TBB::tbb)
 serpentine_test(test_volume LABEL unit SOURCES volume/test_volume.cpp volume/test_volume_io.cpp LIBS serpentine_volume ZLIB::ZLIB)
 serpentine_test(test_sculpt LABEL unit SOURCES sculpt/test_sculpt.cpp LIBS serpentine_sculpt)
-serpentine_test(test_skeleton LABEL unit SOURCES skeleton/test_skeleton.cpp LIBS serpentine_skeleton serpentine_volume)
-serpentine_test(test_deform LABEL unit SOURCES deform/test_deform.cpp LIBS serpentine_deform serpentine_volume serpentine_exporters)
-serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curve serpentine_exporters nlohmann_json::nlohmann_json)
+serpentine_test(test_skeleton LABEL unit SOURCES skeleton/test_skeleton.cpp LIBS serpentine_skeleton serpentine_volume serpentine_io)
+serpentine_test(test_deform LABEL unit SOURCES deform/test_deform.cpp LIBS serpentine_deform serpentine_volume serpentine_io)
+serpentine_test(test_pipeline LABEL unit SOURCES pipeline/test_pipeline.cpp
+  LIBS serpentine_pipeline serpentine_io nlohmann_json::nlohmann_json)
+serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curve serpentine_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
 add_dependencies(test_cli serpentine)
 

@@ -4,7 +4,10 @@
 #include <memory>
 
 #include "command.h"
-#include "pipeline.h"
+#include "demo_scene.h"
+#include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
+#include "serpentine/pipeline/illustration.h"
 
 namespace serpentine::cli {
 namespace {
@@ -36,6 +39,18 @@ std::string base_name(const RunOptions& o) {
   return o.name.empty() ? std::filesystem::path(o.scene).stem().string() : o.name;
 }
 
+// Builds the illustration of `scene` and writes its files, all or none.
+void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::string& base,
+               bool deform_only = false) {
+  Progress progress("path", path_progress_steps(scene.curve.rows * scene.curve.cols));
+  BuildOptions options;
+  options.deform_only = deform_only;
+  const Illustration ill = build_illustration(scene, options, &progress);
+  OutputSet files = illustration_files(ill, dir, base);
+  files.commit();
+  for (const auto& p : files.paths()) logger().info("wrote {}", p.string());
+}
+
 }  // namespace
 
 CommandSpec run_command() {
@@ -65,7 +80,7 @@ CommandSpec demo_command() {
         sub.add_option("-o,--output", o->out, "output directory (created if missing)")
             ->required()
             ->type_name("DIR");
-        return [o] { run_scene(parse_scene(demo_scene_text(), "built-in demo scene"), o->out, "demo"); };
+        return [o] { run_scene(parse_scene(kDemoScene, "built-in demo scene"), o->out, "demo"); };
       }};
 }
 

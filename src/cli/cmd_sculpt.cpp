@@ -5,11 +5,12 @@
 #include <optional>
 
 #include "command.h"
-#include "pipeline.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/exporters/png.h"
+#include "serpentine/pipeline/illustration.h"
+#include "serpentine/pipeline/steps.h"
 #include "serpentine/render/still.h"
 #include "serpentine/volume/volume_io.h"
 
@@ -31,7 +32,7 @@ std::filesystem::path removed_path(const std::filesystem::path& dir, const std::
 void run_sculpt_command(const SculptOptionsCli& o) {
   const Scene scene = load_scene(o.scene);
   if (!scene.sculpt) throw InputError(o.scene, "sculpt", "a sculpt block expected (docs/scene.md)");
-  const SculptResult r = apply_sculpt(scene);
+  const SculptResult r = apply_sculpt(*scene.sculpt, scene.camera, scene.image);
   const std::size_t removed = std::size_t(std::count(r.removed.values.begin(), r.removed.values.end(), 1.0f));
   logger().info("{} strokes, {} tool points, {} voxels touched, {} removed", scene.sculpt->strokes.size(),
                 r.points, r.grid.touched_voxels(), removed);

@@ -3,11 +3,12 @@
 #include <memory>
 
 #include "command.h"
-#include "pipeline.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/model/assembly.h"
+#include "serpentine/pipeline/illustration.h"
+#include "serpentine/pipeline/steps.h"
 
 namespace serpentine::cli {
 namespace {

@@ -7,10 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
-#include "pipeline.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/pipeline/illustration.h"
+#include "serpentine/pipeline/steps.h"
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/samples.h"
 #include "serpentine/volume/surface.h"

@@ -8,7 +8,6 @@
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
-#include "serpentine/deform/library_version.h"
 #include "serpentine/exporters/curve_files.h"
 #include "serpentine/render/library_version.h"
 #include "serpentine/skeleton/library_version.h"
@@ -28,9 +27,8 @@ void print_version() {
   std::cout << "serpentine " << SERPENTINE_VERSION << "\n"
             << "  " << serpentine::volume_library_version() << "\n"
             << "  " << serpentine::skeleton_library_version() << "\n"
-            << "  " << serpentine::deform_library_version() << "\n"
             << "  " << serpentine::render_library_version() << "\n"
-            << "  " << serpentine::gltf_library_version() << "\n"
+            << "  " << serpentine::io_library_version() << "\n"
             << "Licence GPL-3.0-or-later.\n";
 }
 

@@ -142,4 +142,14 @@ std::size_t Assembly::vertex_count() const {
   return n;
 }
 
+void compute_vertex_normals(TriangleMesh& mesh) {
+  mesh.normals.assign(mesh.positions.size(), Vec3::Zero());
+  for (const auto& t : mesh.triangles) {
+    const Vec3& a = mesh.positions[std::size_t(t[0])];
+    const Vec3 n = (mesh.positions[std::size_t(t[1])] - a).cross(mesh.positions[std::size_t(t[2])] - a);
+    for (int v : t) mesh.normals[std::size_t(v)] += n;
+  }
+  for (Vec3& n : mesh.normals) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
+}
+
 }  // namespace serpentine

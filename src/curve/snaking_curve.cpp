@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 
 #include "serpentine/core/error.h"
@@ -91,26 +92,37 @@ bool turns_135(const std::vector<Cell>& nodes, std::size_t i) {
   return std::abs(turn - deg_to_rad(135)) < 1e-6;
 }
 
+PathResult solve_curve_path(const CurveParams& p, Progress* progress) {
+  check_params(p);
+  Grid grid = make_grid(p.box, p.rows, p.cols);
+  exclude_cells(grid, p.exclude);
+  try {
+    PathOptions options;
+    options.time_limit_s = p.time_limit_s;
+    return min_turn_path(grid, nearest_node(grid, p.start_px), nearest_node(grid, p.end_px), options,
+                         progress);
+  } catch (const InfeasibleError& e) {
+    throw InfeasibleError("", e.field(), e.expected());
+  }
+}
+
 SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, const ImageSize& image,
                                  const std::vector<double>& section_lengths, Progress* progress) {
+  return build_snaking_curve(p, camera, image, section_lengths, solve_curve_path(p, progress));
+}
+
+SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, const ImageSize& image,
+                                 const std::vector<double>& section_lengths, const PathResult& path) {
   check_params(p);
   SnakingCurve sc;
-  // Step 1: grid, exclusions, start and end nodes, path.
+  // Step 1: grid, exclusions, start and end nodes; the path, which must be the grid's.
   sc.grid = make_grid(p.box, p.rows, p.cols);
   exclude_cells(sc.grid, p.exclude);
   sc.start = nearest_node(sc.grid, p.start_px);
   sc.end = nearest_node(sc.grid, p.end_px);
-  if (p.known_path) {
-    sc.path = *p.known_path;
-  } else {
-    try {
-      PathOptions options;
-      options.time_limit_s = p.time_limit_s;
-      sc.path = min_turn_path(sc.grid, sc.start, sc.end, options, progress);
-    } catch (const InfeasibleError& e) {
-      throw InfeasibleError("", e.field(), e.expected());
-    }
-  }
+  if (path.nodes.empty() || !(path.nodes.front() == sc.start) || !(path.nodes.back() == sc.end))
+    throw std::invalid_argument("build_snaking_curve: the path does not join the grid's start and end");
+  sc.path = path;
   // Step 2: move nodes in 2D, assign depths, lift to 3D.
   sc.pixels = moved_pixels(sc.grid, sc.path.nodes, p.moves);
   sc.depths = depth_spacing(int(sc.pixels.size()), p.spacing, p.depth_change);

@@ -12,7 +12,6 @@
 
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
-#include "serpentine/exporters/png.h"
 
 namespace serpentine {
 namespace {
@@ -88,10 +87,8 @@ double CrossSection::distance(std::size_t k, double x, double y) const {
   return (v + std::hypot(px - cx, py - cy)) * pixel_size;
 }
 
-CrossSection read_cross_section(const std::filesystem::path& path, double pixel_size) {
-  const std::string source = path.string();
+CrossSection cross_section_from_image(const RgbaImage& image, double pixel_size, const std::string& source) {
   if (!(pixel_size > 0)) throw InputError(source, "pixel_size", "a pixel size > 0 expected");
-  const RgbaImage image = decode_png(read_file(path), source);
   CrossSection out;
   out.width = image.width;
   out.height = image.height;

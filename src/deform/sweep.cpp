@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "serpentine/core/error.h"
@@ -31,16 +32,16 @@ std::uint64_t pack(const CellKey& c) {
 }  // namespace
 
 SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint, double cell) {
-  if (!(step > 0)) throw InputError("", "step", "a sample spacing > 0 expected");
+  if (!(step > 0)) throw std::invalid_argument("SweepCurve: a sample spacing > 0 expected");
   const ArcLength arc(curve);
   const int count = std::max(2, int(std::ceil(arc.total() / step)) + 1);
   *this = SweepCurve(curve_frames(curve, arc, count, normal_hint), cell);
 }
 
 SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : frames_(std::move(frames)) {
-  if (frames_.size() < 2) throw InputError("", "curve", "a curve of at least two frames expected");
+  if (frames_.size() < 2) throw std::invalid_argument("SweepCurve: a curve of at least two frames expected");
   step_ = frames_[1].s - frames_[0].s;
-  if (!(step_ > 0)) throw InputError("", "curve", "frames at increasing arc length expected");
+  if (!(step_ > 0)) throw std::invalid_argument("SweepCurve: frames at increasing arc length expected");
   // Cells of a few steps: a query near the curve looks at a handful of samples.
   cell_ = cell > 0 ? std::max(cell, step_) : 6 * step_;
   std::vector<std::pair<std::uint64_t, int>> keyed;
@@ -214,7 +215,8 @@ SweepMap::SweepMap(SweepCurve source, SweepCurve target, SweepOptions options)
     : source_(std::move(source)), target_(std::move(target)), options_(std::move(options)) {
   s0_ = options_.target_s0;
   s1_ = options_.target_s1 < 0 ? target_.length() : options_.target_s1;
-  if (!(s1_ > s0_)) throw InputError("", "sections", "a stretch of the curve of positive length expected");
+  if (!(s1_ > s0_))
+    throw std::invalid_argument("SweepMap: a stretch of the curve of positive length expected");
   stretch_ = (s1_ - s0_) / source_.length();
   cross_ = options_.preserve_volume ? 1 / std::sqrt(stretch_) : 1.0;
 }
@@ -308,7 +310,7 @@ std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<d
       continue;
     }
     FoldOver f;
-    f.kind = "curvature";
+    f.kind = FoldKind::curvature;
     for (; i <= kSamples && ratio(i) >= 1; ++i)
       if (ratio(i) > f.ratio) f.ratio = ratio(i), f.s = st[std::size_t(i)], f.position = at[std::size_t(i)];
     f.remedy = fmt::format(
@@ -321,7 +323,7 @@ std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<d
   // than the sum of their radii. One report per run of the first sample.
   for (int i = 0; i <= kSamples;) {
     FoldOver f;
-    f.kind = "overlap";
+    f.kind = FoldKind::overlap;
     bool any = false;
     for (; i <= kSamples; ++i) {
       bool hit = false;
@@ -351,5 +353,7 @@ std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<d
   }
   return out;
 }
+
+const char* fold_kind_name(FoldKind kind) { return kind == FoldKind::curvature ? "curvature" : "overlap"; }
 
 }  // namespace serpentine

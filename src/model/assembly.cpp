@@ -23,7 +23,7 @@ std::vector<TubeSection> tube_sections(const Scene& scene, const SnakingCurve& c
   std::vector<TubeSection> out;
   for (std::size_t k = 0; k < scene.sections.size(); ++k) {
     const SectionParams& sp = scene.sections[k];
-    if (sp.source != "tube") continue;  // the deformed structure fills it
+    if (sp.source != SectionSource::tube) continue;  // the deformed structure fills it
     TubeSection t;
     t.index = int(k);
     t.s0 = curve.sections[k].start * length;
@@ -54,19 +54,21 @@ TubeAssembly make_tube_assembly(const Scene& scene, const SnakingCurve& curve) {
   out.sections = tube_sections(scene, curve);
   out.clearance = check_clearance(curve.nurbs, out.sections);
   if (!out.clearance.clear()) {
-    if (scene.tube.on_overlap == "fail")
+    if (scene.tube.on_overlap == OverlapPolicy::fail)
       throw InputError(
           scene.source, "sections",
           out.clearance.describe() +
               "; make the tube thinner, the depth change larger, or set tube.on_overlap to \"shrink\"");
-    if (scene.tube.on_overlap == "warn") logger().warn("tubes overlap: {}", out.clearance.describe());
+    if (scene.tube.on_overlap == OverlapPolicy::warn)
+      logger().warn("tubes overlap: {}", out.clearance.describe());
     // Shrink: the factor is re-checked, since thinner tubes make more pairs count as far apart.
-    for (int round = 0; round < 8 && scene.tube.on_overlap == "shrink" && !out.clearance.clear(); ++round) {
+    for (int round = 0; round < 8 && scene.tube.on_overlap == OverlapPolicy::shrink && !out.clearance.clear();
+         ++round) {
       out.shrink_factor *= out.clearance.shrink_factor;
       out.sections = scaled(tube_sections(scene, curve), out.shrink_factor);
       out.clearance = check_clearance(curve.nurbs, out.sections);
     }
-    if (scene.tube.on_overlap == "shrink")
+    if (scene.tube.on_overlap == OverlapPolicy::shrink)
       logger().info("tube radii scaled by {:.3f} to clear the curve: {}", out.shrink_factor,
                     out.clearance.describe());
   }

@@ -5,6 +5,8 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/geometry.h"
@@ -75,6 +77,16 @@ class JsonField {
     for (const auto& c : choices) list += (list.empty() ? "" : " or ") + ("\"" + c + "\"");
     if (!v_.is_string() || !choices.count(v_.get<std::string>())) fail(list + " expected");
     return v_.get<std::string>();
+  }
+  /// One of the named choices, as its enum value (the names in errors as one_of lists them).
+  template <class E>
+  E choice(const std::vector<std::pair<const char*, E>>& choices) const {
+    std::set<std::string> names;
+    for (const auto& c : choices) names.insert(c.first);
+    const std::string name = one_of(names);
+    for (const auto& c : choices)
+      if (name == c.first) return c.second;
+    return choices.front().second;  // unreachable: one_of accepted a listed name
   }
   Vec2 vec2(double lim = 1e7) const {
     array(2, 2);

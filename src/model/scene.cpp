@@ -155,15 +155,19 @@ SectionParams read_section(const JsonField& f, bool layered) {
   f.object(keys("sections[]"));
   SectionParams s;
   if (f.has("length")) s.length = f["length"].number(0, 1e9, true);
-  if (f.has("source")) s.source = f["source"].one_of({"tube", "structure", "image"});
+  if (f.has("source"))
+    s.source = f["source"].choice<SectionSource>({{"tube", SectionSource::tube},
+                                                  {"structure", SectionSource::structure},
+                                                  {"image", SectionSource::image}});
   if (f.has("level")) {
-    if (s.source != "structure") f["level"].fail("only used when the section's source is \"structure\"");
+    if (s.source != SectionSource::structure)
+      f["level"].fail("only used when the section's source is \"structure\"");
     s.level = f["level"].integer(0, 6);
   }
   if (layered && (f.has("radius") || f.has("color")))
     f[f.has("radius") ? "radius" : "color"].fail(
         "not used when the scene has layers (each layer has its own)");
-  if (!layered && f.has("strip") && s.source == "tube")
+  if (!layered && f.has("strip") && s.source == SectionSource::tube)
     f["strip"].fail("only used when the scene has layers, or by image and structure sections");
   if (f.has("radius")) s.radius = f["radius"].number(0, 1e9, true);
   if (f.has("color")) s.color = read_color(f["color"]);
@@ -293,8 +297,10 @@ SculptParams read_sculpt(const JsonField& f, const Scene& scene) {
     const JsonField st = strokes[i];
     st.object(keys("sculpt.strokes[]"));
     SculptStrokeParams s;
-    if (st.has("tool")) s.tool = st["tool"].one_of({"drill", "peel", "laser"});
-    if (s.tool == "laser") {
+    if (st.has("tool"))
+      s.tool = st["tool"].choice<StrokeTool>(
+          {{"drill", StrokeTool::drill}, {"peel", StrokeTool::peel}, {"laser", StrokeTool::laser}});
+    if (s.tool == StrokeTool::laser) {
       for (std::size_t k = 0, m = st["path"].array(1, 100000); k < m; ++k)
         s.path.push_back(st["path"][k].vec2());
     } else if (st.has("polygon")) {
@@ -391,7 +397,9 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     const JsonField t = root["tube"];
     t.object(keys("tube"));
     if (t.has("segments")) scene.tube.segments = t["segments"].integer(8, 512);
-    if (t.has("on_overlap")) scene.tube.on_overlap = t["on_overlap"].one_of({"fail", "shrink", "warn"});
+    if (t.has("on_overlap"))
+      scene.tube.on_overlap = t["on_overlap"].choice<OverlapPolicy>(
+          {{"fail", OverlapPolicy::fail}, {"shrink", OverlapPolicy::shrink}, {"warn", OverlapPolicy::warn}});
   }
   if (root.has("output")) scene.output = read_output(root["output"]);
   if (root.has("structure"))
@@ -407,14 +415,17 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     if (d.has("reverse")) scene.deform.reverse = d["reverse"].boolean();
     if (d.has("preserve_volume")) scene.deform.preserve_volume = d["preserve_volume"].boolean();
     if (d.has("roll_deg")) scene.deform.roll_deg = d["roll_deg"].number(-36000, 36000);
-    if (d.has("skeleton")) scene.deform.skeleton = d["skeleton"].one_of({"thinning", "mcf"});
+    if (d.has("skeleton"))
+      scene.deform.skeleton = d["skeleton"].choice<SkeletonChoice>(
+          {{"thinning", SkeletonChoice::thinning}, {"mcf", SkeletonChoice::mcf}});
     if (d.has("levels")) scene.deform.levels = d["levels"].integer(0, 6);
     if (d.has("strip_labels")) {
       scene.deform.strip_labels = d["strip_labels"].boolean();
       if (scene.deform.strip_labels && (!scene.structure || scene.structure->labels.size() < 2))
         d["strip_labels"].fail("a structure of two or more labels expected (listed outermost first)");
     }
-    if (scene.deform.skeleton == "thinning" && scene.structure && !scene.structure->mesh.empty())
+    if (scene.deform.skeleton == SkeletonChoice::thinning && scene.structure &&
+        !scene.structure->mesh.empty())
       d["skeleton"].fail("\"mcf\" expected for a mesh structure (thinning needs a volume)");
   }
   if (root.has("cross_section")) {
@@ -429,15 +440,16 @@ Scene parse_scene(const std::string& text, const std::string& source) {
     scene.cross_section = p;
   }
   for (std::size_t i = 0; i < scene.sections.size(); ++i)
-    if (scene.sections[i].source == "image" && !scene.cross_section)
+    if (scene.sections[i].source == SectionSource::image && !scene.cross_section)
       root["sections"][i]["source"].fail("a cross_section block (the image to sweep) expected");
   for (std::size_t i = 0; i < scene.sections.size(); ++i)
-    if (scene.sections[i].source == "structure" && scene.sections[i].strip && !scene.deform.strip_labels)
+    if (scene.sections[i].source == SectionSource::structure && scene.sections[i].strip &&
+        !scene.deform.strip_labels)
       root["sections"][i]["strip"].fail("only used with deform.strip_labels");
   // Structure sections: a structure to fill them, one after another.
   int first = -1, last = -1;
   for (std::size_t i = 0; i < scene.sections.size(); ++i)
-    if (scene.sections[i].source == "structure") {
+    if (scene.sections[i].source == SectionSource::structure) {
       if (!scene.structure) root["sections"][i]["source"].fail("a structure block to deform expected");
       if (last >= 0 && last != int(i) - 1)
         root["sections"][i]["source"].fail("structure sections one after another expected");
@@ -449,22 +461,42 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   return scene;
 }
 
-bool Scene::has_sections(const std::string& kind) const {
+bool Scene::has_sections(SectionSource kind) const {
   return std::any_of(sections.begin(), sections.end(),
                      [&](const SectionParams& s) { return s.source == kind; });
 }
 
-SnakingCurve make_scene_curve(const Scene& scene, Progress* progress) {
+namespace {
+
+// Runs `f`, attributing its InputError to the scene file and its field to the curve block.
+template <class F>
+auto in_curve_block(const Scene& scene, F f) {
   auto qualified = [](const std::string& field) {
     return field.rfind("sections", 0) == 0 ? field : "curve." + field;
   };
   try {
-    return build_snaking_curve(scene.curve, scene.camera, scene.image, scene.section_lengths(), progress);
+    return f();
   } catch (const InfeasibleError& e) {
     throw InfeasibleError(scene.source, qualified(e.field()), e.expected());
   } catch (const InputError& e) {
     throw InputError(scene.source, qualified(e.field()), e.expected());
   }
+}
+
+}  // namespace
+
+PathResult solve_scene_path(const Scene& scene, Progress* progress) {
+  return in_curve_block(scene, [&] { return solve_curve_path(scene.curve, progress); });
+}
+
+SnakingCurve make_scene_curve(const Scene& scene, const CurveParams& params, const PathResult& path) {
+  return in_curve_block(scene, [&] {
+    return build_snaking_curve(params, scene.camera, scene.image, scene.section_lengths(), path);
+  });
+}
+
+SnakingCurve make_scene_curve(const Scene& scene, Progress* progress) {
+  return make_scene_curve(scene, scene.curve, solve_scene_path(scene, progress));
 }
 
 std::vector<std::string> scene_fields() {

@@ -27,7 +27,7 @@ struct Device {
   std::string error;
   Device() {
     handle = rtcNewDevice(nullptr);
-    if (!handle) throw std::runtime_error("Embree: cannot create a device");
+    if (!handle) throw InternalError("Embree: cannot create a device");
     rtcSetDeviceErrorFunction(
         handle,
         [](void* self, RTCError, const char* msg) {
@@ -40,7 +40,7 @@ struct Device {
   Device(const Device&) = delete;
   Device& operator=(const Device&) = delete;
   void check() const {
-    if (!error.empty()) throw std::runtime_error("Embree: " + error);
+    if (!error.empty()) throw InternalError("Embree: " + error);
   }
 };
 

@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Mean curvature flow skeletons (CGAL), and the mesh checks and repairs the flow needs.
-#include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Mean_curvature_flow_skeletonization.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -18,12 +17,9 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <iostream>
-#include <sstream>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
-#include "serpentine/exporters/gltf.h"
 #include "serpentine/skeleton/skeleton.h"
 
 namespace serpentine {
@@ -35,55 +31,7 @@ using Mesh = CGAL::Surface_mesh<Point>;
 using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
-// CGAL's readers print their complaints to std::cerr; the error we throw says it once.
-struct QuietCerr {
-  std::ostringstream sink;
-  std::streambuf* old = std::cerr.rdbuf(sink.rdbuf());
-  ~QuietCerr() { std::cerr.rdbuf(old); }
-};
-
 }  // namespace
-
-bool is_mesh_file(const std::filesystem::path& path) {
-  for (const char* ext : {".obj", ".ply", ".off", ".stl", ".gltf", ".glb"})
-    if (has_suffix(path, ext)) return true;
-  return false;
-}
-
-TriangleMesh read_mesh_file(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(source, "file", "an existing mesh file expected");
-  if (!is_mesh_file(path))
-    throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
-  TriangleMesh out;
-  if (has_suffix(source, ".gltf") || has_suffix(source, ".glb")) {
-    for (const Part& part : read_gltf(path).parts) {
-      const int base = int(out.positions.size());
-      out.positions.insert(out.positions.end(), part.mesh.positions.begin(), part.mesh.positions.end());
-      for (auto t : part.mesh.triangles) out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-    }
-  } else {
-    std::vector<Point> points;
-    std::vector<std::vector<std::size_t>> polygons;
-    bool ok = false;
-    {
-      QuietCerr quiet;
-      ok = CGAL::IO::read_polygon_soup(source, points, polygons);
-    }
-    if (!ok) throw InputError(source, "file", "a readable mesh expected (the reader failed)");
-    for (const Point& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
-    for (const auto& poly : polygons) {
-      for (std::size_t v : poly)
-        if (v >= points.size())
-          throw InputError(source, "faces", "vertex indices within the vertex list expected");
-      for (std::size_t i = 1; i + 1 < poly.size(); ++i)  // fan: the soup repair handles the rest
-        out.triangles.push_back({int(poly[0]), int(poly[i]), int(poly[i + 1])});
-    }
-  }
-  if (out.triangles.empty()) throw InputError(source, "faces", "a mesh with triangles expected");
-  return out;
-}
 
 McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const std::string& source,
                        int max_hole_edges) {

@@ -361,32 +361,78 @@ std::string skeleton_obj(const std::vector<std::pair<std::string, SkeletonGraph>
   return out;
 }
 
+SkeletonMethod parse_skeleton_method(const std::string& text, const std::string& source,
+                                     const std::string& field) {
+  if (text == "thinning") return SkeletonMethod::thinning;
+  if (text == "mcf") return SkeletonMethod::mcf;
+  throw InputError(source, field, "\"thinning\" or \"mcf\" expected, got '" + text + "'");
+}
+
+const char* skeleton_method_name(SkeletonMethod method) {
+  return method == SkeletonMethod::thinning ? "thinning" : "mcf";
+}
+
 StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mask, double voxel,
-                                     const std::string& source, int levels, const McfParams& mcf) {
+                                     const std::string& source, const SkeletonOptions& options) {
   StructureSkeleton out;
-  SkeletonGraph graph;
-  const TriangleMesh* surface = &mesh;
-  McfResult flow;
-  if (mask) {
-    graph = thin_mask(*mask);
-    out.used = "thinning";
-  } else {
-    flow = mcf_skeleton(mesh, mcf, source);
-    graph = flow.graph;
-    surface = &flow.mesh;
-    out.used = "mcf";
+  out.used = options.method == SkeletonMethod::automatic
+                 ? (mask ? SkeletonMethod::thinning : SkeletonMethod::mcf)
+                 : options.method;
+  if (out.used == SkeletonMethod::thinning && !mask)
+    throw InputError(source, "skeleton", "a volume expected for the thinning (a mesh has no mask: use mcf)");
+  const bool thinning = mask && (out.used == SkeletonMethod::thinning || options.cross_check);
+  const bool flow = out.used == SkeletonMethod::mcf || options.cross_check;
+  if (flow) {
+    out.flow = mcf_skeleton(mesh, options.mcf, source);
+    for (const std::string& w : out.flow->repair.warnings) out.warnings.push_back(w);
+    if (!out.flow->converged)
+      out.warnings.push_back(fmt::format(
+          "the flow stopped at its {} iterations before converging (raise the flow's iteration limit)",
+          out.flow->iterations));
   }
-  const std::vector<Vec3> longest = main_path(graph, 0).points;
+  if (thinning) out.thinned = thin_mask(*mask);
+  // The surface the inscribed radii are measured to: the flow's repaired mesh when it ran.
+  const TriangleMesh& surface = out.flow ? out.flow->mesh : mesh;
+  out.voxel = voxel;
+  if (!(out.voxel > 0)) {  // a mesh alone: its mean edge stands in for the voxel
+    double sum = 0;
+    for (const auto& t : surface.triangles)
+      sum += (surface.positions[std::size_t(t[0])] - surface.positions[std::size_t(t[1])]).norm();
+    out.voxel = surface.triangles.empty() ? 1 : sum / double(surface.triangles.size());
+  }
+  const SkeletonGraph& used = out.used == SkeletonMethod::thinning ? *out.thinned : out.flow->graph;
+  const std::vector<Vec3> longest = main_path(used, 0).points;
   if (longest.size() < 2) throw InputError(source, "skeleton", "a skeleton longer than one point expected");
   std::vector<double> radii;
-  for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(surface_distance(*surface, p));
+  for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(surface_distance(surface, p));
   std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
-  out.spur_length = std::max(3 * voxel, 2 * radii[radii.size() / 2]);
-  out.path = main_path(graph, out.spur_length);
+  out.spur_length = std::max(3 * out.voxel, 2 * radii[radii.size() / 2]);
+  if (out.flow) {
+    out.flow_path = main_path(out.flow->graph, out.spur_length);
+    extend_path_ends(out.flow_path->points, surface);
+  }
+  if (out.thinned) {
+    out.thin_path = main_path(*out.thinned, out.spur_length);
+    extend_path_ends(out.thin_path->points, surface);
+  }
+  out.path = out.used == SkeletonMethod::thinning ? *out.thin_path : *out.flow_path;
   if (out.path.points.size() < 2)
     throw InputError(source, "skeleton", "a skeleton longer than one point expected");
-  extend_path_ends(out.path.points, *surface);
-  out.curve = smooth_skeleton(out.path.points, voxel, levels);
+  out.curve = smooth_skeleton(out.path.points, out.voxel, options.levels);
+  if (out.flow_path && out.thin_path) {
+    out.agreement = compare_polylines(out.flow_path->points, out.thin_path->points, 0.25 * out.voxel);
+    const double h = out.agreement->hausdorff / out.voxel;
+    if (h > options.max_disagreement_voxels)
+      out.warnings.push_back(
+          fmt::format("the two skeletons disagree by {:.1f} voxels (Hausdorff; more than {}); using {}", h,
+                      options.max_disagreement_voxels, skeleton_method_name(out.used)));
+  }
+  if (out.path.branches > 0)
+    out.warnings.push_back(fmt::format("the structure is branched ({} side branches); the main path is used",
+                                       out.path.branches));
+  if (out.path.loops > 0)
+    out.warnings.push_back(
+        fmt::format("the skeleton has {} loops; cut where the tree leaves them", out.path.loops));
   return out;
 }
 

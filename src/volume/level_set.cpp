@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <sstream>
 
 #include "readers.h"
@@ -28,6 +29,20 @@
 #include "serpentine/volume/openvdb_support.h"
 
 namespace serpentine {
+
+void ensure_openvdb() {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+}
+
+openvdb::math::Transform::Ptr openvdb_transform(const VolumeGeometry& g) {
+  const Eigen::Matrix3d a = g.index_to_world_matrix();
+  const openvdb::math::Mat4d m(a(0, 0), a(1, 0), a(2, 0), 0.0,  //
+                               a(0, 1), a(1, 1), a(2, 1), 0.0,  //
+                               a(0, 2), a(1, 2), a(2, 2), 0.0,  //
+                               g.origin.x(), g.origin.y(), g.origin.z(), 1.0);
+  return openvdb::math::Transform::createLinearTransform(m);
+}
 
 LevelSet::LevelSet() : impl_(std::make_unique<Impl>()) {}
 LevelSet::~LevelSet() = default;

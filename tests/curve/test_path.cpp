@@ -45,16 +45,24 @@ TEST(MinTurnPath, MatchesBruteForceOnAllPairsUpTo4x4) {
     }
 }
 
+constexpr int kExclusionGrids = 39, kExclusionPairs = 2484;  // of the seeded trials below
+
 TEST(MinTurnPath, MatchesBruteForceWithExclusions) {
   std::mt19937 rng(20261213);
+  int grids = 0, pairs = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const int rows = 2 + int(rng() % 3), cols = 2 + int(rng() % 3);
     Grid g = make_grid({0, 0, 100.0 * cols, 100.0 * rows}, rows, cols);
     const int n_excl = 1 + int(rng() % 3);
     for (int k = 0; k < n_excl; ++k) g.excluded[rng() % std::size_t(g.size())] = 1;
     if (g.included_count() < 2 || count_components(g) != 1) continue;
-    compare_all_pairs(g);
+    ++grids;
+    pairs += compare_all_pairs(g);
   }
+  // The trials are fixed by the seed: this many grids stay connected, with this many solvable
+  // pairs, so a change that skipped them all could not pass.
+  EXPECT_EQ(grids, kExclusionGrids);
+  EXPECT_EQ(pairs, kExclusionPairs);
 }
 
 TEST(MinTurnPath, MatchesBruteForceOnRandomNonSquareBoxes) {

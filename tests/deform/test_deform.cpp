@@ -10,10 +10,12 @@
 #include <filesystem>
 #include <fstream>
 
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/curve/nurbs.h"
 #include "serpentine/deform/cross_section.h"
 #include "serpentine/deform/deform.h"
+#include "serpentine/exporters/mesh_read.h"
 #include "serpentine/exporters/png.h"
 #include "serpentine/volume/level_set.h"
 
@@ -21,6 +23,11 @@ namespace serpentine {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A PNG file's cross-section, as the pipeline reads one.
+CrossSection read_png_cross_section(const fs::path& path, double pixel_size) {
+  return cross_section_from_image(decode_png(read_file(path), path.string()), pixel_size, path.string());
+}
 
 NurbsCurve straight(const Vec3& a, const Vec3& b) {
   return clamped_bspline({a, (2 * a + b) / 3, (a + 2 * b) / 3, b});
@@ -221,8 +228,8 @@ TEST(FoldOver, ATightBendFoldsAndAGentleOneDoesNot) {
   ASSERT_FALSE(folds.empty());
   bool curvature = false, overlap = false;
   for (const FoldOver& f : folds) {
-    curvature |= f.kind == "curvature";
-    overlap |= f.kind == "overlap";
+    curvature |= f.kind == FoldKind::curvature;
+    overlap |= f.kind == FoldKind::overlap;
     EXPECT_GT(f.ratio, 1);
     EXPECT_FALSE(f.remedy.empty());
   }
@@ -230,7 +237,7 @@ TEST(FoldOver, ATightBendFoldsAndAGentleOneDoesNot) {
   EXPECT_TRUE(overlap);  // the two legs are 6 apart, the structure 10 across
   // The worst curvature lies at the bend, about half way along.
   for (const FoldOver& f : folds)
-    if (f.kind == "curvature") {
+    if (f.kind == FoldKind::curvature) {
       EXPECT_NEAR(f.s / tight.target().length(), 0.5, 0.15);
     }
   const NurbsCurve gentle = clamped_bspline({{0, 0, 0}, {20, 0, 0}, {60, 30, 0}, {20, 60, 0}, {0, 60, 0}});
@@ -243,7 +250,7 @@ TEST(MeshIo, UvsSurviveReadingAndDeformation) {
   const fs::path obj = dir / "quad.obj";
   std::ofstream(obj) << "v 0 -1 -1\nv 10 -1 -1\nv 10 1 1\nv 0 1 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
                         "f 1/1 2/2 3/3 4/4\n";
-  const TriangleMesh m = read_mesh_with_attributes(obj);
+  const TriangleMesh m = read_mesh(obj);
   ASSERT_EQ(m.triangles.size(), 2u);
   ASSERT_EQ(m.uvs.size(), 4u);
   EXPECT_NEAR(m.uvs[2].x(), 1, 1e-6);
@@ -254,8 +261,8 @@ TEST(MeshIo, UvsSurviveReadingAndDeformation) {
   EXPECT_NEAR(d.positions[2].x(), 20, 1e-6);
   ASSERT_EQ(d.normals.size(), 4u);
   std::ofstream(dir / "bad.obj") << "not a mesh\n";
-  EXPECT_THROW(read_mesh_with_attributes(dir / "bad.obj"), InputError);
-  EXPECT_THROW(read_mesh_with_attributes(dir / "missing.ply"), InputError);
+  EXPECT_THROW(read_mesh(dir / "bad.obj"), InputError);
+  EXPECT_THROW(read_mesh(dir / "missing.ply"), InputError);
   fs::remove_all(dir);
 }
 
@@ -284,7 +291,7 @@ TEST(CrossSection, RingAndDiscSweepToAPipeAndARod) {
       p[2] = std::uint8_t(std::lround(255 * white + 160 * ring + 60 * disc));
     }
   std::ofstream(dir / "ring.png", std::ios::binary) << encode_png(image);
-  const CrossSection cs = read_cross_section(dir / "ring.png", 0.25);  // 20 x 20 world units
+  const CrossSection cs = read_png_cross_section(dir / "ring.png", 0.25);  // 20 x 20 world units
   ASSERT_EQ(cs.layers.size(), 2u);
   EXPECT_GT(cs.layers[0].color.b, 2 * cs.layers[0].color.r);  // the ring (40, 40, 160) first
   EXPECT_GT(cs.layers[1].color.r, 2 * cs.layers[1].color.b);
@@ -310,8 +317,8 @@ TEST(CrossSection, RingAndDiscSweepToAPipeAndARod) {
   }
   std::ofstream(dir / "blank.png", std::ios::binary)
       << encode_png(RgbaImage{4, 4, std::vector<std::uint8_t>(64, 255)});
-  EXPECT_THROW(read_cross_section(dir / "blank.png", 0.25), InputError);
-  EXPECT_THROW(read_cross_section(dir / "missing.png", 0.25), InputError);
+  EXPECT_THROW(read_png_cross_section(dir / "blank.png", 0.25), InputError);
+  EXPECT_THROW(read_png_cross_section(dir / "missing.png", 0.25), InputError);
   fs::remove_all(dir);
 }
 

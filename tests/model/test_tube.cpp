@@ -167,7 +167,7 @@ TEST(Tube, RejectsInconsistentSections) {
 
 /// A 3x4 snake with three layers scaled by `thickness`; with `flat`, a nearly planar curve whose rows
 /// are about 80 mm apart in space (otherwise the depth change keeps them 200 mm apart).
-Scene coax_scene(const std::string& on_overlap, double thickness, bool flat = false) {
+Scene coax_scene(OverlapPolicy on_overlap, double thickness, bool flat = false) {
   Scene s = parse_scene(
       R"({"curve": {"box": [260, 160, 1020, 800], "grid": [3, 4], "start": [260, 160], "end": [1020, 800],
       "depth": {"spacing": "uniform", "change": 700, "offset": 130}},
@@ -181,7 +181,7 @@ Scene coax_scene(const std::string& on_overlap, double thickness, bool flat = fa
 }
 
 TEST(TubeAssembly, LayersAreStrippedOnePerSection) {
-  const Scene s = coax_scene("fail", 1);
+  const Scene s = coax_scene(OverlapPolicy::fail, 1);
   const TubeAssembly t = make_tube_assembly(s, make_scene_curve(s));
   std::vector<std::string> names;
   for (const Part& p : t.assembly.parts) names.push_back(p.name);
@@ -198,16 +198,18 @@ TEST(TubeAssembly, LayersAreStrippedOnePerSection) {
 }
 
 TEST(TubeAssembly, OverlapPolicyFailsShrinksOrWarns) {
-  EXPECT_THROW(make_tube_assembly(coax_scene("fail", 8, true), make_scene_curve(coax_scene("fail", 8, true))),
+  EXPECT_THROW(make_tube_assembly(coax_scene(OverlapPolicy::fail, 8, true),
+                                  make_scene_curve(coax_scene(OverlapPolicy::fail, 8, true))),
                InputError);
-  const Scene shrink = coax_scene("shrink", 8, true);
+  const Scene shrink = coax_scene(OverlapPolicy::shrink, 8, true);
   const TubeAssembly t = make_tube_assembly(shrink, make_scene_curve(shrink));
   EXPECT_LT(t.shrink_factor, 1);
   EXPECT_TRUE(t.clearance.clear()) << t.clearance.describe();
   EXPECT_NEAR(t.sections[0].radii[0], 7.5 * 8 * t.shrink_factor, 1e-9);
   // Rows that overlap on screen but lie 200 mm apart in depth do not touch: the check is in space.
-  EXPECT_NO_THROW(make_tube_assembly(coax_scene("fail", 8), make_scene_curve(coax_scene("fail", 8))));
-  const Scene warn = coax_scene("warn", 8, true);
+  EXPECT_NO_THROW(make_tube_assembly(coax_scene(OverlapPolicy::fail, 8),
+                                     make_scene_curve(coax_scene(OverlapPolicy::fail, 8))));
+  const Scene warn = coax_scene(OverlapPolicy::warn, 8, true);
   const TubeAssembly w = make_tube_assembly(warn, make_scene_curve(warn));
   EXPECT_FALSE(w.clearance.clear());
   EXPECT_EQ(w.shrink_factor, 1);

@@ -13,6 +13,7 @@
 
 #include "serpentine/core/error.h"
 #include "serpentine/curve/arc_length.h"
+#include "serpentine/exporters/mesh_read.h"
 #include "serpentine/skeleton/skeleton.h"
 #include "serpentine/volume/level_set.h"
 
@@ -312,14 +313,14 @@ TEST(MeshRepair, SoupsAreMergedSmallComponentsDroppedAndOpenMeshesRefused) {
 // CGAL's own demo meshes (libcgal-demo): skeletonized without crashing, a graph spanning the shape.
 TEST(Skeleton, CgalDemoMeshes) {
   const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
-  if (!fs::exists(archive)) GTEST_SKIP() << "libcgal-demo is not installed";
+  ASSERT_TRUE(fs::exists(archive)) << "libcgal-demo is missing (bash cmake/setup.sh installs it)";
   const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_meshes";
   fs::create_directories(dir);
   const std::string cmd = "tar -xzf " + archive.string() + " -C " + dir.string() +
                           " data/meshes/elephant.off data/meshes/cactus.off data/meshes/pipe.off";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   for (const char* name : {"elephant", "cactus", "pipe"}) {
-    const TriangleMesh mesh = read_mesh_file(dir / "data/meshes" / (std::string(name) + ".off"));
+    const TriangleMesh mesh = read_mesh_soup(dir / "data/meshes" / (std::string(name) + ".off"));
     const McfResult r = mcf_skeleton(mesh, {}, name);
     Vec3 lo = mesh.positions[0], hi = lo;
     for (const Vec3& p : mesh.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);

@@ -72,4 +72,8 @@ double signed_volume(const TriangleMesh& mesh);
 /// Axis-aligned bounds of the positions: {min, max}.
 std::pair<Vec3, Vec3> bounds(const TriangleMesh& mesh);
 
+/// Sets `mesh.normals` to the area-weighted normals of the faces around each vertex (+z where a
+/// vertex has no face of positive area).
+void compute_vertex_normals(TriangleMesh& mesh);
+
 }  // namespace serpentine

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 /// @file
-/// The minimum-total-turning-angle Hamiltonian path through the grid (thesis section 3.2,
-/// SPEC section 1): s to t through every non-excluded node, never using both diagonals of a square.
+/// The minimum-total-turning-angle Hamiltonian path through the grid (thesis section 3.2;
+/// docs/paths.md): s to t through every non-excluded node, never using both diagonals of a square.
 
 #include <cstddef>
 #include <string>

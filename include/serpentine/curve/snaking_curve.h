@@ -29,7 +29,7 @@ struct NodeWeight {
   double weight = 1;  ///< > 0
 };
 
-/// The `curve` block of a scene (SPEC section 7); pixels, world units, degrees.
+/// The `curve` block of a scene (docs/scene.md, docs/curve.md); pixels, world units, degrees.
 struct CurveParams {
   Box2 box{200, 150, 1080, 810};  ///< bounding area B, pixels
   int rows = 3, cols = 4;         ///< grid size
@@ -47,8 +47,6 @@ struct CurveParams {
   double time_limit_s = 0;  ///< seconds for the exact path search (0: none); past it, the best path found
   /// The first node's world position (default: its pixel lifted to its depth).
   std::optional<Vec3> start_point;
-  /// The path of these grid parameters, already found: the search is skipped.
-  std::optional<PathResult> known_path;
 };
 
 /// One section of the curve, as fractions of its arc length.
@@ -69,10 +67,20 @@ struct SnakingCurve {
   std::vector<CurveSection> sections;
 };
 
-/// Builds the snaking curve.
-/// @param section_lengths relative section lengths (> 0), normalized to sum to one
+/// The min-turn path of the parameters' grid (box, rows, cols, exclusions), from the node nearest
+/// `start_px` to the node nearest `end_px`, within `time_limit_s`.
 /// @throw InputError for invalid parameters (fields relative to the `curve` block, e.g. `grid`)
 /// @throw InfeasibleError when no path exists
+PathResult solve_curve_path(const CurveParams& params, Progress* progress = nullptr);
+
+/// Builds the snaking curve along `path`, the parameters' path (solve_curve_path of the same grid,
+/// start and end; parameters that do not change the grid may differ, e.g. start_point).
+/// @param section_lengths relative section lengths (> 0), normalized to sum to one
+/// @throw InputError for invalid parameters, or a path that does not belong to the grid
+SnakingCurve build_snaking_curve(const CurveParams& params, const Camera& camera, const ImageSize& image,
+                                 const std::vector<double>& section_lengths, const PathResult& path);
+
+/// solve_curve_path, then build_snaking_curve along it.
 SnakingCurve build_snaking_curve(const CurveParams& params, const Camera& camera, const ImageSize& image,
                                  const std::vector<double>& section_lengths, Progress* progress = nullptr);
 

@@ -5,10 +5,10 @@
 /// colours are quantized to layers, swept along the snaking curve (the coaxial cable of Figure
 /// 6.13, a plant stem, a fossil).
 
-#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "serpentine/core/image.h"
 #include "serpentine/core/mesh.h"
 #include "serpentine/deform/deform.h"
 
@@ -36,11 +36,12 @@ struct CrossSection {
   double distance(std::size_t k, double x, double y) const;
 };
 
-/// Reads a PNG cross-section. Transparent pixels, and pixels of the colour at the image's corners,
+/// A cross-section image's layers. Transparent pixels, and pixels of the colour at the image's corners,
 /// are empty; the other colours are the layers (quantized to 5 bits per channel; a colour near a
 /// more frequent one, or a mix of two, as antialiased edges are, joins the nearest).
-/// @throw InputError naming the file when it is no PNG or has no layer
-CrossSection read_cross_section(const std::filesystem::path& path, double pixel_size);
+/// @param source names the image in errors (its file)
+/// @throw InputError naming `source` when the image has no layer
+CrossSection cross_section_from_image(const RgbaImage& image, double pixel_size, const std::string& source);
 
 /// Layer `k` swept along `target` on cubic voxels of `voxel_size`, its image scaled by
 /// `profile(s)` (null: 1) and rolled by `roll_rad(s)` (null: 0) at arc length s; options say

@@ -2,10 +2,8 @@
 #pragma once
 /// @file
 /// The sweep deformation (thesis section 4.1.5) two ways: on a VDB level set by inverse mapping,
-/// and on mesh vertices by the forward map; meshes with their attributes in and out; and how far
-/// apart two deformed surfaces are.
+/// and on mesh vertices by the forward map; and how far apart two deformed surfaces are.
 
-#include <filesystem>
 #include <functional>
 #include <optional>
 #include <utility>
@@ -58,10 +56,6 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
 /// Deforms every vertex of `mesh` by the forward map (OpenMesh), normals recomputed from the
 /// deformed faces, UVs kept.
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map);
-
-/// A triangle mesh with its UVs: OBJ, PLY, OFF or STL by OpenMesh, glTF or GLB (all meshes of the
-/// file, in world placement). Faces are triangulated. @throw InputError naming the file
-TriangleMesh read_mesh_with_attributes(const std::filesystem::path& path);
 
 /// How far apart two surfaces are.
 struct SurfaceDistance {

@@ -112,8 +112,16 @@ class SweepMap {
 };
 
 /// A place where the deformed structure folds over or touches itself.
+/// How a mapped structure folds.
+enum class FoldKind {
+  curvature,  ///< its radius exceeds the bend's radius of curvature
+  overlap,    ///< rows of the snake closer than their radii: they touch
+};
+/// "curvature" or "overlap", as the report names them.
+const char* fold_kind_name(FoldKind kind);
+
 struct FoldOver {
-  std::string kind;        ///< "curvature" (radius > radius of curvature) or "overlap" (rows touch)
+  FoldKind kind = FoldKind::curvature;
   double s = 0;            ///< target arc length of the worst point
   double other_s = 0;      ///< overlap: the arc length of the row it touches
   double ratio = 0;        ///< curvature: radius / radius of curvature; overlap: sum of radii / gap

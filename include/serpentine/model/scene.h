@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 /// @file
-/// The scene file (SPEC section 7, docs/scene.md): camera, image, curve, sections and outputs.
+/// The scene file (docs/scene.md): camera, image, curve, sections and outputs.
 /// Every field is validated; unknown keys are an error.
 
 #include <array>
@@ -29,13 +29,34 @@ struct LayerParams {
   Material material;
 };
 
-/// One section of the curve (SPEC section 4, hybrid sections).
+/// What fills a section (`sections[].source`).
+enum class SectionSource {
+  tube,       ///< a generalized cylinder
+  structure,  ///< the scene's structure, deformed along the curve (structure sections follow one another)
+  image,      ///< the scene's cross_section image swept along the curve
+};
+
+/// What happens when tubes would fold or touch (`tube.on_overlap`).
+enum class OverlapPolicy {
+  fail,    ///< an InputError
+  shrink,  ///< scale all radii until they clear
+  warn,    ///< log and build anyway
+};
+
+/// A sculpting tool (`sculpt.strokes[].tool`; thesis chapter 5).
+enum class StrokeTool { drill, peel, laser };
+
+/// Which skeleton the structure's curve comes from (`deform.skeleton`).
+enum class SkeletonChoice {
+  automatic,  ///< thinning for a volume, the flow for a mesh
+  thinning,
+  mcf,
+};
+
+/// One section of the curve (docs/scene.md, `sections`): a tube, the structure or an image sweep.
 struct SectionParams {
   double length = 1;  ///< relative arc length (> 0); normalized over all sections
-  /// What fills the section: "tube" (a generalized cylinder), "structure" (the scene's structure,
-  /// deformed along the curve; the structure sections must follow one another) or "image" (the
-  /// scene's cross_section image swept along the curve)
-  std::string source = "tube";
+  SectionSource source = SectionSource::tube;
   std::optional<int> level;    ///< structure: the pyramid level (default: finest nearest the viewer)
   double radius = 14;          ///< tube radius when the scene has no layers, world units, > 0
   std::optional<Color> color;  ///< colour when the scene has no layers
@@ -45,8 +66,8 @@ struct SectionParams {
 
 /// How tubes are tessellated and what happens when they would fold or touch.
 struct TubeParams {
-  int segments = 48;                ///< vertices around each ring
-  std::string on_overlap = "fail";  ///< "fail", "shrink" (scale all radii until clear) or "warn"
+  int segments = 48;  ///< vertices around each ring
+  OverlapPolicy on_overlap = OverlapPolicy::fail;
 };
 
 /// Which files `run` writes.
@@ -79,13 +100,13 @@ struct VolumeSurfaceParams {
 
 /// One sculpting stroke (thesis chapter 5).
 struct SculptStrokeParams {
-  std::string tool = "drill";  ///< "drill", "peel" or "laser"
-  Vec2 center{0, 0};           ///< drill, peel: image position of the tool mask's centre, pixels
-  std::vector<Vec2> path;      ///< laser: the stroke's polyline, pixels
-  std::vector<Vec2> polygon;   ///< drill, peel: a polygon mask instead of the circle, pixels
-  double radius_px = 20;       ///< the tool mask's radius, pixels
-  double depth = 20;           ///< world units past the first surface
-  double layer_spacing = 0;    ///< between point layers; 0: half the kernel radius
+  StrokeTool tool = StrokeTool::drill;
+  Vec2 center{0, 0};          ///< drill, peel: image position of the tool mask's centre, pixels
+  std::vector<Vec2> path;     ///< laser: the stroke's polyline, pixels
+  std::vector<Vec2> polygon;  ///< drill, peel: a polygon mask instead of the circle, pixels
+  double radius_px = 20;      ///< the tool mask's radius, pixels
+  double depth = 20;          ///< world units past the first surface
+  double layer_spacing = 0;   ///< between point layers; 0: half the kernel radius
 };
 
 /// The scene's `sculpt` block: strokes applied in order to a label volume, under a constraint.
@@ -105,8 +126,8 @@ struct DeformParams {
   bool reverse = false;          ///< take the skeleton from its other end
   bool preserve_volume = false;  ///< scale the cross-section by 1/sqrt(stretch)
   double roll_deg = 0;           ///< twist about the curve over the structure's stretch
-  std::string skeleton;          ///< "thinning" or "mcf" (default: thinning for a volume, mcf for a mesh)
-  int levels = 3;                ///< reverse-subdivision levels of the skeleton
+  SkeletonChoice skeleton = SkeletonChoice::automatic;
+  int levels = 3;  ///< reverse-subdivision levels of the skeleton
   /// Each of structure.labels (outermost first) its own part, structure section j showing them
   /// from its j-th (or its strip) inward: nested labels stripped one per section.
   bool strip_labels = false;
@@ -137,8 +158,8 @@ struct Scene {
   DeformParams deform;
   std::optional<CrossSectionParams> cross_section;
 
-  /// Whether any section's source is `kind` ("tube", "structure", "image").
-  bool has_sections(const std::string& kind) const;
+  /// Whether any section's source is `kind`.
+  bool has_sections(SectionSource kind) const;
 
   /// Relative section lengths, in order.
   std::vector<double> section_lengths() const;
@@ -149,8 +170,16 @@ struct Scene {
 ///        range and unknown keys
 Scene parse_scene(const std::string& text, const std::string& source);
 
-/// Builds the scene's snaking curve; errors name the scene file and the `curve.`/`sections` field.
+/// The min-turn path of the scene's grid; errors name the scene file and the `curve.` field.
 /// @throw InputError, InfeasibleError
+PathResult solve_scene_path(const Scene& scene, Progress* progress = nullptr);
+
+/// The scene's snaking curve along `path` (solve_scene_path's), built with `params` (the scene's
+/// curve block, or that block with the start attached to a structure); errors name the scene file
+/// and the `curve.`/`sections` field. @throw InputError
+SnakingCurve make_scene_curve(const Scene& scene, const CurveParams& params, const PathResult& path);
+
+/// solve_scene_path, then make_scene_curve with the scene's own curve block.
 SnakingCurve make_scene_curve(const Scene& scene, Progress* progress = nullptr);
 
 /// Every field the parser accepts, as dotted paths (`curve.depth.spacing`, `sections[].cap.scale`):

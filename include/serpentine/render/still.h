@@ -32,7 +32,7 @@ struct StillStats {
 };
 
 /// Renders `assembly` from its camera. Lines are not drawn.
-/// @throw InputError (field `render`) for a bad size or spp; std::runtime_error when Embree fails
+/// @throw InputError (field `render`) for a bad size or spp; InternalError when Embree fails
 RgbaImage render_still(const Assembly& assembly, const StillOptions& options, StillStats* stats = nullptr,
                        Progress* progress = nullptr);
 

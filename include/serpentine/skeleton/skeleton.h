@@ -8,7 +8,6 @@
 
 #include <Eigen/Core>
 #include <array>
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <utility>
@@ -63,13 +62,6 @@ struct McfResult {
   bool converged = false;
   MeshRepair repair;
 };
-
-/// Whether a file name is one `read_mesh_file` reads (by its extension, ignoring case).
-bool is_mesh_file(const std::filesystem::path& path);
-
-/// Reads a triangle mesh (OBJ, PLY, OFF, STL through CGAL; glTF/GLB through our reader).
-/// @throw InputError naming the file
-TriangleMesh read_mesh_file(const std::filesystem::path& path);
 
 /// Skeletonizes a mesh. It must become a closed, 2-manifold, single-component triangle mesh:
 /// duplicate points are merged, degenerate faces removed, holes of at most `max_hole_edges` edges
@@ -145,21 +137,56 @@ CurveDistance compare_polylines(const std::vector<Vec3>& a, const std::vector<Ve
 /// A polyline resampled at equal arc-length steps (`count` >= 2 points, both ends kept).
 std::vector<Vec3> resample_polyline(const std::vector<Vec3>& line, int count);
 
-/// The skeleton of a structure as the deformation takes it: the branchless path, ends extended,
-/// smoothed into a curve.
-struct StructureSkeleton {
-  SkeletonPath path;  ///< the branchless path (world units)
-  NurbsCurve curve;   ///< its smoothed curve
-  std::string used;   ///< "thinning" or "mcf"
-  double spur_length = 0;
+/// Which skeleton a structure's curve comes from.
+enum class SkeletonMethod {
+  automatic,  ///< the thinning when a mask is given, else the flow
+  thinning,   ///< Lee–Kashyap–Chu thinning of the mask (needs one)
+  mcf,        ///< CGAL's mean curvature flow of the mesh
 };
 
-/// The skeleton of the structure whose closed surface is `mesh`: Lee–Kashyap–Chu thinning of
-/// `mask` when given ("thinning"), else CGAL's mean curvature flow of the mesh ("mcf"). Spurs are
-/// shorter than twice the median inscribed radius along the longest path (at least 3 `voxel`s).
-/// @throw InputError (naming `source`) for a skeleton of one point, or as mcf_skeleton
+/// "thinning" or "mcf". @throw InputError (`field`) for anything else
+SkeletonMethod parse_skeleton_method(const std::string& text, const std::string& source,
+                                     const std::string& field);
+/// "thinning" or "mcf" (automatic is never a result).
+const char* skeleton_method_name(SkeletonMethod method);
+
+/// How a structure's skeleton is found (docs/skeletons.md).
+struct SkeletonOptions {
+  SkeletonMethod method = SkeletonMethod::automatic;
+  /// Both skeletons, compared: the flow runs even when the thinning is used (a mask is needed).
+  bool cross_check = false;
+  int levels = 3;  ///< reverse-subdivision levels of the smoothed curve
+  McfParams mcf;
+  double max_disagreement_voxels = 2;  ///< the cross-check warns above this Hausdorff distance
+};
+
+/// The skeleton of a structure as the deformation and `serpentine skeleton` take it: the
+/// branchless path, ends extended, smoothed into a curve; with the cross-check, both skeletons.
+struct StructureSkeleton {
+  SkeletonPath path;  ///< the branchless path of the skeleton used (world units)
+  NurbsCurve curve;   ///< its smoothed curve
+  SkeletonMethod used = SkeletonMethod::mcf;
+  double spur_length = 0;
+  double voxel = 0;                                  ///< the unit of the agreement figures
+  std::optional<McfResult> flow;                     ///< when the flow ran
+  std::optional<SkeletonGraph> thinned;              ///< when the thinning ran
+  std::optional<SkeletonPath> flow_path, thin_path;  ///< each one's branchless path, ends extended
+  std::optional<CurveDistance> agreement;            ///< with the cross-check
+  std::vector<std::string> warnings;                 ///< branches, loops, repairs, disagreement
+};
+
+/// The one skeleton sequence of the program (`run`, `deform` and `skeleton` alike): thinning of
+/// `mask` and/or CGAL's flow of `mesh` as `options` ask; spurs are shorter than twice the median
+/// inscribed radius along the longest path of the skeleton used (at least 3 `voxel`s); each path's
+/// ends are extended to the end's inscribed ball, and the used one smoothed.
+/// @param mesh the structure's closed surface
+/// @param mask its 0/1 mask (nullptr: a mesh alone; the flow is used)
+/// @param voxel the unit of spurs and smoothing; 0 takes the flow's mean edge length
+/// @param source named in errors
+/// @throw InputError (naming `source`) for a skeleton of one point, a thinning without a mask, or
+///        as mcf_skeleton
 StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mask, double voxel,
-                                     const std::string& source, int levels = 3, const McfParams& mcf = {});
+                                     const std::string& source, const SkeletonOptions& options = {});
 
 /// Skeleton graphs as OBJ lines ("v" and "l" records), one object each.
 std::string skeleton_obj(const std::vector<std::pair<std::string, SkeletonGraph>>& graphs);

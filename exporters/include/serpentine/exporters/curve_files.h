@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 /// @file
-/// The files of `serpentine curve`: curve.json (SPEC section 7), curve.obj and path.svg.
+/// The files of `serpentine curve`: curve.json (docs/curve.md), curve.obj and path.svg.
 
 #include <nlohmann/json.hpp>
 #include <string>
@@ -28,7 +28,8 @@ std::string curve_obj(const SnakingCurve& curve, int samples = 512);
 std::string path_svg(const SnakingCurve& curve, const CurveMetrics& metrics, const Camera& camera,
                      const ImageSize& image);
 
-/// "tinygltf <version>" of the library the exporters are built on, for `serpentine --version`.
-std::string gltf_library_version();
+/// "tinygltf <version>, OpenMesh <version>": the libraries the io target reads and writes with,
+/// for `serpentine --version`.
+std::string io_library_version();
 
 }  // namespace serpentine

@@ -2,12 +2,11 @@
 #pragma once
 /// @file
 /// What every stage that uses OpenVDB directly needs (volume, sculpt, deform): the library
-/// initialized once, and a volume's placement as an OpenVDB transform. Include it only from a
-/// stage's sources that link OpenVDB, never from another public header.
+/// initialized once, a volume's placement as an OpenVDB transform, and what a LevelSet holds.
+/// Private: not installed, reached only by the stages that link serpentine_volume_openvdb
+/// (docs/architecture.md). The ensure/transform helpers are defined in the volume stage.
 
 #include <openvdb/openvdb.h>
-
-#include <mutex>
 
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/volume.h"
@@ -15,21 +14,11 @@
 namespace serpentine {
 
 /// openvdb::initialize(), once per process, from any thread.
-inline void ensure_openvdb() {
-  static std::once_flag once;
-  std::call_once(once, [] { openvdb::initialize(); });
-}
+void ensure_openvdb();
 
 /// The grid transform whose index space is `g`'s voxel indices: direction cosines, anisotropic
 /// spacing and origin included. OpenVDB maps row vectors: world = [i j k 1] · M.
-inline openvdb::math::Transform::Ptr openvdb_transform(const VolumeGeometry& g) {
-  const Eigen::Matrix3d a = g.index_to_world_matrix();
-  const openvdb::math::Mat4d m(a(0, 0), a(1, 0), a(2, 0), 0.0,  //
-                               a(0, 1), a(1, 1), a(2, 1), 0.0,  //
-                               a(0, 2), a(1, 2), a(2, 2), 0.0,  //
-                               g.origin.x(), g.origin.y(), g.origin.z(), 1.0);
-  return openvdb::math::Transform::createLinearTransform(m);
-}
+openvdb::math::Transform::Ptr openvdb_transform(const VolumeGeometry& g);
 
 /// What a LevelSet holds.
 struct LevelSet::Impl {

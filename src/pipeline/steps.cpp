@@ -1,0 +1,435 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The pipeline's steps (docs/architecture.md): volume surfaces as parts, sculpting, the structure
+// prepared and deformed along its sections, the cross-section image swept along its sections.
+#include "serpentine/pipeline/steps.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "serpentine/core/atomic_write.h"
+#include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
+#include "serpentine/curve/arc_length.h"
+#include "serpentine/deform/cross_section.h"
+#include "serpentine/exporters/mesh_read.h"
+#include "serpentine/exporters/png.h"
+#include "serpentine/volume/volume_io.h"
+
+namespace serpentine {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+NurbsCurve reversed(const NurbsCurve& c) {
+  NurbsCurve r = c;
+  std::reverse(r.control_points.begin(), r.control_points.end());
+  std::reverse(r.weights.begin(), r.weights.end());
+  const double a = c.u_min(), b = c.u_max();
+  for (std::size_t i = 0; i < c.knots.size(); ++i) r.knots[i] = a + b - c.knots[c.knots.size() - 1 - i];
+  return r;
+}
+
+}  // namespace
+
+SurfaceSpec surface_spec(const VolumeSurfaceParams& p) {
+  SurfaceSpec s;
+  s.volume = p.volume;
+  if (!p.label_file.empty()) s.label_file = p.label_file;
+  if (!p.label_table.empty()) s.label_table = p.label_table;
+  s.labels = p.labels;
+  s.range = p.range;
+  s.iso = p.iso;
+  if (p.box)
+    s.box = Box3{Vec3((*p.box)[0], (*p.box)[1], (*p.box)[2]), Vec3((*p.box)[3], (*p.box)[4], (*p.box)[5]),
+                 p.box_voxels};
+  s.level = p.level;
+  s.level_set.voxel_size = p.voxel_size;
+  s.level_set.smoothing = p.smoothing;
+  s.adaptivity = p.adaptivity;
+  return s;
+}
+
+Material label_material(const LabelTable& table, int id, const Material& fallback) {
+  Material m = fallback;
+  if (auto it = table.find(id); it != table.end()) {
+    m.name = it->second.name;
+    const auto& c = it->second.color;
+    m.base_color = srgb_to_linear(c[0], c[1], c[2]);
+    m.base_color.a = fallback.base_color.a;
+  }
+  return m;
+}
+
+Part surface_part(const Surface& surface, const std::string& name, const std::optional<Color>& color,
+                  const Color& fallback) {
+  Part part;
+  part.name = part.material.name = name;
+  part.mesh = surface.mesh;
+  part.material.base_color = fallback;
+  if (surface.label_ids.size() == 1)
+    part.material = label_material(surface.table, surface.label_ids.front(), part.material);
+  if (color) part.material.base_color = *color;
+  return part;
+}
+
+SculptResult apply_sculpt(const SculptParams& p, const Camera& camera, const ImageSize& image) {
+  auto labels = std::make_unique<Volume>(read_volume(p.volume));
+  if (!integer_valued(*labels))
+    throw InputError(p.volume, "data",
+                     "a label volume (integer values) expected to sculpt under a constraint");
+  RadiationParams rp;
+  rp.radius = p.radius, rp.threshold = p.threshold, rp.cutoff = p.cutoff;
+  SculptGrid grid(labels->geometry, rp, SculptConstraint{p.forbidden, p.only}, labels.get());
+  // The drill's material: every voxel whose label is not empty space.
+  Volume material = *labels;
+  for (float& v : material.values)
+    v = std::find(p.background.begin(), p.background.end(), int(v)) == p.background.end() ? 1.0f : 0.0f;
+  if (!p.grid.empty()) grid.load_vdb(p.grid);
+  SculptResult r{std::move(labels), std::move(grid), Volume{}, 0, p.smoothing};
+  for (const SculptStrokeParams& s : p.strokes) {
+    ToolStroke stroke;
+    stroke.tool = s.tool == StrokeTool::peel    ? Tool::peel
+                  : s.tool == StrokeTool::laser ? Tool::laser
+                                                : Tool::drill;
+    stroke.path_px = s.path;
+    stroke.polygon_px = s.polygon;
+    stroke.centre_px = s.center;
+    stroke.radius_px = s.radius_px;
+    stroke.depth = s.depth;
+    stroke.layer_spacing = s.layer_spacing;
+    const std::vector<Vec3> points = tool_points(material, r.grid, camera, image, stroke);
+    r.grid.radiate(points);
+    r.points += points.size();
+  }
+  r.removed = r.grid.removed_mask();
+  return r;
+}
+
+std::pair<std::size_t, std::size_t> structure_sections(const std::vector<SectionParams>& sections) {
+  std::size_t first = sections.size(), last = 0;
+  for (std::size_t i = 0; i < sections.size(); ++i)
+    if (sections[i].source == SectionSource::structure) first = std::min(first, i), last = i;
+  return {first, last};
+}
+
+double focal_cap(double s, double s0, double s1, double scale) {
+  const double ramp = s1 - 0.25 * (s1 - s0);
+  if (s < ramp || s > s1) return 1.0;
+  const double x = (s - ramp) / (s1 - ramp);
+  return 1 + (scale - 1) * x * x * (3 - 2 * x);
+}
+
+StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformParams& deform,
+                                  const std::string& scene_file, const Vec3& next_node) {
+  const auto t0 = Clock::now();
+  StructureSource out;
+  SkeletonOptions options;
+  options.levels = deform.levels;
+  options.method = deform.skeleton == SkeletonChoice::thinning ? SkeletonMethod::thinning
+                   : deform.skeleton == SkeletonChoice::mcf    ? SkeletonMethod::mcf
+                                                               : SkeletonMethod::automatic;
+  if (!p.mesh.empty()) {
+    out.is_mesh = true;
+    out.mesh = read_mesh(p.mesh);
+    const auto [lo, hi] = bounds(out.mesh);
+    out.voxel = p.voxel_size > 0 ? p.voxel_size : (hi - lo).norm() / 128;
+    out.level_set = level_set_from_mesh(out.mesh, out.voxel, p.mesh);
+    if (p.axis) {
+      out.skeleton = clamped_bspline({p.axis->first, p.axis->second}, 1);
+    } else {
+      options.method = SkeletonMethod::mcf;  // a mesh has no mask to thin
+      out.found = structure_skeleton(out.mesh, nullptr, out.voxel, p.mesh, options);
+      out.skeleton = out.found.curve;
+    }
+  } else {
+    SurfaceSpec spec = surface_spec(p);
+    spec.keep_mask = true;
+    Surface s = extract_surface(spec, scene_file, "structure.");
+    out.mesh = std::move(s.mesh);
+    out.level_set = std::move(s.level_set);
+    out.voxel = out.level_set.voxel_size();
+    out.label_ids = s.label_ids;
+    out.table = s.table;
+    const bool thinning = options.method != SkeletonMethod::mcf;
+    out.found = structure_skeleton(out.mesh, thinning ? &*s.mask : nullptr,
+                                   s.mask->geometry.spacing.minCoeff(), scene_file, options);
+    out.skeleton = out.found.curve;
+  }
+  for (const std::string& w : out.found.warnings) logger().warn("{}: structure: {}", scene_file, w);
+  // Start from the end whose tangent heads more toward the curve's second node (the curve then
+  // turns least where it leaves the structure's place), or the other when asked.
+  const auto da = out.skeleton.derivatives(out.skeleton.u_min(), 1);
+  const auto db = out.skeleton.derivatives(out.skeleton.u_max(), 1);
+  const double score_a = da[1].normalized().dot((next_node - da[0]).normalized());
+  const double score_b = (-db[1]).normalized().dot((next_node - db[0]).normalized());
+  const bool flip = (score_b > score_a) != deform.reverse;
+  if (flip) out.skeleton = reversed(out.skeleton);
+  out.seconds = since(t0);
+  return out;
+}
+
+CurveParams attached_curve(const CurveParams& curve, const std::vector<SectionParams>& sections,
+                           const DeformParams& deform, const StructureSource& source) {
+  CurveParams c = curve;
+  if (!deform.attach || structure_sections(sections).first != 0) return c;
+  const auto d = source.skeleton.derivatives(source.skeleton.u_min(), 1);
+  c.start_point = d[0];
+  c.start_tangent = d[1].normalized();
+  return c;
+}
+
+DeformedStructure deform_structure(const StructureSource& source, const SnakingCurve& curve,
+                                   const std::vector<SectionParams>& scene_sections,
+                                   const VolumeSurfaceParams& p, const DeformParams& deform,
+                                   const std::string& scene_file) {
+  const auto t0 = Clock::now();
+  const auto [first, last] = structure_sections(scene_sections);
+  const double length = ArcLength(curve.nurbs).total();
+  const double s0 = curve.sections[first].start * length, s1 = curve.sections[last].end * length;
+
+  // Both curves sampled every half voxel (at most 20,000 samples); the curve's frames start from
+  // the skeleton's, so the structure does not turn about its axis where it leaves its place.
+  const double cell = 8 * source.voxel;  // about the structure's radius: the queries' distance
+  const SweepCurve src(source.skeleton, std::max(0.5 * source.voxel, 1e-4), Vec3(0, 0, 1), cell);
+  const SweepCurve tgt(curve.nurbs, std::max(0.5 * source.voxel, length / 20000), src.frames().front().normal,
+                       cell);
+  SweepOptions base;
+  base.target_s0 = s0;
+  base.target_s1 = s1;
+  base.preserve_volume = deform.preserve_volume;
+  base.roll_deg = deform.roll_deg;
+  const SweepMap whole(src, tgt, base);
+  const RadialProfile radius = radial_profile(whole, source.mesh.positions, source.voxel);
+
+  // Focal caps: each structure section widens to its cap scale over its last quarter.
+  std::vector<std::array<double, 3>> caps;  // s0, s1, scale
+  for (std::size_t k = first; k <= last; ++k)
+    caps.push_back(
+        {curve.sections[k].start * length, curve.sections[k].end * length, scene_sections[k].cap.scale});
+  SweepOptions capped = base;
+  capped.profile = [caps](double st) {
+    double scale = 1;
+    for (const auto& [a, b, c] : caps) scale = std::max(scale, focal_cap(st, a, b, c));
+    return scale;
+  };
+  const SweepMap shown(src, tgt, capped);
+  DeformedStructure out;
+  DeformationFigures& r = out.report;
+  r.fold_over = find_fold_overs(shown, [&](double s) { return radius.at(s); });
+  for (const FoldOver& f : r.fold_over)
+    logger().warn("{}: structure: folds over ({}) at arc length {:.1f}: {}", scene_file,
+                  fold_kind_name(f.kind), f.s, f.remedy);
+
+  // The whole structure both ways, without caps, for the agreement.
+  auto t = Clock::now();
+  LevelSet whole_grid =
+      deform_level_set(source.level_set, whole, grid_options_for(whole, radius, source.voxel), &r.whole_grid);
+  out.grid_mesh = mesh_level_set(whole_grid);
+  r.grid_seconds = since(t);
+  t = Clock::now();
+  out.vertex_mesh = deform_vertices(source.mesh, whole);
+  r.vertex_seconds = since(t);
+  const SurfaceDistance agree = compare_surfaces(whole_grid, out.grid_mesh, out.vertex_mesh, source.voxel);
+  logger().info(
+      "structure deformed: stretch {:.2f}, grid and vertices agree within {:.2f} voxels ({:.2f} mean)",
+      whole.stretch(), agree.hausdorff / source.voxel, agree.mean / source.voxel);
+
+  // The sections.
+  Material material;
+  material.name = "structure";
+  material.base_color = kStructureColor;
+  if (source.label_ids.size() == 1)
+    material = label_material(source.table, source.label_ids.front(), material);
+  if (p.color) material.base_color = *p.color;
+  material.base_color.a = p.opacity;
+  if (source.is_mesh) {
+    // The user's mesh, vertex-deformed with its UVs, over all the structure sections.
+    out.parts.push_back({"structure", out.vertex_mesh, material});
+    out.grids.push_back(std::move(whole_grid));
+    out.grids.back().set_name("structure_deformed");
+    r.mesh_sections = std::make_pair(first, last);
+  } else {
+    // The layers: the structure as one, or (deform.strip_labels) each of its labels, outermost
+    // first, section j showing them from its j-th (or its strip) inward.
+    struct Layer {
+      std::string name;
+      std::vector<std::string> labels;
+      Material material;
+    };
+    std::vector<Layer> layers;
+    if (deform.strip_labels) {
+      for (std::size_t i = 0; i < p.labels.size(); ++i) {
+        Material m = material;
+        m.name = p.labels[i];
+        m = label_material(source.table, source.label_ids[i], m);
+        layers.push_back({m.name, {p.labels[i]}, m});
+      }
+    } else {
+      layers.push_back({"structure", p.labels, material});
+    }
+    std::map<std::pair<int, std::size_t>, LevelSet> cache;  // (level, layer)
+    auto layer_grid = [&](int level, std::size_t i) -> const LevelSet& {
+      if (!deform.strip_labels && level == p.level) return source.level_set;
+      auto it = cache.find({level, i});
+      if (it == cache.end()) {
+        SurfaceSpec spec = surface_spec(p);
+        spec.level = level;
+        spec.labels = layers[i].labels;
+        it =
+            cache.emplace(std::make_pair(level, i), extract_surface(spec, scene_file, "structure.").level_set)
+                .first;
+      }
+      return it->second;
+    };
+    for (std::size_t k = first; k <= last; ++k) {
+      const int level = scene_sections[k].level.value_or(p.level + int(last - k));
+      const std::size_t strip =
+          deform.strip_labels
+              ? std::size_t(scene_sections[k].strip.value_or(int(std::min(k - first, layers.size() - 1))))
+              : 0;
+      if (strip >= layers.size())
+        throw InputError(scene_file, fmt::format("sections[{}].strip", k),
+                         fmt::format("fewer than the structure's {} labels expected", layers.size()));
+      const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
+      for (std::size_t i = strip; i < layers.size(); ++i) {
+        t = Clock::now();
+        const LevelSet& grid = layer_grid(level, i);
+        const double h = grid.voxel_size();
+        GridDeformOptions o = grid_options_for(shown, radius, h);
+        // Only this section's stretch, cut flat where it meets the next (and the previous) section.
+        if (k > first) o.s_min = std::max(o.s_min, a - 2 * h);
+        o.s_max = std::min(o.s_max, b + 2 * h);
+        o.clip = std::make_pair(k > first ? a : -std::numeric_limits<double>::infinity(), b);
+        DeformedSectionFigures f;
+        LevelSet deformed = deform_level_set(grid, shown, o, &f.grid);
+        deformed.set_name(fmt::format("section_{}_{}", k + 1, layers[i].name));
+        Part part{fmt::format("section_{}/{}", k + 1, layers[i].name), mesh_level_set(deformed),
+                  layers[i].material};
+        f.section = k;
+        f.layer = layers[i].name;
+        f.level = level;
+        f.voxel_size = h;
+        f.s0 = a;
+        f.s1 = b;
+        f.cap_scale = scene_sections[k].cap.scale;
+        f.seconds = since(t);
+        f.triangles = part.mesh.triangles.size();
+        f.watertight = inspect_topology(part.mesh, 1e-6).watertight();
+        r.sections.push_back(f);
+        logger().info("section {}: {} at level {} ({} voxels sampled, {} triangles)", k + 1, layers[i].name,
+                      level, f.grid.voxels, part.mesh.triangles.size());
+        out.parts.push_back(std::move(part));
+        out.grids.push_back(std::move(deformed));
+      }
+    }
+  }
+
+  const Frame start = tgt.at(s0);
+  r.hausdorff_voxels = agree.hausdorff / source.voxel;
+  r.mean_voxels = agree.mean / source.voxel;
+  r.voxel = source.voxel;
+  r.source = source.is_mesh ? p.mesh : p.volume;
+  r.skeleton_used = source.is_mesh && p.axis ? "axis" : skeleton_method_name(source.found.used);
+  r.skeleton_length = src.length();
+  r.branches = source.found.path.branches;
+  r.loops = source.found.path.loops;
+  r.skeleton_start = src.frames().front().origin;
+  r.skeleton_end = src.frames().back().origin;
+  r.target_s0 = s0;
+  r.target_s1 = s1;
+  r.target_start = start.origin;
+  r.target_tangent = start.tangent;
+  r.attached = deform.attach && first == 0;
+  r.stretch = whole.stretch();
+  r.cross_scale = whole.cross_scale();
+  r.preserve_volume = deform.preserve_volume;
+  r.roll_deg = deform.roll_deg;
+  r.volume_ratio = signed_volume(out.vertex_mesh) / signed_volume(source.mesh);
+  r.radius_max = radius.r_max;
+  r.vertex_count = source.mesh.positions.size();
+  r.prepare_seconds = source.seconds;
+  r.seconds = since(t0);
+  return out;
+}
+
+SweptSections sweep_image_sections(const CrossSectionParams& p, const std::vector<LayerParams>& scene_layers,
+                                   const std::vector<SectionParams>& scene_sections,
+                                   const SnakingCurve& curve, const std::string& scene_file) {
+  const auto t0 = Clock::now();
+  const CrossSection image =
+      cross_section_from_image(decode_png(read_file(p.image), p.image), p.pixel_size, p.image);
+  const std::size_t n = image.layers.size();
+  if (!scene_layers.empty() && scene_layers.size() != n)
+    throw InputError(scene_file, "layers",
+                     fmt::format("as many layers as {} has colours ({}, outermost first) expected, got {}",
+                                 p.image, n, scene_layers.size()));
+  const double length = ArcLength(curve.nurbs).total();
+  const double h = p.voxel_size > 0 ? p.voxel_size : p.pixel_size;
+  const SweepCurve target(curve.nurbs, std::max(0.5 * h, length / 20000), Vec3(0, 0, 1), 8 * h);
+  // The roll grows over the image sections; each section widens to its cap over its last quarter.
+  double r0 = length, r1 = 0;
+  for (std::size_t k = 0; k < scene_sections.size(); ++k)
+    if (scene_sections[k].source == SectionSource::image)
+      r0 = std::min(r0, curve.sections[k].start * length), r1 = std::max(r1, curve.sections[k].end * length);
+  const double roll = deg_to_rad(p.roll_deg);
+  auto roll_at = [=](double s) { return roll * (s - r0) / std::max(r1 - r0, 1e-12); };
+  SweptSections out;
+  CrossSectionFigures& r = out.report;
+  for (std::size_t i = 0; i < n; ++i)
+    r.layers.push_back({scene_layers.empty() ? fmt::format("layer_{}", i + 1) : scene_layers[i].name,
+                        image.layers[i].hex, image.layers[i].pixels, image.layers[i].outer_radius});
+  int j = 0;
+  for (std::size_t k = 0; k < scene_sections.size(); ++k) {
+    const SectionParams& sp = scene_sections[k];
+    if (sp.source != SectionSource::image) continue;
+    const std::size_t strip = std::size_t(sp.strip.value_or(std::min(j++, int(n) - 1)));
+    if (strip >= n)
+      throw InputError(scene_file, fmt::format("sections[{}].strip", k),
+                       fmt::format("fewer than the {} layers of {} expected", n, p.image));
+    const double a = curve.sections[k].start * length, b = curve.sections[k].end * length;
+    const double scale = sp.cap.scale;
+    auto profile = [=](double s) { return focal_cap(s, a, b, scale); };
+    for (std::size_t i = strip; i < n; ++i) {
+      GridDeformOptions o;
+      o.reach = image.layers[i].outer_radius * scale + 4 * h;
+      o.s_min = a - 2 * h;
+      o.s_max = b + 2 * h;
+      o.clip = std::make_pair(a, b);
+      GridDeformStats stats;
+      LevelSet grid = sweep_cross_section(image, i, target, profile, roll_at, h, o, &stats);
+      const std::string& name = r.layers[i].name;
+      grid.set_name(fmt::format("section_{}_{}", k + 1, name));
+      Part part;
+      part.name = fmt::format("section_{}/{}", k + 1, name);
+      if (scene_layers.empty()) {
+        part.material.name = name;
+        part.material.base_color = image.layers[i].color;
+      } else {
+        part.material = scene_layers[i].material;
+      }
+      part.mesh = mesh_level_set(grid, p.adaptivity);
+      r.parts.push_back({k, name, stats.voxels, part.mesh.triangles.size(),
+                         inspect_topology(part.mesh, 1e-6).watertight()});
+      out.parts.push_back(std::move(part));
+      out.grids.push_back(std::move(grid));
+    }
+  }
+  r.image = p.image;
+  r.width = image.width;
+  r.height = image.height;
+  r.pixel_size = p.pixel_size;
+  r.voxel_size = h;
+  r.roll_deg = p.roll_deg;
+  r.seconds = since(t0);
+  logger().info("cross-section {}: {} layers swept into {} parts", p.image, n, out.parts.size());
+  return out;
+}
+
+}  // namespace serpentine
