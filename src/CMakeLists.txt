@@ -11,7 +11,7 @@ serpentine_target_defaults(serpentine_core)
 
 # curve: grid, min-turn path, depth, NURBS, arc length, frames, sections, metrics.
 add_library(serpentine_curve
-  curve/grid.cpp curve/path.cpp curve/path_check.cpp curve/depth.cpp curve/nurbs.cpp
+  curve/grid.cpp curve/path.cpp curve/path_check.cpp curve/depth.cpp curve/nurbs.cpp curve/clearance.cpp
   curve/arc_length.cpp curve/frames.cpp curve/snaking_curve.cpp curve/metrics.cpp)
 target_link_libraries(serpentine_curve PUBLIC serpentine_core PRIVATE Threads::Threads)
 serpentine_target_defaults(serpentine_curve)
@@ -29,7 +29,7 @@ serpentine_target_defaults(serpentine_volume_formats)
 
 # volume: readers (ITK, CGAL ImageIO, OpenVDB, raw), masks, level sets, meshes, pyramid. ITK's
 # headers stay in itk_io.cpp, CGAL's in inr_io.cpp, OpenVDB's in level_set.cpp.
-add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/samples.cpp volume/surface.cpp)
+add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/mask.cpp volume/vdb_io.cpp volume/pyramid.cpp volume/samples.cpp volume/surface.cpp)
 target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume_formats
                       PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} ${GDCM_COMMON_LIBRARY} TBB::tbb
                               nlohmann_json::nlohmann_json fmt::fmt)
@@ -48,8 +48,10 @@ add_library(serpentine_sculpt sculpt/sculpt.cpp)
 target_link_libraries(serpentine_sculpt PUBLIC serpentine_core serpentine_volume_formats PRIVATE serpentine_volume_openvdb)
 serpentine_target_defaults(serpentine_sculpt)
 
-# skeleton: CGAL's mean curvature flow (only mcf.cpp sees CGAL's headers), thinning, paths, smoothing.
-add_library(serpentine_skeleton skeleton/library_version.cpp skeleton/mcf.cpp skeleton/path.cpp skeleton/thinning.cpp)
+# skeleton: CGAL's mean curvature flow and AABB tree (only mcf.cpp and surface_query.cpp see CGAL's
+# headers), thinning, paths, smoothing.
+add_library(serpentine_skeleton skeleton/library_version.cpp skeleton/mcf.cpp skeleton/path.cpp skeleton/surface_query.cpp
+            skeleton/thinning.cpp)
 target_link_libraries(serpentine_skeleton PUBLIC serpentine_curve serpentine_volume_formats
                       PRIVATE CGAL::CGAL CGAL::Eigen3_support fmt::fmt)
 serpentine_target_defaults(serpentine_skeleton)

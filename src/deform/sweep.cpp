@@ -13,6 +13,7 @@
 
 #include "serpentine/core/error.h"
 #include "serpentine/curve/arc_length.h"
+#include "serpentine/curve/clearance.h"
 #include "serpentine/curve/nurbs.h"
 
 namespace serpentine {
@@ -288,72 +289,38 @@ RadialProfile radial_profile(const SweepMap& map, const std::vector<Vec3>& point
 }
 
 std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<double(double)>& radius) {
+  // The structure's stretch of the target, sampled as the tubes are (1500 samples), each with the
+  // radius mapped from the skeleton (with the focal caps' widening).
   const SweepCurve& target = map.target();
-  const double length = map.source().length();
-  constexpr int kSamples = 400;
-  std::vector<double> st(kSamples + 1), rt(kSamples + 1);
-  std::vector<Vec3> at(kSamples + 1);
-  for (int i = 0; i <= kSamples; ++i) {
-    const double s = length * i / kSamples;
-    st[std::size_t(i)] = map.to_target(s);
-    rt[std::size_t(i)] = radius(s) * map.scale_at(st[std::size_t(i)]);
-    at[std::size_t(i)] = target.at(st[std::size_t(i)]).origin;
+  const double s0 = map.to_target(0), s1 = map.to_target(map.source().length());
+  constexpr int kSamples = 1500;
+  std::vector<ClearanceSample> x;
+  for (int i = 0; i < kSamples; ++i) {
+    const double st = s0 + (s1 - s0) * i / (kSamples - 1);
+    const double s = (st - s0) / std::max(map.stretch(), 1e-12);
+    x.push_back({st, target.at(st).origin, radius(s) * map.scale_at(st), target.radius_of_curvature(st)});
   }
   std::vector<FoldOver> out;
-  // Curvature: runs of samples whose mapped radius exceeds the radius of curvature.
-  for (int i = 0; i <= kSamples;) {
-    const auto ratio = [&](int j) {
-      return rt[std::size_t(j)] / target.radius_of_curvature(st[std::size_t(j)]);
-    };
-    if (ratio(i) < 1) {
-      ++i;
-      continue;
-    }
+  for (const ClearancePlace& p : measure_clearance(x).places) {
     FoldOver f;
-    f.kind = FoldKind::curvature;
-    for (; i <= kSamples && ratio(i) >= 1; ++i)
-      if (ratio(i) > f.ratio) f.ratio = ratio(i), f.s = st[std::size_t(i)], f.position = at[std::size_t(i)];
-    f.remedy = fmt::format(
-        "the structure is {:.2f} times the bend's radius of curvature: scale it by {:.2f} or less, raise "
-        "curve.depth.change to open the bend, or compress the inside of the bend",
-        f.ratio, 1 / f.ratio);
-    out.push_back(f);
-  }
-  // Overlap: samples far apart along the curve (more than half a turn around their radii) closer
-  // than the sum of their radii. One report per run of the first sample.
-  for (int i = 0; i <= kSamples;) {
-    FoldOver f;
-    f.kind = FoldKind::overlap;
-    bool any = false;
-    for (; i <= kSamples; ++i) {
-      bool hit = false;
-      for (int j = i + 1; j <= kSamples; ++j) {
-        const double sum = rt[std::size_t(i)] + rt[std::size_t(j)];
-        if (st[std::size_t(j)] - st[std::size_t(i)] < kPi * sum) continue;
-        const double gap = (at[std::size_t(i)] - at[std::size_t(j)]).norm();
-        if (gap >= sum) continue;
-        hit = true;
-        const double ratio = sum / std::max(gap, 1e-12);
-        if (ratio > f.ratio)
-          f.ratio = ratio, f.s = st[std::size_t(i)], f.other_s = st[std::size_t(j)],
-          f.position = at[std::size_t(i)];
-      }
-      if (hit)
-        any = true;
-      else if (any)
-        break;
-    }
-    if (!any) break;
-    f.remedy = fmt::format(
-        "the rows at arc lengths {:.1f} and {:.1f} touch: raise curve.depth.change or enlarge curve.box so "
-        "they "
-        "part, or scale the structure by {:.2f} or less",
-        f.s, f.other_s, 1 / f.ratio);
+    f.kind = p.kind;
+    f.s = p.s;
+    f.other_s = p.other_s;
+    f.ratio = p.ratio;
+    f.position = p.position;
+    f.remedy = p.kind == FoldKind::curvature
+                   ? fmt::format(
+                         "the structure is {:.2f} times the bend's radius of curvature: scale it by {:.2f} "
+                         "or less, raise curve.depth.change to open the bend, or compress the inside of "
+                         "the bend",
+                         f.ratio, 1 / f.ratio)
+                   : fmt::format(
+                         "the rows at arc lengths {:.1f} and {:.1f} touch: raise curve.depth.change or "
+                         "enlarge curve.box so they part, or scale the structure by {:.2f} or less",
+                         f.s, f.other_s, 1 / f.ratio);
     out.push_back(f);
   }
   return out;
 }
-
-const char* fold_kind_name(FoldKind kind) { return kind == FoldKind::curvature ? "curvature" : "overlap"; }
 
 }  // namespace serpentine

@@ -8,9 +8,11 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 
 #include "serpentine/core/error.h"
 #include "serpentine/curve/arc_length.h"
+#include "serpentine/curve/clearance.h"
 #include "serpentine/curve/frames.h"
 
 namespace serpentine {
@@ -220,13 +222,16 @@ void check_sections(const std::vector<TubeSection>& sections) {
   for (std::size_t k = 0; k < sections.size(); ++k) {
     const TubeSection& t = sections[k];
     const std::string field = "sections[" + std::to_string(k) + "]";
-    if (!(t.s1 > t.s0)) throw InputError("", field, "a section of positive length expected");
+    if (!(t.s1 > t.s0))
+      throw std::invalid_argument("build_tube: " + field + ": a section of positive length expected");
     if (t.radii.empty() || t.names.size() != t.radii.size() || t.materials.size() != t.radii.size())
-      throw InputError("", field, "one name, radius and material per layer expected");
+      throw std::invalid_argument("build_tube: " + field +
+                                  ": one name, radius and material per layer expected");
     for (std::size_t i = 0; i < t.radii.size(); ++i)
       if (!(t.radii[i] > 0) || (i > 0 && !(t.radii[i] < t.radii[i - 1])))
-        throw InputError("", field + ".layers",
-                         "radii > 0 and strictly decreasing from the outermost layer expected");
+        throw std::invalid_argument(
+            "build_tube: " + field +
+            ".layers: radii > 0 and strictly decreasing from the outermost layer expected");
   }
 }
 
@@ -270,30 +275,21 @@ ClearanceReport check_clearance(const NurbsCurve& curve, const std::vector<TubeS
                                 int samples) {
   check_sections(sections);
   const ArcLength arc(curve);
-  ClearanceReport rep;
-  rep.min_curvature_ratio = rep.min_gap_ratio = std::numeric_limits<double>::infinity();
-  std::vector<Vec3> p;
-  std::vector<double> s, r;
+  std::vector<ClearanceSample> x;
   for (int i = 0; i < samples; ++i) {
     const double si = arc.total() * i / (samples - 1);
     const auto d = curve.derivatives(arc.param_at(si), 2);
-    const double ri = outer_radius(sections, si);
-    p.push_back(d[0]);
-    s.push_back(si);
-    r.push_back(ri);
     const double speed = d[1].norm(), kappa = d[1].cross(d[2]).norm() / (speed * speed * speed);
-    if (ri > 0 && kappa > 0 && 1 / kappa / ri < rep.min_curvature_ratio)
-      rep.min_curvature_ratio = 1 / kappa / ri, rep.curvature_worst_s = si;
+    x.push_back({si, d[0], outer_radius(sections, si),
+                 kappa > 0 ? 1 / kappa : std::numeric_limits<double>::infinity()});
   }
-  // Far-apart pairs: further along the curve than a half turn of the tube's own radius.
-  for (int i = 0; i < samples; ++i)
-    for (int j = i + 1; j < samples; ++j) {
-      const double sum = r[std::size_t(i)] + r[std::size_t(j)];
-      if (sum <= 0 || s[std::size_t(j)] - s[std::size_t(i)] <= 1.05 * kPi / 2 * sum) continue;
-      const double ratio = (p[std::size_t(i)] - p[std::size_t(j)]).norm() / sum;
-      if (ratio < rep.min_gap_ratio)
-        rep.min_gap_ratio = ratio, rep.gap_worst_s0 = s[std::size_t(i)], rep.gap_worst_s1 = s[std::size_t(j)];
-    }
+  const Clearance c = measure_clearance(x);
+  ClearanceReport rep;
+  rep.min_curvature_ratio = c.min_curvature_ratio;
+  rep.curvature_worst_s = c.curvature_worst_s;
+  rep.min_gap_ratio = c.min_gap_ratio;
+  rep.gap_worst_s0 = c.gap_worst_s0;
+  rep.gap_worst_s1 = c.gap_worst_s1;
   rep.shrink_factor = std::min({1.0, rep.min_curvature_ratio / 1.05, rep.min_gap_ratio / 1.05});
   return rep;
 }

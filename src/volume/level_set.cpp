@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Masks, OpenVDB level sets and meshes, .vdb files, and the resolution pyramid.
+// OpenVDB level sets and their meshes (docs/volumes.md). Masks are in mask.cpp, .vdb files in
+// vdb_io.cpp, the resolution pyramid in pyramid.cpp.
 //
 // A level set is built without resampling the source: the scalar field iso - value is stored on
 // the volume's own voxels, in a grid whose affine transform is the volume's placement (anisotropic
-// spacing and direction cosines included); OpenVDB's levelSetRebuild meshes that field and
-// rasterizes the surface back as a signed distance on an axis-aligned grid of cubic voxels.
+// spacing and direction cosines included); level_set_from_field meshes that field's zero crossing
+// (volumeToMesh), rasterizes the mesh back as an unsigned distance on an axis-aligned grid of cubic
+// voxels (meshToVolume) and takes each band voxel's sign from the field, so cavities stay.
 #include <fmt/format.h>
-#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
 #include <openvdb/tools/Interpolation.h>
@@ -23,7 +24,6 @@
 #include <mutex>
 #include <sstream>
 
-#include "readers.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/openvdb_support.h"
@@ -70,73 +70,6 @@ namespace {
 using Region = std::pair<std::array<int, 3>, std::array<int, 3>>;
 
 }  // namespace
-
-Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& spec,
-                 const std::string& source_name) {
-  const bool by_labels = !spec.labels.empty();
-  const Volume* tested = by_labels ? labels : intensity;
-  if (!tested)
-    throw InputError(
-        source_name, by_labels ? "labels" : "iso",
-        by_labels ? "a label volume expected to select labels from" : "an intensity volume expected");
-  if (intensity && labels && !intensity->geometry.same_grid(labels->geometry))
-    throw InputError(
-        source_name, "label_file",
-        "the label volume's grid (dims, spacing, origin, direction) must match the intensity volume's");
-  Volume mask;
-  mask.geometry = tested->geometry;
-  mask.type = ScalarType::u8;
-  mask.values.assign(tested->values.size(), 0.0f);
-  const auto& g = mask.geometry;
-  const Eigen::Matrix3d a = g.index_to_world_matrix();
-  const std::vector<int>& ids = spec.labels;
-  tbb::parallel_for(0, g.dims[2], [&](int k) {
-    for (int j = 0; j < g.dims[1]; ++j)
-      for (int i = 0; i < g.dims[0]; ++i) {
-        if (spec.box) {
-          const Vec3 p = spec.box->voxels ? Vec3(i, j, k) : Vec3(g.origin + a * Vec3(i, j, k));
-          if ((p.array() < spec.box->min.array()).any() || (p.array() > spec.box->max.array()).any())
-            continue;
-        }
-        const std::size_t n = mask.index(i, j, k);
-        const float v = tested->values[n];
-        bool in;
-        if (by_labels)
-          in = std::find(ids.begin(), ids.end(), static_cast<int>(v)) != ids.end() && v == std::floor(v);
-        else if (spec.range)
-          in = v >= spec.range->first && v <= spec.range->second;
-        else
-          in = spec.iso && v >= *spec.iso;
-        if (in) mask.values[n] = 1.0f;
-      }
-  });
-  if (!mask_bounds(mask)) {
-    std::string what = by_labels    ? fmt::format("labels {}", fmt::join(ids, ","))
-                       : spec.range ? "the intensity range"
-                                    : "the iso-value";
-    throw InputError(
-        source_name, "mask",
-        "no voxel selected by " + what + (spec.box ? " inside the box" : "") + "; nothing to mesh");
-  }
-  return mask;
-}
-
-std::optional<Region> mask_bounds(const Volume& mask) {
-  const auto& d = mask.geometry.dims;
-  Region r{{d[0], d[1], d[2]}, {-1, -1, -1}};
-  for (int k = 0; k < d[2]; ++k)
-    for (int j = 0; j < d[1]; ++j)
-      for (int i = 0; i < d[0]; ++i)
-        if (mask.values[mask.index(i, j, k)] != 0) {
-          const int ijk[3] = {i, j, k};
-          for (int a = 0; a < 3; ++a) {
-            r.first[a] = std::min(r.first[a], ijk[a]);
-            r.second[a] = std::max(r.second[a], ijk[a]);
-          }
-        }
-  if (r.second[0] < 0) return std::nullopt;
-  return r;
-}
 
 LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetOptions& options,
                                std::optional<Region> region) {
@@ -295,152 +228,6 @@ TriangleMesh mesh_level_set(const LevelSet& level_set, double adaptivity) {
     }
   });
   return mesh;
-}
-
-std::string encode_vdb(const std::vector<const LevelSet*>& grids) {
-  ensure_openvdb();
-  openvdb::GridPtrVec vec;
-  for (const LevelSet* ls : grids) vec.push_back(ls->impl().grid);
-  std::ostringstream bytes(std::ios::binary);
-  openvdb::io::Stream(bytes).write(vec);
-  return bytes.str();
-}
-
-namespace {
-openvdb::FloatGrid::Ptr first_float_grid(const std::filesystem::path& path) {
-  ensure_openvdb();
-  const std::string source = path.string();
-  try {
-    openvdb::io::File file(source);
-    file.open(false);
-    openvdb::GridPtrVecPtr grids = file.getGrids();
-    file.close();
-    for (const auto& base : *grids)
-      if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base)) return g;
-    throw InputError(source, "grids", "a float grid expected; the file has none");
-  } catch (const openvdb::Exception& e) {
-    throw InputError(source, "data", std::string("not a readable .vdb file: ") + e.what());
-  }
-}
-}  // namespace
-
-LevelSet read_vdb_level_set(const std::filesystem::path& path) {
-  auto impl = std::make_unique<LevelSet::Impl>();
-  impl->grid = first_float_grid(path);
-  if (!impl->grid->hasUniformVoxels())
-    throw InputError(path.string(), "transform", "a level set with cubic voxels expected");
-  return LevelSet(std::move(impl));
-}
-
-namespace detail {
-
-Volume read_vdb_volume(const std::filesystem::path& path) {
-  const auto grid = first_float_grid(path);
-  const std::string source = path.string();
-  if (!grid->transform().isLinear()) throw InputError(source, "transform", "a linear transform expected");
-  openvdb::CoordBBox bbox;
-  if (const auto dims = grid->getMetadata<openvdb::Vec3IMetadata>("serpentine_dims")) {
-    bbox = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(dims->value()) - openvdb::Coord(1));
-  } else {
-    bbox = grid->evalActiveVoxelBoundingBox();
-  }
-  if (bbox.empty()) throw InputError(source, "grid", "an empty grid; no voxels to read");
-  Volume v;
-  auto& g = v.geometry;
-  const auto dim = bbox.dim();
-  g.dims = {dim.x(), dim.y(), dim.z()};
-  const auto& xf = grid->transform();
-  const auto o = xf.indexToWorld(bbox.min());
-  g.origin = Vec3(o.x(), o.y(), o.z());
-  for (int a = 0; a < 3; ++a) {
-    openvdb::Coord step = bbox.min();
-    step[a] += 1;
-    const auto w = xf.indexToWorld(step) - o;
-    const Vec3 axis(w.x(), w.y(), w.z());
-    g.spacing[a] = axis.norm();
-    g.direction.col(a) = axis / axis.norm();
-  }
-  v.type = ScalarType::f32;
-  check_geometry(g, v.type, source);
-  v.values.resize(g.voxel_count());
-  openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(bbox, v.values.data());
-  openvdb::tools::copyToDense(*grid, dense);
-  return v;
-}
-
-std::string encode_vdb_volume(const Volume& volume, const std::string& name) {
-  ensure_openvdb();
-  const auto& d = volume.geometry.dims;
-  const openvdb::CoordBBox bbox(openvdb::Coord(0), openvdb::Coord(d[0] - 1, d[1] - 1, d[2] - 1));
-  openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(bbox, volume.values.data());
-  auto grid = openvdb::FloatGrid::create(0.0f);
-  grid->setTransform(openvdb_transform(volume.geometry));
-  openvdb::tools::copyFromDense(dense, *grid, 0.0f);
-  grid->setName(name);
-  grid->setGridClass(openvdb::GRID_FOG_VOLUME);
-  grid->insertMeta("serpentine_dims", openvdb::Vec3IMetadata(openvdb::Vec3i(d[0], d[1], d[2])));
-  std::ostringstream bytes(std::ios::binary);
-  openvdb::io::Stream(bytes).write(openvdb::GridPtrVec{grid});
-  return bytes.str();
-}
-
-}  // namespace detail
-
-// ---- pyramid ----
-
-Volume halve(const Volume& volume, Reduce reduce) {
-  const auto& d = volume.geometry.dims;
-  Volume out;
-  out.type = reduce == Reduce::majority ? volume.type : ScalarType::f32;
-  out.geometry = volume.geometry;
-  for (int a = 0; a < 3; ++a) out.geometry.dims[a] = (d[a] + 1) / 2;
-  out.geometry.spacing = 2 * volume.geometry.spacing;
-  out.geometry.origin = volume.geometry.index_to_world(Vec3(0.5, 0.5, 0.5));
-  const auto& od = out.geometry.dims;
-  out.values.resize(out.geometry.voxel_count());
-  tbb::parallel_for(0, od[2], [&](int k) {
-    float block[8];
-    for (int j = 0; j < od[1]; ++j)
-      for (int i = 0; i < od[0]; ++i) {
-        int n = 0;
-        for (int dz = 0; dz < 2; ++dz)
-          for (int dy = 0; dy < 2; ++dy)
-            for (int dx = 0; dx < 2; ++dx) {
-              const int x = 2 * i + dx, y = 2 * j + dy, z = 2 * k + dz;
-              if (x < d[0] && y < d[1] && z < d[2]) block[n++] = volume.at(x, y, z);
-            }
-        float value = 0;
-        if (reduce == Reduce::mean) {
-          double sum = 0;
-          for (int m = 0; m < n; ++m) sum += block[m];
-          value = static_cast<float>(sum / n);
-        } else {
-          // The most frequent value; ties go to the smallest.
-          for (int m = 1; m < n; ++m)  // insertion sort of at most 8 values
-            for (int q = m; q > 0 && block[q] < block[q - 1]; --q) std::swap(block[q], block[q - 1]);
-          int best = 0;
-          for (int m = 0, run = 1; m < n; ++m, ++run) {
-            if (m > 0 && block[m] != block[m - 1]) run = 1;
-            if (run > best) best = run, value = block[m];
-          }
-        }
-        out.values[out.index(i, j, k)] = value;
-      }
-  });
-  return out;
-}
-
-Vec3 pyramid_index(const Vec3& ijk, int from, int to) {
-  Vec3 p = ijk;
-  for (int level = from; level < to; ++level) p = (p.array() - 0.5) / 2.0;
-  for (int level = from; level > to; --level) p = 2.0 * p.array() + 0.5;
-  return p;
-}
-
-std::vector<Volume> make_pyramid(const Volume& volume, int levels, Reduce reduce) {
-  std::vector<Volume> pyramid{volume};
-  for (int level = 1; level < levels; ++level) pyramid.push_back(halve(pyramid.back(), reduce));
-  return pyramid;
 }
 
 }  // namespace serpentine

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "serpentine/curve/clearance.h"
 #include "serpentine/curve/frames.h"
 
 namespace serpentine {
@@ -112,14 +113,6 @@ class SweepMap {
 };
 
 /// A place where the deformed structure folds over or touches itself.
-/// How a mapped structure folds.
-enum class FoldKind {
-  curvature,  ///< its radius exceeds the bend's radius of curvature
-  overlap,    ///< rows of the snake closer than their radii: they touch
-};
-/// "curvature" or "overlap", as the report names them.
-const char* fold_kind_name(FoldKind kind);
-
 struct FoldOver {
   FoldKind kind = FoldKind::curvature;
   double s = 0;            ///< target arc length of the worst point
@@ -130,9 +123,9 @@ struct FoldOver {
 };
 
 /// Where the structure, of radial extent `radius(s)` about its skeleton (source arc length s, world
-/// units), folds once mapped: the mapped radius against the target's radius of curvature, and
-/// against the distance to parts of the curve more than a few radii away along it. Each place is
-/// reported once, at the worst point of its run.
+/// units), folds once mapped: measure_clearance (curve/clearance.h, the tubes' check) on its
+/// stretch of the target, sampled as the tubes are, with the mapped radius. Each place is reported
+/// once, at the worst point of its run, with a remedy.
 std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<double(double)>& radius);
 
 /// The extent of a structure about the map's source skeleton.

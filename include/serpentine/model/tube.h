@@ -38,7 +38,7 @@ struct TubeOptions {
 /// starts just behind the previous cap, parallel to it, and emerges from it.
 /// u runs around (0..1), v along arc length in units of the layer's circumference.
 /// @param eye the camera position caps tilt towards
-/// @throw InputError (field `sections`) for inconsistent sections
+/// @throw std::invalid_argument for inconsistent sections (a broken precondition)
 std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye,
                              const std::vector<TubeSection>& sections, const TubeOptions& options = {});
 

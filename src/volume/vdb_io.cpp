@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// .vdb files: level sets written and read, and a volume as a dense float grid (OpenVDB's io).
+#include <openvdb/io/Stream.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Dense.h>
+
+#include <sstream>
+
+#include "readers.h"
+#include "serpentine/core/error.h"
+#include "serpentine/volume/level_set.h"
+#include "serpentine/volume/openvdb_support.h"
+
+namespace serpentine {
+
+std::string encode_vdb(const std::vector<const LevelSet*>& grids) {
+  ensure_openvdb();
+  openvdb::GridPtrVec vec;
+  for (const LevelSet* ls : grids) vec.push_back(ls->impl().grid);
+  std::ostringstream bytes(std::ios::binary);
+  openvdb::io::Stream(bytes).write(vec);
+  return bytes.str();
+}
+
+namespace {
+openvdb::FloatGrid::Ptr first_float_grid(const std::filesystem::path& path) {
+  ensure_openvdb();
+  const std::string source = path.string();
+  try {
+    openvdb::io::File file(source);
+    file.open(false);
+    openvdb::GridPtrVecPtr grids = file.getGrids();
+    file.close();
+    for (const auto& base : *grids)
+      if (auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base)) return g;
+    throw InputError(source, "grids", "a float grid expected; the file has none");
+  } catch (const openvdb::Exception& e) {
+    throw InputError(source, "data", std::string("not a readable .vdb file: ") + e.what());
+  }
+}
+}  // namespace
+
+LevelSet read_vdb_level_set(const std::filesystem::path& path) {
+  auto impl = std::make_unique<LevelSet::Impl>();
+  impl->grid = first_float_grid(path);
+  if (!impl->grid->hasUniformVoxels())
+    throw InputError(path.string(), "transform", "a level set with cubic voxels expected");
+  return LevelSet(std::move(impl));
+}
+
+namespace detail {
+
+Volume read_vdb_volume(const std::filesystem::path& path) {
+  const auto grid = first_float_grid(path);
+  const std::string source = path.string();
+  if (!grid->transform().isLinear()) throw InputError(source, "transform", "a linear transform expected");
+  openvdb::CoordBBox bbox;
+  if (const auto dims = grid->getMetadata<openvdb::Vec3IMetadata>("serpentine_dims")) {
+    bbox = openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(dims->value()) - openvdb::Coord(1));
+  } else {
+    bbox = grid->evalActiveVoxelBoundingBox();
+  }
+  if (bbox.empty()) throw InputError(source, "grid", "an empty grid; no voxels to read");
+  Volume v;
+  auto& g = v.geometry;
+  const auto dim = bbox.dim();
+  g.dims = {dim.x(), dim.y(), dim.z()};
+  const auto& xf = grid->transform();
+  const auto o = xf.indexToWorld(bbox.min());
+  g.origin = Vec3(o.x(), o.y(), o.z());
+  for (int a = 0; a < 3; ++a) {
+    openvdb::Coord step = bbox.min();
+    step[a] += 1;
+    const auto w = xf.indexToWorld(step) - o;
+    const Vec3 axis(w.x(), w.y(), w.z());
+    g.spacing[a] = axis.norm();
+    g.direction.col(a) = axis / axis.norm();
+  }
+  v.type = ScalarType::f32;
+  check_geometry(g, v.type, source);
+  v.values.resize(g.voxel_count());
+  openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(bbox, v.values.data());
+  openvdb::tools::copyToDense(*grid, dense);
+  return v;
+}
+
+std::string encode_vdb_volume(const Volume& volume, const std::string& name) {
+  ensure_openvdb();
+  const auto& d = volume.geometry.dims;
+  const openvdb::CoordBBox bbox(openvdb::Coord(0), openvdb::Coord(d[0] - 1, d[1] - 1, d[2] - 1));
+  openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(bbox, volume.values.data());
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  grid->setTransform(openvdb_transform(volume.geometry));
+  openvdb::tools::copyFromDense(dense, *grid, 0.0f);
+  grid->setName(name);
+  grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+  grid->insertMeta("serpentine_dims", openvdb::Vec3IMetadata(openvdb::Vec3i(d[0], d[1], d[2])));
+  std::ostringstream bytes(std::ios::binary);
+  openvdb::io::Stream(bytes).write(openvdb::GridPtrVec{grid});
+  return bytes.str();
+}
+
+}  // namespace detail
+
+}  // namespace serpentine
