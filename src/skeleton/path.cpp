@@ -143,61 +143,14 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length) {
   return out;
 }
 
-namespace {
-
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  // Ericson, Real-Time Collision Detection, 5.1.5.
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  const double denom = 1 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
-// Distance to the nearest surface point, and, when a direction is given, along it to the first hit
-// (Möller–Trumbore; infinity without one).
-std::pair<double, double> surface_distances(const TriangleMesh& mesh, const Vec3& p,
-                                            const Vec3* along = nullptr) {
-  double side = std::numeric_limits<double>::infinity(), ahead = side;
-  for (const auto& t : mesh.triangles) {
-    const Vec3 &a = mesh.positions[std::size_t(t[0])], &b = mesh.positions[std::size_t(t[1])],
-               &c = mesh.positions[std::size_t(t[2])];
-    side = std::min(side, (p - closest_on_triangle(p, a, b, c)).norm());
-    if (!along) continue;
-    const Vec3& dir = *along;
-    const Vec3 e1 = b - a, e2 = c - a, h = dir.cross(e2);
-    const double det = e1.dot(h);
-    if (std::abs(det) < 1e-14) continue;
-    const Vec3 s = p - a;
-    const double u = s.dot(h) / det;
-    if (u < 0 || u > 1) continue;
-    const Vec3 q = s.cross(e1);
-    const double v = dir.dot(q) / det;
-    if (v < 0 || u + v > 1) continue;
-    const double hit = e2.dot(q) / det;
-    if (hit > 0) ahead = std::min(ahead, hit);
-  }
-  return {side, ahead};
-}
-
-}  // namespace
-
-double surface_distance(const TriangleMesh& mesh, const Vec3& p) { return surface_distances(mesh, p).first; }
+double surface_distance(const TriangleMesh& mesh, const Vec3& p) { return SurfaceQuery(mesh).distance(p); }
 
 void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
   if (path.size() < 2 || mesh.triangles.empty()) return;
+  const SurfaceQuery surface(mesh);
+  auto surface_distances = [&](const Vec3& p, const Vec3& dir) {
+    return std::pair{surface.distance(p), surface.ahead(p, dir)};
+  };
   for (int end = 0; end < 2; ++end) {
     if (end == 1) std::reverse(path.begin(), path.end());
     // Trim the end to the first point whose inscribed ball does not reach the end: the forks a
@@ -205,7 +158,7 @@ void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
     double run = 0, radius = 0;
     std::size_t cut = 0;
     for (; cut + 2 < path.size(); ++cut) {
-      radius = surface_distance(mesh, path[cut]);
+      radius = surface.distance(path[cut]);
       if (run >= radius) break;
       run += (path[cut + 1] - path[cut]).norm();
     }
@@ -217,13 +170,13 @@ void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
     // Steps of a tenth of the radius while the surface ahead is farther than the surface around by
     // more than the staircase of a voxelized surface can fake (0.15 radius). Past a rounded end's
     // centre the two are equal, so the end stops within that of the centre.
-    auto [side, ahead] = surface_distances(mesh, path.front(), &dir);
+    auto [side, ahead] = surface_distances(path.front(), dir);
     const double step = 0.1 * radius, slack = 0.15 * radius;
     for (double moved = 0; ahead > side + slack && moved < 3 * radius && std::isfinite(ahead);
          moved += step) {
       const Vec3 next = path.front() + std::min(step, ahead - side - slack) * dir;
       path.insert(path.begin(), next);
-      std::tie(side, ahead) = surface_distances(mesh, next, &dir);
+      std::tie(side, ahead) = surface_distances(next, dir);
     }
     // A rounded end is a cap of a sphere centred where the medial axis ends: fit one to the surface
     // ahead of the end (vertices past its plane, within 2.5 radii) and end there. A flat or ragged
@@ -404,7 +357,8 @@ StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mas
   const std::vector<Vec3> longest = main_path(used, 0).points;
   if (longest.size() < 2) throw InputError(source, "skeleton", "a skeleton longer than one point expected");
   std::vector<double> radii;
-  for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(surface_distance(surface, p));
+  const SurfaceQuery query(surface);
+  for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(query.distance(p));
   std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
   out.spur_length = std::max(3 * out.voxel, 2 * radii[radii.size() / 2]);
   if (out.flow) {

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -109,8 +110,28 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length);
 /// within a voxel. @param mesh the structure's closed surface
 void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh);
 
-/// The distance from `p` to the nearest point of a mesh (brute force over its triangles): at a
-/// skeleton point, the radius of the structure's largest inscribed ball there.
+/// Distances from points to a surface, answered by an AABB tree built once (CGAL's, in
+/// surface_query.cpp).
+class SurfaceQuery {
+ public:
+  explicit SurfaceQuery(const TriangleMesh& mesh);
+  ~SurfaceQuery();
+  SurfaceQuery(const SurfaceQuery&) = delete;
+  SurfaceQuery& operator=(const SurfaceQuery&) = delete;
+  /// The distance to the nearest surface point: at a skeleton point, the radius of the
+  /// structure's largest inscribed ball there (infinity for a surface without triangles).
+  double distance(const Vec3& p) const;
+  /// The distance from `p` along the unit `direction` to the first surface hit: infinity when
+  /// the ray leaves without one.
+  double ahead(const Vec3& p, const Vec3& direction) const;
+  bool empty() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The distance from `p` to the nearest point of a mesh (one query: SurfaceQuery for many).
 double surface_distance(const TriangleMesh& mesh, const Vec3& p);
 
 /// Cubic B-spline subdivision of an open polygon with its end points kept: m points to 2m - 1,
