@@ -43,24 +43,11 @@ void run_sculpt_command(const SculptOptionsCli& o) {
     files.add(path, std::move(bytes));
   // Stills of the context before and after, under the scene's camera.
   if (scene.context) {
-    // The structure is the same in both (the constraint keeps it): meshed once.
-    std::optional<Part> structure;
-    if (scene.structure)
-      structure = surface_part(extract_surface(surface_spec(*scene.structure), scene.source, "structure."),
-                               "structure", scene.structure->color, kStructureColor);
-    for (const bool after : {false, true}) {
-      SurfaceSpec spec = surface_spec(*scene.context);
-      if (after) r.cut(spec);
-      Assembly a;
-      a.camera = scene.camera;
-      a.image = scene.image;
-      a.parts.push_back(surface_part(extract_surface(spec, scene.source, "context."), "context",
-                                     scene.context->color, kContextColor));
-      if (structure) a.parts.push_back(*structure);
-      StillOptions so;
-      so.spp = o.spp;
-      files.add(dir / (after ? "after.png" : "before.png"), encode_png(render_still(a, so)));
-    }
+    const auto [before, after] = sculpt_before_after(scene, r);
+    StillOptions so;
+    so.spp = o.spp;
+    files.add(dir / "before.png", encode_png(render_still(before, so)));
+    files.add(dir / "after.png", encode_png(render_still(after, so)));
   }
   files.commit();
   for (const auto& p : files.paths()) logger().info("wrote {}", p.string());

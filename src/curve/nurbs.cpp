@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 
 #include "serpentine/core/error.h"
@@ -80,17 +81,18 @@ double binomial(int n, int k) {
 
 void NurbsCurve::validate() const {
   const std::size_t n1 = control_points.size();
-  if (degree < 1) throw InputError("", "nurbs.degree", "at least 1 expected");
+  if (degree < 1) throw std::invalid_argument("nurbs.degree: at least 1 expected");
   if (n1 < std::size_t(degree + 1))
-    throw InputError("", "nurbs.control_points", "at least degree+1 points expected");
-  if (weights.size() != n1) throw InputError("", "nurbs.weights", "one weight per control point expected");
+    throw std::invalid_argument("nurbs.control_points: at least degree+1 points expected");
+  if (weights.size() != n1)
+    throw std::invalid_argument("nurbs.weights: one weight per control point expected");
   for (double w : weights)
-    if (!(w > 0)) throw InputError("", "nurbs.weights", "weights > 0 expected");
+    if (!(w > 0)) throw std::invalid_argument("nurbs.weights: weights > 0 expected");
   if (knots.size() != n1 + std::size_t(degree) + 1)
-    throw InputError("", "nurbs.knots", "control points + degree + 1 knots expected");
+    throw std::invalid_argument("nurbs.knots: control points + degree + 1 knots expected");
   for (std::size_t i = 1; i < knots.size(); ++i)
-    if (knots[i] < knots[i - 1]) throw InputError("", "nurbs.knots", "non-decreasing knots expected");
-  if (!(u_max() > u_min())) throw InputError("", "nurbs.knots", "a non-empty parameter range expected");
+    if (knots[i] < knots[i - 1]) throw std::invalid_argument("nurbs.knots: non-decreasing knots expected");
+  if (!(u_max() > u_min())) throw std::invalid_argument("nurbs.knots: a non-empty parameter range expected");
 }
 
 int NurbsCurve::find_span(double u) const {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <map>
 
-#include "json_reader.h"
 #include "serpentine/core/atomic_write.h"
+#include "serpentine/core/json_field.h"
 
 namespace serpentine {
 namespace {

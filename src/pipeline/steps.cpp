@@ -112,6 +112,25 @@ SculptResult apply_sculpt(const SculptParams& p, const Camera& camera, const Ima
   return r;
 }
 
+std::pair<Assembly, Assembly> sculpt_before_after(const Scene& scene, const SculptResult& sculpted) {
+  std::optional<Part> structure;
+  if (scene.structure)
+    structure = surface_part(extract_surface(surface_spec(*scene.structure), scene.source, "structure."),
+                             "structure", scene.structure->color, kStructureColor);
+  std::pair<Assembly, Assembly> out;
+  for (const bool after : {false, true}) {
+    SurfaceSpec spec = surface_spec(*scene.context);
+    if (after) sculpted.cut(spec);
+    Assembly& a = after ? out.second : out.first;
+    a.camera = scene.camera;
+    a.image = scene.image;
+    a.parts.push_back(surface_part(extract_surface(spec, scene.source, "context."), "context",
+                                   scene.context->color, kContextColor));
+    if (structure) a.parts.push_back(*structure);
+  }
+  return out;
+}
+
 std::pair<std::size_t, std::size_t> structure_sections(const std::vector<SectionParams>& sections) {
   std::size_t first = sections.size(), last = 0;
   for (std::size_t i = 0; i < sections.size(); ++i)

@@ -13,6 +13,7 @@
 
 #include "readers.h"
 #include "serpentine/core/error.h"
+#include "serpentine/core/json_field.h"
 #include "serpentine/volume/volume_io.h"
 
 namespace serpentine {
@@ -182,76 +183,34 @@ RawHeader parse_raw_header(const std::string& text, const std::string& source) {
     throw InputError(source, "json", std::string("valid JSON expected: ") + e.what());
   }
   if (!j.is_object()) throw InputError(source, "(root)", "a JSON object expected");
-  static const char* const kKeys[] = {"dims",      "type",   "spacing", "origin",
-                                      "direction", "endian", "offset",  "data"};
-  for (const auto& item : j.items()) {
-    const std::string key = item.key();  // a named variable: lambdas cannot capture structured bindings
-    if (std::find_if(std::begin(kKeys), std::end(kKeys), [&](const char* k) { return key == k; }) ==
-        std::end(kKeys))
-      throw InputError(
-          source, key,
-          "unknown key; expected one of dims, type, spacing, origin, direction, endian, offset, data");
-  }
-  auto numbers = [&](const char* key, std::size_t n) {
-    const auto& a = j.at(key);
-    if (!a.is_array() || a.size() != n ||
-        !std::all_of(a.begin(), a.end(), [](const auto& x) { return x.is_number(); }))
-      throw InputError(source, key, fmt::format("an array of {} numbers expected", n));
-    std::vector<double> v;
-    for (const auto& x : a) v.push_back(x.get<double>());
-    return v;
-  };
+  const JsonField root(j, "", source);
+  root.object({"dims", "type", "spacing", "origin", "direction", "endian", "offset", "data"});
   RawHeader h;
-  if (!j.contains("dims")) throw InputError(source, "dims", "missing; [nx, ny, nz] expected");
-  const auto dims = numbers("dims", 3);
-  for (int a = 0; a < 3; ++a) {
-    if (!(dims[a] >= 1 && dims[a] <= 1 << 30 && dims[a] == std::floor(dims[a])))
-      throw InputError(source, fmt::format("dims[{}]", a), "an integer from 1 to 2^30 expected");
-    h.geometry.dims[a] = static_cast<int>(dims[a]);
-  }
-  if (!j.contains("type") || !j["type"].is_string())
-    throw InputError(source, "type",
-                     "one of uint8, int8, uint16, int16, uint32, int32, float32, float64 expected");
-  const std::string type = j["type"];
-  bool known = false;
-  for (ScalarType t : {ScalarType::u8, ScalarType::i8, ScalarType::u16, ScalarType::i16, ScalarType::u32,
-                       ScalarType::i32, ScalarType::f32, ScalarType::f64})
-    if (type == scalar_type_name(t)) h.type = t, known = true;
-  if (!known)
-    throw InputError(
-        source, "type",
-        "one of uint8, int8, uint16, int16, uint32, int32, float32, float64 expected, got '" + type + "'");
-  if (j.contains("spacing")) {
-    const auto s = numbers("spacing", 3);
+  if (!root.has("dims")) throw InputError(source, "dims", "missing; [nx, ny, nz] expected");
+  const JsonField dims = root["dims"];
+  dims.array(3, 3);
+  for (std::size_t a = 0; a < 3; ++a) h.geometry.dims[a] = dims[a].integer(1, 1 << 30);
+  static const std::vector<std::pair<const char*, ScalarType>> kTypes{
+      {"uint8", ScalarType::u8},    {"int8", ScalarType::i8},    {"uint16", ScalarType::u16},
+      {"int16", ScalarType::i16},   {"uint32", ScalarType::u32}, {"int32", ScalarType::i32},
+      {"float32", ScalarType::f32}, {"float64", ScalarType::f64}};
+  h.type = root["type"].choice(kTypes);
+  if (root.has("spacing")) {
+    const auto s = root["spacing"].numbers(3);
     h.geometry.spacing = Vec3(s[0], s[1], s[2]);
   }
-  if (j.contains("origin")) {
-    const auto o = numbers("origin", 3);
+  if (root.has("origin")) {
+    const auto o = root["origin"].numbers(3);
     h.geometry.origin = Vec3(o[0], o[1], o[2]);
   }
-  if (j.contains("direction")) {
-    const auto d = numbers("direction", 9);
+  if (root.has("direction")) {
+    const auto d = root["direction"].numbers(9);
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) h.geometry.direction(r, c) = d[3 * r + c];
+      for (int c = 0; c < 3; ++c) h.geometry.direction(r, c) = d[std::size_t(3 * r + c)];
   }
-  if (j.contains("endian")) {
-    if (j["endian"] == "little")
-      h.big_endian = false;
-    else if (j["endian"] == "big")
-      h.big_endian = true;
-    else
-      throw InputError(source, "endian", "\"little\" or \"big\" expected");
-  }
-  if (j.contains("offset")) {
-    if (!j["offset"].is_number_unsigned())
-      throw InputError(source, "offset", "a byte count (integer >= 0) expected");
-    h.offset = j["offset"].get<std::size_t>();
-  }
-  if (j.contains("data")) {
-    if (!j["data"].is_string() || j["data"].get<std::string>().empty())
-      throw InputError(source, "data", "the data file's name expected");
-    h.data_file = j["data"];
-  }
+  if (root.has("endian")) h.big_endian = root["endian"].one_of({"little", "big"}) == "big";
+  if (root.has("offset")) h.offset = root["offset"].count(std::numeric_limits<std::size_t>::max());
+  if (root.has("data")) h.data_file = root["data"].text();
   detail::check_geometry(h.geometry, h.type, source);
   return h;
 }

@@ -100,13 +100,13 @@ TEST(Nurbs, KnotInsertionLeavesTheCurveUnchanged) {
 TEST(Nurbs, ValidateRejectsInconsistentCurves) {
   NurbsCurve c = quarter_circle();
   c.weights[1] = 0;
-  EXPECT_THROW(c.validate(), InputError);
+  EXPECT_THROW(c.validate(), std::invalid_argument);
   c = quarter_circle();
   c.knots = {0, 0, 1, 0.5, 1, 1};
-  EXPECT_THROW(c.validate(), InputError);
+  EXPECT_THROW(c.validate(), std::invalid_argument);
   c = quarter_circle();
   c.knots.pop_back();
-  EXPECT_THROW(c.validate(), InputError);
+  EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
 TEST(ArcLength, InverseAndUniformSteps) {

@@ -161,8 +161,8 @@ TEST(Tube, ClearanceCatchesFoldsAndTouchingRows) {
 }
 
 TEST(Tube, RejectsInconsistentSections) {
-  EXPECT_THROW(build_tube(straight(10), kEye, {section(0, 10, {3, 4})}), InputError);
-  EXPECT_THROW(build_tube(straight(10), kEye, {section(5, 5, {3})}), InputError);
+  EXPECT_THROW(build_tube(straight(10), kEye, {section(0, 10, {3, 4})}), std::invalid_argument);
+  EXPECT_THROW(build_tube(straight(10), kEye, {section(5, 5, {3})}), std::invalid_argument);
 }
 
 /// A 3x4 snake with three layers scaled by `thickness`; with `flat`, a nearly planar curve whose rows

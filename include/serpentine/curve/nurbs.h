@@ -30,7 +30,8 @@ struct NurbsCurve {
   std::vector<Vec3> derivatives(double u, int order) const;
   /// Every basis function value R_i(u) = N_i,p(u) (non-rational), #n+1 values summing to 1.
   std::vector<double> basis(double u) const;
-  /// Checks sizes, weights and knot order. @throw InputError (field `nurbs`) when inconsistent.
+  /// Checks sizes, weights and knot order. @throw std::invalid_argument when inconsistent (a broken
+  /// precondition: every curve Serpentine builds is consistent).
   void validate() const;
 };
 

@@ -53,6 +53,11 @@ struct SculptResult {
 /// The strokes of `sculpt` under `camera` and `image`. @throw InputError naming the label volume
 SculptResult apply_sculpt(const SculptParams& sculpt, const Camera& camera, const ImageSize& image);
 
+/// The context before and after the cut of `sculpted`, with the structure (meshed once: the
+/// constraint keeps it) under the scene's camera: what `serpentine sculpt` renders.
+/// @pre scene.context
+std::pair<Assembly, Assembly> sculpt_before_after(const Scene& scene, const SculptResult& sculpted);
+
 /// The structure in its original place, ready to be laid along the curve.
 struct StructureSource {
   bool is_mesh = false;

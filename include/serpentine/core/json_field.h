@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Typed, range-checked reads from a JSON document, each error naming the field's path.
+/// @file
+/// Typed, range-checked reads from a JSON document, each error naming the field's path: the one
+/// reader of the scene file and the raw-volume sidecar. Header-only over nlohmann-json; include it
+/// from .cpp files only (a target that includes it links nlohmann_json).
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -71,6 +75,26 @@ class JsonField {
   bool boolean() const {
     if (!v_.is_boolean()) fail("true or false expected, got " + type_name());
     return v_.get<bool>();
+  }
+  /// An array of exactly `n` numbers, each finite and in [-lim, lim].
+  std::vector<double> numbers(std::size_t n, double lim = 1e300) const {
+    array(n, n);
+    std::vector<double> out;
+    for (std::size_t i = 0; i < n; ++i) out.push_back((*this)[i].number(-lim, lim));
+    return out;
+  }
+  /// An unsigned integer (a byte count, an index) no larger than `hi`.
+  std::size_t count(std::size_t hi) const {
+    if (!v_.is_number_unsigned()) fail("an integer >= 0 expected, got " + type_name());
+    const auto x = v_.get<std::uint64_t>();
+    if (x > hi) fail("an integer <= " + std::to_string(hi) + " expected, got " + std::to_string(x));
+    return std::size_t(x);
+  }
+  /// A non-empty string.
+  std::string text() const {
+    if (!v_.is_string() || v_.get<std::string>().empty())
+      fail("a non-empty string expected, got " + type_name());
+    return v_.get<std::string>();
   }
   std::string one_of(const std::set<std::string>& choices) const {
     std::string list;
