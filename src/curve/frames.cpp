@@ -2,6 +2,9 @@
 #include "serpentine/curve/frames.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
 
 #include "serpentine/curve/arc_length.h"
 #include "serpentine/curve/nurbs.h"
@@ -59,6 +62,48 @@ std::vector<Frame> curve_frames(const NurbsCurve& curve, const ArcLength& arc, i
     frames[i].s = arc.total() * double(i) / double(count - 1);
   }
   return frames;
+}
+
+FrameTable::FrameTable(std::vector<Frame> frames) : frames_(std::move(frames)) {
+  if (frames_.size() < 2) throw std::invalid_argument("FrameTable: at least two frames expected");
+  step_ = frames_[1].s - frames_[0].s;
+  if (!(step_ > 0)) throw std::invalid_argument("FrameTable: frames at increasing arc length expected");
+}
+
+FrameTable::FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint)
+    : FrameTable(curve_frames(curve, arc, count, hint)) {}
+
+Frame FrameTable::at(double s) const {
+  const double length = this->length();
+  if (s <= 0 || s >= length) {
+    Frame f = s <= 0 ? frames_.front() : frames_.back();
+    f.origin += (s <= 0 ? s : s - length) * f.tangent;
+    f.s = s;
+    return f;
+  }
+  const double x = s / step_;
+  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
+  const double w = x - double(i);
+  const Frame &a = frames_[i], &b = frames_[i + 1];
+  Frame f;
+  f.origin = (1 - w) * a.origin + w * b.origin;
+  f.tangent = ((1 - w) * a.tangent + w * b.tangent).normalized();
+  f.normal = orthogonal_to(f.tangent, (1 - w) * a.normal + w * b.normal);
+  f.binormal = f.tangent.cross(f.normal);
+  f.s = s;
+  f.u = (1 - w) * a.u + w * b.u;
+  return f;
+}
+
+Frame FrameTable::on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const {
+  const std::size_t i = std::min(frames_.size() - 1, std::size_t(std::max(0.0, s / step_)));
+  const double u = arc.param_at(s);
+  const auto d = curve.derivatives(u, 1);
+  Frame f = rotation_minimizing_frames({frames_[i].origin, d[0]}, {frames_[i].tangent, d[1].normalized()},
+                                       frames_[i].normal)[1];
+  f.s = s;
+  f.u = u;
+  return f;
 }
 
 }  // namespace serpentine

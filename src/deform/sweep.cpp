@@ -32,22 +32,26 @@ std::uint64_t pack(const CellKey& c) {
 
 }  // namespace
 
-SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint, double cell) {
+namespace {
+
+std::vector<Frame> frames_every(const NurbsCurve& curve, double step, const Vec3& normal_hint) {
   if (!(step > 0)) throw std::invalid_argument("SweepCurve: a sample spacing > 0 expected");
   const ArcLength arc(curve);
   const int count = std::max(2, int(std::ceil(arc.total() / step)) + 1);
-  *this = SweepCurve(curve_frames(curve, arc, count, normal_hint), cell);
+  return curve_frames(curve, arc, count, normal_hint);
 }
 
-SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : frames_(std::move(frames)) {
-  if (frames_.size() < 2) throw std::invalid_argument("SweepCurve: a curve of at least two frames expected");
-  step_ = frames_[1].s - frames_[0].s;
-  if (!(step_ > 0)) throw std::invalid_argument("SweepCurve: frames at increasing arc length expected");
+}  // namespace
+
+SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_hint, double cell)
+    : SweepCurve(frames_every(curve, step, normal_hint), cell) {}
+
+SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::move(frames)) {
   // Cells of a few steps: a query near the curve looks at a handful of samples.
-  cell_ = cell > 0 ? std::max(cell, step_) : 6 * step_;
+  cell_ = cell > 0 ? std::max(cell, table_.step()) : 6 * table_.step();
   std::vector<std::pair<std::uint64_t, int>> keyed;
-  for (std::size_t i = 0; i < frames_.size(); ++i)
-    keyed.emplace_back(pack(cell_of(frames_[i].origin, cell_)), int(i));
+  for (std::size_t i = 0; i < table_.frames().size(); ++i)
+    keyed.emplace_back(pack(cell_of(table_.frames()[i].origin, cell_)), int(i));
   std::sort(keyed.begin(), keyed.end());
   buckets_.clear();
   keys_.clear();
@@ -58,8 +62,8 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : frames_(std::mo
     }
     buckets_.back().push_back(i);
   }
-  lo_ = hi_ = cell_of(frames_[0].origin, cell_);
-  for (const Frame& f : frames_) {
+  lo_ = hi_ = cell_of(table_.frames()[0].origin, cell_);
+  for (const Frame& f : table_.frames()) {
     const CellKey c = cell_of(f.origin, cell_);
     for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], c[a]), hi_[a] = std::max(hi_[a], c[a]);
   }
@@ -77,7 +81,7 @@ std::size_t SweepCurve::nearest(const Vec3& p) const {
   double best_d = std::numeric_limits<double>::infinity();
   auto consider = [&](int b) {
     for (int i : buckets_[std::size_t(b)]) {
-      const double d = (frames_[std::size_t(i)].origin - p).squaredNorm();
+      const double d = (table_.frames()[std::size_t(i)].origin - p).squaredNorm();
       if (d < best_d) best_d = d, best = std::size_t(i);
     }
   };
@@ -97,34 +101,14 @@ std::size_t SweepCurve::nearest(const Vec3& p) const {
         }
   }
   if (best_d < std::pow(kMaxRing * cell_, 2)) return best;
-  for (std::size_t i = 0; i < frames_.size(); ++i) {  // far from the curve: every sample
-    const double d = (frames_[i].origin - p).squaredNorm();
+  for (std::size_t i = 0; i < table_.frames().size(); ++i) {  // far from the curve: every sample
+    const double d = (table_.frames()[i].origin - p).squaredNorm();
     if (d < best_d) best_d = d, best = i;
   }
   return best;
 }
 
-Frame SweepCurve::at(double s) const {
-  const double length = this->length();
-  if (s <= 0 || s >= length) {
-    Frame f = s <= 0 ? frames_.front() : frames_.back();
-    f.origin += (s <= 0 ? s : s - length) * f.tangent;
-    f.s = s;
-    return f;
-  }
-  const double x = s / step_;
-  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
-  const double w = x - double(i);
-  const Frame &a = frames_[i], &b = frames_[i + 1];
-  Frame f;
-  f.origin = (1 - w) * a.origin + w * b.origin;
-  f.tangent = ((1 - w) * a.tangent + w * b.tangent).normalized();
-  f.normal = orthogonal_to(f.tangent, (1 - w) * a.normal + w * b.normal);
-  f.binormal = f.tangent.cross(f.normal);
-  f.s = s;
-  f.u = (1 - w) * a.u + w * b.u;
-  return f;
-}
+Frame SweepCurve::at(double s) const { return table_.at(s); }
 
 std::vector<int> SweepCurve::samples_near(const Vec3& centre, double radius) const {
   std::vector<int> out;
@@ -136,7 +120,8 @@ std::vector<int> SweepCurve::samples_near(const Vec3& centre, double radius) con
         const int b = bucket({x, y, z});
         if (b < 0) continue;
         for (int i : buckets_[std::size_t(b)])
-          if ((frames_[std::size_t(i)].origin - centre).squaredNorm() <= radius * radius) out.push_back(i);
+          if ((table_.frames()[std::size_t(i)].origin - centre).squaredNorm() <= radius * radius)
+            out.push_back(i);
       }
   std::sort(out.begin(), out.end());  // in curve order: neighbours in the list are neighbours on the curve
   return out;
@@ -150,11 +135,13 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& can
   constexpr std::size_t k = 8;
   const std::size_t n = candidates.size();
   auto is_coarse = [&](std::size_t q) { return q % k == 0 || candidates[q] != candidates[q - 1] + 1; };
-  auto distance = [&](std::size_t q) { return (frames_[std::size_t(candidates[q])].origin - p).norm(); };
+  auto distance = [&](std::size_t q) {
+    return (table_.frames()[std::size_t(candidates[q])].origin - p).norm();
+  };
   double coarse_best = std::numeric_limits<double>::infinity();
   for (std::size_t q = 0; q < n; ++q)
     if (is_coarse(q)) coarse_best = std::min(coarse_best, distance(q));
-  const double slack = double(k) * step_;
+  const double slack = double(k) * table_.step();
   if (coarse_best > reach + slack) return std::nullopt;
   double best_d = reach * reach;
   int best = -1;
@@ -162,7 +149,7 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& can
   for (std::size_t q = 0; q < n; ++q) {
     if (!is_coarse(q) || distance(q) > coarse_best + slack) continue;
     for (std::size_t j = std::max(searched, q >= k ? q - k : 0); j < std::min(n, q + k + 1); ++j) {
-      const double d = (frames_[std::size_t(candidates[j])].origin - p).squaredNorm();
+      const double d = (table_.frames()[std::size_t(candidates[j])].origin - p).squaredNorm();
       if (d <= best_d) best_d = d, best = candidates[j];
     }
     searched = std::min(n, q + k + 1);
@@ -174,24 +161,24 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& can
 Vec3 SweepCurve::local(const Vec3& p) const { return refine(p, nearest(p)); }
 
 Vec3 SweepCurve::refine(const Vec3& p, std::size_t i) const {
-  const Frame& fi = frames_[i];
+  const Frame& fi = table_.frames()[i];
   // The foot point: (p - origin(s)) · tangent(s) = 0, by Newton's method from the nearest sample,
   // within a few samples of it (past the curve's end when that sample is an end).
   const double inf = std::numeric_limits<double>::infinity();
-  const double lo = i == 0 ? -inf : fi.s - 4 * step_;
-  const double hi = i + 1 == frames_.size() ? inf : fi.s + 4 * step_;
+  const double lo = i == 0 ? -inf : fi.s - 4 * table_.step();
+  const double hi = i + 1 == table_.frames().size() ? inf : fi.s + 4 * table_.step();
   double s = std::clamp(fi.s + (p - fi.origin).dot(fi.tangent), lo, hi);
   for (int it = 0; it < 20; ++it) {
     const Frame f = at(s);
     const double g = (p - f.origin).dot(f.tangent);
     // g'(s) = -origin'·tangent + (p - origin)·tangent', by differences over a sample step.
-    const double h = 0.5 * step_;
+    const double h = 0.5 * table_.step();
     const Frame a = at(s - h), b = at(s + h);
     const double dg =
         -(b.origin - a.origin).dot(f.tangent) / (2 * h) + (p - f.origin).dot(b.tangent - a.tangent) / (2 * h);
     const double delta = dg < -0.1 ? -g / dg : g;
     const double next = std::clamp(s + delta, lo, hi);
-    if (std::abs(next - s) < 1e-12 * std::max(1.0, step_)) break;
+    if (std::abs(next - s) < 1e-12 * std::max(1.0, table_.step())) break;
     s = next;
   }
   const Frame f = at(s);
@@ -205,7 +192,7 @@ Vec3 SweepCurve::world(const Vec3& l) const {
 }
 
 double SweepCurve::radius_of_curvature(double s) const {
-  const double h = 2 * step_;
+  const double h = 2 * table_.step();
   const Frame a = at(std::max(0.0, s - h)), b = at(std::min(length(), s + h));
   const double angle = std::acos(std::clamp(a.tangent.dot(b.tangent), -1.0, 1.0));
   const double span = b.s - a.s;
@@ -303,11 +290,7 @@ std::vector<FoldOver> find_fold_overs(const SweepMap& map, const std::function<d
   std::vector<FoldOver> out;
   for (const ClearancePlace& p : measure_clearance(x).places) {
     FoldOver f;
-    f.kind = p.kind;
-    f.s = p.s;
-    f.other_s = p.other_s;
-    f.ratio = p.ratio;
-    f.position = p.position;
+    static_cast<ClearancePlace&>(f) = p;
     f.remedy = p.kind == FoldKind::curvature
                    ? fmt::format(
                          "the structure is {:.2f} times the bend's radius of curvature: scale it by {:.2f} "

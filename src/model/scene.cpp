@@ -33,7 +33,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"output", {"gltf", "glb", "obj", "still"}},
       {"output.still", {"spp"}},
       {"structure",
-       {"volume", "mesh", "axis", "label_file", "label_table", "labels", "range", "iso", "box", "box_units",
+       {"volume", "mesh", "units", "axis", "label_file", "label_table", "labels", "range", "iso", "box", "box_units",
         "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
       {"cross_section", {"image", "pixel_size", "voxel_size", "roll_deg", "adaptivity"}},
       {"deform", {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels", "strip_labels"}},
@@ -198,6 +198,13 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
     v.mesh = read_path(f["mesh"], source);
     for (const char* k : {"label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level"})
       if (f.has(k)) f[k].fail("not used for a mesh structure");
+  }
+  if (f.has("units")) {
+    if (v.mesh.empty()) f["units"].fail("only used with mesh (a volume's spacing gives its unit)");
+    const std::string ext = std::filesystem::path(v.mesh).extension().string();
+    if (ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB")
+      f["units"].fail("not used for glTF (metres by its specification)");
+    v.mesh_mm_per_unit = f["units"].choice<double>({{"mm", 1.0}, {"cm", 10.0}, {"m", 1000.0}, {"in", 25.4}});
   }
   if (f.has("axis")) {
     if (v.mesh.empty()) f["axis"].fail("only used with mesh (a volume's skeleton is computed)");

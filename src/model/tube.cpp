@@ -61,30 +61,12 @@ Vec3 cap_normal(const Vec3& tangent, const Vec3& centre, const Vec3& eye, double
   return slerp(tangent, d, std::min(1.0, deg_to_rad(tilt_deg) / alpha));
 }
 
-/// Rotation-minimizing frames along the whole curve, so every section shares one twist.
-class FrameTable {
- public:
-  FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count) : curve_(curve), arc_(arc) {
-    const Vec3 t0 = curve.derivatives(curve.u_min(), 1)[1].normalized();
-    frames_ = curve_frames(curve, arc, count, orthogonal_to(t0, Vec3::UnitY()));
-  }
-  /// The frame at arc length s: the table's frame before s carried one double-reflection step.
-  Frame at(double s) const {
-    const double step = arc_.total() / double(frames_.size() - 1);
-    const std::size_t i = std::min(frames_.size() - 1, std::size_t(std::max(0.0, s / step)));
-    const double u = arc_.param_at(s);
-    const auto d = curve_.derivatives(u, 1);
-    Frame f = rotation_minimizing_frames({frames_[i].origin, d[0]}, {frames_[i].tangent, d[1].normalized()},
-                                         frames_[i].normal)[1];
-    f.s = s;
-    f.u = u;
-    return f;
-  }
-
- private:
-  const NurbsCurve& curve_;
-  const ArcLength& arc_;
-  std::vector<Frame> frames_;
+/// The curve's frames (the curve stage's one table), looked up at the curve's own points.
+struct CurveFrames {
+  const NurbsCurve& curve;
+  const ArcLength& arc;
+  FrameTable table;
+  Frame at(double s) const { return table.on_curve(curve, arc, s); }
 };
 
 /// One ring station: its centre, the in-plane axes (u, v) of its tilted plane, the plane normal,
@@ -96,7 +78,7 @@ struct Ring {
 };
 
 std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>& previous_cap,
-                                const Vec3& eye, const FrameTable& frames, const TubeOptions& o) {
+                                const Vec3& eye, const CurveFrames& frames, const TubeOptions& o) {
   const double r0 = t.radii[0];
   // A later section starts just behind the previous cap, parallel to it.
   const double s_begin = previous_cap ? std::max(0.0, t.s0 - 0.05 * r0) : t.s0;
@@ -249,7 +231,9 @@ std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye,
                              const std::vector<TubeSection>& sections, const TubeOptions& o) {
   check_sections(sections);
   const ArcLength arc(curve);
-  const FrameTable frames(curve, arc, 4096);
+  // One twist along the whole curve: every section's rings start from the same table.
+  const Vec3 t0 = curve.derivatives(curve.u_min(), 1)[1].normalized();
+  const CurveFrames frames{curve, arc, FrameTable(curve, arc, 4096, orthogonal_to(t0, Vec3::UnitY()))};
   std::vector<Part> parts;
   std::optional<Vec3> previous_cap;
   for (std::size_t k = 0; k < sections.size(); ++k) {
@@ -283,13 +267,8 @@ ClearanceReport check_clearance(const NurbsCurve& curve, const std::vector<TubeS
     x.push_back({si, d[0], outer_radius(sections, si),
                  kappa > 0 ? 1 / kappa : std::numeric_limits<double>::infinity()});
   }
-  const Clearance c = measure_clearance(x);
   ClearanceReport rep;
-  rep.min_curvature_ratio = c.min_curvature_ratio;
-  rep.curvature_worst_s = c.curvature_worst_s;
-  rep.min_gap_ratio = c.min_gap_ratio;
-  rep.gap_worst_s0 = c.gap_worst_s0;
-  rep.gap_worst_s1 = c.gap_worst_s1;
+  static_cast<Clearance&>(rep) = measure_clearance(x);
   rep.shrink_factor = std::min({1.0, rep.min_curvature_ratio / 1.05, rep.min_gap_ratio / 1.05});
   return rep;
 }

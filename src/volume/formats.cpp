@@ -14,7 +14,7 @@
 #include "readers.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/json_field.h"
-#include "serpentine/volume/volume_io.h"
+#include "serpentine/volume/formats.h"
 
 namespace serpentine {
 

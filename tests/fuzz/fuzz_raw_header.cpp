@@ -5,7 +5,7 @@
 #include <string>
 
 #include "serpentine/core/error.h"
-#include "serpentine/volume/volume_io.h"
+#include "serpentine/volume/formats.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

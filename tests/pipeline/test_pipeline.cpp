@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/exporters/gltf.h"
 #include "serpentine/model/assembly.h"
@@ -99,6 +101,56 @@ TEST(Pipeline, ReportJsonHasTheFiguresOfTheTypedReport) {
   EXPECT_TRUE(j["volume"].is_null());
   EXPECT_TRUE(j["deformation"].is_null());
   EXPECT_DOUBLE_EQ(j["curve"]["total_turn_deg"].get<double>(), ill.report.curve.total_turn_deg);
+}
+
+// A closed box [0, size] x [0, size / 4] x [0, size / 4], in the caller's unit.
+TriangleMesh box(double size) {
+  TriangleMesh m;
+  for (int i = 0; i < 8; ++i)
+    m.positions.emplace_back(i & 1 ? size : 0, i & 2 ? size / 4 : 0, i & 4 ? size / 4 : 0);
+  m.triangles = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                 {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  return m;
+}
+
+TEST(Pipeline, AMeshStructureKeepsTheSizeItHasInItsOwnUnit) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "serpentine_units_test";
+  std::filesystem::create_directories(dir);
+  // A 1 m box as glTF (metres by its specification) and as OBJ in centimetres.
+  Assembly a;
+  a.metres_per_unit = 1;
+  a.parts.push_back({"box", box(1.0), {}});
+  const std::filesystem::path glb = dir / "box.glb", obj = dir / "box.obj";
+  write_file_atomically(glb, write_glb(a));
+  std::string text;
+  for (const Vec3& p : box(100.0).positions) text += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
+  for (const auto& t : box(100.0).triangles)
+    text += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " + std::to_string(t[2] + 1) + "\n";
+  write_file_atomically(obj, text);
+  for (const auto& [file, units] : {std::pair{glb, 0.0}, std::pair{obj, 10.0}}) {
+    VolumeSurfaceParams p;
+    p.mesh = file.string();
+    p.mesh_mm_per_unit = units;
+    p.axis = std::make_pair(Vec3(0, 125, 125), Vec3(1000, 125, 125));  // scene units: millimetres
+    const StructureSource s = prepare_structure(p, DeformParams{}, "units.json", Vec3(2000, 125, 125));
+    const auto [lo, hi] = bounds(s.mesh);
+    EXPECT_NEAR((hi - lo).x(), 1000, 1e-3) << file;  // 1 m is 1000 scene millimetres
+    EXPECT_NEAR((hi - lo).y(), 250, 1e-3) << file;
+  }
+  // A metre-sized part written to glTF is a metre wide there (the scene's millimetres to metres).
+  Assembly scene_units;
+  scene_units.parts.push_back({"box", box(1000.0), {}});
+  const Assembly back = read_gltf_bytes(write_glb(scene_units), "box.glb");
+  const auto [lo, hi] = back.bounds();
+  EXPECT_NEAR((hi - lo).x(), 1.0, 1e-6);
+  // glTF has its own unit: `structure.units` on one is refused.
+  try {
+    parse_scene(R"({"structure": {"mesh": "box.glb", "units": "cm"}})", "s.json");
+    FAIL() << "units accepted on a glTF mesh";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "structure.units");
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Pipeline, BadInputNamesTheSceneFile) {

@@ -34,4 +34,30 @@ Vec3 orthogonal_to(const Vec3& t, const Vec3& hint);
 /// first normal is `hint` made orthogonal to the start tangent.
 std::vector<Frame> curve_frames(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint);
 
+/// The one frame table of the program: rotation-minimizing frames equally spaced in arc length
+/// along a curve (curve_frames), looked up by arc length. Tubes and sweeps share it, so a tube and a
+/// structure laid along the same curve turn alike.
+class FrameTable {
+ public:
+  /// Frames already equally spaced in arc length (s of frame i = i · step), at least two.
+  /// @throw std::invalid_argument for fewer frames or a step that is not positive
+  explicit FrameTable(std::vector<Frame> frames);
+  /// `count` frames along `curve` (curve_frames).
+  FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint);
+
+  const std::vector<Frame>& frames() const { return frames_; }
+  double step() const { return step_; }
+  double length() const { return frames_.back().s; }
+  /// The frame at arc length `s`, interpolated between the samples around it; past the ends, the
+  /// end frame carried straight along its tangent.
+  Frame at(double s) const;
+  /// The frame at the curve's own point at `s`: the sample before `s` carried one double-reflection
+  /// step there (exact position and tangent; `arc` is `curve`'s).
+  Frame on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const;
+
+ private:
+  std::vector<Frame> frames_;
+  double step_ = 1;
+};
+
 }  // namespace serpentine

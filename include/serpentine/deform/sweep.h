@@ -33,9 +33,9 @@ class SweepCurve {
   /// A curve from frames already equally spaced in arc length (s of frame i = i * step), >= 2.
   explicit SweepCurve(std::vector<Frame> frames, double cell = 0);
 
-  double length() const { return frames_.back().s; }
-  double step() const { return step_; }
-  const std::vector<Frame>& frames() const { return frames_; }
+  double length() const { return table_.length(); }
+  double step() const { return table_.step(); }
+  const std::vector<Frame>& frames() const { return table_.frames(); }
   /// The frame at arc length `s` (interpolated between samples; extended past the ends).
   Frame at(double s) const;
   /// (s, x, y): `p` = at(s).origin + x·normal + y·binormal, s the nearest point's arc length
@@ -57,8 +57,7 @@ class SweepCurve {
   std::size_t nearest(const Vec3& p) const;
   Vec3 refine(const Vec3& p, std::size_t i) const;
   int bucket(const CellKey& c) const;
-  std::vector<Frame> frames_;
-  double step_ = 1;
+  FrameTable table_;                                 ///< the curve stage's frame table: at() is its lookup
   double cell_ = 1;                                  ///< the spatial hash's cell size
   std::vector<std::pair<std::uint64_t, int>> keys_;  ///< sorted packed cells, with their bucket
   std::vector<std::vector<int>> buckets_;            ///< sample indices per occupied cell
@@ -112,14 +111,10 @@ class SweepMap {
   double s0_ = 0, s1_ = 0, stretch_ = 1, cross_ = 1;
 };
 
-/// A place where the deformed structure folds over or touches itself.
-struct FoldOver {
-  FoldKind kind = FoldKind::curvature;
-  double s = 0;            ///< target arc length of the worst point
-  double other_s = 0;      ///< overlap: the arc length of the row it touches
-  double ratio = 0;        ///< curvature: radius / radius of curvature; overlap: sum of radii / gap
-  Vec3 position{0, 0, 0};  ///< world position on the curve
-  std::string remedy;      ///< what to change
+/// A place where the mapped structure does not clear the curve (folds over or touches another
+/// row of the snake), and what to change.
+struct FoldOver : ClearancePlace {
+  std::string remedy;
 };
 
 /// Where the structure, of radial extent `radius(s)` about its skeleton (source arc length s, world

@@ -82,6 +82,9 @@ struct OutputParams {
 struct VolumeSurfaceParams {
   std::string volume;                              ///< intensities, or labels alone
   std::string mesh;                                ///< structure: an existing mesh instead of a volume
+  /// structure.mesh's unit, millimetres per file unit (`structure.units`: mm 1, cm 10, m 1000, in
+  /// 25.4); 0: the format's own (glTF is metres by its specification; OBJ, PLY, OFF, STL millimetres)
+  double mesh_mm_per_unit = 0;
   std::optional<std::pair<Vec3, Vec3>> axis;       ///< structure: a straight skeleton from, to (world)
   std::string label_file;                          ///< labels on the same grid (empty: none)
   std::string label_table;                         ///< label names and colours (empty: none)

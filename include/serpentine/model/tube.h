@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "serpentine/core/assembly.h"
+#include "serpentine/curve/clearance.h"
 #include "serpentine/curve/nurbs.h"
 
 namespace serpentine {
@@ -44,11 +45,7 @@ std::vector<Part> build_tube(const NurbsCurve& curve, const Vec3& eye,
 
 /// Where the tubes come too close: to the curve's own bends (radius of curvature) or to another,
 /// non-neighbouring part of the curve.
-struct ClearanceReport {
-  double min_curvature_ratio = 0;  ///< min over the curve of (radius of curvature / tube radius); < 1 folds
-  double curvature_worst_s = 0;    ///< arc length where that minimum occurs
-  double min_gap_ratio = 0;        ///< min over far-apart pairs of distance / (sum of radii); < 1 touches
-  double gap_worst_s0 = 0, gap_worst_s1 = 0;
+struct ClearanceReport : Clearance {
   /// The factor (<= 1) that all radii must be scaled by to clear both conditions with 5% to spare;
   /// 1 when they already clear.
   double shrink_factor = 1;

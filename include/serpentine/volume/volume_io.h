@@ -13,12 +13,16 @@
 /// | OpenVDB | .vdb (the first float grid) | OpenVDB |
 /// | raw + sidecar | X.raw with X.raw.json or X.json | Serpentine (parse_raw_header) |
 ///
+/// The serpentine_volume target's readers and writers; the formats we parse ourselves (raw
+/// sidecars, label tables) are serpentine_volume_formats', in formats.h.
+///
 /// Every reader checks the header before allocating (check_allocation) and refuses truncated data,
 /// unsupported types and NaN values with an InputError naming the file.
 
 #include <filesystem>
 #include <string>
 
+#include "serpentine/volume/formats.h"
 #include "serpentine/volume/volume.h"
 
 namespace serpentine {
@@ -36,31 +40,6 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_volume(const V
 /// The extension (".nii.gz", ".nrrd", ...) of a file format encode_volume writes, lower case, or ""
 /// when `path` is not such a file.
 std::string writable_volume_extension(const std::filesystem::path& path);
-
-/// The sidecar header of a raw volume, JSON:
-/// `{"dims": [nx, ny, nz], "type": "uint16", "spacing": [..], "origin": [..], "direction": [9 values,
-///  row-major], "endian": "little", "offset": 0, "data": "file.raw"}` (only dims and type required).
-struct RawHeader {
-  VolumeGeometry geometry;
-  ScalarType type = ScalarType::u8;
-  bool big_endian = false;
-  std::size_t offset = 0;  ///< bytes to skip at the start of the data file
-  std::string data_file;   ///< relative to the header; empty: the header's name without .json
-};
-
-/// Parses a raw sidecar header. @throw InputError naming `source` and the field
-RawHeader parse_raw_header(const std::string& text, const std::string& source);
-
-/// Decodes raw voxel bytes as the header describes. @throw InputError when `bytes` is too short
-Volume decode_raw(const RawHeader& header, const std::string& bytes, const std::string& source);
-
-/// Parses a label lookup table: ITK-SNAP label descriptions (`IDX R G B A VIS MSH "LABEL"`) or
-/// 3D Slicer / FreeSurfer colour tables (`id name r g b [a]`, colours 0–255); `#` starts a comment.
-/// @throw InputError naming `source` and the line
-LabelTable parse_label_table(const std::string& text, const std::string& source);
-
-/// A label table as an ITK-SNAP label description file (parse_label_table reads it back).
-std::string format_label_table(const LabelTable& table);
 
 /// The format family of a path, as `volume info` names it: "NRRD", "NIfTI", "MetaImage",
 /// "DICOM series", "INRIMAGE", "OpenVDB", "raw".
