@@ -123,9 +123,11 @@ TEST(Pipeline, AMeshStructureKeepsTheSizeItHasInItsOwnUnit) {
   const std::filesystem::path glb = dir / "box.glb", obj = dir / "box.obj";
   write_file_atomically(glb, write_glb(a));
   std::string text;
-  for (const Vec3& p : box(100.0).positions) text += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
+  for (const Vec3& p : box(100.0).positions)
+    text += "v " + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " + std::to_string(p.z()) + "\n";
   for (const auto& t : box(100.0).triangles)
-    text += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " + std::to_string(t[2] + 1) + "\n";
+    text += "f " + std::to_string(t[0] + 1) + " " + std::to_string(t[1] + 1) + " " +
+            std::to_string(t[2] + 1) + "\n";
   write_file_atomically(obj, text);
   for (const auto& [file, units] : {std::pair{glb, 0.0}, std::pair{obj, 10.0}}) {
     VolumeSurfaceParams p;
@@ -145,7 +147,10 @@ TEST(Pipeline, AMeshStructureKeepsTheSizeItHasInItsOwnUnit) {
   EXPECT_NEAR((hi - lo).x(), 1.0, 1e-6);
   // glTF has its own unit: `structure.units` on one is refused.
   try {
-    parse_scene(R"({"structure": {"mesh": "box.glb", "units": "cm"}})", "s.json");
+    nlohmann::json j = nlohmann::json::parse(read_file(kSamples + "/mesh_stem_deform.json"));
+    j["structure"]["mesh"] = "box.glb";
+    j["structure"]["units"] = "cm";
+    parse_scene(j.dump(), "s.json");
     FAIL() << "units accepted on a glTF mesh";
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "structure.units");

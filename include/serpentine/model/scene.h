@@ -80,8 +80,8 @@ struct OutputParams {
 /// A surface from a volume: the scene's `structure` (the focal structure) or `context` block. File
 /// paths are resolved against the scene file's directory when parsed.
 struct VolumeSurfaceParams {
-  std::string volume;                              ///< intensities, or labels alone
-  std::string mesh;                                ///< structure: an existing mesh instead of a volume
+  std::string volume;  ///< intensities, or labels alone
+  std::string mesh;    ///< structure: an existing mesh instead of a volume
   /// structure.mesh's unit, millimetres per file unit (`structure.units`: mm 1, cm 10, m 1000, in
   /// 25.4); 0: the format's own (glTF is metres by its specification; OBJ, PLY, OFF, STL millimetres)
   double mesh_mm_per_unit = 0;
