@@ -18,6 +18,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/exporters/gltf.h"
 #include "serpentine/volume/volume.h"
@@ -51,8 +52,7 @@ bool is_mesh_file(const std::filesystem::path& path) {
 
 TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
   const std::string source = path.string();
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(source, "file", "an existing mesh file expected");
+  check_input_file(path);
   if (!is_mesh_file(path))
     throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
   TriangleMesh out;
@@ -86,8 +86,7 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
 
 TriangleMesh read_mesh(const std::filesystem::path& path) {
   const std::string source = path.string();
-  if (!std::filesystem::is_regular_file(path))
-    throw InputError(source, "file", "an existing mesh file expected");
+  check_input_file(path);
   TriangleMesh out;
   if (has_suffix(source, ".gltf") || has_suffix(source, ".glb")) {
     for (const Part& part : read_gltf(path).parts) {

@@ -60,6 +60,22 @@ Vec3 parse_vec3(const std::string& text, const std::string& option) {
   return {v[0], v[1], v[2]};
 }
 
+CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& v) { return v.empty() ? std::string("a path expected, got an empty one") : ""; }, "");
+}
+
+CLI::Validator plain_file_name() {
+  return CLI::Validator(
+      [](std::string& v) {
+        if (v.empty() || v == "." || v == ".." || v.find('/') != std::string::npos ||
+            v.find('\0') != std::string::npos)
+          return "a plain file name expected (no directory part), got '" + v + "'";
+        return std::string();
+      },
+      "");
+}
+
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> items;
   std::stringstream ss(text);

@@ -53,6 +53,7 @@ CommandSpec curve_command() {
             "grid, nodes, path, projected curve and focal caps). All three are written or none.");
         sub.add_option("SCENE", o->scene, "scene file (JSON)")->required()->type_name("FILE");
         sub.add_option("-o,--output", o->out, "output directory (created if missing)")
+            ->check(non_empty_path())
             ->required()
             ->type_name("DIR");
         return [o] { run_curve(*o); };

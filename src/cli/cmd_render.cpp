@@ -77,7 +77,10 @@ CommandSpec render_command() {
             "stratified anti-aliasing. Multi-threaded and deterministic: the same seed gives the same "
             "bytes.");
         sub.add_option("FILE", o->input, "a .gltf or .glb file")->required()->type_name("FILE");
-        sub.add_option("-o,--output", o->out, "the PNG to write")->required()->type_name("FILE.png");
+        sub.add_option("-o,--output", o->out, "the PNG to write")
+            ->check(non_empty_path())
+            ->required()
+            ->type_name("FILE.png");
         sub.add_option("--width", o->width, "image width in pixels (default: from the camera's aspect ratio)")
             ->check(CLI::Range(1, 16384));
         sub.add_option("--height", o->height, "image height in pixels (default 960)")

@@ -29,9 +29,10 @@ std::shared_ptr<RunOptions> scene_options(CLI::App& sub) {
   auto o = std::make_shared<RunOptions>();
   sub.add_option("SCENE", o->scene, "scene file (JSON, docs/scene.md)")->required()->type_name("FILE");
   sub.add_option("-o,--output", o->out, "output directory (created if missing)")
+      ->check(non_empty_path())
       ->required()
       ->type_name("DIR");
-  sub.add_option("--name", o->name, "base name of the files")->type_name("NAME");
+  sub.add_option("--name", o->name, "base name of the files")->check(plain_file_name())->type_name("NAME");
   return o;
 }
 
@@ -78,6 +79,7 @@ CommandSpec demo_command() {
                         "each section stripping the outermost layer, after thesis Figure 6.13. ") +
             kRunFiles + " NAME is demo.");
         sub.add_option("-o,--output", o->out, "output directory (created if missing)")
+            ->check(non_empty_path())
             ->required()
             ->type_name("DIR");
         return [o] { run_scene(parse_scene(kDemoScene, "built-in demo scene"), o->out, "demo"); };

@@ -71,7 +71,10 @@ CommandSpec sculpt_command() {
             ".nii.gz out) and, when the scene has a context, DIR/before.png and DIR/after.png (opaque "
             "context, the structure, the scene's camera). Remove a stroke from the scene to undo it.");
         sub.add_option("SCENE", o->scene, "scene file with a sculpt block")->required()->type_name("FILE");
-        sub.add_option("-o,--output", o->out, "output directory")->required()->type_name("DIR");
+        sub.add_option("-o,--output", o->out, "output directory")
+            ->check(non_empty_path())
+            ->required()
+            ->type_name("DIR");
         sub.add_option("--spp", o->spp, "samples per pixel of the stills")
             ->capture_default_str()
             ->type_name("N");

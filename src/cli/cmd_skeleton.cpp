@@ -129,7 +129,10 @@ CommandSpec skeleton_command() {
         sub.add_option("--spp", o->spp, "samples per pixel of the still")
             ->capture_default_str()
             ->type_name("N");
-        sub.add_option("-o,--output", o->out, "output directory")->required()->type_name("DIR");
+        sub.add_option("-o,--output", o->out, "output directory")
+            ->check(non_empty_path())
+            ->required()
+            ->type_name("DIR");
         return [o] { run_skeleton_command(*o); };
       }};
 }

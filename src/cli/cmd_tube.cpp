@@ -53,6 +53,7 @@ CommandSpec tube_command() {
             "OUT's extension picks the format: .obj (+ .mtl), .gltf (+ .bin) or .glb, in metres.");
         sub.add_option("SCENE", o->scene, "scene file (JSON, docs/scene.md)")->required()->type_name("FILE");
         sub.add_option("-o,--output", o->out, "output file: .obj, .gltf or .glb")
+            ->check(non_empty_path())
             ->required()
             ->type_name("OUT");
         return [o] { run_tube(*o); };

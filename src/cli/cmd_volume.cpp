@@ -253,22 +253,24 @@ CommandSpec volume_command() {
 }
 
 CommandSpec sample_command() {
-  return {
-      "sample", "synthetic segmented volumes as NRRD: coax, vessel, lshape, sphere", [](CLI::App& sub) {
-        auto o = std::make_shared<SampleOptionsCli>();
-        sub.footer(
-            "Writes DIR/NAME_labels.nrrd (the label volume), DIR/NAME.nrrd (noisy intensities, for the "
-            "vessel) and DIR/NAME_labels.txt (ITK-SNAP label names and colours). coax: a straight "
-            "coaxial cable of four nested labels (core, insulation, shield, jacket). vessel: a bent "
-            "vessel through a block of tissue. lshape: the two hexahedra of thesis Figure 4.9. sphere: "
-            "a ball of radius 20 mm on anisotropic voxels with rotated direction cosines.");
-        sub.add_option("NAME", o->name, "coax, vessel, lshape or sphere")->required();
-        sub.add_option("-o,--output", o->out, "the directory to write into")->required()->type_name("DIR");
-        sub.add_option("--size", o->size, "voxels along the longest side (default per sample)")
-            ->check(CLI::Range(16, 512))
-            ->type_name("N");
-        return [o] { run_sample(*o); };
-      }};
+  return {"sample", "synthetic segmented volumes as NRRD: coax, vessel, lshape, sphere", [](CLI::App& sub) {
+            auto o = std::make_shared<SampleOptionsCli>();
+            sub.footer(
+                "Writes DIR/NAME_labels.nrrd (the label volume), DIR/NAME.nrrd (noisy intensities, for the "
+                "vessel) and DIR/NAME_labels.txt (ITK-SNAP label names and colours). coax: a straight "
+                "coaxial cable of four nested labels (core, insulation, shield, jacket). vessel: a bent "
+                "vessel through a block of tissue. lshape: the two hexahedra of thesis Figure 4.9. sphere: "
+                "a ball of radius 20 mm on anisotropic voxels with rotated direction cosines.");
+            sub.add_option("NAME", o->name, "coax, vessel, lshape or sphere")->required();
+            sub.add_option("-o,--output", o->out, "the directory to write into")
+                ->check(non_empty_path())
+                ->required()
+                ->type_name("DIR");
+            sub.add_option("--size", o->size, "voxels along the longest side (default per sample)")
+                ->check(CLI::Range(16, 512))
+                ->type_name("N");
+            return [o] { run_sample(*o); };
+          }};
 }
 
 }  // namespace serpentine::cli

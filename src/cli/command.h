@@ -34,6 +34,11 @@ std::pair<int, int> parse_grid_size(const std::string& text, const std::string& 
 Cell parse_cell(const std::string& text, const std::string& option);
 Box2 parse_box(const std::string& text, const std::string& option);
 Vec3 parse_vec3(const std::string& text, const std::string& option);
+/// Option validators: an output path must not be empty (it would write into the working
+/// directory); a base name must be a plain file name (no directory part, not "." or "..").
+CLI::Validator non_empty_path();
+CLI::Validator plain_file_name();
+
 /// Comma-separated items, as given (label ids or names).
 std::vector<std::string> split_list(const std::string& text);
 /// `count` comma-separated numbers; `what` describes them in the error.

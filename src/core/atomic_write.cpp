@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include "serpentine/core/error.h"
 
@@ -64,12 +65,49 @@ void write_file_atomically(const fs::path& path, const std::string& contents) {
   out.commit();
 }
 
+InputKind check_input_file(const fs::path& path, bool allow_directory) {
+  const std::string source = path.string();
+  if (path.empty()) throw InputError("command line", "file", "a file path expected, got an empty one");
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);  // follows symlinks
+  if (ec) {
+    if (ec == std::errc::too_many_symbolic_link_levels)
+      throw InputError(source, "file", "a file expected; the path is a loop of symbolic links");
+    if (ec == std::errc::no_such_file_or_directory || ec == std::errc::not_a_directory)
+      throw InputError(source, "file", "does not exist");
+    throw InputError(source, "file", "cannot be read: " + ec.message());
+  }
+  switch (st.type()) {
+    case fs::file_type::regular:
+      return InputKind::file;
+    case fs::file_type::directory:
+      if (allow_directory) return InputKind::directory;
+      throw InputError(source, "file", "a file expected, got a directory");
+    case fs::file_type::not_found:
+      throw InputError(source, "file", "does not exist");
+    case fs::file_type::fifo:
+      throw InputError(source, "file", "a regular file expected, got a FIFO (named pipe)");
+    case fs::file_type::character:
+    case fs::file_type::block:
+      throw InputError(source, "file", "a regular file expected, got a device");
+    case fs::file_type::socket:
+      throw InputError(source, "file", "a regular file expected, got a socket");
+    default:
+      throw InputError(source, "file", "a regular file expected");
+  }
+}
+
 std::string read_file(const fs::path& path) {
+  check_input_file(path);
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
-  if (!in || fs::is_directory(path)) throw InputError(path.string(), "file", "cannot be read");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  if (ec || !in) throw InputError(path.string(), "file", "cannot be read");
+  std::string bytes(size, '\0');
+  in.read(bytes.data(), std::streamsize(size));
+  if (std::uintmax_t(in.gcount()) != size)
+    throw InputError(path.string(), "file", "cannot be read (it changed while being read)");
+  return bytes;
 }
 
 }  // namespace serpentine

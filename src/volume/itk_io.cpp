@@ -171,7 +171,7 @@ Volume read_itk(const std::filesystem::path& path) {
   const std::string source = path.string();
   auto io = io_for(path);
   if (!io) throw InputError(source, "format", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
-  if (!std::filesystem::is_regular_file(path)) throw InputError(source, "file", "cannot be read");
+  check_input_file(path);
   try {
     if (!io->CanReadFile(source.c_str()))
       throw InputError(source, "header", std::string("not a readable ") + io->GetNameOfClass() + " file");

@@ -43,8 +43,7 @@ LabelTable read_label_table(const std::filesystem::path& path) {
 // ---- dispatch ----
 
 Volume read_volume(const std::filesystem::path& path) {
-  if (std::filesystem::is_directory(path)) return detail::read_dicom_series(path);
-  if (!std::filesystem::exists(path)) throw InputError(path.string(), "file", "does not exist");
+  if (check_input_file(path, true) == InputKind::directory) return detail::read_dicom_series(path);
   for (const char* ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mha", ".mhd"})
     if (has_suffix(path, ext)) return detail::read_itk(path);
   if (has_suffix(path, ".inr") || has_suffix(path, ".inr.gz")) return detail::read_inr(path);

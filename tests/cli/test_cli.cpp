@@ -2,6 +2,7 @@
 // End-to-end runs of the serpentine program: outputs, exit codes, one-line errors, nothing
 // half-written, and docs/cli.md in step with the command registry.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -62,6 +63,46 @@ class Cli : public testing::Test {
   }
   fs::path dir_;
 };
+
+// Inputs that are not regular files are refused before any reader opens them: a reader would wait
+// on a FIFO or read a device forever. Each gives one line and exit 2, and writes nothing.
+TEST_F(Cli, SpecialFilesAreRefusedBeforeTheyAreRead) {
+  const fs::path fifo = dir_ / "scene.fifo", loop = dir_ / "loop.json", out = dir_ / "out";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  fs::create_symlink(loop, loop);  // a link to itself
+  const std::string o = " -o " + out.string();
+  const std::pair<std::string, std::string> cases[] = {
+      {"run " + fifo.string() + o, "FIFO"},
+      {"run /dev/zero" + o, "device"},
+      {"run " + loop.string() + o, "loop of symbolic links"},
+      {"run " + dir_.string() + o, "directory"},
+      {"volume info /dev/urandom", "device"},
+      {"skeleton " + fifo.string() + ".obj" + o, "does not exist"},
+  };
+  for (const auto& [args, what] : cases) {
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+// An empty output path would write into the working directory, and a --name with a directory part
+// outside the output directory: both are refused.
+TEST_F(Cli, OutputPathsStayWhereTheySay) {
+  const std::string scene = std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7a_grid_3x3.json";
+  Result r = run("run " + scene + " -o ''");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--output"), std::string::npos) << r.err;
+  for (const char* name : {"../escape", "/tmp/abs", ".."}) {
+    r = run("run " + scene + " -o " + (dir_ / "out").string() + " --name " + name);
+    EXPECT_EQ(r.code, 2) << name << ": " << r.err;
+    EXPECT_NE(r.err.find("--name"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+  EXPECT_FALSE(fs::exists(dir_ / "escape.glb"));
+}
 
 TEST_F(Cli, PathJsonIsTheProvenOptimum) {
   const Result r = run("path --grid 3x4 --start 0,0 --end 2,3 --box 0,0,400,200 --json");
@@ -154,7 +195,7 @@ TEST_F(Cli, BadSceneExitsTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
   const Result missing = run("curve " + (dir_ / "nope.json").string() + " -o " + out.string());
   EXPECT_EQ(missing.code, 2);
-  EXPECT_EQ(missing.err, "serpentine: error: " + (dir_ / "nope.json").string() + ": file: cannot be read\n");
+  EXPECT_EQ(missing.err, "serpentine: error: " + (dir_ / "nope.json").string() + ": file: does not exist\n");
 }
 
 TEST_F(Cli, UnwritableOutputFailsWithoutLeavingTemporaries) {

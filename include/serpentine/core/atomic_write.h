@@ -34,7 +34,20 @@ class OutputSet {
 /// Writes one file atomically (an OutputSet of one).
 void write_file_atomically(const std::filesystem::path& path, const std::string& contents);
 
-/// Reads a whole file. @throw InputError (`<path>: file: cannot be read`) when it cannot be opened.
+/// What an input path names, checked before any reader opens it.
+enum class InputKind {
+  file,       ///< a regular file (symlinks resolved)
+  directory,  ///< a directory (a DICOM series)
+};
+
+/// Checks an input path before it is read: it exists, symlinks resolve (a loop is reported), and it
+/// names a regular file, or a directory where `allow_directory` — never a FIFO, a device or a
+/// socket, which a reader would wait on or read forever. The one check every reader makes.
+/// @throw InputError (`<path>: file: ...`) naming what the path is and what was expected
+InputKind check_input_file(const std::filesystem::path& path, bool allow_directory = false);
+
+/// Reads a whole regular file (check_input_file first, then exactly its size).
+/// @throw InputError (`<path>: file: ...`) when it is not a readable regular file
 std::string read_file(const std::filesystem::path& path);
 
 }  // namespace serpentine
