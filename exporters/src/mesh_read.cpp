@@ -42,26 +42,45 @@ struct QuietCerr {
   ~QuietCerr() { std::cerr.rdbuf(old); }
 };
 
+// Every triangle part of a glTF file as one mesh, in world placement (metres); a part without UVs
+// gets zeros, so the UVs stay one per vertex.
+TriangleMesh gltf_mesh(const std::filesystem::path& path) {
+  TriangleMesh out;
+  for (const Part& part : read_gltf(path).parts) {
+    TriangleMesh m = part.mesh;
+    if (m.uvs.size() != m.positions.size()) m.uvs.assign(m.positions.size(), Vec2(0, 0));
+    out.append(m);
+  }
+  return out;
+}
+
+// The one check of both readers: an existing regular file with a mesh file's extension.
+void check_mesh_file(const std::filesystem::path& path) {
+  check_input_file(path);
+  if (!is_mesh_file(path))
+    throw InputError(path.string(), "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
+}
+
 }  // namespace
 
+bool is_gltf_file(const std::filesystem::path& path) {
+  return has_suffix(path, ".gltf") || has_suffix(path, ".glb");
+}
+
 bool is_mesh_file(const std::filesystem::path& path) {
-  for (const char* ext : {".obj", ".ply", ".off", ".stl", ".gltf", ".glb"})
+  for (const char* ext : {".obj", ".ply", ".off", ".stl"})
     if (has_suffix(path, ext)) return true;
-  return false;
+  return is_gltf_file(path);
 }
 
 TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
   const std::string source = path.string();
-  check_input_file(path);
-  if (!is_mesh_file(path))
-    throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
+  check_mesh_file(path);
   TriangleMesh out;
-  if (has_suffix(source, ".gltf") || has_suffix(source, ".glb")) {
-    for (const Part& part : read_gltf(path).parts) {
-      const int base = int(out.positions.size());
-      out.positions.insert(out.positions.end(), part.mesh.positions.begin(), part.mesh.positions.end());
-      for (auto t : part.mesh.triangles) out.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-    }
+  if (is_gltf_file(path)) {
+    TriangleMesh m = gltf_mesh(path);
+    out.positions = std::move(m.positions);
+    out.triangles = std::move(m.triangles);
   } else {
     std::vector<Point> points;
     std::vector<std::vector<std::size_t>> polygons;
@@ -86,19 +105,11 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
 
 TriangleMesh read_mesh(const std::filesystem::path& path) {
   const std::string source = path.string();
-  check_input_file(path);
+  check_mesh_file(path);
   TriangleMesh out;
-  if (has_suffix(source, ".gltf") || has_suffix(source, ".glb")) {
-    for (const Part& part : read_gltf(path).parts) {
-      TriangleMesh m = part.mesh;
-      if (m.uvs.size() != m.positions.size()) m.uvs.assign(m.positions.size(), Vec2(0, 0));
-      if (!out.positions.empty() && out.uvs.size() != out.positions.size()) out.uvs.clear();
-      out.append(m);
-    }
+  if (is_gltf_file(path)) {
+    out = gltf_mesh(path);
   } else {
-    if (!has_suffix(source, ".obj") && !has_suffix(source, ".ply") && !has_suffix(source, ".off") &&
-        !has_suffix(source, ".stl"))
-      throw InputError(source, "file", "a mesh file expected (.obj, .ply, .off, .stl, .gltf or .glb)");
     OMesh m;
     m.request_vertex_texcoords2D();
     OpenMesh::IO::Options options = OpenMesh::IO::Options::VertexTexCoord;

@@ -67,7 +67,7 @@ void write_file_atomically(const fs::path& path, const std::string& contents) {
 
 InputKind check_input_file(const fs::path& path, bool allow_directory) {
   const std::string source = path.string();
-  if (path.empty()) throw InputError("command line", "file", "a file path expected, got an empty one");
+  if (path.empty()) throw InputError("", "file", "a file path expected, got an empty one");
   std::error_code ec;
   const fs::file_status st = fs::status(path, ec);  // follows symlinks
   if (ec) {

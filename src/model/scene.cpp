@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cctype>
 #include <cmath>
 #include <map>
 
@@ -201,9 +202,9 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
   }
   if (f.has("units")) {
     if (v.mesh.empty()) f["units"].fail("only used with mesh (a volume's spacing gives its unit)");
-    const std::string ext = std::filesystem::path(v.mesh).extension().string();
-    if (ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB")
-      f["units"].fail("not used for glTF (metres by its specification)");
+    std::string ext = std::filesystem::path(v.mesh).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".gltf" || ext == ".glb") f["units"].fail("not used for glTF (metres by its specification)");
     v.mesh_mm_per_unit = f["units"].choice<double>({{"mm", 1.0}, {"cm", 10.0}, {"m", 1000.0}, {"in", 25.4}});
   }
   if (f.has("axis")) {

@@ -70,8 +70,6 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   Illustration ill;
   Report& report = ill.report;
   report.scene = scene.source;
-  ill.camera = scene.camera;
-  ill.image = scene.image;
   ill.output = scene.output;
 
   // Step 1: the path, solved once; the structure's surface and skeleton when sections lay it along
@@ -148,7 +146,6 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   // Step 4: the context (and the structure, when no section takes it) from the volume.
   if (!deform_only && ((scene.structure && !structure) || scene.context)) {
     t = Clock::now();
-    report.volume_ran = true;
     add_volume_surfaces(scene, structure.has_value(), ill);
     report.time("volume_s", since(t));
   }
@@ -210,7 +207,7 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
   // The still is rendered from these GLB bytes, so they are made whenever either needs them.
   const std::string glb = o.glb || o.still ? write_glb(ill.assembly) : std::string();
   add_model_files(out, ill.assembly, dir, base, {o.gltf, o.glb, o.obj}, glb);
-  out.add(dir / "path.svg", path_svg(ill.curve, ill.metrics, ill.camera, ill.image));
+  out.add(dir / "path.svg", path_svg(ill.curve, ill.metrics, ill.assembly.camera, ill.assembly.image));
   for (const auto& [stem, mesh] : {std::pair{"deformed_grid", &ill.deformed_grid},
                                    std::pair{"deformed_vertices", &ill.deformed_vertices}}) {
     if (!*mesh) continue;
@@ -228,10 +225,11 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
   }
   report.time("export_s", since(t));
   if (o.still) {
-    Progress progress("render", std::size_t(ill.image.height));
+    const ImageSize& image = ill.assembly.image;
+    Progress progress("render", std::size_t(image.height));
     RenderFigures figures;
     const RgbaImage img =
-        render_glb(glb, base + ".glb", ill.image.width, ill.image.height, o.spp, &figures, &progress);
+        render_glb(glb, base + ".glb", image.width, image.height, o.spp, &figures, &progress);
     progress.finish();
     out.add(dir / (base + ".png"), encode_png(img));
     report.render = figures;

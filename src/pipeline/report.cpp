@@ -141,7 +141,7 @@ void Report::time(const std::string& step, double seconds) {
 
 std::string report_json(const Report& r) {
   json volume = nullptr;
-  if (r.volume_ran) {
+  if (!r.volume.empty()) {
     volume = json::object();
     for (const VolumeFigures& v : r.volume)
       volume[v.block] = {{"volume", v.volume},

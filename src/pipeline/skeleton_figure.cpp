@@ -52,7 +52,7 @@ SkeletonGraph polyline_graph(const std::vector<Vec3>& points) {
 
 nlohmann::json vec3(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
-nlohmann::json report_json(const SkeletonFigure& f, double seconds) {
+nlohmann::json skeleton_report(const SkeletonFigure& f, double seconds) {
   const StructureSkeleton& k = f.skeleton;
   const McfResult& mcf = *k.flow;
   nlohmann::json report;
@@ -161,7 +161,7 @@ OutputSet skeleton_files(const SkeletonFigure& f, const std::filesystem::path& d
   so.spp = spp;
   files.add(dir / "skeleton.png", encode_png(render_still(f.assembly, so)));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  files.add(dir / "report.json", report_json(f, f.seconds + seconds).dump(2) + "\n");
+  files.add(dir / "report.json", skeleton_report(f, f.seconds + seconds).dump(2) + "\n");
   return files;
 }
 

@@ -158,8 +158,7 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
     out.is_mesh = true;
     out.mesh = read_mesh(p.mesh);
     // Into the scene's millimetres: glTF is metres by its specification, the others as the scene says.
-    const bool gltf = has_suffix(p.mesh, ".gltf") || has_suffix(p.mesh, ".glb");
-    const double mm = p.mesh_mm_per_unit > 0 ? p.mesh_mm_per_unit : gltf ? 1000.0 : 1.0;
+    const double mm = p.mesh_mm_per_unit > 0 ? p.mesh_mm_per_unit : is_gltf_file(p.mesh) ? 1000.0 : 1.0;
     if (mm != 1)
       for (Vec3& v : out.mesh.positions) v *= mm;
     const auto [lo, hi] = bounds(out.mesh);

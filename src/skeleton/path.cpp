@@ -143,8 +143,6 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length) {
   return out;
 }
 
-double surface_distance(const TriangleMesh& mesh, const Vec3& p) { return SurfaceQuery(mesh).distance(p); }
-
 void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
   if (path.size() < 2 || mesh.triangles.empty()) return;
   const SurfaceQuery surface(mesh);

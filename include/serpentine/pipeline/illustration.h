@@ -36,12 +36,10 @@ struct BuildOptions {
 
 /// An illustration built from a scene, in memory.
 struct Illustration {
-  Assembly assembly;     ///< every part with its material, the curve line, the camera
+  Assembly assembly;     ///< every part with its material, the curve line, the scene's camera and image size
   SnakingCurve curve;    ///< the snaking curve the parts follow
   CurveMetrics metrics;  ///< of the curve under the scene's camera
-  Camera camera;         ///< the scene's camera and image size (for the layout and the still)
-  ImageSize image;
-  OutputParams output;          ///< which files the scene asks for
+  OutputParams output;   ///< which files the scene asks for
   std::vector<LevelSet> grids;  ///< the level sets written to the .vdb (surfaces, sections)
   /// The whole deformed structure by each method (the agreement's two surfaces), when deformed.
   std::optional<TriangleMesh> deformed_grid, deformed_vertices;

@@ -133,8 +133,7 @@ struct Report {
   std::string scene;
   CurveFigures curve;
   TubeFigures tube;
-  std::vector<VolumeFigures> volume;  ///< empty (null in JSON) unless the volume stage ran
-  bool volume_ran = false;            ///< the volume stage ran (an empty object when no surface)
+  std::vector<VolumeFigures> volume;  ///< the volume stage's surfaces (none: null in JSON)
   std::optional<DeformationFigures> deformation;
   std::optional<CrossSectionFigures> cross_section;
   std::size_t parts = 0, vertices = 0, triangles = 0;

@@ -131,9 +131,6 @@ class SurfaceQuery {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The distance from `p` to the nearest point of a mesh (one query: SurfaceQuery for many).
-double surface_distance(const TriangleMesh& mesh, const Vec3& p);
-
 /// Cubic B-spline subdivision of an open polygon with its end points kept: m points to 2m - 1,
 /// vertex points (1, 6, 1)/8, edge points (1, 1)/2. As a matrix P, (2m - 1) × m.
 Eigen::MatrixXd subdivision_matrix(int coarse);

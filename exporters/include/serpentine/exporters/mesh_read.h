@@ -12,6 +12,8 @@ namespace serpentine {
 
 /// Whether a file name is a mesh file these readers take (by its extension, ignoring case).
 bool is_mesh_file(const std::filesystem::path& path);
+/// Whether it is a glTF file (.gltf or .glb, ignoring case): in metres by its specification.
+bool is_gltf_file(const std::filesystem::path& path);
 
 /// A triangle mesh with its UVs and normals: OBJ, PLY, OFF or STL by OpenMesh, glTF or GLB (all
 /// meshes of the file, in world placement). Faces are triangulated.
