@@ -52,3 +52,5 @@ find_package(embree 3 REQUIRED)
 
 # tinygltf (exporters): prebuilt; never define TINYGLTF_IMPLEMENTATION.
 find_package(TinyGLTF REQUIRED)
+# tinyobjloader (exporters): OBJ with its objects, groups and MTL materials; the float build.
+find_package(tinyobjloader REQUIRED)

@@ -2,10 +2,13 @@
 #include <tiny_gltf.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "serpentine/exporters/gltf.h"
 
@@ -70,19 +73,89 @@ int vec3_accessor(tinygltf::Model& m, BufferBuilder& b, const std::vector<Vec3>&
   return add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, pts.size(), TINYGLTF_TYPE_VEC3, lo, hi);
 }
 
-int material_index(tinygltf::Model& m, std::map<std::string, int>& by_name, const Material& mat) {
-  const auto it = by_name.find(mat.name);
-  if (it != by_name.end()) return it->second;
-  tinygltf::Material g;
-  g.name = mat.name;
-  g.pbrMetallicRoughness.baseColorFactor = {mat.base_color.r, mat.base_color.g, mat.base_color.b,
-                                            mat.base_color.a};
-  if (mat.base_color.a < 1) g.alphaMode = "BLEND";  // seen through in Blender and other viewers
-  g.pbrMetallicRoughness.metallicFactor = mat.metallic;
-  g.pbrMetallicRoughness.roughnessFactor = mat.roughness;
-  m.materials.push_back(g);
-  return by_name[mat.name] = int(m.materials.size()) - 1;
+bool same_texture_ref(const TextureRef& a, const TextureRef& b) {
+  return a.texture == b.texture && a.texcoord == b.texcoord && a.scale == b.scale &&
+         a.mag_filter == b.mag_filter && a.min_filter == b.min_filter && a.wrap_s == b.wrap_s &&
+         a.wrap_t == b.wrap_t;
 }
+
+bool same_material(const Material& a, const Material& b) {
+  const Color &x = a.base_color, &y = b.base_color;
+  bool same = a.name == b.name && x.r == y.r && x.g == y.g && x.b == y.b && x.a == y.a &&
+              a.metallic == b.metallic && a.roughness == b.roughness && a.emissive == b.emissive &&
+              a.alpha() == b.alpha() && a.alpha_cutoff == b.alpha_cutoff && a.double_sided == b.double_sided;
+  for (std::size_t i = 0; i < 5 && same; ++i) same = same_texture_ref(*a.textures()[i], *b.textures()[i]);
+  return same;
+}
+
+/// The model's materials, textures and samplers, each written once.
+class MaterialTable {
+ public:
+  explicit MaterialTable(tinygltf::Model& m) : m_(m) {}
+
+  int material(const Material& mat) {
+    for (const auto& [known, index] : known_)
+      if (same_material(known, mat)) return index;
+    tinygltf::Material g;
+    g.name = mat.name;
+    // Two different materials of one name (from two assets): glTF allows it, but importers merge
+    // materials by name, so the second is renamed.
+    for (const auto& [known, index] : known_)
+      if (known.name == mat.name) g.name = mat.name + "." + std::to_string(known_.size());
+    auto& pbr = g.pbrMetallicRoughness;
+    pbr.baseColorFactor = {mat.base_color.r, mat.base_color.g, mat.base_color.b, mat.base_color.a};
+    pbr.metallicFactor = mat.metallic;
+    pbr.roughnessFactor = mat.roughness;
+    g.alphaMode = mat.alpha() == AlphaMode::blend  ? "BLEND"
+                  : mat.alpha() == AlphaMode::mask ? "MASK"
+                                                   : "OPAQUE";
+    if (mat.alpha() == AlphaMode::mask) g.alphaCutoff = mat.alpha_cutoff;
+    g.doubleSided = mat.double_sided;
+    if (mat.emissive != Vec3::Zero())
+      g.emissiveFactor = {mat.emissive.x(), mat.emissive.y(), mat.emissive.z()};
+    if (mat.base_color_texture) set(pbr.baseColorTexture, mat.base_color_texture);
+    if (mat.metallic_roughness_texture) set(pbr.metallicRoughnessTexture, mat.metallic_roughness_texture);
+    if (mat.emissive_texture) set(g.emissiveTexture, mat.emissive_texture);
+    if (mat.normal_texture) {
+      set(g.normalTexture, mat.normal_texture);
+      g.normalTexture.scale = mat.normal_texture.scale;
+    }
+    if (mat.occlusion_texture) {
+      set(g.occlusionTexture, mat.occlusion_texture);
+      g.occlusionTexture.strength = mat.occlusion_texture.scale;
+    }
+    m_.materials.push_back(g);
+    known_.emplace_back(mat, int(m_.materials.size()) - 1);
+    return known_.back().second;
+  }
+
+ private:
+  template <class Info>
+  void set(Info& info, const TextureRef& t) {
+    info.index = texture(t);
+    info.texCoord = t.texcoord;
+  }
+  int texture(const TextureRef& t) {
+    tinygltf::Sampler s;
+    s.magFilter = t.mag_filter, s.minFilter = t.min_filter, s.wrapS = t.wrap_s, s.wrapT = t.wrap_t;
+    int sampler = -1;
+    for (std::size_t i = 0; i < m_.samplers.size() && sampler < 0; ++i)
+      if (m_.samplers[i].magFilter == s.magFilter && m_.samplers[i].minFilter == s.minFilter &&
+          m_.samplers[i].wrapS == s.wrapS && m_.samplers[i].wrapT == s.wrapT)
+        sampler = int(i);
+    if (sampler < 0) m_.samplers.push_back(s), sampler = int(m_.samplers.size()) - 1;
+    for (std::size_t i = 0; i < m_.textures.size(); ++i)
+      if (m_.textures[i].source == t.texture && m_.textures[i].sampler == sampler) return int(i);
+    tinygltf::Texture g;
+    g.source = t.texture;  // images are written in the assembly's order
+    g.sampler = sampler;
+    m_.textures.push_back(g);
+    return int(m_.textures.size()) - 1;
+  }
+
+  tinygltf::Model& m_;
+  std::vector<std::pair<Material, int>> known_;
+};
 
 int add_mesh_node(tinygltf::Model& m, const std::string& name, tinygltf::Primitive prim) {
   tinygltf::Mesh mesh;
@@ -121,12 +194,37 @@ int add_camera_node(tinygltf::Model& m, const Camera& cam, const ImageSize& imag
   return int(m.nodes.size()) - 1;
 }
 
-tinygltf::Model build_model(const Assembly& a) {
+/// A float accessor of `width` components per vertex.
+template <class V>
+int float_accessor(tinygltf::Model& m, BufferBuilder& b, const std::vector<V>& values, int width, int type) {
+  std::vector<float> f;
+  f.reserve(values.size() * std::size_t(width));
+  for (const V& v : values)
+    for (int k = 0; k < width; ++k) f.push_back(float(v[k]));
+  const int view = b.view(f.data(), f.size() * sizeof(float), kArrayBuffer);
+  return add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, values.size(), type);
+}
+
+/// The model; textures as files named `texture_files` (a .gltf), or inside the buffer when it is empty (a
+/// .glb).
+tinygltf::Model build_model(const Assembly& a, const std::vector<std::string>& texture_files) {
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "Serpentine " SERPENTINE_VERSION_STRING;
   BufferBuilder b(m);
-  std::map<std::string, int> materials;
+  MaterialTable materials(m);
+  for (std::size_t i = 0; i < a.textures.size(); ++i) {
+    const Texture& t = a.textures[i];
+    tinygltf::Image image;
+    image.name = t.name;
+    if (texture_files.empty()) {
+      image.bufferView = b.view(t.bytes.data(), t.bytes.size(), 0);
+      image.mimeType = t.mime_type;
+    } else {
+      image.uri = texture_files[i];
+    }
+    m.images.push_back(image);
+  }
   const double s = a.metres_per_unit;
   tinygltf::Node root;
   root.name = "serpentine";
@@ -134,15 +232,19 @@ tinygltf::Model build_model(const Assembly& a) {
     const TriangleMesh& mesh = part.mesh;
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
-    prim.material = material_index(m, materials, part.material);
+    prim.material = materials.material(part.material);
     prim.attributes["POSITION"] = vec3_accessor(m, b, mesh.positions, s, true, false);
     if (!mesh.normals.empty()) prim.attributes["NORMAL"] = vec3_accessor(m, b, mesh.normals, 1, false, true);
     if (!mesh.uvs.empty()) {
-      std::vector<float> uv;
-      for (const Vec2& t : mesh.uvs) uv.insert(uv.end(), {float(t.x()), float(t.y())});
-      const int view = b.view(uv.data(), uv.size() * sizeof(float), kArrayBuffer);
-      prim.attributes["TEXCOORD_0"] =
-          add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_FLOAT, mesh.uvs.size(), TINYGLTF_TYPE_VEC2);
+      prim.attributes["TEXCOORD_0"] = float_accessor(m, b, mesh.uvs, 2, TINYGLTF_TYPE_VEC2);
+      for (std::size_t k = 0; k < mesh.more_uvs.size(); ++k)
+        prim.attributes["TEXCOORD_" + std::to_string(k + 1)] =
+            float_accessor(m, b, mesh.more_uvs[k], 2, TINYGLTF_TYPE_VEC2);
+    }
+    if (!mesh.colors.empty()) {
+      std::vector<Eigen::Vector4d> c;
+      for (const Color& x : mesh.colors) c.emplace_back(x.r, x.g, x.b, x.a);
+      prim.attributes["COLOR_0"] = float_accessor(m, b, c, 4, TINYGLTF_TYPE_VEC4);
     }
     std::vector<std::uint32_t> idx;
     for (const auto& t : mesh.triangles)
@@ -155,7 +257,7 @@ tinygltf::Model build_model(const Assembly& a) {
   for (const Line& line : a.lines) {
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_LINE_STRIP;
-    prim.material = material_index(m, materials, line.material);
+    prim.material = materials.material(line.material);
     prim.attributes["POSITION"] = vec3_accessor(m, b, line.points, s, true, false);
     root.children.push_back(add_mesh_node(m, line.name, std::move(prim)));
   }
@@ -172,14 +274,33 @@ tinygltf::Model build_model(const Assembly& a) {
 std::string serialize(const tinygltf::Model& m, bool binary) {
   std::ostringstream out;
   tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(nullptr, nullptr);  // images are already encoded: bufferViews or the uris given
   writer.WriteGltfSceneToStream(&m, out, !binary, binary);
   return out.str();
 }
 
 }  // namespace
 
-GltfFiles write_gltf(const Assembly& a, const std::string& bin_name) {
-  const tinygltf::Model m = build_model(a);
+std::vector<std::string> texture_file_names(const Assembly& a, const std::string& stem) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < a.textures.size(); ++i) {
+    std::string name = a.textures[i].name;
+    for (char& c : name)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') c = '_';
+    const std::string ext = a.textures[i].mime_type == "image/jpeg" ? ".jpg" : ".png";
+    std::string file = stem + "_" + name + ext;
+    for (int k = 2; std::find(out.begin(), out.end(), file) != out.end(); ++k)
+      file = stem + "_" + name + "_" + std::to_string(k) + ext;
+    out.push_back(file);
+  }
+  return out;
+}
+
+GltfFiles write_gltf(const Assembly& a, const std::string& bin_name,
+                     const std::vector<std::string>& texture_files) {
+  if (texture_files.size() != a.textures.size())
+    throw std::invalid_argument("write_gltf: one file name per texture expected");
+  const tinygltf::Model m = build_model(a, texture_files);
   // tinygltf's stream writer embeds buffers as data URIs; point the buffer at the .bin instead.
   nlohmann::json doc = nlohmann::json::parse(serialize(m, false));
   doc["buffers"][0]["uri"] = bin_name;
@@ -187,6 +308,6 @@ GltfFiles write_gltf(const Assembly& a, const std::string& bin_name) {
   return {doc.dump(2) + "\n", std::string(data.begin(), data.end())};
 }
 
-std::string write_glb(const Assembly& a) { return serialize(build_model(a), true); }
+std::string write_glb(const Assembly& a) { return serialize(build_model(a, {}), true); }
 
 }  // namespace serpentine

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Mesh files read: OBJ, PLY, OFF and STL by OpenMesh (with UVs) or as CGAL's polygon soup (every
-// face kept, for the skeleton's repair), glTF and GLB by our glTF reader.
+// Mesh files read: OBJ by tinyobjloader (objects, groups, MTL materials and their textures), PLY,
+// OFF and STL by OpenMesh, glTF and GLB by our glTF reader; or as CGAL's polygon soup (every face
+// kept, for the skeleton's repair).
 //
 // GCC 12 warns of a maybe-uninitialized VectorT inside OpenMesh's property vectors, instantiated
 // here; a false positive (the values are copied from constructed ones), silenced for this file.
@@ -12,26 +13,45 @@
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <fmt/format.h>
+#include <tiny_obj_loader.h>
+
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <iostream>
+#include <map>
 #include <sstream>
+#include <tuple>
 
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
 #include "serpentine/exporters/gltf.h"
 #include "serpentine/volume/volume.h"
 
 namespace serpentine {
 namespace {
 
+/// `name`, or Blender's "name.001", ... when an earlier part took it.
+std::string unique_part_name(const std::string& name, std::map<std::string, int>& taken) {
+  std::string candidate = name;
+  for (int n = 1; taken.count(candidate); ++n) candidate = fmt::format("{}.{:03}", name, n);
+  taken[candidate] = 1;
+  return candidate;
+}
+
 using Point = CGAL::Simple_cartesian<double>::Point_3;
 
 struct Traits : OpenMesh::DefaultTraits {
   using Point = OpenMesh::Vec3d;
   using Normal = OpenMesh::Vec3d;
-  VertexAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::TexCoord2D);
+  using Color = OpenMesh::Vec3f;
+  VertexAttributes(OpenMesh::Attributes::Normal | OpenMesh::Attributes::TexCoord2D |
+                   OpenMesh::Attributes::Color);
 };
 using OMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
@@ -42,16 +62,201 @@ struct QuietCerr {
   ~QuietCerr() { std::cerr.rdbuf(old); }
 };
 
-// Every triangle part of a glTF file as one mesh, in world placement (metres); a part without UVs
-// gets zeros, so the UVs stay one per vertex.
-TriangleMesh gltf_mesh(const std::filesystem::path& path) {
-  TriangleMesh out;
-  for (const Part& part : read_gltf(path).parts) {
-    TriangleMesh m = part.mesh;
-    if (m.uvs.size() != m.positions.size()) m.uvs.assign(m.positions.size(), Vec2(0, 0));
-    out.append(m);
+// OpenMesh's reader prints its complaints ("complex edge", "PLY header") to its own streams.
+struct QuietOpenMesh {
+  QuietOpenMesh() { omerr().disable(), omout().disable(), omlog().disable(); }
+  ~QuietOpenMesh() { omerr().enable(), omout().enable(), omlog().enable(); }
+};
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// A texture file an MTL names, beside it: Windows separators made '/', the name matched without
+/// regard to case when it is not there as written (as Blender's importer does). nullopt (with a
+/// warning) when it cannot be found or is not a PNG or JPEG (what glTF carries).
+std::optional<Texture> mtl_texture(const std::string& name, const std::filesystem::path& dir,
+                                   const std::string& source) {
+  if (name.empty()) return std::nullopt;
+  std::string rel = name;
+  std::replace(rel.begin(), rel.end(), '\\', '/');
+  std::filesystem::path file = dir / rel;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    const std::string want = lower(std::filesystem::path(rel).filename().string());
+    file.clear();
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+      if (lower(e.path().filename().string()) == want) file = e.path();
+  }
+  if (file.empty()) {
+    logger().warn("{}: the texture {} is not beside it; its material is kept without it", source, name);
+    return std::nullopt;
+  }
+  Texture t;
+  t.name = file.stem().string();
+  t.bytes = read_file(file);
+  const bool png = t.bytes.size() >= 8 && t.bytes.compare(1, 3, "PNG") == 0;
+  const bool jpeg =
+      t.bytes.size() >= 3 && std::uint8_t(t.bytes[0]) == 0xFF && std::uint8_t(t.bytes[1]) == 0xD8;
+  if (!png && !jpeg) {
+    logger().warn(
+        "{}: the texture {} is neither PNG nor JPEG (what glTF carries); its material is kept without it",
+        source, file.string());
+    return std::nullopt;
+  }
+  t.mime_type = png ? "image/png" : "image/jpeg";
+  return t;
+}
+
+/// An MTL material as PBR: Kd as the base colour (linear, as Blender reads it), d as alpha, Ke,
+/// Pr/Pm when given, else the roughness Blender derives from Ns; map_Kd, map_Ke and the bump or
+/// normal map as textures.
+Material mtl_material(const tinyobj::material_t& t, const std::filesystem::path& dir, Assembly& out,
+                      std::map<std::string, int>& loaded, const std::string& source) {
+  Material m;
+  m.name = t.name.empty() ? "material" : t.name;
+  m.base_color = {t.diffuse[0], t.diffuse[1], t.diffuse[2], std::clamp(double(t.dissolve), 0.0, 1.0)};
+  m.emissive = Vec3(t.emission[0], t.emission[1], t.emission[2]);
+  m.metallic = std::clamp(double(t.metallic), 0.0, 1.0);
+  m.roughness = t.roughness > 0 ? std::clamp(double(t.roughness), 0.0, 1.0)
+                                : 1 - std::sqrt(std::clamp(double(t.shininess), 0.0, 1000.0) / 1000);
+  auto texture = [&](const std::string& name) {
+    TextureRef r;
+    if (name.empty()) return r;
+    auto it = loaded.find(name);
+    if (it == loaded.end()) {
+      const std::optional<Texture> tex = mtl_texture(name, dir, source);
+      it = loaded.emplace(name, tex ? out.add_texture(*tex) : -1).first;
+    }
+    r.texture = it->second;
+    return r;
+  };
+  m.base_color_texture = texture(t.diffuse_texname);
+  m.emissive_texture = texture(t.emissive_texname);
+  m.normal_texture = texture(!t.normal_texname.empty() ? t.normal_texname : t.bump_texname);
+  if (m.emissive_texture && m.emissive == Vec3::Zero()) m.emissive = Vec3::Ones();
+  return m;
+}
+
+/// An OBJ by tinyobjloader: a part per object or group and material, its corners' (v, vt, vn)
+/// triples as vertices (seams stay seams), vertex colours when the file has them.
+Assembly read_obj(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = true;
+  config.vertex_color = true;
+  config.mtl_search_path = path.parent_path().string();
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromFile(source, config)) {
+    const std::string e = reader.Error();
+    throw InputError(source, "file", "a readable OBJ expected (" + e.substr(0, e.find('\n')) + ")");
+  }
+  const tinyobj::attrib_t& at = reader.GetAttrib();
+  Assembly out;
+  out.metres_per_unit = 0;  // the file does not say
+  std::map<std::string, int> loaded;
+  std::vector<Material> materials;
+  for (const auto& m : reader.GetMaterials())
+    materials.push_back(mtl_material(m, path.parent_path(), out, loaded, source));
+  const bool colors =
+      !at.colors.empty() && std::any_of(at.colors.begin(), at.colors.end(), [](float c) { return c != 1; });
+  std::map<std::string, int> names;
+  const std::size_t nv = at.vertices.size() / 3, nt = at.texcoords.size() / 2, nn = at.normals.size() / 3;
+  for (const tinyobj::shape_t& shape : reader.GetShapes()) {
+    const tinyobj::mesh_t& mesh = shape.mesh;
+    std::map<int, std::size_t> part_of;  // material id -> index in `parts`
+    std::vector<Part> parts;
+    std::vector<std::map<std::tuple<int, int, int>, int>> corner_of;
+    const std::string shape_name = shape.name.empty() ? path.stem().string() : shape.name;
+    for (std::size_t f = 0; f < mesh.num_face_vertices.size(); ++f) {
+      if (mesh.num_face_vertices[f] != 3) continue;  // a line or point element
+      const int mat = f < mesh.material_ids.size() ? mesh.material_ids[f] : -1;
+      auto [it, fresh] = part_of.emplace(mat, parts.size());
+      if (fresh) {
+        Part p;
+        p.path = {shape_name};
+        if (mat >= 0 && std::size_t(mat) < materials.size()) p.material = materials[std::size_t(mat)];
+        parts.push_back(std::move(p));
+        corner_of.emplace_back();
+      }
+      Part& part = parts[it->second];
+      std::array<int, 3> tri{};
+      for (int k = 0; k < 3; ++k) {
+        const tinyobj::index_t& c = mesh.indices[3 * f + std::size_t(k)];
+        if (c.vertex_index < 0 || std::size_t(c.vertex_index) >= nv || c.texcoord_index >= int(nt) ||
+            c.normal_index >= int(nn))
+          throw InputError(
+              source, "faces",
+              fmt::format("face {} of '{}': vertex indices within the lists expected", f + 1, shape_name));
+        auto [corner, added] =
+            corner_of[it->second].emplace(std::make_tuple(c.vertex_index, c.texcoord_index, c.normal_index),
+                                          int(part.mesh.positions.size()));
+        if (added) {
+          const auto v = std::size_t(c.vertex_index);
+          part.mesh.positions.emplace_back(at.vertices[3 * v], at.vertices[3 * v + 1],
+                                           at.vertices[3 * v + 2]);
+          if (colors)
+            part.mesh.colors.push_back({at.colors[3 * v], at.colors[3 * v + 1], at.colors[3 * v + 2], 1});
+          const auto t = std::size_t(std::max(c.texcoord_index, 0));
+          // OBJ's v runs up from the image's bottom; glTF's (and ours) down from its top.
+          if (nt)
+            part.mesh.uvs.emplace_back(c.texcoord_index < 0 ? 0.0 : at.texcoords[2 * t],
+                                       c.texcoord_index < 0 ? 0.0 : 1 - at.texcoords[2 * t + 1]);
+        }
+        tri[std::size_t(k)] = corner->second;
+      }
+      part.mesh.triangles.push_back(tri);
+    }
+    for (Part& p : parts) {
+      p.name = unique_part_name(shape_name, names);
+      compute_vertex_normals(p.mesh);  // OBJ normals are optional and often wrong; area-weighted ones
+      out.parts.push_back(std::move(p));
+    }
   }
   return out;
+}
+
+/// PLY, OFF or STL by OpenMesh: one part named after the file, with its UVs and vertex colours.
+Assembly read_openmesh(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  OMesh m;
+  m.request_vertex_texcoords2D();
+  m.request_vertex_colors();
+  OpenMesh::IO::Options options = OpenMesh::IO::Options::VertexTexCoord | OpenMesh::IO::Options::VertexColor;
+  bool ok = false;
+  {
+    QuietOpenMesh quiet;
+    ok = OpenMesh::IO::read_mesh(m, source, options);
+  }
+  if (!ok) throw InputError(source, "file", "a readable mesh expected (OpenMesh's reader failed)");
+  const bool uvs = options.check(OpenMesh::IO::Options::VertexTexCoord);
+  const bool colors = options.check(OpenMesh::IO::Options::VertexColor);
+  Part part;
+  part.name = path.stem().string();
+  part.path = {part.name};
+  part.material.name = part.name;
+  TriangleMesh& out = part.mesh;
+  for (const auto vh : m.vertices()) {
+    const auto p = m.point(vh);
+    out.positions.emplace_back(p[0], p[1], p[2]);
+    if (uvs) out.uvs.emplace_back(m.texcoord2D(vh)[0], m.texcoord2D(vh)[1]);
+    if (colors) {
+      const auto c = m.color(vh);
+      out.colors.push_back(srgb_to_linear(c[0], c[1], c[2]));  // PLY colours are 8-bit sRGB
+    }
+  }
+  for (const auto fh : m.faces()) {
+    std::array<int, 3> t{};
+    int k = 0;
+    for (const auto vh : m.fv_range(fh)) t[std::size_t(k++)] = vh.idx();
+    if (k == 3) out.triangles.push_back(t);
+  }
+  compute_vertex_normals(out);
+  Assembly a;
+  a.metres_per_unit = 0;
+  a.parts.push_back(std::move(part));
+  return a;
 }
 
 // The one check of both readers: an existing regular file with a mesh file's extension.
@@ -78,7 +283,7 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
   check_mesh_file(path);
   TriangleMesh out;
   if (is_gltf_file(path)) {
-    TriangleMesh m = gltf_mesh(path);
+    TriangleMesh m = read_mesh(path);
     out.positions = std::move(m.positions);
     out.triangles = std::move(m.triangles);
   } else {
@@ -103,35 +308,25 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
   return out;
 }
 
-TriangleMesh read_mesh(const std::filesystem::path& path) {
+Assembly read_mesh_asset(const std::filesystem::path& path) {
   const std::string source = path.string();
   check_mesh_file(path);
-  TriangleMesh out;
-  if (is_gltf_file(path)) {
-    out = gltf_mesh(path);
-  } else {
-    OMesh m;
-    m.request_vertex_texcoords2D();
-    OpenMesh::IO::Options options = OpenMesh::IO::Options::VertexTexCoord;
-    if (!OpenMesh::IO::read_mesh(m, source, options))
-      throw InputError(source, "file", "a readable mesh expected (OpenMesh's reader failed)");
-    const bool uvs = options.check(OpenMesh::IO::Options::VertexTexCoord);
-    for (const auto vh : m.vertices()) {
-      const auto p = m.point(vh);
-      out.positions.emplace_back(p[0], p[1], p[2]);
-      if (uvs) out.uvs.emplace_back(m.texcoord2D(vh)[0], m.texcoord2D(vh)[1]);
-    }
-    for (const auto fh : m.faces()) {
-      std::array<int, 3> t{};
-      int k = 0;
-      for (const auto vh : m.fv_range(fh)) t[std::size_t(k++)] = vh.idx();
-      if (k == 3) out.triangles.push_back(t);
-    }
+  Assembly a = is_gltf_file(path)         ? read_gltf(path)
+               : has_suffix(path, ".obj") ? read_obj(path)
+                                          : read_openmesh(path);
+  std::size_t triangles = 0;
+  for (const Part& p : a.parts) {
+    triangles += p.mesh.triangles.size();
+    for (const Vec3& v : p.mesh.positions)
+      if (!v.allFinite()) throw InputError(source, "vertices", "finite coordinates expected");
   }
-  if (out.triangles.empty()) throw InputError(source, "faces", "a mesh with triangles expected");
-  for (const Vec3& p : out.positions)
-    if (!p.allFinite()) throw InputError(source, "vertices", "finite coordinates expected");
-  compute_vertex_normals(out);
+  if (triangles == 0) throw InputError(source, "faces", "a mesh with triangles expected");
+  return a;
+}
+
+TriangleMesh read_mesh(const std::filesystem::path& path) {
+  TriangleMesh out;
+  for (const Part& part : read_mesh_asset(path).parts) out.append(part.mesh);
   return out;
 }
 

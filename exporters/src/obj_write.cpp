@@ -7,15 +7,16 @@
 
 namespace serpentine {
 namespace {
-/// OBJ and MTL names are single tokens.
+/// OBJ and MTL names are single tokens on one line: blanks and control characters become '_'.
 std::string token(std::string s) {
   for (char& c : s)
-    if (c == ' ' || c == '\t') c = '_';
+    if (static_cast<unsigned char>(c) <= ' ' || c == 127) c = '_';
   return s.empty() ? "unnamed" : s;
 }
 }  // namespace
 
-ObjFiles write_obj(const Assembly& a, const std::string& mtl_name) {
+ObjFiles write_obj(const Assembly& a, const std::string& mtl_name,
+                   const std::vector<std::string>& texture_files) {
   ObjFiles f;
   const double s = a.metres_per_unit;
   f.obj = fmt::format("# Serpentine {}: {} parts, units: metres\nmtllib {}\n", SERPENTINE_VERSION_STRING,
@@ -28,15 +29,33 @@ ObjFiles write_obj(const Assembly& a, const std::string& mtl_name) {
         "newmtl {}\nKd {:.6f} {:.6f} {:.6f}\nKs 0.04 0.04 0.04\nd {:.6f}\nPr {:.4f}\nPm {:.4f}\n\n",
         token(m.name), m.base_color.r, m.base_color.g, m.base_color.b, m.base_color.a, m.roughness,
         m.metallic);
+    f.mtl.pop_back();  // the blank line goes after the maps
+    if (m.emissive != Vec3::Zero())
+      f.mtl += fmt::format("Ke {:.6f} {:.6f} {:.6f}\n", m.emissive.x(), m.emissive.y(), m.emissive.z());
+    auto map = [&](const char* key, const TextureRef& t) {
+      if (t && std::size_t(t.texture) < texture_files.size())
+        f.mtl += fmt::format("{} {}\n", key, texture_files[std::size_t(t.texture)]);
+    };
+    map("map_Kd", m.base_color_texture);
+    map("map_Ke", m.emissive_texture);
+    map("norm", m.normal_texture);
+    map("map_Bump", m.normal_texture);  // what Blender's importer reads as the normal map
+    f.mtl += "\n";
   };
   std::size_t v_base = 1;
   for (const Part& p : a.parts) {
     const TriangleMesh& m = p.mesh;
     material(p.material);
     f.obj += fmt::format("o {}\nusemtl {}\n", token(p.name), token(p.material.name));
-    for (const Vec3& v : m.positions)
-      f.obj += fmt::format("v {:.9g} {:.9g} {:.9g}\n", v.x() * s, v.y() * s, v.z() * s);
-    for (const Vec2& t : m.uvs) f.obj += fmt::format("vt {:.7g} {:.7g}\n", t.x(), t.y());
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
+      const Vec3& v = m.positions[i];
+      f.obj += fmt::format("v {:.9g} {:.9g} {:.9g}", v.x() * s, v.y() * s, v.z() * s);
+      if (!m.colors.empty())  // the common extension (Blender, MeshLab): linear colour after the position
+        f.obj += fmt::format(" {:.6f} {:.6f} {:.6f}", m.colors[i].r, m.colors[i].g, m.colors[i].b);
+      f.obj += "\n";
+    }
+    // Our v (glTF's) runs down from the image's top, OBJ's up from its bottom.
+    for (const Vec2& t : m.uvs) f.obj += fmt::format("vt {:.7g} {:.7g}\n", t.x(), 1 - t.y());
     for (const Vec3& n : m.normals) f.obj += fmt::format("vn {:.6f} {:.6f} {:.6f}\n", n.x(), n.y(), n.z());
     const bool uv = !m.uvs.empty(), nrm = !m.normals.empty();
     for (const auto& t : m.triangles) {
@@ -45,6 +64,7 @@ ObjFiles write_obj(const Assembly& a, const std::string& mtl_name) {
         const std::size_t k = v_base + std::size_t(i);
         f.obj += uv && nrm ? fmt::format(" {0}/{0}/{0}", k)
                  : nrm     ? fmt::format(" {0}//{0}", k)
+                 : uv      ? fmt::format(" {0}/{0}", k)
                            : fmt::format(" {}", k);
       }
       f.obj += "\n";

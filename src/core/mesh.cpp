@@ -2,6 +2,7 @@
 #include "serpentine/core/mesh.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -28,12 +29,55 @@ const std::array<const char*, 6>& section_palette() {
   return palette;
 }
 
+namespace {
+
+/// Appends `b` (for `nb` vertices) to `a` (for `na`), filling the side that lacks it with `fill`;
+/// leaves both empty when neither has it.
+template <class T>
+void append_attribute(std::vector<T>& a, std::size_t na, const std::vector<T>& b, std::size_t nb,
+                      const T& fill) {
+  if (a.empty() && b.empty()) return;
+  a.resize(na, fill);
+  b.empty() ? a.resize(na + nb, fill) : (void)a.insert(a.end(), b.begin(), b.end());
+}
+
+}  // namespace
+
 void TriangleMesh::append(const TriangleMesh& other) {
-  const int base = int(positions.size());
+  const std::size_t na = positions.size(), nb = other.positions.size();
+  const int base = int(na);
+  append_attribute(normals, na, other.normals, nb, Vec3(0, 0, 1));
+  append_attribute(uvs, na, other.uvs, nb, Vec2(0, 0));
+  append_attribute(colors, na, other.colors, nb, Color{1, 1, 1, 1});
+  more_uvs.resize(std::max(more_uvs.size(), other.more_uvs.size()));
+  for (std::size_t k = 0; k < more_uvs.size(); ++k) {
+    if (more_uvs[k].empty()) more_uvs[k].assign(na, Vec2(0, 0));
+    append_attribute(more_uvs[k], na, k < other.more_uvs.size() ? other.more_uvs[k] : std::vector<Vec2>{}, nb,
+                     Vec2(0, 0));
+  }
   positions.insert(positions.end(), other.positions.begin(), other.positions.end());
-  normals.insert(normals.end(), other.normals.begin(), other.normals.end());
-  uvs.insert(uvs.end(), other.uvs.begin(), other.uvs.end());
   for (const auto& t : other.triangles) triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
+  TriangleMesh out;
+  std::vector<int> index(positions.size(), -1);
+  auto pick = [&](const auto& from, auto& to) {
+    if (from.empty()) return;
+    for (int v : keep) to.push_back(from[std::size_t(v)]);
+  };
+  for (std::size_t i = 0; i < keep.size(); ++i) index[std::size_t(keep[i])] = int(i);
+  pick(positions, out.positions);
+  pick(normals, out.normals);
+  pick(uvs, out.uvs);
+  pick(colors, out.colors);
+  out.more_uvs.resize(more_uvs.size());
+  for (std::size_t k = 0; k < more_uvs.size(); ++k) pick(more_uvs[k], out.more_uvs[k]);
+  for (const auto& t : triangles) {
+    const std::array<int, 3> u{index[std::size_t(t[0])], index[std::size_t(t[1])], index[std::size_t(t[2])]};
+    if (u[0] >= 0 && u[1] >= 0 && u[2] >= 0) out.triangles.push_back(u);
+  }
+  return out;
 }
 
 namespace {
@@ -101,6 +145,52 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
   return t;
 }
 
+std::vector<int> weld_by_position(const TriangleMesh& mesh, double tolerance) {
+  return weld(mesh.positions, tolerance);
+}
+
+TriangleMesh welded(const TriangleMesh& mesh, double tolerance) {
+  const std::vector<int> id = weld(mesh.positions, tolerance);
+  TriangleMesh out;
+  for (std::size_t i = 0; i < id.size(); ++i)
+    if (std::size_t(id[i]) == out.positions.size()) out.positions.push_back(mesh.positions[i]);
+  for (const auto& t : mesh.triangles) {
+    const std::array<int, 3> w{id[std::size_t(t[0])], id[std::size_t(t[1])], id[std::size_t(t[2])]};
+    if (w[0] != w[1] && w[1] != w[2] && w[0] != w[2]) out.triangles.push_back(w);
+  }
+  return out;
+}
+
+std::pair<std::vector<int>, int> connected_components(const TriangleMesh& mesh, double tolerance) {
+  const std::vector<int> id = weld(mesh.positions, tolerance);
+  int n = 0;
+  for (int v : id) n = std::max(n, v + 1);
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) parent[std::size_t(i)] = i;
+  auto find = [&](int v) {
+    while (parent[std::size_t(v)] != v)
+      v = parent[std::size_t(v)] = parent[std::size_t(parent[std::size_t(v)])];
+    return v;
+  };
+  for (const auto& t : mesh.triangles)
+    for (int k = 1; k < 3; ++k) {
+      const int a = find(id[std::size_t(t[0])]), b = find(id[std::size_t(t[std::size_t(k)])]);
+      if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+    }
+  // Number the roots by decreasing triangle count (ties: first appearance).
+  std::map<int, std::size_t> triangles;
+  for (const auto& t : mesh.triangles) ++triangles[find(id[std::size_t(t[0])])];
+  for (int v = 0; v < n; ++v) triangles.emplace(find(v), 0);  // vertices without triangles
+  std::vector<std::pair<int, std::size_t>> roots(triangles.begin(), triangles.end());
+  std::stable_sort(roots.begin(), roots.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  std::map<int, int> number;
+  for (std::size_t i = 0; i < roots.size(); ++i) number[roots[i].first] = int(i);
+  std::vector<int> out(id.size());
+  for (std::size_t i = 0; i < id.size(); ++i) out[i] = number[find(id[i])];
+  return {out, int(roots.size())};
+}
+
 double signed_volume(const TriangleMesh& mesh) {
   double v = 0;
   for (const auto& tri : mesh.triangles)
@@ -150,6 +240,26 @@ void compute_vertex_normals(TriangleMesh& mesh) {
     for (int v : t) mesh.normals[std::size_t(v)] += n;
   }
   for (Vec3& n : mesh.normals) n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
+}
+
+}  // namespace serpentine
+
+namespace serpentine {
+
+int Assembly::add_texture(const Texture& texture) {
+  for (std::size_t i = 0; i < textures.size(); ++i)
+    if (textures[i].bytes.size() == texture.bytes.size() && textures[i].bytes == texture.bytes &&
+        textures[i].mime_type == texture.mime_type)
+      return int(i);
+  textures.push_back(texture);
+  return int(textures.size()) - 1;
+}
+
+void Assembly::add_part(Part part, const std::vector<Texture>& from) {
+  for (TextureRef* t : part.material.textures())
+    if (*t)
+      t->texture = std::size_t(t->texture) < from.size() ? add_texture(from[std::size_t(t->texture)]) : -1;
+  parts.push_back(std::move(part));
 }
 
 }  // namespace serpentine

@@ -161,14 +161,17 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
 
 void add_model_files(OutputSet& out, const Assembly& a, const std::filesystem::path& dir,
                      const std::string& stem, const ModelFormats& formats, const std::string& glb) {
+  const std::vector<std::string> textures = texture_file_names(a, stem);
+  if (formats.gltf || formats.obj)  // the textures beside the .gltf and the .obj, as they came
+    for (std::size_t i = 0; i < textures.size(); ++i) out.add(dir / textures[i], a.textures[i].bytes);
   if (formats.gltf) {
-    const GltfFiles g = write_gltf(a, stem + ".bin");
+    const GltfFiles g = write_gltf(a, stem + ".bin", textures);
     out.add(dir / (stem + ".gltf"), g.json);
     out.add(dir / (stem + ".bin"), g.bin);
   }
   if (formats.glb) out.add(dir / (stem + ".glb"), glb.empty() ? write_glb(a) : glb);
   if (formats.obj) {
-    const ObjFiles o = write_obj(a, stem + ".mtl");
+    const ObjFiles o = write_obj(a, stem + ".mtl", textures);
     out.add(dir / (stem + ".obj"), o.obj);
     out.add(dir / (stem + ".mtl"), o.mtl);
   }
@@ -212,7 +215,7 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
                                    std::pair{"deformed_vertices", &ill.deformed_vertices}}) {
     if (!*mesh) continue;
     Assembly one;
-    Part part{stem, **mesh, {}};
+    Part part{stem, **mesh, {}, {}};
     part.material.name = stem;
     part.material.base_color = kStructureColor;
     one.parts.push_back(std::move(part));

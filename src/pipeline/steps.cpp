@@ -274,7 +274,7 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
   material.base_color.a = p.opacity;
   if (source.is_mesh) {
     // The user's mesh, vertex-deformed with its UVs, over all the structure sections.
-    out.parts.push_back({"structure", out.vertex_mesh, material});
+    out.parts.push_back({"structure", out.vertex_mesh, material, {}});
     out.grids.push_back(std::move(whole_grid));
     out.grids.back().set_name("structure_deformed");
     r.mesh_sections = std::make_pair(first, last);
@@ -333,8 +333,10 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
         DeformedSectionFigures f;
         LevelSet deformed = deform_level_set(grid, shown, o, &f.grid);
         deformed.set_name(fmt::format("section_{}_{}", k + 1, layers[i].name));
-        Part part{fmt::format("section_{}/{}", k + 1, layers[i].name), mesh_level_set(deformed),
-                  layers[i].material};
+        Part part{fmt::format("section_{}/{}", k + 1, layers[i].name),
+                  mesh_level_set(deformed),
+                  layers[i].material,
+                  {}};
         f.section = k;
         f.layer = layers[i].name;
         f.level = level;

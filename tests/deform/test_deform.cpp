@@ -4,6 +4,7 @@
 // bent curve where the grid and vertex results must agree, round trips of the map, a roll, folds
 // on curves built to fold, and UVs carried through.
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -253,12 +254,16 @@ TEST(MeshIo, UvsSurviveReadingAndDeformation) {
   const TriangleMesh m = read_mesh(obj);
   ASSERT_EQ(m.triangles.size(), 2u);
   ASSERT_EQ(m.uvs.size(), 4u);
-  EXPECT_NEAR(m.uvs[2].x(), 1, 1e-6);
-  EXPECT_NEAR(m.uvs[2].y(), 1, 1e-6);
+  // The corner at (10, 1, 1) has OBJ's vt (1, 1): v up from the bottom, ours (glTF's) down from the top.
+  const auto corner = std::find(m.positions.begin(), m.positions.end(), Vec3(10, 1, 1));
+  ASSERT_NE(corner, m.positions.end());
+  const std::size_t k = std::size_t(corner - m.positions.begin());
+  EXPECT_NEAR(m.uvs[k].x(), 1, 1e-6);
+  EXPECT_NEAR(m.uvs[k].y(), 0, 1e-6);
   const NurbsCurve line = straight({0, 0, 0}, {10, 0, 0});
   const TriangleMesh d = deform_vertices(m, make_map(line, straight({0, 0, 0}, {20, 0, 0})));
   EXPECT_EQ(d.uvs, m.uvs);
-  EXPECT_NEAR(d.positions[2].x(), 20, 1e-6);
+  EXPECT_NEAR(d.positions[k].x(), 20, 1e-6);
   ASSERT_EQ(d.normals.size(), 4u);
   std::ofstream(dir / "bad.obj") << "not a mesh\n";
   EXPECT_THROW(read_mesh(dir / "bad.obj"), InputError);

@@ -64,7 +64,7 @@ TEST(Gltf, GlbRoundTrip) {
 
 TEST(Gltf, GltfWithExternalBinRoundTrip) {
   const Assembly a = demo_like();
-  const GltfFiles g = write_gltf(a, "model.bin");
+  const GltfFiles g = write_gltf(a, "model.bin", {});
   const auto doc = nlohmann::json::parse(g.json);
   EXPECT_EQ(doc["buffers"][0]["uri"], "model.bin");
   EXPECT_EQ(doc["buffers"][0]["byteLength"], g.bin.size());
@@ -92,7 +92,7 @@ TEST(Gltf, ReadingBadFilesNamesTheFile) {
 
 TEST(Obj, PartsBecomeObjectsWithTheirCounts) {
   const Assembly a = demo_like();
-  const ObjFiles f = write_obj(a, "m.mtl");
+  const ObjFiles f = write_obj(a, "m.mtl", {});
   std::istringstream in(f.obj);
   std::string line;
   std::size_t v = 0, vt = 0, vn = 0, faces = 0, objects = 0, lines = 0;

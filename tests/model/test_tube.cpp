@@ -51,7 +51,10 @@ TubeSection section(double s0, double s1, std::vector<double> radii, double scal
   t.radii = std::move(radii);
   for (std::size_t i = 0; i < t.radii.size(); ++i) {
     t.names.push_back("layer" + std::to_string(i));
-    t.materials.push_back(Material{"m" + std::to_string(i), {}, 0, 0.5});
+    Material m;
+    m.name = "m" + std::to_string(i);
+    m.roughness = 0.5;
+    t.materials.push_back(m);
   }
   t.cap_scale = scale, t.cap_tilt_deg = tilt;
   return t;

@@ -119,7 +119,7 @@ TEST(Pipeline, AMeshStructureKeepsTheSizeItHasInItsOwnUnit) {
   // A 1 m box as glTF (metres by its specification) and as OBJ in centimetres.
   Assembly a;
   a.metres_per_unit = 1;
-  a.parts.push_back({"box", box(1.0), {}});
+  a.parts.push_back({"box", box(1.0), {}, {}});
   const std::filesystem::path glb = dir / "box.glb", obj = dir / "box.obj";
   write_file_atomically(glb, write_glb(a));
   std::string text;
@@ -141,7 +141,7 @@ TEST(Pipeline, AMeshStructureKeepsTheSizeItHasInItsOwnUnit) {
   }
   // A metre-sized part written to glTF is a metre wide there (the scene's millimetres to metres).
   Assembly scene_units;
-  scene_units.parts.push_back({"box", box(1000.0), {}});
+  scene_units.parts.push_back({"box", box(1000.0), {}, {}});
   const Assembly back = read_gltf_bytes(write_glb(scene_units), "box.glb");
   const auto [lo, hi] = back.bounds();
   EXPECT_NEAR((hi - lo).x(), 1.0, 1e-6);

@@ -41,8 +41,13 @@ TriangleMesh sphere(const Vec3& centre, double radius, int rings, int segments) 
 
 Assembly sphere_scene(double radius, double distance) {
   Assembly a;
-  a.parts.push_back(
-      {"sphere", sphere({0, 0, 0}, radius, 256, 512), Material{"grey", {0.5, 0.5, 0.5, 1}, 0, 0.5}});
+  Part part;
+  part.name = "sphere";
+  part.material.name = "grey";
+  part.mesh = sphere({0, 0, 0}, radius, 256, 512);
+  part.material.base_color = {0.5, 0.5, 0.5, 1};
+  part.material.roughness = 0.5;
+  a.parts.push_back(part);
   a.camera.position = {0, 0, distance};
   a.camera.look_at = {0, 0, 0};
   a.camera.fov_deg = 40;

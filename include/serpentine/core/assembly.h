@@ -16,7 +16,10 @@ namespace serpentine {
 struct Part {
   std::string name;  ///< unique in the assembly, e.g. "section_2/shield"
   TriangleMesh mesh;
-  Material material;
+  Material material;  ///< its textures index the assembly's
+  /// The names of the nodes (glTF) or the object and group (OBJ) it sits under in the file it came
+  /// from, outermost first, its own last: what `structure.node` picks by. Empty for generated parts.
+  std::vector<std::string> path;
 };
 
 /// A named polyline, e.g. the snaking curve itself.
@@ -32,7 +35,14 @@ struct Assembly {
   std::vector<Line> lines;
   Camera camera;
   ImageSize image;
+  std::vector<Texture> textures;   ///< the images the parts' materials sample
   double metres_per_unit = 0.001;  ///< scene units are millimetres unless said otherwise
+
+  /// Adds `part`, whose material indexes `from` (another assembly's textures), with the textures it
+  /// uses: each stored once (equal bytes are one texture), the material's indices remapped.
+  void add_part(Part part, const std::vector<Texture>& from);
+  /// `textures` index `i`, or the index of an equal texture already held.
+  int add_texture(const Texture& texture);
 
   std::size_t triangle_count() const;
   std::size_t vertex_count() const;

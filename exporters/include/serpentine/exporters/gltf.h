@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "serpentine/core/assembly.h"
 
@@ -17,16 +18,26 @@ struct GltfFiles {
   std::string bin;   ///< the .bin bytes
 };
 
-/// One node and mesh per part (triangles with normals and TEXCOORD_0), one per line (LINE_STRIP),
-/// a PBR material per distinct material name, and the camera as a perspective glTF camera, all
-/// under a root node `serpentine`. @param bin_name the .bin's file name, as the .gltf refers to it
-GltfFiles write_gltf(const Assembly& assembly, const std::string& bin_name);
+/// The file names of the assembly's textures when written beside a model named `stem`:
+/// `<stem>_<texture name>.png` (or .jpg), unique, with only safe characters. The .gltf and the .obj
+/// refer to the same files.
+std::vector<std::string> texture_file_names(const Assembly& assembly, const std::string& stem);
 
-/// The same model as one binary .glb.
+/// One node and mesh per part (triangles with normals, every TEXCOORD set and COLOR_0), one per line
+/// (LINE_STRIP), a PBR material per distinct material (factors, textures and their samplers, alpha
+/// mode, double-sidedness), and the camera as a perspective glTF camera, all under a root node
+/// `serpentine`. @param bin_name the .bin's file name, as the .gltf refers to it
+/// @param texture_files the texture files beside it, one per texture (texture_file_names)
+GltfFiles write_gltf(const Assembly& assembly, const std::string& bin_name,
+                     const std::vector<std::string>& texture_files);
+
+/// The same model as one binary .glb, its textures inside.
 std::string write_glb(const Assembly& assembly);
 
 /// Reads a .gltf (external or embedded buffers) or .glb: every triangle primitive of every node in
-/// the default scene as a part in world space, every line strip as a line, the first camera (if any),
+/// the default scene as a part in world space (named after its node, Blender's ".001" when a name
+/// repeats; `Part::path` its node names), with its material, textures (the images' encoded bytes),
+/// every TEXCOORD set and COLOR_0; every line strip as a line; the first perspective camera (if any);
 /// in metres (`metres_per_unit` = 1). Image size: the camera's aspect ratio at 960 pixels high.
 /// @throw InputError (`<file>: glTF: ...`) for a file tinygltf cannot load or that has no triangles
 Assembly read_gltf(const std::filesystem::path& path);
