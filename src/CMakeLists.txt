@@ -59,9 +59,9 @@ serpentine_target_defaults(serpentine_skeleton)
 # deform: the sweep map, level sets deformed by inverse mapping (OpenVDB, in grid_deform.cpp), mesh
 # vertices by the forward map. It takes meshes and images, never paths of mesh files.
 add_library(serpentine_deform deform/sweep.cpp deform/grid_deform.cpp deform/mesh_deform.cpp
-            deform/cross_section.cpp)
+            deform/self_intersections.cpp deform/cross_section.cpp)
 target_link_libraries(serpentine_deform PUBLIC serpentine_curve serpentine_volume
-                      PRIVATE serpentine_volume_openvdb TBB::tbb fmt::fmt)
+                      PRIVATE serpentine_volume_openvdb CGAL::CGAL TBB::tbb fmt::fmt)
 serpentine_target_defaults(serpentine_deform)
 
 # render: Embree stills.

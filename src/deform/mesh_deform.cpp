@@ -1,24 +1,162 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The sweep deformation of mesh vertices.
+// The sweep deformation of mesh vertices, the normals of the result, the fold checks on it, and the
+// edge splitting that lets a coarse mesh bend (docs/deformation.md).
 
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
+#include <map>
+#include <tuple>
 
 #include "serpentine/core/error.h"
 #include "serpentine/deform/deform.h"
 #include "serpentine/volume/volume.h"
 
 namespace serpentine {
+namespace {
 
-TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map) {
+/// Each vertex's source arc length (its own, or its rigid anchor) and whether it is rigid.
+std::vector<double> anchors(const TriangleMesh& mesh, const SweepMap& map,
+                            const std::vector<double>& rigid_at) {
+  std::vector<double> s(mesh.positions.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.size(), 1024), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      s[v] = v < rigid_at.size() && !std::isnan(rigid_at[v]) ? rigid_at[v]
+                                                             : map.source().local(mesh.positions[v]).x();
+  });
+  return s;
+}
+
+Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
+  const Vec3& a = m.positions[std::size_t(t[0])];
+  return (m.positions[std::size_t(t[1])] - a).cross(m.positions[std::size_t(t[2])] - a);
+}
+
+/// Normals of `out` from its faces, summed over the vertices at one position whose input normals
+/// (in `in`) agree: across UV seams, not across hard edges.
+void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
+  std::vector<Vec3> face_sum(out.positions.size(), Vec3::Zero());
+  for (const auto& t : out.triangles) {
+    const Vec3 n = face_normal(out, t);
+    for (int v : t) face_sum[std::size_t(v)] += n;
+  }
+  const std::vector<int> id = weld_by_position(in);
+  const bool had = in.normals.size() == in.positions.size();
+  std::map<int, std::vector<int>> at;
+  for (std::size_t v = 0; v < id.size(); ++v) at[id[v]].push_back(int(v));
+  out.normals.assign(out.positions.size(), Vec3(0, 0, 1));
+  for (const auto& [key, group] : at)
+    for (int v : group) {
+      Vec3 n = Vec3::Zero();
+      for (int w : group)
+        if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
+          n += face_sum[std::size_t(w)];
+      if (n.norm() > 0) out.normals[std::size_t(v)] = n.normalized();
+    }
+}
+
+}  // namespace
+
+TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
+                             const std::vector<double>& rigid_at) {
   TriangleMesh out = mesh;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.positions.size(), 1024), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v)
-      out.positions[v] = map.forward(mesh.positions[v]);
+      out.positions[v] = v < rigid_at.size() && !std::isnan(rigid_at[v])
+                             ? map.rigid(mesh.positions[v], rigid_at[v])
+                             : map.forward(mesh.positions[v]);
   });
-  compute_vertex_normals(out);
+  seam_aware_normals(mesh, out);
   return out;
+}
+
+FoldCheck check_folds(const TriangleMesh& before, const TriangleMesh& after, const SweepMap& map,
+                      const std::vector<double>& rigid_at, std::optional<std::size_t> before_count) {
+  FoldCheck c;
+  const std::vector<double> s = anchors(before, map, rigid_at);
+  for (const auto& t : before.triangles) {
+    const Vec3 a = face_normal(before, t), b = face_normal(after, t);
+    const double tiny = 1e-12 * (a.squaredNorm() + b.squaredNorm());
+    if (a.squaredNorm() <= tiny || b.squaredNorm() <= tiny) continue;
+    if ((map.rotation_at(s[std::size_t(t[0])]) * a).dot(b) < 0) ++c.flipped;
+  }
+  c.self_intersections_before = before_count ? *before_count : self_intersections(before);
+  c.self_intersections_after = self_intersections(after);
+  return c;
+}
+
+bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles) {
+  if (!(max_length > 0) || !std::isfinite(max_length)) return true;
+  const double limit2 = max_length * max_length;
+  for (int pass = 0; pass < 30; ++pass) {
+    // The edges to split, each with its midpoint vertex.
+    std::map<std::pair<int, int>, int> mid;
+    auto key = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+    for (const auto& t : mesh.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+        if ((mesh.positions[std::size_t(a)] - mesh.positions[std::size_t(b)]).squaredNorm() > limit2)
+          mid.emplace(key(a, b), -1);
+      }
+    if (mid.empty()) return true;
+    if (mesh.triangles.size() + 3 * mid.size() > max_triangles) return false;
+    auto lerp = [](auto& v, std::size_t a, std::size_t b) {
+      if (!v.empty()) v.push_back(0.5 * (v[a] + v[b]));
+    };
+    for (auto& [edge, index] : mid) {
+      const auto a = std::size_t(edge.first), b = std::size_t(edge.second);
+      index = int(mesh.positions.size());
+      mesh.positions.push_back(0.5 * (mesh.positions[a] + mesh.positions[b]));
+      if (!mesh.normals.empty()) {
+        const Vec3 n = mesh.normals[a] + mesh.normals[b];
+        mesh.normals.push_back(n.norm() > 0 ? Vec3(n.normalized()) : mesh.normals[a]);
+      }
+      lerp(mesh.uvs, a, b);
+      for (auto& uv : mesh.more_uvs) lerp(uv, a, b);
+      if (!mesh.colors.empty()) {
+        const Color &x = mesh.colors[a], &y = mesh.colors[b];
+        mesh.colors.push_back({(x.r + y.r) / 2, (x.g + y.g) / 2, (x.b + y.b) / 2, (x.a + y.a) / 2});
+      }
+    }
+    std::vector<std::array<int, 3>> next;
+    next.reserve(mesh.triangles.size() * 2);
+    for (const auto& t : mesh.triangles) {
+      std::array<int, 3> m{};
+      int count = 0;
+      for (int k = 0; k < 3; ++k) {
+        const auto it = mid.find(key(t[std::size_t(k)], t[std::size_t((k + 1) % 3)]));
+        m[std::size_t(k)] = it == mid.end() ? -1 : it->second;  // the midpoint of edge k -> k+1
+        count += it != mid.end();
+      }
+      if (count == 0) {
+        next.push_back(t);
+        continue;
+      }
+      if (count == 3) {
+        next.push_back({t[0], m[0], m[2]});
+        next.push_back({m[0], t[1], m[1]});
+        next.push_back({m[2], m[1], t[2]});
+        next.push_back({m[0], m[1], m[2]});
+        continue;
+      }
+      // Rotate so that edge 0 -> 1 is split (and, with two, edge 1 -> 2 as well, or 2 -> 0).
+      int r = 0;
+      while (m[std::size_t(r)] < 0 || (count == 2 && m[std::size_t((r + 1) % 3)] < 0)) ++r;
+      const int a = t[std::size_t(r)], b = t[std::size_t((r + 1) % 3)], c = t[std::size_t((r + 2) % 3)];
+      const int ab = m[std::size_t(r)], bc = m[std::size_t((r + 1) % 3)];
+      if (count == 1) {
+        next.push_back({a, ab, c});
+        next.push_back({ab, b, c});
+      } else {
+        next.push_back({ab, b, bc});
+        next.push_back({a, ab, bc});
+        next.push_back({a, bc, c});
+      }
+    }
+    mesh.triangles = std::move(next);
+  }
+  return false;
 }
 
 }  // namespace serpentine

@@ -206,7 +206,22 @@ SweepMap::SweepMap(SweepCurve source, SweepCurve target, SweepOptions options)
   if (!(s1_ > s0_))
     throw std::invalid_argument("SweepMap: a stretch of the curve of positive length expected");
   stretch_ = (s1_ - s0_) / source_.length();
-  cross_ = options_.preserve_volume ? 1 / std::sqrt(stretch_) : 1.0;
+  cross_ = options_.scale * (options_.preserve_volume ? 1 / std::sqrt(stretch_) : 1.0);
+}
+
+Eigen::Matrix3d SweepMap::rotation_at(double s) const {
+  const Frame a = source_.at(s);
+  const double st = to_target(s);
+  const Frame b = target_.at(st);
+  const double phi = roll_at(st), c = std::cos(phi), sn = std::sin(phi);
+  Eigen::Matrix3d from, to;
+  from << a.tangent, a.normal, a.binormal;
+  to << b.tangent, c * b.normal + sn * b.binormal, -sn * b.normal + c * b.binormal;
+  return to * from.transpose();
+}
+
+Vec3 SweepMap::rigid(const Vec3& p, double s) const {
+  return target_.at(to_target(s)).origin + rotation_at(s) * (p - source_.at(s).origin);
 }
 
 double SweepMap::roll_at(double st) const { return deg_to_rad(options_.roll_deg) * (st - s0_) / (s1_ - s0_); }

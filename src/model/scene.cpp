@@ -34,17 +34,19 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"output", {"gltf", "glb", "obj", "still"}},
       {"output.still", {"spp"}},
       {"structure",
-       {"volume", "mesh", "units", "axis", "label_file", "label_table", "labels", "range", "iso", "box",
-        "box_units", "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+       {"volume", "mesh", "units", "axis", "node", "scale", "label_file", "label_table", "labels", "range",
+        "iso", "box", "box_units", "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
       {"cross_section", {"image", "pixel_size", "voxel_size", "roll_deg", "adaptivity"}},
-      {"deform", {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels", "strip_labels"}},
+      {"deform",
+       {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels", "strip_labels", "fit",
+        "compare"}},
       {"sculpt",
        {"volume", "grid", "forbidden", "only", "background", "radius", "threshold", "cutoff", "smoothing",
         "strokes"}},
       {"sculpt.strokes[]", {"tool", "center", "polygon", "path", "radius_px", "depth", "layer_spacing"}},
       {"context",
-       {"volume", "label_file", "label_table", "labels", "range", "iso", "level", "voxel_size", "smoothing",
-        "adaptivity", "color", "opacity"}},
+       {"volume", "mesh", "units", "label_file", "label_table", "labels", "range", "iso", "level",
+        "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
   };
   return table;
 }
@@ -200,6 +202,11 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
     for (const char* k : {"label_file", "label_table", "labels", "range", "iso", "box", "box_units", "level"})
       if (f.has(k)) f[k].fail("not used for a mesh structure");
   }
+  if (f.has("node")) {
+    if (v.mesh.empty()) f["node"].fail("only used with mesh (the name of a node, object or group in it)");
+    v.node = f["node"].text();
+  }
+  if (f.has("scale")) v.scale = f["scale"].number(0, 1000, true);
   if (f.has("units")) {
     if (v.mesh.empty()) f["units"].fail("only used with mesh (a volume's spacing gives its unit)");
     std::string ext = std::filesystem::path(v.mesh).extension().string();
@@ -216,7 +223,7 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
   if (!v.mesh.empty()) {
     if (f.has("voxel_size")) v.voxel_size = f["voxel_size"].number(0, 1e6);
     if (f.has("color")) v.color = read_color(f["color"]);
-    v.opacity = f.has("opacity") ? f["opacity"].number(0, 1, true) : 1.0;
+    v.opacity = f.has("opacity") ? f["opacity"].number(0, 1, true) : block == "context" ? 0.3 : 1.0;
     return v;
   }
   if (f.has("volume"))
@@ -415,7 +422,11 @@ Scene parse_scene(const std::string& text, const std::string& source) {
   if (root.has("context"))
     scene.context = read_volume_surface(root["context"], "context", source,
                                         scene.structure ? &*scene.structure : nullptr);
-  if (root.has("sculpt")) scene.sculpt = read_sculpt(root["sculpt"], scene);
+  if (root.has("sculpt")) {
+    if (scene.context && !scene.context->mesh.empty())
+      root["sculpt"].fail("a volume context expected (sculpting cuts a label volume, not a mesh)");
+    scene.sculpt = read_sculpt(root["sculpt"], scene);
+  }
   if (root.has("deform")) {
     const JsonField d = root["deform"];
     d.object(keys("deform"));
@@ -427,6 +438,10 @@ Scene parse_scene(const std::string& text, const std::string& source) {
       scene.deform.skeleton = d["skeleton"].choice<SkeletonChoice>(
           {{"thinning", SkeletonChoice::thinning}, {"mcf", SkeletonChoice::mcf}});
     if (d.has("levels")) scene.deform.levels = d["levels"].integer(0, 6);
+    if (d.has("fit"))
+      scene.deform.fit = d["fit"].choice<OverlapPolicy>(
+          {{"fail", OverlapPolicy::fail}, {"shrink", OverlapPolicy::shrink}, {"warn", OverlapPolicy::warn}});
+    if (d.has("compare")) scene.deform.compare = d["compare"].boolean();
     if (d.has("strip_labels")) {
       scene.deform.strip_labels = d["strip_labels"].boolean();
       if (scene.deform.strip_labels && (!scene.structure || scene.structure->labels.size() < 2))
@@ -464,8 +479,9 @@ Scene parse_scene(const std::string& text, const std::string& source) {
       if (first < 0) first = int(i);
       last = int(i);
     }
-  if (scene.context && scene.structure && !scene.structure->mesh.empty() && !root["context"].has("volume"))
-    root["context"].fail("a volume expected (the structure is a mesh)");
+  if (scene.context && scene.structure && !scene.structure->mesh.empty() && !root["context"].has("volume") &&
+      !root["context"].has("mesh"))
+    root["context"].fail("a volume or a mesh expected (the structure is a mesh)");
   return scene;
 }
 

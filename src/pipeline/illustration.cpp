@@ -37,6 +37,19 @@ void add_volume_surfaces(const Scene& scene, bool structure_deformed, Illustrati
   for (const auto& [name, params] : blocks) {
     const std::string block = name;
     if (!*params || (structure_deformed && block == "structure")) continue;
+    if (!(*params)->mesh.empty()) {
+      // A mesh as context (or as a structure no section takes): in place, its materials seen through.
+      const Assembly mesh = read_scene_mesh((*params)->mesh, (*params)->mesh_mm_per_unit);
+      for (Part part : mesh.parts) {
+        if ((*params)->color) part.material.base_color = *(*params)->color;
+        if (part.material.name.empty()) part.material.name = block;
+        part.material.base_color.a *= (*params)->opacity;
+        part.name = block + "/" + part.name;
+        ill.assembly.add_part(std::move(part), mesh.textures);
+      }
+      logger().info("{}: {} parts from {}", block, mesh.parts.size(), (*params)->mesh);
+      continue;
+    }
     SurfaceSpec spec = surface_spec(**params);
     if (sculpted && block == "context") sculpted->cut(spec);
     Surface s = extract_surface(spec, scene.source, block + ".");
@@ -125,9 +138,12 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
     t = Clock::now();
     DeformedStructure d =
         deform_structure(*structure, curve, scene.sections, *scene.structure, scene.deform, scene.source);
-    for (Part& part : d.parts) a.parts.push_back(std::move(part));
+    for (Part& part : d.parts) a.add_part(std::move(part), structure->textures);
+    // The asset's parts structure.node did not pick: context, in place, as they came.
+    if (!deform_only)
+      for (const Part& part : structure->context) a.add_part(part, structure->textures);
     for (LevelSet& g : d.grids) section_grids.push_back(std::move(g));
-    ill.deformed_grid = std::move(d.grid_mesh);
+    if (!d.grid_mesh.triangles.empty()) ill.deformed_grid = std::move(d.grid_mesh);
     ill.deformed_vertices = std::move(d.vertex_mesh);
     report.deformation = std::move(d.report);
     report.time("deform_s", since(t));

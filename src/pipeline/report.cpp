@@ -44,10 +44,27 @@ json deformation_json(const DeformationFigures& d) {
                     {"remedy", f.remedy}});
   json sections = json::array();
   if (d.mesh_sections) {
-    sections.push_back({{"sections", {d.mesh_sections->first, d.mesh_sections->second}},
-                        {"method", "vertices"},
-                        {"s0", d.target_s0},
-                        {"s1", d.target_s1}});
+    json one = {{"sections", {d.mesh_sections->first, d.mesh_sections->second}},
+                {"method", "vertices"},
+                {"s0", d.target_s0},
+                {"s1", d.target_s1}};
+    if (d.mesh) {
+      const auto& m = *d.mesh;
+      one.update({{"parts", m.parts},
+                  {"components", m.components},
+                  {"rigid_vertices", m.rigid_vertices},
+                  {"triangles_in", m.triangles_in},
+                  {"triangles", m.triangles_out},
+                  {"max_edge", m.max_edge},
+                  {"scale", m.scale},
+                  {"fit", m.fit},
+                  {"fit_rounds", m.fit_rounds},
+                  {"compared", m.compared},
+                  {"flipped_triangles", m.folds.flipped},
+                  {"self_intersections_before", m.folds.self_intersections_before},
+                  {"self_intersections", m.folds.self_intersections_after}});
+    }
+    sections.push_back(one);
   }
   for (const DeformedSectionFigures& s : d.sections) {
     json one = grid_json(s.grid);

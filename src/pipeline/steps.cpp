@@ -145,6 +145,16 @@ double focal_cap(double s, double s0, double s1, double scale) {
   return 1 + (scale - 1) * x * x * (3 - 2 * x);
 }
 
+Assembly read_scene_mesh(const std::string& path, double mm_per_unit) {
+  Assembly a = read_mesh_asset(path);
+  // Into the scene's millimetres: glTF is metres by its specification, the others as the scene says.
+  const double mm = is_gltf_file(path) ? 1000.0 : mm_per_unit > 0 ? mm_per_unit : 1.0;
+  for (Part& part : a.parts)
+    for (Vec3& v : part.mesh.positions) v *= mm;
+  a.metres_per_unit = 0.001;
+  return a;
+}
+
 StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformParams& deform,
                                   const std::string& scene_file, const Vec3& next_node) {
   const auto t0 = Clock::now();
@@ -156,21 +166,44 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
                                                                : SkeletonMethod::automatic;
   if (!p.mesh.empty()) {
     out.is_mesh = true;
-    out.mesh = read_mesh(p.mesh);
-    // Into the scene's millimetres: glTF is metres by its specification, the others as the scene says.
-    const double mm = p.mesh_mm_per_unit > 0 ? p.mesh_mm_per_unit : is_gltf_file(p.mesh) ? 1000.0 : 1.0;
-    if (mm != 1)
-      for (Vec3& v : out.mesh.positions) v *= mm;
+    Assembly asset = read_scene_mesh(p.mesh, p.mesh_mm_per_unit);
+    out.textures = asset.textures;
+    for (Part& part : asset.parts) {
+      const bool picked =
+          p.node.empty() || std::find(part.path.begin(), part.path.end(), p.node) != part.path.end();
+      (picked ? out.parts : out.context).push_back(std::move(part));
+    }
+    if (out.parts.empty()) {
+      std::string names;
+      for (const Part& part : out.context) names += (names.empty() ? "" : ", ") + part.path.back();
+      throw InputError(scene_file, "structure.node",
+                       fmt::format("the name of a node, object or group of {} expected (it has: {})", p.mesh,
+                                   names.substr(0, 300)));
+    }
+    TriangleMesh merged;
+    for (const Part& part : out.parts) merged.append(part.mesh);
+    std::tie(out.component, out.components) = connected_components(merged);
+    out.mesh = merged;
     const auto [lo, hi] = bounds(out.mesh);
     out.voxel = p.voxel_size > 0 ? p.voxel_size : (hi - lo).norm() / 128;
-    out.level_set = level_set_from_mesh(out.mesh, out.voxel, p.mesh);
     if (p.axis) {
       out.skeleton = clamped_bspline({p.axis->first, p.axis->second}, 1);
     } else {
+      // The skeleton of the largest component: the others ride along with it.
+      std::vector<int> largest;
+      for (std::size_t v = 0; v < merged.positions.size(); ++v)
+        if (out.component[v] == 0) largest.push_back(int(v));
+      const TriangleMesh main = welded(merged.subset(largest));
+      if (out.components > 1)
+        logger().warn(
+            "{}: structure: {} has {} connected components; the skeleton is the largest's ({} of {} "
+            "triangles), the others are carried along rigidly",
+            scene_file, p.mesh, out.components, main.triangles.size(), merged.triangles.size());
       options.method = SkeletonMethod::mcf;  // a mesh has no mask to thin
-      out.found = structure_skeleton(out.mesh, nullptr, out.voxel, p.mesh, options);
+      out.found = structure_skeleton(main, nullptr, out.voxel, p.mesh, options);
       out.skeleton = out.found.curve;
     }
+    if (deform.compare) out.level_set = level_set_from_mesh(welded(out.mesh), out.voxel, p.mesh);
   } else {
     SurfaceSpec spec = surface_spec(p);
     spec.keep_mask = true;
@@ -208,6 +241,136 @@ CurveParams attached_curve(const CurveParams& curve, const std::vector<SectionPa
   return c;
 }
 
+namespace {
+
+/// The smallest radius of curvature of `tgt` over [a, b].
+double min_radius_of_curvature(const SweepCurve& tgt, double a, double b) {
+  double r = std::numeric_limits<double>::infinity();
+  const int n = 400;
+  for (int i = 0; i <= n; ++i) r = std::min(r, tgt.radius_of_curvature(a + (b - a) * i / n));
+  return r;
+}
+
+/// A mesh structure's parts laid along the curve (deform_structure's mesh branch): long edges split
+/// so the bend shows, the other components carried rigidly, the fit checked on the result and, with
+/// deform.fit "shrink", the thickness lowered until nothing flips or cuts through itself.
+void deform_mesh_parts(const StructureSource& source, const SweepMap& shown, const SweepOptions& capped,
+                       const SweepCurve& src, const SweepCurve& tgt, const VolumeSurfaceParams& p,
+                       const DeformParams& deform, const std::string& scene_file, const Material& fallback,
+                       DeformedStructure& out) {
+  DeformationFigures::MeshFigures m;
+  m.components = source.components;
+  m.fit = deform.fit == OverlapPolicy::fail ? "fail" : deform.fit == OverlapPolicy::warn ? "warn" : "shrink";
+  m.compared = deform.compare;
+  // Edges no longer than a fifth of the tightest bend's radius (about 11 degrees of arc each), in
+  // the source's units: the structure is stretched along the curve by the map's stretch.
+  const double bend = min_radius_of_curvature(tgt, shown.target_s0(), shown.target_s1());
+  m.max_edge = std::isfinite(bend) ? 0.2 * bend / std::max(1.0, shown.stretch()) : 0;
+  std::vector<Part> parts = source.parts;
+  std::vector<std::vector<double>> rigid(parts.size());
+  std::size_t offset = 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    TriangleMesh& mesh = parts[i].mesh;
+    const std::size_t n = mesh.positions.size();
+    // Each component other than the skeleton's rides with the frame nearest its centre.
+    std::map<int, std::pair<Vec3, int>> centres;
+    for (std::size_t v = 0; v < n; ++v) {
+      auto& c = centres.try_emplace(source.component[offset + v], Vec3::Zero(), 0).first->second;
+      c.first += mesh.positions[v], ++c.second;
+    }
+    m.triangles_in += mesh.triangles.size();
+    std::vector<double> anchor(n, nan);
+    for (std::size_t v = 0; v < n; ++v) {
+      const int c = source.component[offset + v];
+      if (c == 0) continue;
+      const auto& [sum, count] = centres[c];
+      anchor[v] = std::clamp(src.local(sum / count).x(), 0.0, src.length());
+    }
+    offset += n;
+    if (m.max_edge > 0) {
+      const std::size_t before = mesh.positions.size();
+      if (!split_long_edges(mesh, m.max_edge))
+        logger().warn(
+            "{}: structure: {} is too coarse to split finely enough for the bend (edges of {:.3g} "
+            "wanted); it may look faceted",
+            scene_file, parts[i].name, m.max_edge);
+      // A new vertex lies on an edge of its component: it takes the anchor of the edge's ends.
+      anchor.resize(mesh.positions.size(), nan);
+      for (bool changed = mesh.positions.size() > before; changed;) {
+        changed = false;
+        for (const auto& t : mesh.triangles)
+          for (int k = 0; k < 3; ++k) {
+            const auto a = std::size_t(t[std::size_t(k)]), b = std::size_t(t[std::size_t((k + 1) % 3)]);
+            if (a >= before && std::isnan(anchor[a]) && !std::isnan(anchor[b]))
+              anchor[a] = anchor[b], changed = true;
+          }
+      }
+    }
+    m.triangles_out += mesh.triangles.size();
+    for (double a : anchor) m.rigid_vertices += !std::isnan(a);
+    rigid[i] = std::move(anchor);
+  }
+
+  // Deform, check, and (deform.fit "shrink") shrink until the result neither flips nor cuts itself.
+  TriangleMesh before;
+  std::vector<double> rigid_all;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    before.append(parts[i].mesh);
+    rigid_all.insert(rigid_all.end(), rigid[i].begin(), rigid[i].end());
+  }
+  const std::size_t intersections_before = self_intersections(before);
+  double k = 1;
+  std::vector<TriangleMesh> deformed;
+  auto folds = [&] { return m.folds.flipped > 0 || m.folds.self_intersections_after > intersections_before; };
+  for (;;) {
+    ++m.fit_rounds;
+    SweepOptions o = capped;
+    o.scale = capped.scale * k;
+    const SweepMap map(src, tgt, o);
+    deformed.clear();
+    TriangleMesh after;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      deformed.push_back(deform_vertices(parts[i].mesh, map, rigid[i]));
+      after.append(deformed.back());
+    }
+    m.folds = check_folds(before, after, map, rigid_all, intersections_before);
+    if (!folds() || deform.fit != OverlapPolicy::shrink || m.fit_rounds >= 10) break;
+    k *= 0.75;
+  }
+  m.scale = p.scale * k;
+  const std::string what =
+      fmt::format("{} flipped triangles and {} self-intersecting triangle pairs (the mesh as it came has {})",
+                  m.folds.flipped, m.folds.self_intersections_after, intersections_before);
+  if (folds() && deform.fit == OverlapPolicy::fail)
+    throw InputError(scene_file, "deform.fit",
+                     fmt::format("laid along the curve, the structure folds: {}; a thinner structure "
+                                 "(structure.scale), a gentler curve, or deform.fit \"shrink\" expected",
+                                 what));
+  if (folds())
+    logger().warn(
+        "{}: structure: folds once laid along the curve: {}{}", scene_file, what,
+        deform.fit == OverlapPolicy::shrink ? fmt::format(", after shrinking it to {:.2f}", m.scale) : "");
+  else if (k < 1)
+    logger().warn(
+        "{}: structure: shrunk to {:.2f} of its thickness so that it does not fold (deform.fit "
+        "\"shrink\"; structure.scale sets it)",
+        scene_file, m.scale);
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    Part part = parts[i];
+    part.mesh = std::move(deformed[i]);
+    // The structure keeps its own materials; a colour or opacity the scene gives wins.
+    if (part.material.name.empty()) part.material = fallback;
+    if (p.color) part.material.base_color = *p.color;
+    if (p.opacity < 1) part.material.base_color.a *= p.opacity;
+    m.parts.push_back(part.name);
+    out.parts.push_back(std::move(part));
+  }
+  out.report.mesh = std::move(m);
+}
+
+}  // namespace
+
 DeformedStructure deform_structure(const StructureSource& source, const SnakingCurve& curve,
                                    const std::vector<SectionParams>& scene_sections,
                                    const VolumeSurfaceParams& p, const DeformParams& deform,
@@ -228,6 +391,7 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
   base.target_s1 = s1;
   base.preserve_volume = deform.preserve_volume;
   base.roll_deg = deform.roll_deg;
+  base.scale = p.scale;
   const SweepMap whole(src, tgt, base);
   const RadialProfile radius = radial_profile(whole, source.mesh.positions, source.voxel);
 
@@ -250,19 +414,35 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
     logger().warn("{}: structure: folds over ({}) at arc length {:.1f}: {}", scene_file,
                   fold_kind_name(f.kind), f.s, f.remedy);
 
-  // The whole structure both ways, without caps, for the agreement.
+  // The whole structure both ways, without caps, for the agreement (a mesh structure: unless
+  // deform.compare is off).
+  SurfaceDistance agree;
   auto t = Clock::now();
-  LevelSet whole_grid =
-      deform_level_set(source.level_set, whole, grid_options_for(whole, radius, source.voxel), &r.whole_grid);
-  out.grid_mesh = mesh_level_set(whole_grid);
-  r.grid_seconds = since(t);
-  t = Clock::now();
-  out.vertex_mesh = deform_vertices(source.mesh, whole);
-  r.vertex_seconds = since(t);
-  const SurfaceDistance agree = compare_surfaces(whole_grid, out.grid_mesh, out.vertex_mesh, source.voxel);
-  logger().info(
-      "structure deformed: stretch {:.2f}, grid and vertices agree within {:.2f} voxels ({:.2f} mean)",
-      whole.stretch(), agree.hausdorff / source.voxel, agree.mean / source.voxel);
+  if (!source.is_mesh || deform.compare) {
+    LevelSet whole_grid = deform_level_set(source.level_set, whole,
+                                           grid_options_for(whole, radius, source.voxel), &r.whole_grid);
+    out.grid_mesh = mesh_level_set(whole_grid);
+    r.grid_seconds = since(t);
+    t = Clock::now();
+    out.vertex_mesh = deform_vertices(source.mesh, whole);
+    r.vertex_seconds = since(t);
+    agree = compare_surfaces(whole_grid, out.grid_mesh, out.vertex_mesh, source.voxel);
+    logger().info(
+        "structure deformed: stretch {:.2f}, grid and vertices agree within {:.2f} voxels ({:.2f} mean)",
+        whole.stretch(), agree.hausdorff / source.voxel, agree.mean / source.voxel);
+    if (agree.hausdorff > 2 * source.voxel)
+      logger().warn(
+          "{}: structure: the grid and the vertex deformation differ by {:.1f} voxels (more than 2): "
+          "the structure is not well represented by its skeleton (look for folds and far parts)",
+          scene_file, agree.hausdorff / source.voxel);
+    if (source.is_mesh) {
+      out.grids.push_back(std::move(whole_grid));
+      out.grids.back().set_name("structure_deformed");
+    }
+  } else {
+    out.vertex_mesh = deform_vertices(source.mesh, whole);
+    r.vertex_seconds = since(t);
+  }
 
   // The sections.
   Material material;
@@ -273,10 +453,7 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
   if (p.color) material.base_color = *p.color;
   material.base_color.a = p.opacity;
   if (source.is_mesh) {
-    // The user's mesh, vertex-deformed with its UVs, over all the structure sections.
-    out.parts.push_back({"structure", out.vertex_mesh, material, {}});
-    out.grids.push_back(std::move(whole_grid));
-    out.grids.back().set_name("structure_deformed");
+    deform_mesh_parts(source, shown, capped, src, tgt, p, deform, scene_file, material, out);
     r.mesh_sections = std::make_pair(first, last);
   } else {
     // The layers: the structure as one, or (deform.strip_labels) each of its labels, outermost

@@ -53,9 +53,40 @@ GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& pro
 LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const GridDeformOptions& options,
                           GridDeformStats* stats = nullptr);
 
-/// Deforms every vertex of `mesh` by the forward map (OpenMesh), normals recomputed from the
-/// deformed faces, UVs kept.
-TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map);
+/// Deforms every vertex of `mesh` by the forward map, or, where `rigid_at` gives it a source arc
+/// length (not NaN), carries it rigidly with the skeleton's frame there (SweepMap::rigid). UVs,
+/// colours and seams are kept; normals are recomputed from the deformed faces, summed across a
+/// seam where the input's normals agree (a smooth surface cut by its UVs stays smooth) and not
+/// across a hard edge (different input normals stay different).
+/// @param rigid_at per vertex, or empty: every vertex swept
+TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
+                             const std::vector<double>& rigid_at = {});
+
+/// What the mapping did to the triangles of a mesh deformed by deform_vertices.
+struct FoldCheck {
+  std::size_t flipped = 0;  ///< triangles whose normal turned against the frame's rotation of theirs
+  std::size_t self_intersections_before = 0;  ///< intersecting triangle pairs of the input
+  std::size_t self_intersections_after = 0;   ///< and of the result
+};
+
+/// Counts flipped triangles (the deformed normal against the input's normal turned by the frame
+/// at the triangle's first vertex, a negative Jacobian) and self-intersecting pairs before and after
+/// (self_intersections). @param rigid_at as given to deform_vertices
+/// @param before_count `before`'s self-intersections when known (else counted)
+FoldCheck check_folds(const TriangleMesh& before, const TriangleMesh& after, const SweepMap& map,
+                      const std::vector<double>& rigid_at = {},
+                      std::optional<std::size_t> before_count = std::nullopt);
+
+/// The pairs of triangles of a mesh's welded surface that intersect other than along a shared edge
+/// or vertex: CGAL's Polygon_mesh_processing::self_intersections, on the surface made of the mesh's
+/// triangles (non-manifold places duplicated so it can be built).
+std::size_t self_intersections(const TriangleMesh& mesh);
+
+/// Splits every edge longer than `max_length` at its midpoint (UVs, normals and colours
+/// interpolated), pass after pass until none is longer, so a coarse mesh can bend. Seams stay
+/// closed: the two copies of an edge split alike. Stops before the mesh would pass `max_triangles`.
+/// @return whether every edge is now at most max_length
+bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles = 2000000);
 
 /// How far apart two surfaces are.
 struct SurfaceDistance {

@@ -74,6 +74,9 @@ struct SweepOptions {
   double roll_deg = 0;  ///< twist about the curve, growing linearly to this angle at target_s1
   /// An extra cross-section scale as a function of the target arc length (focal caps); null: 1.
   std::function<double(double)> profile;
+  /// The structure's thickness about its skeleton, multiplied (`structure.scale`, and what
+  /// `deform.fit: "shrink"` lowers); its length always fills its stretch of the curve.
+  double scale = 1;
 };
 
 /// Source point ↔ target point.
@@ -87,13 +90,20 @@ class SweepMap {
   const SweepCurve& target() const { return target_; }
   /// Target length over source length.
   double stretch() const { return stretch_; }
-  /// The cross-section scale before the profile: 1, or 1/sqrt(stretch) when the volume is kept.
+  /// The cross-section scale before the profile: options.scale, divided by sqrt(stretch) when the
+  /// volume is kept.
   double cross_scale() const { return cross_; }
   double target_s0() const { return s0_; }
   double target_s1() const { return s1_; }
 
   /// Where a point of the structure goes.
   Vec3 forward(const Vec3& p) const;
+  /// Where a point goes when it is carried rigidly with the skeleton's frame at source arc length
+  /// `s` (a part attached there: a side branch, a separate component): moved and turned as that
+  /// frame is, with the roll, never bent, stretched or scaled.
+  Vec3 rigid(const Vec3& p, double s) const;
+  /// The rotation rigid() applies at source arc length `s`.
+  Eigen::Matrix3d rotation_at(double s) const;
   /// Where the structure point that lands at `q` comes from (the inverse map, for grids).
   /// @param target_local if given, receives q's (s, x, y) on the target
   Vec3 inverse(const Vec3& q, Vec3* target_local = nullptr) const;

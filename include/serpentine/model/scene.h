@@ -81,14 +81,18 @@ struct OutputParams {
 /// paths are resolved against the scene file's directory when parsed.
 struct VolumeSurfaceParams {
   std::string volume;  ///< intensities, or labels alone
-  std::string mesh;    ///< structure: an existing mesh instead of a volume
-  /// structure.mesh's unit, millimetres per file unit (`structure.units`: mm 1, cm 10, m 1000, in
+  std::string mesh;    ///< an existing mesh instead of a volume (a context mesh is kept in place)
+  /// the mesh's unit, millimetres per file unit (`structure.units`, `context.units`: mm 1, cm 10, m 1000, in
   /// 25.4); 0: the format's own (glTF is metres by its specification; OBJ, PLY, OFF, STL millimetres)
   double mesh_mm_per_unit = 0;
-  std::optional<std::pair<Vec3, Vec3>> axis;       ///< structure: a straight skeleton from, to (world)
-  std::string label_file;                          ///< labels on the same grid (empty: none)
-  std::string label_table;                         ///< label names and colours (empty: none)
-  std::vector<std::string> labels;                 ///< ids or names
+  std::optional<std::pair<Vec3, Vec3>> axis;  ///< structure: a straight skeleton from, to (world)
+  /// structure: the glTF node (or OBJ object or group) to lay along the curve, with what is under
+  /// it; the asset's other parts stay in place as context. Empty: the whole asset.
+  std::string node;
+  double scale = 1;                 ///< structure: its thickness about its skeleton, multiplied
+  std::string label_file;           ///< labels on the same grid (empty: none)
+  std::string label_table;          ///< label names and colours (empty: none)
+  std::vector<std::string> labels;  ///< ids or names
   std::optional<std::pair<double, double>> range;  ///< or intensities in [lo, hi]
   std::optional<double> iso;                       ///< or intensities >= iso
   std::optional<std::array<double, 6>> box;        ///< x0, y0, z0, x1, y1, z1
@@ -131,6 +135,10 @@ struct DeformParams {
   double roll_deg = 0;           ///< twist about the curve over the structure's stretch
   SkeletonChoice skeleton = SkeletonChoice::automatic;
   int levels = 3;  ///< reverse-subdivision levels of the skeleton
+  /// A mesh structure that would fold or cut through itself: stop, shrink it until it does not,
+  /// or build it anyway with a warning (`deform.fit`).
+  OverlapPolicy fit = OverlapPolicy::shrink;
+  bool compare = true;  ///< a mesh structure: also deform its level set and compare (`deform.compare`)
   /// Each of structure.labels (outermost first) its own part, structure section j showing them
   /// from its j-th (or its strip) inward: nested labels stripped one per section.
   bool strip_labels = false;

@@ -93,8 +93,23 @@ struct DeformationFigures {
   double grid_seconds = 0;
   std::size_t vertex_count = 0;
   double vertex_seconds = 0;
-  /// A mesh structure: one vertex-deformed part over sections [first, last].
+  /// A mesh structure: its parts vertex-deformed over sections [first, last].
   std::optional<std::pair<std::size_t, std::size_t>> mesh_sections;
+  /// A mesh structure: its parts, components, the edges split to bend, what the fit did, and the
+  /// fold checks of the result (flipped triangles, self-intersecting pairs before and after).
+  struct MeshFigures {
+    std::vector<std::string> parts;
+    int components = 1;
+    std::size_t rigid_vertices = 0;                   ///< carried with a frame: other components, far places
+    std::size_t triangles_in = 0, triangles_out = 0;  ///< before and after splitting long edges
+    double max_edge = 0;   ///< the split's edge length limit (0: no bend to follow)
+    double scale = 1;      ///< structure.scale, times what the fit shrank it by
+    std::string fit;       ///< "fail", "shrink" or "warn"
+    int fit_rounds = 0;    ///< deformations tried by the fit
+    bool compared = true;  ///< deform.compare: the grid deformation ran
+    FoldCheck folds;
+  };
+  std::optional<MeshFigures> mesh;
   std::vector<DeformedSectionFigures> sections;  ///< a volume structure's parts
   double prepare_seconds = 0, seconds = 0;
 };

@@ -58,10 +58,20 @@ SculptResult apply_sculpt(const SculptParams& sculpt, const Camera& camera, cons
 /// @pre scene.context
 std::pair<Assembly, Assembly> sculpt_before_after(const Scene& scene, const SculptResult& sculpted);
 
+/// A mesh file's parts in scene millimetres: glTF read as metres, the others in `mm_per_unit`
+/// (0: millimetres). @throw InputError naming the file
+Assembly read_scene_mesh(const std::string& path, double mm_per_unit);
+
 /// The structure in its original place, ready to be laid along the curve.
 struct StructureSource {
   bool is_mesh = false;
-  TriangleMesh mesh;        ///< level 0 (a volume's), or the user's mesh with its UVs
+  TriangleMesh mesh;              ///< level 0 (a volume's), or the user's parts merged (seams kept)
+  std::vector<Part> parts;        ///< a mesh structure's parts as they came (seams, materials, names)
+  std::vector<Texture> textures;  ///< the textures their materials index
+  std::vector<Part> context;      ///< the asset's parts structure.node did not pick, in place
+  /// Per vertex of `parts` (in order): its connected component, 0 the largest (the skeleton's).
+  std::vector<int> component;
+  int components = 1;
   LevelSet level_set;       ///< level 0, or the mesh's
   double voxel = 1;         ///< the level-0 voxel, the unit of the agreement
   NurbsCurve skeleton;      ///< the smoothed skeleton, oriented start → end as it is laid
