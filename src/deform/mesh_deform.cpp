@@ -86,9 +86,12 @@ FoldCheck check_folds(const TriangleMesh& before, const TriangleMesh& after, con
   return c;
 }
 
-bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles) {
+bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles,
+                      const std::function<double(const Vec3&, const Vec3&)>& length) {
   if (!(max_length > 0) || !std::isfinite(max_length)) return true;
-  const double limit2 = max_length * max_length;
+  auto too_long = [&](const Vec3& a, const Vec3& b) {
+    return length ? length(a, b) > max_length : (a - b).squaredNorm() > max_length * max_length;
+  };
   for (int pass = 0; pass < 30; ++pass) {
     // The edges to split, each with its midpoint vertex.
     std::map<std::pair<int, int>, int> mid;
@@ -96,7 +99,7 @@ bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_tri
     for (const auto& t : mesh.triangles)
       for (int k = 0; k < 3; ++k) {
         const int a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-        if ((mesh.positions[std::size_t(a)] - mesh.positions[std::size_t(b)]).squaredNorm() > limit2)
+        if (!mid.count(key(a, b)) && too_long(mesh.positions[std::size_t(a)], mesh.positions[std::size_t(b)]))
           mid.emplace(key(a, b), -1);
       }
     if (mid.empty()) return true;

@@ -262,8 +262,8 @@ void deform_mesh_parts(const StructureSource& source, const SweepMap& shown, con
   m.components = source.components;
   m.fit = deform.fit == OverlapPolicy::fail ? "fail" : deform.fit == OverlapPolicy::warn ? "warn" : "shrink";
   m.compared = deform.compare;
-  // Edges no longer than a fifth of the tightest bend's radius (about 11 degrees of arc each), in
-  // the source's units: the structure is stretched along the curve by the map's stretch.
+  // Edges no longer along the skeleton than a fifth of the tightest bend's radius (about 11 degrees
+  // of arc each), in the source's units: the structure is stretched along the curve by the stretch.
   const double bend = min_radius_of_curvature(tgt, shown.target_s0(), shown.target_s1());
   m.max_edge = std::isfinite(bend) ? 0.2 * bend / std::max(1.0, shown.stretch()) : 0;
   std::vector<Part> parts = source.parts;
@@ -290,7 +290,12 @@ void deform_mesh_parts(const StructureSource& source, const SweepMap& shown, con
     offset += n;
     if (m.max_edge > 0) {
       const std::size_t before = mesh.positions.size();
-      if (!split_long_edges(mesh, m.max_edge))
+      // Only what must bend is split: an edge's extent along the skeleton (symmetric in its ends, so
+      // a seam's two copies split alike).
+      auto along = [&](const Vec3& a, const Vec3& b) {
+        return std::abs(src.local(a).x() - src.local(b).x());
+      };
+      if (!split_long_edges(mesh, m.max_edge, 2000000, along))
         logger().warn(
             "{}: structure: {} is too coarse to split finely enough for the bend (edges of {:.3g} "
             "wanted); it may look faceted",

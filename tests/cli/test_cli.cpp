@@ -575,6 +575,47 @@ TEST_F(Cli, DeformAnExistingMeshKeepsItsUvs) {
   EXPECT_NE(slurp(dir_ / "stem.gltf").find("TEXCOORD_0"), std::string::npos);
 }
 
+// Meshes other tools made (assimp-testmodels): a 12-triangle textured 1 m box bends along the curve
+// (its edges split along the skeleton), too thick for the bend it is shrunk until CGAL finds no
+// self-intersection, and keeps its texture; the spider's leg is lifted out by its group name and
+// the rest of the spider stays as context with its materials and textures beside the OBJ.
+TEST_F(Cli, MeshesFromOtherToolsKeepTheirMaterialsAndDoNotFold) {
+  const std::string samples = SERPENTINE_SAMPLES_DIR;
+  Result r = run("-q run " + samples + "/mesh_box_textured.json -o " + (dir_ / "box").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto m = nlohmann::json::parse(slurp(dir_ / "box" / "report.json"))["deformation"]["sections"][0];
+  EXPECT_EQ(m["triangles_in"], 12);
+  EXPECT_GT(m["triangles"].get<int>(), 12 * 16);    // split to bend
+  EXPECT_LT(m["triangles"].get<int>(), 12 * 4096);  // but only along the skeleton
+  EXPECT_EQ(m["self_intersections"], 0);
+  EXPECT_EQ(m["flipped_triangles"], 0);
+  EXPECT_LT(m["scale"].get<double>(), 1.0);
+  EXPECT_NE(r.err.find("shrunk to"), std::string::npos) << r.err;
+  const auto gltf = nlohmann::json::parse(slurp(dir_ / "box" / "mesh_box_textured.gltf"));
+  ASSERT_EQ(gltf["images"].size(), 1u);
+  EXPECT_TRUE(fs::exists(dir_ / "box" / gltf["images"][0]["uri"].get<std::string>()));
+
+  r = run("-q run " + samples + "/mesh_spider_leg.json -o " + (dir_ / "spider").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  m = nlohmann::json::parse(slurp(dir_ / "spider" / "report.json"))["deformation"]["sections"][0];
+  EXPECT_EQ(m["parts"], nlohmann::json::array({"Bein1Li"}));
+  const auto spider = nlohmann::json::parse(slurp(dir_ / "spider" / "mesh_spider_leg.gltf"));
+  std::set<std::string> nodes;
+  for (const auto& n : spider["nodes"]) nodes.insert(n.value("name", ""));
+  for (const char* part : {"Bein1Li", "Bein1Re", "Kopf", "HLeib01"}) EXPECT_TRUE(nodes.count(part)) << part;
+  EXPECT_GE(spider["images"].size(), 3u);
+  const std::string mtl = slurp(dir_ / "spider" / "mesh_spider_leg.mtl");
+  EXPECT_NE(mtl.find("map_Kd mesh_spider_leg_SpiderTex.jpg"), std::string::npos) << mtl;
+
+  // A node that is not there is named with what is.
+  auto scene = nlohmann::json::parse(slurp(samples + "/mesh_spider_leg.json"));
+  scene["structure"]["node"] = "Bein9";
+  r = run("-q run " + write("bad_node.json", scene.dump()).string() + " -o " + (dir_ / "bad").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("structure.node: the name of a node, object or group"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 // The coaxial cable swept from its cross-section image: four colours as the four layers, each
 // section stripping the outermost; a layers block that does not match the image is refused.
 TEST_F(Cli, CrossSectionImageSweepsTheCoax) {

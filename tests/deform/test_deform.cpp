@@ -245,6 +245,129 @@ TEST(FoldOver, ATightBendFoldsAndAGentleOneDoesNot) {
   EXPECT_TRUE(find_fold_overs(make_map(src, gentle), [](double) { return 5.0; }).empty());
 }
 
+// A box of 12 triangles, half-width w, from z = 0 to z = len, seamed like a textured asset: each
+// face its own four vertices with UVs.
+TriangleMesh seamed_box(double w, double len) {
+  TriangleMesh m;
+  const Vec3 lo(-w, -w, 0), hi(w, w, len);
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      const int base = int(m.positions.size());
+      for (int k = 0; k < 4; ++k) {
+        Vec3 p;
+        p[axis] = side ? hi[axis] : lo[axis];
+        p[u] = (k == 1 || k == 2) ? hi[u] : lo[u];
+        p[v] = k >= 2 ? hi[v] : lo[v];
+        m.positions.push_back(p);
+        m.uvs.emplace_back(k == 1 || k == 2, k >= 2);
+      }
+      if (side)
+        m.triangles.push_back({base, base + 1, base + 2}), m.triangles.push_back({base, base + 2, base + 3});
+      else
+        m.triangles.push_back({base, base + 2, base + 1}), m.triangles.push_back({base, base + 3, base + 2});
+    }
+  compute_vertex_normals(m);
+  return m;
+}
+
+// The truth for a bent coarse mesh: the swept surface is the map of the flat faces, so the midpoint
+// of every deformed edge must lie near the map of the source edge's midpoint. The 12-triangle box
+// cuts straight across the bend; split along the skeleton, it follows it within the chord's sagitta.
+TEST(MeshDeform, ACoarseBoxSplitAlongItsSkeletonBendsOntoTheSweptSurface) {
+  const NurbsCurve axis = straight({0, 0, 0}, {0, 0, 40});
+  std::vector<Vec3> arc;
+  for (int i = 0; i <= 16; ++i) {
+    const double a = M_PI * i / 16;
+    arc.emplace_back(30 * std::sin(a), 0, 30 - 30 * std::cos(a));  // a half circle of radius 30
+  }
+  const SweepMap map = make_map(axis, clamped_bspline(arc));
+  auto worst_midpoint_gap = [&](const TriangleMesh& m) {
+    const TriangleMesh d = deform_vertices(m, map);
+    double worst = 0;
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const auto a = std::size_t(t[std::size_t(k)]), b = std::size_t(t[std::size_t((k + 1) % 3)]);
+        const Vec3 mid = 0.5 * (d.positions[a] + d.positions[b]);
+        worst = std::max(worst, (mid - map.forward(0.5 * (m.positions[a] + m.positions[b]))).norm());
+      }
+    return worst;
+  };
+  TriangleMesh box = seamed_box(3, 40);
+  EXPECT_GT(worst_midpoint_gap(box), 10.0);  // sheared: the long edges cut across the half circle
+  const SweepCurve& src = map.source();
+  const double max_edge = 0.2 * 30 / map.stretch();
+  ASSERT_TRUE(split_long_edges(box, max_edge, 100000, [&](const Vec3& a, const Vec3& b) {
+    return std::abs(src.local(a).x() - src.local(b).x());
+  }));
+  // A chord of arc length c = 6 on a bend of radius about 30 is off the arc by c^2 / (8 R) = 0.15.
+  EXPECT_LT(worst_midpoint_gap(box), 0.5);
+  // Only what must bend was split: no edge across the skeleton is shorter than the box's width.
+  EXPECT_LT(box.triangles.size(), 12u * 64);
+  // The seams stay closed: welded, the box is still a closed surface.
+  EXPECT_TRUE(inspect_topology(deform_vertices(box, map), 1e-9).watertight());
+}
+
+TEST(MeshDeform, AStraightSeamedMeshOnItsOwnAxisIsUnchanged) {
+  const TriangleMesh box = seamed_box(2, 30);
+  const NurbsCurve axis = straight({0, 0, 0}, {0, 0, 30});
+  const TriangleMesh d = deform_vertices(box, make_map(axis, axis));
+  ASSERT_EQ(d.positions.size(), box.positions.size());
+  for (std::size_t v = 0; v < box.positions.size(); ++v) {
+    EXPECT_LT((d.positions[v] - box.positions[v]).norm(), 1e-6);
+    EXPECT_LT((d.normals[v] - box.normals[v]).norm(), 1e-6);  // hard edges stay hard
+  }
+  EXPECT_EQ(d.uvs, box.uvs);
+  EXPECT_EQ(d.triangles, box.triangles);
+}
+
+TEST(MeshDeform, ARigidPartKeepsItsShapeAndTheBentOneDoesNot) {
+  TriangleMesh two = seamed_box(2, 30);
+  TriangleMesh side = seamed_box(1, 4);
+  for (Vec3& p : side.positions) p += Vec3(10, 0, 12);
+  two.append(side);
+  const auto [component, count] = connected_components(two);
+  ASSERT_EQ(count, 2);
+  EXPECT_EQ(component.front(), 0);  // the larger box
+  std::vector<double> rigid(two.positions.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t v = 0; v < rigid.size(); ++v)
+    if (component[v] == 1) rigid[v] = 14;
+  const std::vector<Vec3> arc{{0, 0, 0}, {0, 0, 10}, {10, 0, 20}, {25, 0, 22}};
+  const SweepMap map = make_map(straight({0, 0, 0}, {0, 0, 30}), clamped_bspline(arc));
+  const TriangleMesh d = deform_vertices(two, map, rigid);
+  for (std::size_t a = 0; a < two.positions.size(); ++a)
+    for (std::size_t b = 0; b < two.positions.size(); ++b)
+      if (component[a] == 1 && component[b] == 1) {
+        EXPECT_NEAR((d.positions[a] - d.positions[b]).norm(), (two.positions[a] - two.positions[b]).norm(),
+                    1e-9);
+      }
+  // The bent (and stretched) box is not moved rigidly: the distance between its far corners changes.
+  const std::size_t last = seamed_box(2, 30).positions.size() - 1;
+  EXPECT_GT(
+      std::abs((d.positions[0] - d.positions[last]).norm() - (two.positions[0] - two.positions[last]).norm()),
+      1.0);
+}
+
+TEST(MeshDeform, AThickMeshOnATightBendCutsThroughItselfAndAThinOneDoesNot) {
+  const TriangleMesh tube = capsule({8, 8, 4}, {8, 8, 56}, 4, {16, 16, 61}).mesh;
+  std::vector<Vec3> arc;
+  for (int i = 0; i <= 24; ++i) {
+    const double a = 1.8 * M_PI * i / 24;
+    arc.emplace_back(6 * std::sin(a), 0, 6 - 6 * std::cos(a));  // nearly a full turn of radius 6
+  }
+  auto run = [&](double scale) {
+    SweepOptions o;
+    o.scale = scale;
+    const SweepMap map = make_map(straight({8, 8, 4}, {8, 8, 56}), clamped_bspline(arc), o);
+    return check_folds(tube, deform_vertices(tube, map), map);
+  };
+  const FoldCheck thick = run(2.0), thin = run(0.5);
+  EXPECT_EQ(thick.self_intersections_before, 0u);
+  EXPECT_GT(thick.self_intersections_after + thick.flipped, 0u);
+  EXPECT_EQ(thin.self_intersections_after, 0u);
+  EXPECT_EQ(thin.flipped, 0u);
+}
+
 TEST(MeshIo, UvsSurviveReadingAndDeformation) {
   const fs::path dir = fs::temp_directory_path() / "serpentine_test_deform";
   fs::create_directories(dir);

@@ -2,6 +2,7 @@
 // Export round trips: glTF/GLB written, read back by tinygltf: same parts, counts, bounds, camera.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -122,6 +123,43 @@ TEST(Png, RoundTrip) {
   EXPECT_EQ(back.width, 3);
   EXPECT_EQ(back.pixels, img.pixels);
   EXPECT_THROW(decode_png("nope", "x.png"), InputError);
+}
+
+// A textured asset nobody here wrote (assimp-testmodels' BoxTextured, a 1 m cube): its node name,
+// material, texture bytes and UVs survive reading and writing a .glb and reading it back; the
+// .gltf refers to the texture file written beside it.
+TEST(Gltf, ATexturedAssetKeepsItsTextureUvsMaterialAndName) {
+  const std::filesystem::path box = "/usr/share/assimp/models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb";
+  ASSERT_TRUE(std::filesystem::exists(box)) << "assimp-testmodels is missing: run bash cmake/setup.sh";
+  const Assembly in = read_gltf(box);
+  ASSERT_EQ(in.parts.size(), 1u);
+  ASSERT_EQ(in.textures.size(), 1u);
+  EXPECT_EQ(in.textures[0].mime_type, "image/png");
+  const Part& part = in.parts[0];
+  EXPECT_EQ(part.name, "Mesh");  // its node is unnamed: the mesh's name
+  EXPECT_NE(std::find(part.path.begin(), part.path.end(), "Mesh"), part.path.end());
+  ASSERT_TRUE(part.material.base_color_texture);
+  EXPECT_EQ(part.material.name, "Texture");
+  ASSERT_EQ(part.mesh.uvs.size(), part.mesh.positions.size());
+  const auto [lo, hi] = in.bounds();
+  EXPECT_NEAR((hi - lo).x(), 1.0, 1e-6);  // metres
+  const Assembly back = read_gltf_bytes(write_glb(in), "back.glb");
+  ASSERT_EQ(back.textures.size(), 1u);
+  EXPECT_EQ(back.textures[0].bytes, in.textures[0].bytes);
+  ASSERT_EQ(back.parts.size(), 1u);
+  EXPECT_EQ(back.parts[0].name, part.name);
+  EXPECT_EQ(back.parts[0].material.name, "Texture");
+  EXPECT_TRUE(back.parts[0].material.base_color_texture);
+  ASSERT_EQ(back.parts[0].mesh.uvs.size(), part.mesh.uvs.size());
+  for (std::size_t i = 0; i < part.mesh.uvs.size(); ++i)
+    EXPECT_LT((back.parts[0].mesh.uvs[i] - part.mesh.uvs[i]).norm(), 1e-6);
+  const GltfFiles g = write_gltf(in, "box.bin", texture_file_names(in, "box"));
+  const auto doc = nlohmann::json::parse(g.json);
+  EXPECT_EQ(doc["images"][0]["uri"], texture_file_names(in, "box")[0]);
+  EXPECT_EQ(doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["index"], 0);
+  // The OBJ's MTL names the same file.
+  const ObjFiles o = write_obj(in, "box.mtl", texture_file_names(in, "box"));
+  EXPECT_NE(o.mtl.find("map_Kd " + texture_file_names(in, "box")[0]), std::string::npos);
 }
 
 }  // namespace

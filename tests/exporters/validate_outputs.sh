@@ -3,7 +3,8 @@
 # the demo, a plain-tube scene through `run`, `tube` straight to .gltf and .glb, a scene with a
 # volume structure and translucent context, `volume mesh` to .gltf and .glb, `skeleton`'s lines
 # over the mesh, the deformed structures of the bent vessel (with its tube and context), the stem
-# mesh (with its UVs) and the coax's labels, and the coax swept from its cross-section image.
+# mesh (with its UVs), the textured box and the spider leg (textures and context parts), the
+# coax's labels, and the coax swept from its cross-section image.
 # Usage: validate_outputs.sh SERPENTINE_BINARY WORK_DIR
 set -euo pipefail
 bin="$1"
@@ -26,6 +27,8 @@ mkdir -p "$work"
 "$bin" -q skeleton "$samples/volumes/vessel_labels.nrrd" --labels 2 --spp 1 -o "$work/skeleton"
 "$bin" -q run "$samples/bent_vessel_sections.json" -o "$work/deform_run"
 "$bin" -q deform "$samples/mesh_stem_deform.json" -o "$work/deform_mesh"
+"$bin" -q run "$samples/mesh_box_textured.json" -o "$work/mesh_box"
+"$bin" -q run "$samples/mesh_spider_leg.json" -o "$work/mesh_spider"
 "$bin" -q deform "$samples/coax_volume_sections.json" -o "$work/deform_labels"
 "$bin" -q run "$samples/coax_image_sweep.json" -o "$work/image_sweep"
 mapfile -t files < <(find "$work" -name '*.gltf' -o -name '*.glb' | sort)

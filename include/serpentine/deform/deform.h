@@ -85,8 +85,11 @@ std::size_t self_intersections(const TriangleMesh& mesh);
 /// Splits every edge longer than `max_length` at its midpoint (UVs, normals and colours
 /// interpolated), pass after pass until none is longer, so a coarse mesh can bend. Seams stay
 /// closed: the two copies of an edge split alike. Stops before the mesh would pass `max_triangles`.
+/// @param length an edge's length by another measure (e.g. its extent along a skeleton, so that only
+///   edges that must bend are split); empty: the Euclidean length
 /// @return whether every edge is now at most max_length
-bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles = 2000000);
+bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles = 2000000,
+                      const std::function<double(const Vec3&, const Vec3&)>& length = {});
 
 /// How far apart two surfaces are.
 struct SurfaceDistance {
