@@ -191,6 +191,15 @@ std::pair<std::vector<int>, int> connected_components(const TriangleMesh& mesh, 
   return {out, int(roots.size())};
 }
 
+double surface_area(const TriangleMesh& mesh) {
+  double a = 0;
+  for (const auto& t : mesh.triangles) {
+    const Vec3& p = mesh.positions[std::size_t(t[0])];
+    a += (mesh.positions[std::size_t(t[1])] - p).cross(mesh.positions[std::size_t(t[2])] - p).norm();
+  }
+  return a / 2;
+}
+
 double signed_volume(const TriangleMesh& mesh) {
   double v = 0;
   for (const auto& tri : mesh.triangles)

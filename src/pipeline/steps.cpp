@@ -185,7 +185,13 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
     std::tie(out.component, out.components) = connected_components(merged);
     out.mesh = merged;
     const auto [lo, hi] = bounds(out.mesh);
-    out.voxel = p.voxel_size > 0 ? p.voxel_size : (hi - lo).norm() / 128;
+    // The comparison's voxel follows the mesh: about four voxels of surface per triangle, between
+    // a 128th and a 32nd of the diagonal, so a 12-triangle box is not sampled like a scan.
+    const double area = surface_area(out.mesh);
+    const double diagonal = (hi - lo).norm();
+    out.voxel = p.voxel_size > 0 ? p.voxel_size
+                                 : std::clamp(std::sqrt(area / (4.0 * double(out.mesh.triangles.size()))),
+                                              diagonal / 128, diagonal / 32);
     if (p.axis) {
       out.skeleton = clamped_bspline({p.axis->first, p.axis->second}, 1);
     } else {
@@ -251,13 +257,19 @@ double min_radius_of_curvature(const SweepCurve& tgt, double a, double b) {
   return r;
 }
 
+/// A mesh structure's parts as they are laid: split, merged, with each vertex's rigid anchor.
+struct LaidMesh {
+  TriangleMesh mesh;
+  std::vector<double> rigid;
+};
+
 /// A mesh structure's parts laid along the curve (deform_structure's mesh branch): long edges split
 /// so the bend shows, the other components carried rigidly, the fit checked on the result and, with
 /// deform.fit "shrink", the thickness lowered until nothing flips or cuts through itself.
-void deform_mesh_parts(const StructureSource& source, const SweepMap& shown, const SweepOptions& capped,
-                       const SweepCurve& src, const SweepCurve& tgt, const VolumeSurfaceParams& p,
-                       const DeformParams& deform, const std::string& scene_file, const Material& fallback,
-                       DeformedStructure& out) {
+LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown, const SweepOptions& capped,
+                           const SweepCurve& src, const SweepCurve& tgt, const VolumeSurfaceParams& p,
+                           const DeformParams& deform, const std::string& scene_file,
+                           const Material& fallback, DeformedStructure& out) {
   DeformationFigures::MeshFigures m;
   m.components = source.components;
   m.fit = deform.fit == OverlapPolicy::fail ? "fail" : deform.fit == OverlapPolicy::warn ? "warn" : "shrink";
@@ -372,6 +384,7 @@ void deform_mesh_parts(const StructureSource& source, const SweepMap& shown, con
     out.parts.push_back(std::move(part));
   }
   out.report.mesh = std::move(m);
+  return {std::move(before), std::move(rigid_all)};
 }
 
 }  // namespace
@@ -419,22 +432,43 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
     logger().warn("{}: structure: folds over ({}) at arc length {:.1f}: {}", scene_file,
                   fold_kind_name(f.kind), f.s, f.remedy);
 
+  // The sections.
+  Material material;
+  material.name = "structure";
+  material.base_color = kStructureColor;
+  if (source.label_ids.size() == 1)
+    material = label_material(source.table, source.label_ids.front(), material);
+  if (p.color) material.base_color = *p.color;
+  material.base_color.a = p.opacity;
+  LaidMesh laid;
+  if (source.is_mesh) {
+    laid = deform_mesh_parts(source, shown, capped, src, tgt, p, deform, scene_file, material, out);
+    r.mesh_sections = std::make_pair(first, last);
+  }
+
   // The whole structure both ways, without caps, for the agreement (a mesh structure: unless
   // deform.compare is off).
+  // A mesh structure is compared at the thickness its fit chose.
+  SweepOptions fitted = base;
+  if (out.report.mesh) fitted.scale = out.report.mesh->scale;
+  const SweepMap compared =
+      out.report.mesh && fitted.scale != base.scale ? SweepMap(src, tgt, fitted) : whole;
   SurfaceDistance agree;
   auto t = Clock::now();
   if (!source.is_mesh || deform.compare) {
-    LevelSet whole_grid = deform_level_set(source.level_set, whole,
-                                           grid_options_for(whole, radius, source.voxel), &r.whole_grid);
+    LevelSet whole_grid = deform_level_set(source.level_set, compared,
+                                           grid_options_for(compared, radius, source.voxel), &r.whole_grid);
     out.grid_mesh = mesh_level_set(whole_grid);
     r.grid_seconds = since(t);
     t = Clock::now();
-    out.vertex_mesh = deform_vertices(source.mesh, whole);
+    // A mesh structure's vertices as they are laid: split to bend, other components rigid.
+    out.vertex_mesh = source.is_mesh ? deform_vertices(laid.mesh, compared, laid.rigid)
+                                     : deform_vertices(source.mesh, compared);
     r.vertex_seconds = since(t);
     agree = compare_surfaces(whole_grid, out.grid_mesh, out.vertex_mesh, source.voxel);
     logger().info(
         "structure deformed: stretch {:.2f}, grid and vertices agree within {:.2f} voxels ({:.2f} mean)",
-        whole.stretch(), agree.hausdorff / source.voxel, agree.mean / source.voxel);
+        compared.stretch(), agree.hausdorff / source.voxel, agree.mean / source.voxel);
     if (agree.hausdorff > 2 * source.voxel)
       logger().warn(
           "{}: structure: the grid and the vertex deformation differ by {:.1f} voxels (more than 2): "
@@ -445,22 +479,11 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
       out.grids.back().set_name("structure_deformed");
     }
   } else {
-    out.vertex_mesh = deform_vertices(source.mesh, whole);
+    out.vertex_mesh = deform_vertices(source.mesh, compared);
     r.vertex_seconds = since(t);
   }
 
-  // The sections.
-  Material material;
-  material.name = "structure";
-  material.base_color = kStructureColor;
-  if (source.label_ids.size() == 1)
-    material = label_material(source.table, source.label_ids.front(), material);
-  if (p.color) material.base_color = *p.color;
-  material.base_color.a = p.opacity;
-  if (source.is_mesh) {
-    deform_mesh_parts(source, shown, capped, src, tgt, p, deform, scene_file, material, out);
-    r.mesh_sections = std::make_pair(first, last);
-  } else {
+  if (!source.is_mesh) {
     // The layers: the structure as one, or (deform.strip_labels) each of its labels, outermost
     // first, section j showing them from its j-th (or its strip) inward.
     struct Layer {

@@ -124,6 +124,9 @@ TriangleMesh welded(const TriangleMesh& mesh, double tolerance = 1e-9);
 /// the count. Components are numbered by decreasing triangle count (0 is the largest).
 std::pair<std::vector<int>, int> connected_components(const TriangleMesh& mesh, double tolerance = 1e-9);
 
+/// The total area of the triangles.
+double surface_area(const TriangleMesh& mesh);
+
 /// Signed enclosed volume (divergence theorem); positive for outward-facing closed meshes.
 double signed_volume(const TriangleMesh& mesh);
 
