@@ -16,18 +16,6 @@
 namespace serpentine {
 namespace {
 
-/// Each vertex's source arc length (its own, or its rigid anchor) and whether it is rigid.
-std::vector<double> anchors(const TriangleMesh& mesh, const SweepMap& map,
-                            const std::vector<double>& rigid_at) {
-  std::vector<double> s(mesh.positions.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, s.size(), 1024), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v)
-      s[v] = v < rigid_at.size() && !std::isnan(rigid_at[v]) ? rigid_at[v]
-                                                             : map.source().local(mesh.positions[v]).x();
-  });
-  return s;
-}
-
 Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
   const Vec3& a = m.positions[std::size_t(t[0])];
   return (m.positions[std::size_t(t[1])] - a).cross(m.positions[std::size_t(t[2])] - a);
@@ -71,19 +59,25 @@ TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
   return out;
 }
 
-FoldCheck check_folds(const TriangleMesh& before, const TriangleMesh& after, const SweepMap& map,
-                      const std::vector<double>& rigid_at, std::optional<std::size_t> before_count) {
-  FoldCheck c;
-  const std::vector<double> s = anchors(before, map, rigid_at);
-  for (const auto& t : before.triangles) {
-    const Vec3 a = face_normal(before, t), b = face_normal(after, t);
-    const double tiny = 1e-12 * (a.squaredNorm() + b.squaredNorm());
-    if (a.squaredNorm() <= tiny || b.squaredNorm() <= tiny) continue;
-    if ((map.rotation_at(s[std::size_t(t[0])]) * a).dot(b) < 0) ++c.flipped;
-  }
-  c.self_intersections_before = before_count ? *before_count : self_intersections(before);
-  c.self_intersections_after = self_intersections(after);
-  return c;
+std::size_t folding_triangles(const TriangleMesh& mesh, const SweepMap& map,
+                              const std::vector<double>& rigid_at) {
+  const auto [lo, hi] = bounds(mesh);
+  const double h = 1e-5 * std::max((hi - lo).norm(), 1e-9);  // the difference step
+  std::vector<char> folds(mesh.positions.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, folds.size(), 256), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      if (v < rigid_at.size() && !std::isnan(rigid_at[v])) continue;  // a rigid motion never folds
+      const Vec3& p = mesh.positions[v];
+      const Vec3 f = map.forward(p);
+      Eigen::Matrix3d j;
+      for (int k = 0; k < 3; ++k) j.col(k) = (map.forward(p + h * Vec3::Unit(k)) - f) / h;
+      folds[v] = j.determinant() <= 0;
+    }
+  });
+  std::size_t n = 0;
+  for (const auto& t : mesh.triangles)
+    n += folds[std::size_t(t[0])] || folds[std::size_t(t[1])] || folds[std::size_t(t[2])];
+  return n;
 }
 
 bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles,

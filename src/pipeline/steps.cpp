@@ -274,108 +274,147 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
   m.components = source.components;
   m.fit = deform.fit == OverlapPolicy::fail ? "fail" : deform.fit == OverlapPolicy::warn ? "warn" : "shrink";
   m.compared = deform.compare;
-  // Edges no longer along the skeleton than a fifth of the tightest bend's radius (about 11 degrees
-  // of arc each), in the source's units: the structure is stretched along the curve by the stretch.
-  const double bend = min_radius_of_curvature(tgt, shown.target_s0(), shown.target_s1());
-  m.max_edge = std::isfinite(bend) ? 0.2 * bend / std::max(1.0, shown.stretch()) : 0;
-  std::vector<Part> parts = source.parts;
-  std::vector<std::vector<double>> rigid(parts.size());
-  std::size_t offset = 0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    TriangleMesh& mesh = parts[i].mesh;
-    const std::size_t n = mesh.positions.size();
-    // Each component other than the skeleton's rides with the frame nearest its centre.
+  // Each component other than the skeleton's rides with the frame nearest its centre.
+  std::vector<std::vector<double>> anchors(source.parts.size());
+  {
     std::map<int, std::pair<Vec3, int>> centres;
-    for (std::size_t v = 0; v < n; ++v) {
-      auto& c = centres.try_emplace(source.component[offset + v], Vec3::Zero(), 0).first->second;
-      c.first += mesh.positions[v], ++c.second;
-    }
-    m.triangles_in += mesh.triangles.size();
-    std::vector<double> anchor(n, nan);
-    for (std::size_t v = 0; v < n; ++v) {
-      const int c = source.component[offset + v];
-      if (c == 0) continue;
-      const auto& [sum, count] = centres[c];
-      anchor[v] = std::clamp(src.local(sum / count).x(), 0.0, src.length());
-    }
-    offset += n;
-    if (m.max_edge > 0) {
-      const std::size_t before = mesh.positions.size();
-      // Only what must bend is split: an edge's extent along the skeleton (symmetric in its ends, so
-      // a seam's two copies split alike).
-      auto along = [&](const Vec3& a, const Vec3& b) {
-        return std::abs(src.local(a).x() - src.local(b).x());
-      };
-      if (!split_long_edges(mesh, m.max_edge, 2000000, along))
-        logger().warn(
-            "{}: structure: {} is too coarse to split finely enough for the bend (edges of {:.3g} "
-            "wanted); it may look faceted",
-            scene_file, parts[i].name, m.max_edge);
-      // A new vertex lies on an edge of its component: it takes the anchor of the edge's ends.
-      anchor.resize(mesh.positions.size(), nan);
-      for (bool changed = mesh.positions.size() > before; changed;) {
-        changed = false;
-        for (const auto& t : mesh.triangles)
-          for (int k = 0; k < 3; ++k) {
-            const auto a = std::size_t(t[std::size_t(k)]), b = std::size_t(t[std::size_t((k + 1) % 3)]);
-            if (a >= before && std::isnan(anchor[a]) && !std::isnan(anchor[b]))
-              anchor[a] = anchor[b], changed = true;
-          }
+    std::size_t offset = 0;
+    for (const Part& part : source.parts)
+      for (const Vec3& v : part.mesh.positions) {
+        auto& c = centres.try_emplace(source.component[offset++], Vec3::Zero(), 0).first->second;
+        c.first += v, ++c.second;
+      }
+    std::map<int, double> at;
+    for (const auto& [c, sum] : centres)
+      if (c != 0) at[c] = std::clamp(src.local(sum.first / sum.second).x(), 0.0, src.length());
+    offset = 0;
+    for (std::size_t i = 0; i < source.parts.size(); ++i) {
+      m.triangles_in += source.parts[i].mesh.triangles.size();
+      for (std::size_t v = 0; v < source.parts[i].mesh.positions.size(); ++v) {
+        const int c = source.component[offset++];
+        anchors[i].push_back(c == 0 ? nan : at[c]);
       }
     }
-    m.triangles_out += mesh.triangles.size();
-    for (double a : anchor) m.rigid_vertices += !std::isnan(a);
-    rigid[i] = std::move(anchor);
   }
-
-  // Deform, check, and (deform.fit "shrink") shrink until the result neither flips nor cuts itself.
-  TriangleMesh before;
-  std::vector<double> rigid_all;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    before.append(parts[i].mesh);
-    rigid_all.insert(rigid_all.end(), rigid[i].begin(), rigid[i].end());
-  }
-  const std::size_t intersections_before = self_intersections(before);
-  double k = 1;
-  std::vector<TriangleMesh> deformed;
-  auto folds = [&] { return m.folds.flipped > 0 || m.folds.self_intersections_after > intersections_before; };
-  for (;;) {
-    ++m.fit_rounds;
+  // Edges no longer along the skeleton than a fifth of the tightest bend's radius (about 11 degrees
+  // of arc each), in the source's units (the structure is stretched along the curve), and finer by
+  // sqrt(k) when the fit thins it by k: a chord's sagitta grows with its length squared, and must
+  // stay small against the thinned walls.
+  const double bend = min_radius_of_curvature(tgt, shown.target_s0(), shown.target_s1());
+  const double max_edge = std::isfinite(bend) ? 0.2 * bend / std::max(1.0, shown.stretch()) : 0;
+  auto along = [&](const Vec3& a, const Vec3& b) { return std::abs(src.local(a).x() - src.local(b).x()); };
+  struct Round {
+    double k = 1, max_edge = 0;
+    std::vector<Part> parts;  ///< split, deformed
+    LaidMesh laid;            ///< split, as they came
+    FoldCheck folds;
+    std::size_t score = 0;  ///< folding triangles plus new self-intersections
+    std::size_t fresh = 0;  ///< new self-intersections
+    bool complete = true;
+    TriangleMesh after;  ///< the parts deformed, merged
+    bool counted = false;
+  };
+  auto count_intersections = [](Round& r) {
+    r.folds.self_intersections_before = self_intersections(r.laid.mesh);
+    r.folds.self_intersections_after = self_intersections(r.after);
+    // Self-intersections of the input (a CAD mesh's coincident faces) come and go by rounding:
+    // only more than 5% (and 2) new ones count.
+    const double fresh =
+        double(r.folds.self_intersections_after) - (1.05 * double(r.folds.self_intersections_before) + 2);
+    r.fresh = fresh > 0 ? std::size_t(fresh) : 0;
+    r.counted = true;
+  };
+  auto lay = [&](double k) {
+    Round r;
+    r.k = k;
+    r.max_edge = max_edge * std::sqrt(std::min(k, 1.0));
     SweepOptions o = capped;
     o.scale = capped.scale * k;
     const SweepMap map(src, tgt, o);
-    deformed.clear();
     TriangleMesh after;
-    for (std::size_t i = 0; i < parts.size(); ++i) {
-      deformed.push_back(deform_vertices(parts[i].mesh, map, rigid[i]));
-      after.append(deformed.back());
+    for (std::size_t i = 0; i < source.parts.size(); ++i) {
+      Part part = source.parts[i];
+      std::vector<double> anchor = anchors[i];
+      const std::size_t n = part.mesh.positions.size();
+      if (r.max_edge > 0) {
+        // Only what must bend is split: an edge's extent along the skeleton (symmetric in its ends,
+        // so a seam's two copies split alike).
+        r.complete = split_long_edges(part.mesh, r.max_edge, 4000000, along) && r.complete;
+        // A new vertex lies on an edge of its component: it takes the anchor of the edge's ends.
+        anchor.resize(part.mesh.positions.size(), nan);
+        for (bool changed = part.mesh.positions.size() > n; changed;) {
+          changed = false;
+          for (const auto& t : part.mesh.triangles)
+            for (int e = 0; e < 3; ++e) {
+              const auto a = std::size_t(t[std::size_t(e)]), b = std::size_t(t[std::size_t((e + 1) % 3)]);
+              if (a >= n && std::isnan(anchor[a]) && !std::isnan(anchor[b]))
+                anchor[a] = anchor[b], changed = true;
+            }
+        }
+      }
+      r.laid.mesh.append(part.mesh);
+      r.laid.rigid.insert(r.laid.rigid.end(), anchor.begin(), anchor.end());
+      part.mesh = deform_vertices(part.mesh, map, anchor);
+      after.append(part.mesh);
+      r.parts.push_back(std::move(part));
     }
-    m.folds = check_folds(before, after, map, rigid_all, intersections_before);
-    if (!folds() || deform.fit != OverlapPolicy::shrink || m.fit_rounds >= 10) break;
+    // Where the map folds, counted first; CGAL's self-intersection test (the costly one) only when
+    // it does not, or for the report of the round kept.
+    r.folds.flipped = folding_triangles(r.laid.mesh, map, r.laid.rigid);
+    r.after = std::move(after);
+    if (r.folds.flipped == 0) count_intersections(r);
+    r.score = r.folds.flipped + r.fresh;
+    return r;
+  };
+  // Deform and check; with deform.fit "shrink", thin it by 0.75 at a time while that helps, and keep
+  // the best round.
+  Round best = lay(1);
+  m.fit_rounds = 1;
+  double k = 1;
+  for (int worse = 0;
+       best.score > 0 && deform.fit == OverlapPolicy::shrink && m.fit_rounds < 12 && worse < 2;) {
     k *= 0.75;
+    Round next = lay(k);
+    ++m.fit_rounds;
+    if (next.score < best.score) {
+      worse = 0;
+      best = std::move(next);
+    } else {
+      ++worse;  // thinner did not help: one more try, then the best so far
+    }
   }
-  m.scale = p.scale * k;
-  const std::string what =
-      fmt::format("{} flipped triangles and {} self-intersecting triangle pairs (the mesh as it came has {})",
-                  m.folds.flipped, m.folds.self_intersections_after, intersections_before);
-  if (folds() && deform.fit == OverlapPolicy::fail)
+  if (!best.counted) count_intersections(best), best.score = best.folds.flipped + best.fresh;
+  m.max_edge = best.max_edge;
+  m.scale = p.scale * best.k;
+  m.folds = best.folds;
+  for (const Part& part : best.parts) m.triangles_out += part.mesh.triangles.size();
+  for (double a : best.laid.rigid) m.rigid_vertices += !std::isnan(a);
+  if (!best.complete)
+    logger().warn(
+        "{}: structure: too coarse to split finely enough for the bend (edges of {:.3g} along the "
+        "skeleton wanted); it may look faceted",
+        scene_file, best.max_edge);
+  const std::string what = fmt::format(
+      "{} triangles where the map folds and {} self-intersecting triangle pairs (the mesh as it "
+      "came has {})",
+      m.folds.flipped, m.folds.self_intersections_after, m.folds.self_intersections_before);
+  if (best.score > 0 && deform.fit == OverlapPolicy::fail)
     throw InputError(scene_file, "deform.fit",
                      fmt::format("laid along the curve, the structure folds: {}; a thinner structure "
                                  "(structure.scale), a gentler curve, or deform.fit \"shrink\" expected",
                                  what));
-  if (folds())
-    logger().warn(
-        "{}: structure: folds once laid along the curve: {}{}", scene_file, what,
-        deform.fit == OverlapPolicy::shrink ? fmt::format(", after shrinking it to {:.2f}", m.scale) : "");
-  else if (k < 1)
+  if (best.score > 0)
+    logger().warn("{}: structure: folds once laid along the curve: {}{}", scene_file, what,
+                  deform.fit == OverlapPolicy::shrink
+                      ? fmt::format(" (the best of {} thicknesses tried: {:.2f})", m.fit_rounds, m.scale)
+                      : "");
+  else if (best.k < 1)
     logger().warn(
         "{}: structure: shrunk to {:.2f} of its thickness so that it does not fold (deform.fit "
         "\"shrink\"; structure.scale sets it)",
         scene_file, m.scale);
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    Part part = parts[i];
-    part.mesh = std::move(deformed[i]);
+  for (Part& part : best.parts) {
     // The structure keeps its own materials; a colour or opacity the scene gives wins.
     if (part.material.name.empty()) part.material = fallback;
     if (p.color) part.material.base_color = *p.color;
@@ -384,7 +423,7 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     out.parts.push_back(std::move(part));
   }
   out.report.mesh = std::move(m);
-  return {std::move(before), std::move(rigid_all)};
+  return std::move(best.laid);
 }
 
 }  // namespace

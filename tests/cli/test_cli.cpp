@@ -586,7 +586,7 @@ TEST_F(Cli, MeshesFromOtherToolsKeepTheirMaterialsAndDoNotFold) {
   auto m = nlohmann::json::parse(slurp(dir_ / "box" / "report.json"))["deformation"]["sections"][0];
   EXPECT_EQ(m["triangles_in"], 12);
   EXPECT_GT(m["triangles"].get<int>(), 12 * 16);    // split to bend
-  EXPECT_LT(m["triangles"].get<int>(), 12 * 4096);  // but only along the skeleton
+  EXPECT_LT(m["triangles"].get<int>(), 12 * 8192);  // but only along the skeleton (all edges: over 1.5 M)
   EXPECT_EQ(m["self_intersections"], 0);
   EXPECT_EQ(m["flipped_triangles"], 0);
   EXPECT_LT(m["scale"].get<double>(), 1.0);

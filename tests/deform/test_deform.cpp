@@ -359,13 +359,14 @@ TEST(MeshDeform, AThickMeshOnATightBendCutsThroughItselfAndAThinOneDoesNot) {
     SweepOptions o;
     o.scale = scale;
     const SweepMap map = make_map(straight({8, 8, 4}, {8, 8, 56}), clamped_bspline(arc), o);
-    return check_folds(tube, deform_vertices(tube, map), map);
+    return std::make_pair(folding_triangles(tube, map), self_intersections(deform_vertices(tube, map)));
   };
-  const FoldCheck thick = run(2.0), thin = run(0.5);
-  EXPECT_EQ(thick.self_intersections_before, 0u);
-  EXPECT_GT(thick.self_intersections_after + thick.flipped, 0u);
-  EXPECT_EQ(thin.self_intersections_after, 0u);
-  EXPECT_EQ(thin.flipped, 0u);
+  const auto thick = run(2.0), thin = run(0.5);
+  EXPECT_EQ(self_intersections(tube), 0u);
+  EXPECT_GT(thick.first, 0u);   // the map folds: points past the bend's centre
+  EXPECT_GT(thick.second, 0u);  // and CGAL finds the surface cutting through itself
+  EXPECT_EQ(thin.first, 0u);
+  EXPECT_EQ(thin.second, 0u);
 }
 
 TEST(MeshIo, UvsSurviveReadingAndDeformation) {

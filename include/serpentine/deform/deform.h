@@ -62,20 +62,19 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
                              const std::vector<double>& rigid_at = {});
 
-/// What the mapping did to the triangles of a mesh deformed by deform_vertices.
+/// What the mapping did to a mesh deformed by deform_vertices.
 struct FoldCheck {
-  std::size_t flipped = 0;  ///< triangles whose normal turned against the frame's rotation of theirs
+  std::size_t flipped = 0;  ///< triangles at a vertex where the map's Jacobian is not positive (it folds)
   std::size_t self_intersections_before = 0;  ///< intersecting triangle pairs of the input
   std::size_t self_intersections_after = 0;   ///< and of the result
 };
 
-/// Counts flipped triangles (the deformed normal against the input's normal turned by the frame
-/// at the triangle's first vertex, a negative Jacobian) and self-intersecting pairs before and after
-/// (self_intersections). @param rigid_at as given to deform_vertices
-/// @param before_count `before`'s self-intersections when known (else counted)
-FoldCheck check_folds(const TriangleMesh& before, const TriangleMesh& after, const SweepMap& map,
-                      const std::vector<double>& rigid_at = {},
-                      std::optional<std::size_t> before_count = std::nullopt);
+/// The triangles of `mesh` at a vertex where the map's Jacobian determinant is not positive (forward
+/// differences): the map itself folds there, a point past the bend's centre. A vertex carried
+/// rigidly (`rigid_at`, as given to deform_vertices) never folds. A triangle's chord normal is not
+/// used: on a thin part of a strong bend the chord triangles tilt while the surface does not fold.
+std::size_t folding_triangles(const TriangleMesh& mesh, const SweepMap& map,
+                              const std::vector<double>& rigid_at = {});
 
 /// The pairs of triangles of a mesh's welded surface that intersect other than along a shared edge
 /// or vertex: CGAL's Polygon_mesh_processing::self_intersections, on the surface made of the mesh's
