@@ -66,7 +66,7 @@ serpentine_target_defaults(serpentine_deform)
 
 # render: Embree stills.
 add_library(serpentine_render render/library_version.cpp render/still.cpp)
-target_link_libraries(serpentine_render PUBLIC serpentine_core PRIVATE embree TBB::tbb)
+target_link_libraries(serpentine_render PUBLIC serpentine_core PRIVATE embree TBB::tbb serpentine_stb)
 serpentine_target_defaults(serpentine_render)
 
 # pipeline: the scene's job as a library (docs/architecture.md): build_illustration() runs the

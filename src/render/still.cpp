@@ -2,6 +2,7 @@
 #include "serpentine/render/still.h"
 
 #include <embree3/rtcore.h>
+#include <stb_image.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -138,6 +139,19 @@ class Renderer {
     const auto [lo, hi] = a.bounds();
     scale_ = (hi - lo).norm();
     lights_ = camera_lights(a.camera);
+    // The textures, decoded once (8-bit RGBA; a texture that does not decode is left out).
+    for (const Texture& t : a.textures) {
+      Image img;
+      int w = 0, h = 0, channels = 0;
+      stbi_uc* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(t.bytes.data()), int(t.bytes.size()),
+                                            &w, &h, &channels, 4);
+      if (data) {
+        img.width = w, img.height = h;
+        img.rgba.assign(data, data + std::size_t(w) * std::size_t(h) * 4);
+        stbi_image_free(data);
+      }
+      textures_.push_back(std::move(img));
+    }
   }
 
   RgbaImage render(StillStats* stats, Progress* progress) {
@@ -244,7 +258,7 @@ class Renderer {
     if (ng.dot(dir) > 0) ng = -ng;
     const Vec3 origin = p + 1e-4 * scale_ * ng;
     const Material& m = part.material;
-    const Vec3 albedo(m.base_color.r, m.base_color.g, m.base_color.b);
+    const Vec3 albedo = base_color(part, tri, u, v);
     double ao = 1;
     if (o_.ambient_occlusion > 0)
       ao = 1 - o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, rng), 0.08 * scale_, rays);
@@ -266,7 +280,57 @@ class Renderer {
     return c;
   }
 
+  /// The base colour at a hit: the factor, times the base colour texture (sRGB, bilinear, repeated)
+  /// at the interpolated UV, times the vertex colour; linear.
+  Vec3 base_color(const Part& part, const std::array<int, 3>& tri, double u, double v) const {
+    const Material& m = part.material;
+    Vec3 c(m.base_color.r, m.base_color.g, m.base_color.b);
+    const TriangleMesh& mesh = part.mesh;
+    auto lerp = [&](const auto& values) {
+      return (1 - u - v) * values[std::size_t(tri[0])] + u * values[std::size_t(tri[1])] + v * values[std::size_t(tri[2])];
+    };
+    if (!mesh.colors.empty()) {
+      const Color &x = mesh.colors[std::size_t(tri[0])], &y = mesh.colors[std::size_t(tri[1])],
+                  &z = mesh.colors[std::size_t(tri[2])];
+      c = c.cwiseProduct((1 - u - v) * Vec3(x.r, x.g, x.b) + u * Vec3(y.r, y.g, y.b) + v * Vec3(z.r, z.g, z.b));
+    }
+    const TextureRef& t = m.base_color_texture;
+    if (!t || std::size_t(t.texture) >= textures_.size()) return c;
+    const Image& img = textures_[std::size_t(t.texture)];
+    const std::vector<Vec2>* uvs = t.texcoord == 0 ? &mesh.uvs
+                                   : std::size_t(t.texcoord) <= mesh.more_uvs.size() ? &mesh.more_uvs[std::size_t(t.texcoord) - 1]
+                                                                                      : nullptr;
+    if (img.rgba.empty() || !uvs || uvs->size() != mesh.positions.size()) return c;
+    const Vec2 uv = lerp(*uvs);
+    const double x = uv.x() * img.width - 0.5, y = uv.y() * img.height - 0.5;
+    const double fx = std::floor(x), fy = std::floor(y);
+    Vec3 texel = Vec3::Zero();
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx) {
+        const double w = (dx ? x - fx : 1 - (x - fx)) * (dy ? y - fy : 1 - (y - fy));
+        const auto wrap = [](long i, int n) { return std::size_t(((i % n) + n) % n); };
+        const std::size_t i = wrap(long(fx) + dx, img.width), j = wrap(long(fy) + dy, img.height);
+        const std::uint8_t* px = &img.rgba[(j * std::size_t(img.width) + i) * 4];
+        for (int k = 0; k < 3; ++k) texel[k] += w * srgb_to_linear_8bit(px[k]);
+      }
+    return c.cwiseProduct(texel);
+  }
+
+  struct Image {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgba;
+  };
+  static double srgb_to_linear_8bit(std::uint8_t v) {
+    static const std::array<double, 256> table = [] {
+      std::array<double, 256> t{};
+      for (int i = 0; i < 256; ++i) t[std::size_t(i)] = srgb_to_linear(i / 255.0, 0, 0).r;
+      return t;
+    }();
+    return table[v];
+  }
+
   const Assembly& a_;
+  std::vector<Image> textures_;
   StillOptions o_;
   Device device_;
   Scene scene_;

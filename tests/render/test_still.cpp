@@ -96,6 +96,38 @@ TEST(Still, DeterministicWhateverTheThreadCount) {
   EXPECT_NE(render_still(a, o).pixels, many.pixels) << "the seed must matter";
 }
 
+// A quad facing the camera textured with a 2x1 image, red left and blue right: the still shows the
+// texture where its UVs put it (left half red, right half blue), not the material's white factor.
+TEST(Still, BaseColourTexturesShowWhereTheirUvsPutThem) {
+  RgbaImage tex;
+  tex.width = 2, tex.height = 1;
+  tex.pixels = {255, 0, 0, 255, 0, 0, 255, 255};
+  Assembly a;
+  a.textures.push_back({"two", "image/png", encode_png(tex)});
+  Part quad;
+  quad.name = "quad";
+  quad.mesh.positions = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  quad.mesh.uvs = {{0, 1}, {1, 1}, {1, 0}, {0, 0}};
+  quad.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  compute_vertex_normals(quad.mesh);
+  quad.material.base_color = {1, 1, 1, 1};
+  quad.material.base_color_texture.texture = 0;
+  a.parts.push_back(quad);
+  a.camera.position = {0, 0, 5};
+  a.camera.look_at = {0, 0, 0};
+  a.camera.up = {0, 1, 0};
+  a.camera.fov_deg = 30;
+  a.image = {64, 64};
+  StillOptions o;
+  o.spp = 1;
+  const RgbaImage img = render_still(a, o);
+  RgbaImage copy = img;
+  const std::uint8_t* left = copy.at(20, 32);  // u = 0.25: the red texel's centre
+  const std::uint8_t* right = copy.at(43, 32);  // u = 0.75: the blue one's
+  EXPECT_GT(left[0], 3 * left[2]) << "left: " << int(left[0]) << " " << int(left[1]) << " " << int(left[2]);
+  EXPECT_GT(right[2], 3 * right[0]) << "right: " << int(right[0]) << " " << int(right[1]) << " " << int(right[2]);
+}
+
 TEST(Still, RejectsBadOptions) {
   const Assembly a = sphere_scene(30, 200);
   StillOptions o;
