@@ -143,8 +143,8 @@ class Renderer {
     for (const Texture& t : a.textures) {
       Image img;
       int w = 0, h = 0, channels = 0;
-      stbi_uc* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(t.bytes.data()), int(t.bytes.size()),
-                                            &w, &h, &channels, 4);
+      stbi_uc* data = stbi_load_from_memory(reinterpret_cast<const stbi_uc*>(t.bytes.data()),
+                                            int(t.bytes.size()), &w, &h, &channels, 4);
       if (data) {
         img.width = w, img.height = h;
         img.rgba.assign(data, data + std::size_t(w) * std::size_t(h) * 4);
@@ -287,19 +287,22 @@ class Renderer {
     Vec3 c(m.base_color.r, m.base_color.g, m.base_color.b);
     const TriangleMesh& mesh = part.mesh;
     auto lerp = [&](const auto& values) {
-      return (1 - u - v) * values[std::size_t(tri[0])] + u * values[std::size_t(tri[1])] + v * values[std::size_t(tri[2])];
+      return (1 - u - v) * values[std::size_t(tri[0])] + u * values[std::size_t(tri[1])] +
+             v * values[std::size_t(tri[2])];
     };
     if (!mesh.colors.empty()) {
       const Color &x = mesh.colors[std::size_t(tri[0])], &y = mesh.colors[std::size_t(tri[1])],
                   &z = mesh.colors[std::size_t(tri[2])];
-      c = c.cwiseProduct((1 - u - v) * Vec3(x.r, x.g, x.b) + u * Vec3(y.r, y.g, y.b) + v * Vec3(z.r, z.g, z.b));
+      c = c.cwiseProduct((1 - u - v) * Vec3(x.r, x.g, x.b) + u * Vec3(y.r, y.g, y.b) +
+                         v * Vec3(z.r, z.g, z.b));
     }
     const TextureRef& t = m.base_color_texture;
     if (!t || std::size_t(t.texture) >= textures_.size()) return c;
     const Image& img = textures_[std::size_t(t.texture)];
     const std::vector<Vec2>* uvs = t.texcoord == 0 ? &mesh.uvs
-                                   : std::size_t(t.texcoord) <= mesh.more_uvs.size() ? &mesh.more_uvs[std::size_t(t.texcoord) - 1]
-                                                                                      : nullptr;
+                                   : std::size_t(t.texcoord) <= mesh.more_uvs.size()
+                                       ? &mesh.more_uvs[std::size_t(t.texcoord) - 1]
+                                       : nullptr;
     if (img.rgba.empty() || !uvs || uvs->size() != mesh.positions.size()) return c;
     const Vec2 uv = lerp(*uvs);
     const double x = uv.x() * img.width - 0.5, y = uv.y() * img.height - 0.5;

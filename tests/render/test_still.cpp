@@ -122,10 +122,11 @@ TEST(Still, BaseColourTexturesShowWhereTheirUvsPutThem) {
   o.spp = 1;
   const RgbaImage img = render_still(a, o);
   RgbaImage copy = img;
-  const std::uint8_t* left = copy.at(20, 32);  // u = 0.25: the red texel's centre
+  const std::uint8_t* left = copy.at(20, 32);   // u = 0.25: the red texel's centre
   const std::uint8_t* right = copy.at(43, 32);  // u = 0.75: the blue one's
   EXPECT_GT(left[0], 3 * left[2]) << "left: " << int(left[0]) << " " << int(left[1]) << " " << int(left[2]);
-  EXPECT_GT(right[2], 3 * right[0]) << "right: " << int(right[0]) << " " << int(right[1]) << " " << int(right[2]);
+  EXPECT_GT(right[2], 3 * right[0]) << "right: " << int(right[0]) << " " << int(right[1]) << " "
+                                    << int(right[2]);
 }
 
 TEST(Still, RejectsBadOptions) {
