@@ -269,7 +269,7 @@ struct LaidMesh {
 LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown, const SweepOptions& capped,
                            const SweepCurve& src, const SweepCurve& tgt, const VolumeSurfaceParams& p,
                            const DeformParams& deform, const std::string& scene_file,
-                           const Material& fallback, DeformedStructure& out) {
+                           const Material& fallback, double k0, DeformedStructure& out) {
   DeformationFigures::MeshFigures m;
   m.components = source.components;
   m.fit = deform.fit == OverlapPolicy::fail ? "fail" : deform.fit == OverlapPolicy::warn ? "warn" : "shrink";
@@ -367,11 +367,11 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     r.score = r.folds.flipped + r.fresh;
     return r;
   };
-  // Deform and check; with deform.fit "shrink", thin it by 0.75 at a time while that helps, and keep
-  // the best round.
-  Round best = lay(1);
+  // Deform and check; with deform.fit "shrink", start from the thickness the curve's clearance allows
+  // (k0), thin it by 0.75 at a time while that helps, and keep the best round.
+  double k = deform.fit == OverlapPolicy::shrink ? k0 : 1.0;
+  Round best = lay(k);
   m.fit_rounds = 1;
-  double k = 1;
   for (int worse = 0;
        best.score > 0 && deform.fit == OverlapPolicy::shrink && m.fit_rounds < 12 && worse < 2;) {
     k *= 0.75;
@@ -467,9 +467,12 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
   DeformedStructure out;
   DeformationFigures& r = out.report;
   r.fold_over = find_fold_overs(shown, [&](double s) { return radius.at(s); });
+  // A mesh structure the fit shrinks is told about once, by the fit, at the thickness it chose.
+  const bool fit_by_shrinking = source.is_mesh && deform.fit == OverlapPolicy::shrink;
   for (const FoldOver& f : r.fold_over)
-    logger().warn("{}: structure: folds over ({}) at arc length {:.1f}: {}", scene_file,
-                  fold_kind_name(f.kind), f.s, f.remedy);
+    logger().log(fit_by_shrinking ? spdlog::level::info : spdlog::level::warn,
+                 "{}: structure: {} ({}) at arc length {:.1f}: {}", scene_file,
+                 fit_by_shrinking ? "would fold over" : "folds over", fold_kind_name(f.kind), f.s, f.remedy);
 
   // The sections.
   Material material;
@@ -481,7 +484,11 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
   material.base_color.a = p.opacity;
   LaidMesh laid;
   if (source.is_mesh) {
-    laid = deform_mesh_parts(source, shown, capped, src, tgt, p, deform, scene_file, material, out);
+    // The fold-over check on the curve (radius against the bends and the rows) gives where the fit
+    // starts: thin enough that no place folds, with 5% to spare, as the tubes shrink.
+    double k0 = 1;
+    for (const FoldOver& f : r.fold_over) k0 = std::min(k0, 0.95 / std::max(f.ratio, 1e-9));
+    laid = deform_mesh_parts(source, shown, capped, src, tgt, p, deform, scene_file, material, k0, out);
     r.mesh_sections = std::make_pair(first, last);
   }
 

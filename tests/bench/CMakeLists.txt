@@ -22,7 +22,8 @@ target_link_libraries(bench_skeleton PRIVATE serpentine_skeleton serpentine_volu
 serpentine_target_defaults(bench_skeleton)
 
 add_executable(bench_deform bench_deform.cpp)
-target_link_libraries(bench_deform PRIVATE serpentine_deform serpentine_volume benchmark::benchmark)
+target_link_libraries(bench_deform PRIVATE serpentine_deform serpentine_volume serpentine_pipeline
+                      nlohmann_json::nlohmann_json benchmark::benchmark)
 target_compile_definitions(bench_deform PRIVATE SERPENTINE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
                            SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
 add_dependencies(bench_deform serpentine)

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The deform stage: the grid deformation of a capsule of ~1M output voxels (output voxels sampled
 // per second, and with the narrow-band rebuild), the vertex deformation of a 1M-vertex tube
-// (vertices per second), and the whole pipeline on the bent-vessel sample (the program, run as a
-// user runs it, still included).
+// (vertices per second), a mesh structure of 1k to 1M triangles laid along the stem sample's curve
+// by the pipeline library with and without the grid comparison (split, fit, fold checks included),
+// and the whole pipeline on the bent-vessel sample (the program, run as a user runs it, still
+// included).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -10,8 +12,13 @@
 #include <filesystem>
 #include <string>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "serpentine/curve/nurbs.h"
 #include "serpentine/deform/deform.h"
+#include "serpentine/model/scene.h"
+#include "serpentine/pipeline/illustration.h"
 
 namespace {
 
@@ -100,6 +107,70 @@ void BM_VertexDeformMillion(benchmark::State& state) {
       double(m.positions.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_VertexDeformMillion)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// A closed tube of about `triangles` triangles (radius 3, from z = 0 to z = 60, flat caps) as an
+// OBJ, and the stem sample's scene laid out for it (straight axis given: the flow is not timed).
+std::string mesh_scene(std::size_t triangles, bool compare) {
+  const int around = std::max(8, int(std::sqrt(double(triangles) / 2)));
+  const int along = std::max(2, int(double(triangles) / (2 * around)));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "serpentine_bench_mesh";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path obj = dir / ("tube_" + std::to_string(triangles) + ".obj");
+  if (!std::filesystem::exists(obj)) {
+    std::ofstream f(obj);
+    for (int j = 0; j < along; ++j)
+      for (int i = 0; i < around; ++i) {
+        const double t = 2 * kPi * i / around;
+        f << "v " << 3 * std::cos(t) << ' ' << 3 * std::sin(t) << ' ' << 60.0 * j / (along - 1) << '\n';
+      }
+    f << "v 0 0 0\nv 0 0 60\n";
+    const int c0 = along * around + 1, c1 = c0 + 1;
+    for (int j = 0; j + 1 < along; ++j)
+      for (int i = 0; i < around; ++i) {
+        const int a = j * around + i + 1, b = j * around + (i + 1) % around + 1;
+        f << "f " << a << ' ' << b << ' ' << b + around << "\nf " << a << ' ' << b + around << ' '
+          << a + around << '\n';
+      }
+    for (int i = 0; i < around; ++i) {
+      const int a = i + 1, b = (i + 1) % around + 1, top = (along - 1) * around;
+      f << "f " << c0 << ' ' << b << ' ' << a << "\nf " << c1 << ' ' << top + a << ' ' << top + b << '\n';
+    }
+  }
+  std::ifstream in(std::string(SERPENTINE_SAMPLES_DIR) + "/mesh_stem_deform.json");
+  nlohmann::json scene = nlohmann::json::parse(in);
+  scene["structure"] = {{"mesh", obj.string()}, {"axis", {{0, 0, 0}, {0, 0, 60}}}};
+  scene["deform"]["compare"] = compare;
+  const std::filesystem::path file =
+      dir / ("scene_" + std::to_string(triangles) + (compare ? "_c" : "") + ".json");
+  std::ofstream(file) << scene.dump();
+  return file.string();
+}
+
+void BM_MeshStructure(benchmark::State& state) {
+  const std::size_t triangles = std::size_t(state.range(0));
+  const bool compare = state.range(1) != 0;
+  const Scene scene = load_scene(mesh_scene(triangles, compare));
+  BuildOptions o;
+  o.deform_only = true;
+  double deform_s = 0, grid_s = 0;
+  std::size_t out_triangles = 0;
+  for (auto _ : state) {
+    const Illustration ill = build_illustration(scene, o);
+    const DeformationFigures& d = *ill.report.deformation;
+    deform_s += d.seconds;
+    grid_s += d.grid_seconds;
+    out_triangles = d.mesh ? d.mesh->triangles_out : 0;
+  }
+  state.counters["triangles_in"] = double(triangles);
+  state.counters["triangles_out"] = double(out_triangles);
+  state.counters["deform_s"] = deform_s / double(state.iterations());
+  state.counters["grid_s"] = grid_s / double(state.iterations());
+}
+BENCHMARK(BM_MeshStructure)
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 void BM_PipelineBentVessel(benchmark::State& state) {
   const std::filesystem::path out = std::filesystem::temp_directory_path() / "serpentine_bench_deform";
