@@ -8,13 +8,15 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <iterator>
+#include <utility>
 
 #include "serpentine/deform/deform.h"
 
 namespace serpentine {
 
-std::size_t self_intersections(const TriangleMesh& mesh) {
+std::size_t self_intersections(const TriangleMesh& mesh, std::size_t limit) {
   using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Face = CGAL::Surface_mesh<K::Point_3>::Face_index;
   namespace PMP = CGAL::Polygon_mesh_processing;
   const TriangleMesh w = welded(mesh);
   std::vector<K::Point_3> points;
@@ -27,10 +29,26 @@ std::size_t self_intersections(const TriangleMesh& mesh) {
   PMP::orient_polygon_soup(points, faces);  // duplicates non-manifold vertices so the surface can be built
   CGAL::Surface_mesh<K::Point_3> sm;
   PMP::polygon_soup_to_polygon_mesh(points, faces, sm);
-  using Face = CGAL::Surface_mesh<K::Point_3>::Face_index;
-  std::vector<std::pair<Face, Face>> pairs;
-  PMP::self_intersections(sm, std::back_inserter(pairs));
-  return pairs.size();
+  // Counted up to `limit` pairs: a tangled result has pairs by the million, and a count past a
+  // few thousand says nothing more, so the search stops there (the iterator throws to end it).
+  struct Enough {};
+  struct Counter {
+    std::size_t* n;
+    std::size_t limit;
+    Counter& operator*() { return *this; }
+    Counter& operator++() { return *this; }
+    Counter operator++(int) { return *this; }
+    Counter& operator=(const std::pair<Face, Face>&) {
+      if (++*n >= limit) throw Enough{};
+      return *this;
+    }
+  };
+  std::size_t count = 0;
+  try {
+    PMP::self_intersections(sm, Counter{&count, limit});
+  } catch (const Enough&) {
+  }
+  return count;
 }
 
 }  // namespace serpentine

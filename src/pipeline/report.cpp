@@ -62,7 +62,8 @@ json deformation_json(const DeformationFigures& d) {
                   {"compared", m.compared},
                   {"flipped_triangles", m.folds.flipped},
                   {"self_intersections_before", m.folds.self_intersections_before},
-                  {"self_intersections", m.folds.self_intersections_after}});
+                  {"self_intersections",
+                   m.intersections_counted ? json(m.folds.self_intersections_after) : json(nullptr)}});
     }
     sections.push_back(one);
   }

@@ -315,7 +315,16 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     TriangleMesh after;  ///< the parts deformed, merged
     bool counted = false;
   };
-  auto count_intersections = [](Round& r) {
+  // CGAL's test on a split mesh of long thin triangles grows past linear (their boxes overlap), so
+  // it runs up to a size; past it the map's own fold test stands alone and the report says so.
+  constexpr std::size_t kIntersectionBudget = 400000;
+  auto count_intersections = [&](Round& r) {
+    r.counted = true;
+    if (r.after.triangles.size() > kIntersectionBudget) {
+      m.intersections_counted = false;
+      return;
+    }
+    m.intersections_counted = true;
     r.folds.self_intersections_before = self_intersections(r.laid.mesh);
     r.folds.self_intersections_after = self_intersections(r.after);
     // Self-intersections of the input (a CAD mesh's coincident faces) come and go by rounding:
@@ -323,7 +332,6 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     const double fresh =
         double(r.folds.self_intersections_after) - (1.05 * double(r.folds.self_intersections_before) + 2);
     r.fresh = fresh > 0 ? std::size_t(fresh) : 0;
-    r.counted = true;
   };
   auto lay = [&](double k) {
     Round r;
@@ -340,7 +348,9 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
       if (r.max_edge > 0) {
         // Only what must bend is split: an edge's extent along the skeleton (symmetric in its ends,
         // so a seam's two copies split alike).
-        r.complete = split_long_edges(part.mesh, r.max_edge, 4000000, along) && r.complete;
+        // At most 64 times the triangles it came with (and 1M): past that it is faceted, with a warning.
+        const std::size_t cap = std::max<std::size_t>(64 * part.mesh.triangles.size(), 1000000);
+        r.complete = split_long_edges(part.mesh, r.max_edge, cap, along) && r.complete;
         // A new vertex lies on an edge of its component: it takes the anchor of the edge's ends.
         anchor.resize(part.mesh.positions.size(), nan);
         for (bool changed = part.mesh.positions.size() > n; changed;) {
@@ -390,15 +400,23 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
   m.folds = best.folds;
   for (const Part& part : best.parts) m.triangles_out += part.mesh.triangles.size();
   for (double a : best.laid.rigid) m.rigid_vertices += !std::isnan(a);
+  if (!m.intersections_counted)
+    logger().warn(
+        "{}: structure: {} triangles: too many for the self-intersection test (at most {}); only "
+        "the map's folds were checked",
+        scene_file, best.after.triangles.size(), kIntersectionBudget);
   if (!best.complete)
     logger().warn(
         "{}: structure: too coarse to split finely enough for the bend (edges of {:.3g} along the "
         "skeleton wanted); it may look faceted",
         scene_file, best.max_edge);
-  const std::string what = fmt::format(
-      "{} triangles where the map folds and {} self-intersecting triangle pairs (the mesh as it "
-      "came has {})",
-      m.folds.flipped, m.folds.self_intersections_after, m.folds.self_intersections_before);
+  const std::string what =
+      m.intersections_counted
+          ? fmt::format(
+                "{} triangles where the map folds and {} self-intersecting triangle pairs (the mesh "
+                "as it came has {})",
+                m.folds.flipped, m.folds.self_intersections_after, m.folds.self_intersections_before)
+          : fmt::format("{} triangles where the map folds (self-intersections not counted)", m.folds.flipped);
   if (best.score > 0 && deform.fit == OverlapPolicy::fail)
     throw InputError(scene_file, "deform.fit",
                      fmt::format("laid along the curve, the structure folds: {}; a thinner structure "

@@ -78,8 +78,8 @@ std::size_t folding_triangles(const TriangleMesh& mesh, const SweepMap& map,
 
 /// The pairs of triangles of a mesh's welded surface that intersect other than along a shared edge
 /// or vertex: CGAL's Polygon_mesh_processing::self_intersections, on the surface made of the mesh's
-/// triangles (non-manifold places duplicated so it can be built).
-std::size_t self_intersections(const TriangleMesh& mesh);
+/// triangles (non-manifold places duplicated so it can be built). Counting stops at `limit`.
+std::size_t self_intersections(const TriangleMesh& mesh, std::size_t limit = 10000);
 
 /// Splits every edge longer than `max_length` at its midpoint (UVs, normals and colours
 /// interpolated), pass after pass until none is longer, so a coarse mesh can bend. Seams stay

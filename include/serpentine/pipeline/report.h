@@ -102,11 +102,12 @@ struct DeformationFigures {
     int components = 1;
     std::size_t rigid_vertices = 0;                   ///< carried with a frame: other components, far places
     std::size_t triangles_in = 0, triangles_out = 0;  ///< before and after splitting long edges
-    double max_edge = 0;   ///< the split's edge length limit (0: no bend to follow)
-    double scale = 1;      ///< structure.scale, times what the fit shrank it by
-    std::string fit;       ///< "fail", "shrink" or "warn"
-    int fit_rounds = 0;    ///< deformations tried by the fit
-    bool compared = true;  ///< deform.compare: the grid deformation ran
+    double max_edge = 0;                ///< the split's edge length limit (0: no bend to follow)
+    double scale = 1;                   ///< structure.scale, times what the fit shrank it by
+    std::string fit;                    ///< "fail", "shrink" or "warn"
+    int fit_rounds = 0;                 ///< deformations tried by the fit
+    bool compared = true;               ///< deform.compare: the grid deformation ran
+    bool intersections_counted = true;  ///< CGAL's test ran (the mesh was within its budget)
     FoldCheck folds;
   };
   std::optional<MeshFigures> mesh;
