@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "asset_read.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/exporters/gltf.h"
@@ -164,10 +165,8 @@ Texture read_texture(const tinygltf::Image& image, int index) {
     t.name = std::filesystem::path(image.uri).stem().string();
   if (t.name.empty()) t.name = "image_" + std::to_string(index);
   t.bytes.assign(image.image.begin(), image.image.end());
-  const bool png = t.bytes.size() >= 8 && t.bytes.compare(1, 3, "PNG") == 0;
-  const bool jpeg =
-      t.bytes.size() >= 3 && std::uint8_t(t.bytes[0]) == 0xFF && std::uint8_t(t.bytes[1]) == 0xD8;
-  t.mime_type = png ? "image/png" : jpeg ? "image/jpeg" : image.mimeType;
+  const std::string type = encoded_image_type(t.bytes);
+  t.mime_type = type.empty() ? image.mimeType : type;
   return t;
 }
 
@@ -177,18 +176,6 @@ bool keep_encoded(tinygltf::Image* image, const int, std::string*, std::string*,
   image->image.assign(bytes, bytes + size);
   image->as_is = true;
   return true;
-}
-
-/// `name`, or Blender's "name.001", "name.002", ... when an earlier part took it.
-std::string unique_name(const std::string& name, std::map<std::string, int>& taken) {
-  int& n = taken[name];
-  if (n++ == 0) return name;
-  std::string candidate;
-  do candidate = fmt::format("{}.{:03}", name, n - 1), ++n;
-  while (taken.count(candidate));
-  --n;
-  taken[candidate] = 1;
-  return candidate;
 }
 
 void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, const std::string& name,
@@ -337,7 +324,7 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
       if (!mesh.name.empty() && mesh.name != here.back()) part_path.push_back(mesh.name);
       const std::string part_name = node.name.empty() && !mesh.name.empty() ? mesh.name : here.back();
       for (const auto& prim : mesh.primitives)
-        read_primitive(m, prim, unique_name(part_name, names), part_path, world, out, path.string());
+        read_primitive(m, prim, unique_part_name(part_name, names), part_path, world, out, path.string());
     }
     if (node.camera >= 0 && !have_camera && std::size_t(node.camera) < m.cameras.size())
       have_camera = read_camera(m, node, world, out);

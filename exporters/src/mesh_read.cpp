@@ -27,6 +27,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "asset_read.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
@@ -35,14 +36,6 @@
 
 namespace serpentine {
 namespace {
-
-/// `name`, or Blender's "name.001", ... when an earlier part took it.
-std::string unique_part_name(const std::string& name, std::map<std::string, int>& taken) {
-  std::string candidate = name;
-  for (int n = 1; taken.count(candidate); ++n) candidate = fmt::format("{}.{:03}", name, n);
-  taken[candidate] = 1;
-  return candidate;
-}
 
 using Point = CGAL::Simple_cartesian<double>::Point_3;
 
@@ -96,16 +89,13 @@ std::optional<Texture> mtl_texture(const std::string& name, const std::filesyste
   Texture t;
   t.name = file.stem().string();
   t.bytes = read_file(file);
-  const bool png = t.bytes.size() >= 8 && t.bytes.compare(1, 3, "PNG") == 0;
-  const bool jpeg =
-      t.bytes.size() >= 3 && std::uint8_t(t.bytes[0]) == 0xFF && std::uint8_t(t.bytes[1]) == 0xD8;
-  if (!png && !jpeg) {
+  t.mime_type = encoded_image_type(t.bytes);
+  if (t.mime_type.empty()) {
     logger().warn(
         "{}: the texture {} is neither PNG nor JPEG (what glTF carries); its material is kept without it",
         source, file.string());
     return std::nullopt;
   }
-  t.mime_type = png ? "image/png" : "image/jpeg";
   return t;
 }
 
