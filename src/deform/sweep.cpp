@@ -221,7 +221,8 @@ Eigen::Matrix3d SweepMap::rotation_at(double s) const {
 }
 
 Vec3 SweepMap::rigid(const Vec3& p, double s) const {
-  return target_.at(to_target(s)).origin + rotation_at(s) * (p - source_.at(s).origin);
+  const double st = to_target(s);
+  return target_.at(st).origin + scale_at(st) * (rotation_at(s) * (p - source_.at(s).origin));
 }
 
 double SweepMap::roll_at(double st) const { return deg_to_rad(options_.roll_deg) * (st - s0_) / (s1_ - s0_); }

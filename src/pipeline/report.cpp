@@ -53,6 +53,8 @@ json deformation_json(const DeformationFigures& d) {
       one.update({{"parts", m.parts},
                   {"components", m.components},
                   {"rigid_vertices", m.rigid_vertices},
+                  {"branch_vertices", m.branch_vertices},
+                  {"far_vertices", m.far_vertices},
                   {"triangles_in", m.triangles_in},
                   {"triangles", m.triangles_out},
                   {"max_edge", m.max_edge},

@@ -17,6 +17,7 @@
 #include "serpentine/core/log.h"
 #include "serpentine/curve/arc_length.h"
 #include "serpentine/deform/cross_section.h"
+#include "serpentine/deform/sweep.h"
 #include "serpentine/exporters/mesh_read.h"
 #include "serpentine/exporters/png.h"
 #include "serpentine/volume/volume_io.h"
@@ -155,6 +156,73 @@ Assembly read_scene_mesh(const std::string& path, double mm_per_unit) {
   return a;
 }
 
+namespace {
+
+/// Which vertices of a mesh structure's largest component lie on a side branch of its flow
+/// skeleton: each vertex by position in the flow's mesh, then by the flow's correspondence the graph
+/// node it contracted to, and that node's place off the main path (SkeletonPath::in_branch).
+void mark_side_branches(const TriangleMesh& merged, StructureSource& out) {
+  out.branch.assign(merged.positions.size(), {-1, 0.0});
+  if (!out.found.flow || out.found.path.in_branch.empty()) return;
+  const McfResult& flow = *out.found.flow;
+  const SkeletonPath& path = out.found.path;
+  std::vector<int> node_of(flow.mesh.positions.size(), -1);
+  for (std::size_t i = 0; i < flow.graph.correspondence.size(); ++i)
+    for (int v : flow.graph.correspondence[i])
+      if (v >= 0 && std::size_t(v) < node_of.size()) node_of[std::size_t(v)] = int(i);
+  std::map<std::array<double, 3>, int> vertex_at;
+  for (std::size_t v = 0; v < flow.mesh.positions.size(); ++v) {
+    const Vec3& q = flow.mesh.positions[v];
+    vertex_at.emplace(std::array<double, 3>{q.x(), q.y(), q.z()}, int(v));
+  }
+  for (std::size_t v = 0; v < merged.positions.size(); ++v) {
+    if (out.component[v] != 0) continue;
+    const Vec3& q = merged.positions[v];
+    const auto it = vertex_at.find({q.x(), q.y(), q.z()});
+    if (it == vertex_at.end()) continue;
+    const int node = node_of[std::size_t(it->second)];
+    if (node < 0 || std::size_t(node) >= path.in_branch.size() || !path.in_branch[std::size_t(node)])
+      continue;
+    out.branch[v] = {path.attachment[std::size_t(node)], path.hang[std::size_t(node)]};
+    ++out.branch_vertices;
+  }
+}
+
+/// Smoother until the skeleton's bends are no tighter than the structure is thick: a point farther
+/// from the skeleton than the radius of curvature there has no one nearest skeleton point, and the
+/// map folds on the structure's own side, however thin it is laid (a fat femur on a path that
+/// wiggles). One reverse-subdivision level more at a time (at most 6), while that helps
+/// (docs/deformation.md, "Far places").
+void smooth_to_thickness(const TriangleMesh& main, double voxel, int levels, const std::string& scene_file,
+                         StructureSkeleton& found) {
+  const std::size_t every = std::max<std::size_t>(1, main.positions.size() / 20000);
+  auto too_far = [&](const NurbsCurve& c) {
+    const SweepCurve curve(c, std::max(0.5 * voxel, 1e-4), Vec3(0, 0, 1), 8 * voxel);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < main.positions.size(); v += every) {
+      const Vec3 l = curve.local(main.positions[v]);
+      const double s = std::clamp(l.x(), 0.0, curve.length());
+      n += std::hypot(l.y(), l.z()) >= 0.9 * curve.radius_of_curvature(s);
+    }
+    return n;
+  };
+  std::size_t worst = too_far(found.curve);
+  const int asked = levels;
+  while (worst > 0 && levels < 6) {
+    NurbsCurve smoother = smooth_skeleton(found.path.points, found.voxel, levels + 1);
+    const std::size_t n = too_far(smoother);
+    if (n >= worst) break;
+    worst = n, ++levels, found.curve = std::move(smoother);
+  }
+  if (levels > asked)
+    logger().info(
+        "{}: structure: skeleton smoothed by {} levels (deform.levels {}): its bends were tighter "
+        "than the structure is thick",
+        scene_file, levels, asked);
+}
+
+}  // namespace
+
 StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformParams& deform,
                                   const std::string& scene_file, const Vec3& next_node) {
   const auto t0 = Clock::now();
@@ -207,7 +275,15 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
             scene_file, p.mesh, out.components, main.triangles.size(), merged.triangles.size());
       options.method = SkeletonMethod::mcf;  // a mesh has no mask to thin
       out.found = structure_skeleton(main, nullptr, out.voxel, p.mesh, options);
+      smooth_to_thickness(main, out.voxel, options.levels, scene_file, out.found);
       out.skeleton = out.found.curve;
+      mark_side_branches(merged, out);
+      if (out.branch_vertices > 0)
+        logger().warn(
+            "{}: structure: {} side branch{} of {} ({} vertices) ride along rigidly with the frame "
+            "where they leave the main path",
+            scene_file, out.found.path.branches, out.found.path.branches == 1 ? "" : "es", p.mesh,
+            out.branch_vertices);
     }
     if (deform.compare) out.level_set = level_set_from_mesh(welded(out.mesh), out.voxel, p.mesh);
   } else {
@@ -260,7 +336,7 @@ double min_radius_of_curvature(const SweepCurve& tgt, double a, double b) {
 /// A mesh structure's parts as they are laid: split, merged, with each vertex's rigid anchor.
 struct LaidMesh {
   TriangleMesh mesh;
-  std::vector<double> rigid;
+  std::vector<Anchor> rigid;
 };
 
 /// A mesh structure's parts laid along the curve (deform_structure's mesh branch): long edges split
@@ -272,11 +348,13 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
                            const Material& fallback, double k0, DeformedStructure& out) {
   DeformationFigures::MeshFigures m;
   m.components = source.components;
+  m.branch_vertices = source.branch_vertices;
   m.fit = deform.fit == OverlapPolicy::fail ? "fail" : deform.fit == OverlapPolicy::warn ? "warn" : "shrink";
   m.compared = deform.compare;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  // Each component other than the skeleton's rides with the frame nearest its centre.
-  std::vector<std::vector<double>> anchors(source.parts.size());
+  // Each component other than the skeleton's rides with the frame nearest its centre; each side
+  // branch with the frame where it leaves the main path, blended into the sweep over its first
+  // spur length (docs/deformation.md, "Side branches").
+  std::vector<std::vector<Anchor>> anchors(source.parts.size());
   {
     std::map<int, std::pair<Vec3, int>> centres;
     std::size_t offset = 0;
@@ -288,12 +366,29 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     std::map<int, double> at;
     for (const auto& [c, sum] : centres)
       if (c != 0) at[c] = std::clamp(src.local(sum.first / sum.second).x(), 0.0, src.length());
+    std::map<int, double> attached;  // a branch's attachment node -> its source arc length
+    const double blend = std::max(source.found.spur_length, 1e-9);
     offset = 0;
     for (std::size_t i = 0; i < source.parts.size(); ++i) {
       m.triangles_in += source.parts[i].mesh.triangles.size();
-      for (std::size_t v = 0; v < source.parts[i].mesh.positions.size(); ++v) {
-        const int c = source.component[offset++];
-        anchors[i].push_back(c == 0 ? nan : at[c]);
+      for (std::size_t v = 0; v < source.parts[i].mesh.positions.size(); ++v, ++offset) {
+        Anchor a;
+        const int c = source.component[offset];
+        const auto [node, hang] =
+            offset < source.branch.size() ? source.branch[offset] : std::make_pair(-1, 0.0);
+        if (c != 0) {
+          a.s = at[c];
+        } else if (node >= 0) {
+          auto it = attached.find(node);
+          if (it == attached.end()) {
+            const Vec3& q = source.found.flow->graph.nodes[std::size_t(node)];
+            it = attached.emplace(node, std::clamp(src.local(q).x(), 0.0, src.length())).first;
+          }
+          const double t = std::clamp(hang / blend, 0.0, 1.0);
+          a.s = it->second;
+          a.weight = t * t * (3 - 2 * t);
+        }
+        anchors[i].push_back(a);
       }
     }
   }
@@ -314,6 +409,7 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     bool complete = true;
     TriangleMesh after;  ///< the parts deformed, merged
     bool counted = false;
+    std::size_t far = 0;  ///< vertices carried rigidly because the map folded there
   };
   // CGAL's test on a split mesh of long thin triangles grows past linear (their boxes overlap), so
   // it runs up to a size; past it the map's own fold test stands alone and the report says so.
@@ -343,26 +439,28 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     TriangleMesh after;
     for (std::size_t i = 0; i < source.parts.size(); ++i) {
       Part part = source.parts[i];
-      std::vector<double> anchor = anchors[i];
-      const std::size_t n = part.mesh.positions.size();
+      std::vector<Anchor> anchor = anchors[i];
       if (r.max_edge > 0) {
         // Only what must bend is split: an edge's extent along the skeleton (symmetric in its ends,
         // so a seam's two copies split alike).
         // At most 64 times the triangles it came with (and 1M): past that it is faceted, with a warning.
         const std::size_t cap = std::max<std::size_t>(64 * part.mesh.triangles.size(), 1000000);
-        r.complete = split_long_edges(part.mesh, r.max_edge, cap, along) && r.complete;
-        // A new vertex lies on an edge of its component: it takes the anchor of the edge's ends.
-        anchor.resize(part.mesh.positions.size(), nan);
-        for (bool changed = part.mesh.positions.size() > n; changed;) {
-          changed = false;
-          for (const auto& t : part.mesh.triangles)
-            for (int e = 0; e < 3; ++e) {
-              const auto a = std::size_t(t[std::size_t(e)]), b = std::size_t(t[std::size_t((e + 1) % 3)]);
-              if (a >= n && std::isnan(anchor[a]) && !std::isnan(anchor[b]))
-                anchor[a] = anchor[b], changed = true;
-            }
+        std::vector<std::array<int, 2>> parents;
+        r.complete = split_long_edges(part.mesh, r.max_edge, cap, along, &parents) && r.complete;
+        // A new vertex is carried as the mean of its edge's ends (a swept end weighs 0).
+        for (const auto& [a, b] : parents) {
+          const Anchor x = anchor[std::size_t(a)], y = anchor[std::size_t(b)];
+          Anchor mid;
+          if (!x.swept() || !y.swept()) {
+            mid.s = !x.swept() && (y.swept() || x.weight >= y.weight) ? x.s : y.s;
+            mid.weight = 0.5 * ((x.swept() ? 0 : x.weight) + (y.swept() ? 0 : y.weight));
+          }
+          anchor.push_back(mid);
         }
       }
+      // Where the map still folds (a place farther from the skeleton than its bend allows), the
+      // place rides rigidly with the frame around it.
+      r.far += carry_folds_rigidly(part.mesh, map, anchor);
       r.laid.mesh.append(part.mesh);
       r.laid.rigid.insert(r.laid.rigid.end(), anchor.begin(), anchor.end());
       part.mesh = deform_vertices(part.mesh, map, anchor);
@@ -396,15 +494,21 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
   }
   if (!best.counted) count_intersections(best), best.score = best.folds.flipped + best.fresh;
   m.max_edge = best.max_edge;
+  m.far_vertices = best.far;
   m.scale = p.scale * best.k;
   m.folds = best.folds;
   for (const Part& part : best.parts) m.triangles_out += part.mesh.triangles.size();
-  for (double a : best.laid.rigid) m.rigid_vertices += !std::isnan(a);
+  for (const Anchor& a : best.laid.rigid) m.rigid_vertices += !a.swept() && a.weight >= 1;
   if (!m.intersections_counted)
     logger().warn(
         "{}: structure: {} triangles: too many for the self-intersection test (at most {}); only "
         "the map's folds were checked",
         scene_file, best.after.triangles.size(), kIntersectionBudget);
+  if (best.far > 0)
+    logger().warn(
+        "{}: structure: {} vertices lie farther from the skeleton than its bends allow; those places "
+        "ride rigidly with the frame around them instead of folding",
+        scene_file, best.far);
   if (!best.complete)
     logger().warn(
         "{}: structure: too coarse to split finely enough for the bend (edges of {:.3g} along the "

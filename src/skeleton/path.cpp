@@ -112,6 +112,26 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length) {
   for (std::size_t v = 0; v < n; ++v)
     if (tree.adjacent[v].size() == 1 && hang[v] > 0 && std::isfinite(hang[v]) && hang[v] >= spur_length)
       ++out.branches;
+  // Each node's attachment, and how far its subtree reaches: outward from the path breadth first
+  // (a node after its predecessor), then back.
+  out.hang = hang;
+  out.attachment.assign(n, -1);
+  std::vector<int> outward;
+  for (int v : path) out.attachment[std::size_t(v)] = v, outward.push_back(v);
+  for (std::size_t i = 0; i < outward.size(); ++i)
+    for (const auto& [v, w] : tree.adjacent[std::size_t(outward[i])])
+      if (out.attachment[std::size_t(v)] < 0) {
+        out.attachment[std::size_t(v)] = out.attachment[std::size_t(outward[i])];
+        outward.push_back(v);
+      }
+  std::vector<double> reach(hang);
+  for (auto it = outward.rbegin(); it != outward.rend(); ++it) {
+    const int up = hang_from[std::size_t(*it)];
+    if (up >= 0) reach[std::size_t(up)] = std::max(reach[std::size_t(up)], reach[std::size_t(*it)]);
+  }
+  out.in_branch.assign(n, 0);
+  for (int v : outward)
+    out.in_branch[std::size_t(v)] = hang[std::size_t(v)] > 0 && reach[std::size_t(v)] >= spur_length;
   // Loops: edges off the tree closing a cycle longer than a spur; those whose ends lie within a
   // spur's length of a loop already counted close the same loop.
   std::vector<int> depth_parent = f0;

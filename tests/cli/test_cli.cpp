@@ -6,9 +6,12 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -615,6 +618,76 @@ TEST_F(Cli, MeshesFromOtherToolsKeepTheirMaterialsAndDoNotFold) {
   EXPECT_NE(r.err.find("structure.node: the name of a node, object or group"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
+
+#ifdef SERPENTINE_CGAL_MESHES
+// The vertices of each object of an OBJ file ("o" records), in the file's units.
+std::map<std::string, std::vector<std::array<double, 3>>> obj_objects(const std::string& text) {
+  std::map<std::string, std::vector<std::array<double, 3>>> out;
+  std::istringstream in(text);
+  std::string line, name;
+  while (std::getline(in, line)) {
+    std::istringstream l(line);
+    std::string tag;
+    l >> tag;
+    if (tag == "o") l >> name;
+    if (tag != "v") continue;
+    std::array<double, 3> v{};
+    l >> v[0] >> v[1] >> v[2];
+    out[name].push_back(v);
+  }
+  return out;
+}
+
+// CGAL's femur (a fat proximal femur whose flow skeleton wiggles inside it, and branches to the
+// trochanter) and elephant (7 branches, 3 loops) laid along the curve: the skeleton is smoothed
+// until its bends are no tighter than the bone is thick, the branches ride rigidly, and neither
+// folds, cuts through itself (CGAL's test; a touch or two where a branch joins is allowed) or
+// throws a spike: every vertex stays within the structure's own reach of the curve.
+TEST_F(Cli, CgalsFemurAndElephantLieAlongTheCurveWithoutShards) {
+  for (const std::string name : {"femur", "elephant"}) {
+    auto scene = nlohmann::json::parse(slurp(std::string(SERPENTINE_SAMPLES_DIR) + "/mesh_spider_leg.json"));
+    scene["structure"] = {{"mesh", std::string(SERPENTINE_CGAL_MESHES) + "/" + name + ".off"},
+                          {"units", "m"}};
+    scene["camera"]["position"] = {800, 2000, 2000};
+    scene["camera"]["look_at"] = {-160, 0, -80};
+    scene["curve"]["box"] = {200, 120, 1100, 840};
+    scene["curve"]["start"] = {200, 120};
+    scene["curve"]["end"] = {1100, 840};
+    scene["curve"]["depth"] = {{"spacing", "log"}, {"change", 480}, {"offset", 1600}};
+    scene["curve"]["grid"] = {2, 2};
+    scene["sections"][1]["radius"] = 40;
+    scene["deform"] = {{"compare", false}};
+    scene["output"] = {{"still", false}, {"gltf", false}};
+    const fs::path out = dir_ / name;
+    const Result r = run("-q run " + write(name + ".json", scene.dump()).string() + " -o " + out.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto report = nlohmann::json::parse(slurp(out / "report.json"))["deformation"];
+    const auto m = report["sections"][0];
+    EXPECT_EQ(m["flipped_triangles"], 0) << name << m.dump();
+    // A branch carried rigidly may touch its neighbour where it joins (the flow skeleton varies from
+    // run to run: 0 to 4 pairs seen), never cut through it wholesale.
+    if (!m["self_intersections"].is_null()) {
+      EXPECT_LE(m["self_intersections"].get<double>(), 1e-3 * m["triangles"].get<double>())
+          << name << m.dump();
+    }
+    EXPECT_GT(m["branch_vertices"].get<int>(), 100) << name;
+    EXPECT_NE(r.err.find("ride along rigidly"), std::string::npos) << r.err;
+    const auto objects = obj_objects(slurp(out / (name + ".obj")));
+    ASSERT_TRUE(objects.count(name) && objects.count("snaking_curve")) << name;
+    // The structure's reach about its skeleton (mm, as laid) against each vertex's distance from
+    // the curve (the OBJ is in metres).
+    const double reach = 1e-3 * report["radius_max"].get<double>() * m["scale"].get<double>();
+    const auto& curve = objects.at("snaking_curve");
+    double worst = 0;
+    for (const auto& v : objects.at(name)) {
+      double d = 1e9;
+      for (const auto& c : curve) d = std::min(d, std::hypot(v[0] - c[0], v[1] - c[1], v[2] - c[2]));
+      worst = std::max(worst, d);
+    }
+    EXPECT_LT(worst, 1.05 * reach) << name << ": a vertex flew off the curve";
+  }
+}
+#endif
 
 // The coaxial cable swept from its cross-section image: four colours as the four layers, each
 // section stripping the outermost; a layers block that does not match the image is refused.

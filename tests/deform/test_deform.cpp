@@ -13,6 +13,7 @@
 
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
+#include "serpentine/curve/arc_length.h"
 #include "serpentine/curve/nurbs.h"
 #include "serpentine/deform/cross_section.h"
 #include "serpentine/deform/deform.h"
@@ -329,9 +330,9 @@ TEST(MeshDeform, ARigidPartKeepsItsShapeAndTheBentOneDoesNot) {
   const auto [component, count] = connected_components(two);
   ASSERT_EQ(count, 2);
   EXPECT_EQ(component.front(), 0);  // the larger box
-  std::vector<double> rigid(two.positions.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<Anchor> rigid(two.positions.size());
   for (std::size_t v = 0; v < rigid.size(); ++v)
-    if (component[v] == 1) rigid[v] = 14;
+    if (component[v] == 1) rigid[v].s = 14;
   const std::vector<Vec3> arc{{0, 0, 0}, {0, 0, 10}, {10, 0, 20}, {25, 0, 22}};
   const SweepMap map = make_map(straight({0, 0, 0}, {0, 0, 30}), clamped_bspline(arc));
   const TriangleMesh d = deform_vertices(two, map, rigid);
@@ -346,6 +347,40 @@ TEST(MeshDeform, ARigidPartKeepsItsShapeAndTheBentOneDoesNot) {
   EXPECT_GT(
       std::abs((d.positions[0] - d.positions[last]).norm() - (two.positions[0] - two.positions[last]).norm()),
       1.0);
+}
+
+// A tube twice too thick for a tight bend folds where its inside passes the bend's centre. Carried
+// rigidly where it folds, blended out around, nothing folds, and the places carried wholly rigidly
+// keep their shape (scaled as the cross-section is).
+TEST(MeshDeform, FarPlacesThatFoldRideRigidlyInstead) {
+  const TriangleMesh tube = capsule({8, 8, 4}, {8, 8, 56}, 4, {16, 16, 61}).mesh;
+  std::vector<Vec3> arc;
+  for (int i = 0; i <= 24; ++i) {
+    const double a = 0.9 * M_PI * i / 24;
+    arc.emplace_back(6 * std::sin(a), 0, 6 - 6 * std::cos(a));  // half a turn of radius 6
+  }
+  for (int i = 1; i <= 8; ++i) arc.emplace_back(arc[24] + Vec3(-4.0 * i, 0, 0.6 * i));
+  SweepOptions o;
+  o.scale = 2;
+  const SweepMap map = make_map(straight({8, 8, 4}, {8, 8, 56}), clamped_bspline(arc), o);
+  ASSERT_GT(folding_triangles(tube, map), 0u);
+  std::vector<Anchor> anchors;
+  const std::size_t carried = carry_folds_rigidly(tube, map, anchors);
+  EXPECT_GT(carried, 0u);
+  EXPECT_LT(carried, tube.positions.size() / 2) << "only the places around the bend's inside";
+  EXPECT_EQ(folding_triangles(tube, map, anchors), 0u);
+  const TriangleMesh laid = deform_vertices(tube, map, anchors);
+  std::vector<std::size_t> rigid;
+  for (std::size_t v = 0; v < anchors.size(); ++v)
+    if (!anchors[v].swept() && anchors[v].weight >= 1) rigid.push_back(v);
+  ASSERT_GE(rigid.size(), 2u);
+  for (std::size_t a : rigid)
+    for (std::size_t b : rigid)
+      if (anchors[a].s == anchors[b].s) {  // one place, one motion
+        // Rigid, and scaled as the cross-section is (2).
+        EXPECT_NEAR((laid.positions[a] - laid.positions[b]).norm(),
+                    2 * (tube.positions[a] - tube.positions[b]).norm(), 1e-6);
+      }
 }
 
 TEST(MeshDeform, AThickMeshOnATightBendCutsThroughItselfAndAThinOneDoesNot) {

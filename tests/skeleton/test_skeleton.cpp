@@ -211,6 +211,36 @@ TEST(Thinning, TorusKeepsItsLoopAndAYIsBranched) {
   EXPECT_EQ(py.loops, 0);
 }
 
+// A graph built by hand, so every node's place is known: a main line of 11 nodes along x, a side
+// branch of 5 nodes up from node 5, a spur of one node (0.5 long) off node 3.
+TEST(MainPath, EveryNodeKnowsWhereItHangsFromAndWhetherItIsABranch) {
+  SkeletonGraph g;
+  for (int i = 0; i <= 10; ++i) g.nodes.emplace_back(i, 0, 0);
+  for (int i = 0; i < 10; ++i) g.edges.emplace_back(i, i + 1);
+  for (int i = 1; i <= 5; ++i) g.nodes.emplace_back(5, i, 0);  // nodes 11..15
+  g.edges.emplace_back(5, 11);
+  for (int i = 11; i < 15; ++i) g.edges.emplace_back(i, i + 1);
+  g.nodes.emplace_back(3, 0, 0.5);  // node 16: a spur
+  g.edges.emplace_back(3, 16);
+  g.nodes.emplace_back(40, 40, 40);  // node 17: another component
+  const SkeletonPath p = main_path(g, 1.0);
+  EXPECT_EQ(p.branches, 1);
+  ASSERT_EQ(p.in_branch.size(), g.nodes.size());
+  for (int v = 0; v <= 10; ++v) {
+    EXPECT_EQ(p.attachment[std::size_t(v)], v);
+    EXPECT_FALSE(p.in_branch[std::size_t(v)]);
+  }
+  for (int v = 11; v <= 15; ++v) {
+    EXPECT_EQ(p.attachment[std::size_t(v)], 5);
+    EXPECT_TRUE(p.in_branch[std::size_t(v)]);
+    EXPECT_DOUBLE_EQ(p.hang[std::size_t(v)], v - 10);
+  }
+  EXPECT_EQ(p.attachment[16], 3);
+  EXPECT_FALSE(p.in_branch[16]) << "a spur shorter than the spur length is a bump, not a branch";
+  EXPECT_EQ(p.attachment[17], -1);
+  EXPECT_FALSE(p.in_branch[17]);
+}
+
 TEST(ReverseSubdivision, FiltersInvertSubdivisionAndKeepItsDetailsApart) {
   for (const int m : {4, 5, 9, 17}) {
     const Eigen::MatrixXd p = subdivision_matrix(m);

@@ -4,7 +4,10 @@
 /// The sweep deformation (thesis section 4.1.5) two ways: on a VDB level set by inverse mapping,
 /// and on mesh vertices by the forward map; and how far apart two deformed surfaces are.
 
+#include <array>
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <utility>
 
@@ -53,14 +56,25 @@ GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& pro
 LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const GridDeformOptions& options,
                           GridDeformStats* stats = nullptr);
 
-/// Deforms every vertex of `mesh` by the forward map, or, where `rigid_at` gives it a source arc
-/// length (not NaN), carries it rigidly with the skeleton's frame there (SweepMap::rigid). UVs,
-/// colours and seams are kept; normals are recomputed from the deformed faces, summed across a
-/// seam where the input's normals agree (a smooth surface cut by its UVs stays smooth) and not
-/// across a hard edge (different input normals stay different).
-/// @param rigid_at per vertex, or empty: every vertex swept
+/// How a vertex that is not simply swept is carried: with the skeleton's frame at source arc length
+/// `s` (SweepMap::rigid), by `weight`: 1 rigidly (a separate component, a side branch), between 0
+/// and 1 blended with the sweep (where a side branch joins the part that bends).
+struct Anchor {
+  double s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: swept
+  double weight = 1;
+  bool swept() const { return std::isnan(s) || weight <= 0; }
+};
+
+/// Where `p` goes under `map`, carried as `anchor` says.
+Vec3 carry(const SweepMap& map, const Vec3& p, const Anchor& anchor);
+
+/// Deforms every vertex of `mesh` by the forward map, or as its anchor says (carry). UVs, colours
+/// and seams are kept; normals are recomputed from the deformed faces, summed across a seam where
+/// the input's normals agree (a smooth surface cut by its UVs stays smooth) and not across a hard
+/// edge (different input normals stay different).
+/// @param anchors per vertex, or empty: every vertex swept
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
-                             const std::vector<double>& rigid_at = {});
+                             const std::vector<Anchor>& anchors = {});
 
 /// What the mapping did to a mesh deformed by deform_vertices.
 struct FoldCheck {
@@ -70,11 +84,24 @@ struct FoldCheck {
 };
 
 /// The triangles of `mesh` at a vertex where the map's Jacobian determinant is not positive (forward
-/// differences): the map itself folds there, a point past the bend's centre. A vertex carried
-/// rigidly (`rigid_at`, as given to deform_vertices) never folds. A triangle's chord normal is not
-/// used: on a thin part of a strong bend the chord triangles tilt while the surface does not fold.
+/// differences of carry()): the map itself folds there, a point past the bend's centre. A vertex
+/// carried wholly rigidly never folds. A triangle's chord normal is not used: on a thin part of a
+/// strong bend the chord triangles tilt while the surface does not fold.
 std::size_t folding_triangles(const TriangleMesh& mesh, const SweepMap& map,
-                              const std::vector<double>& rigid_at = {});
+                              const std::vector<Anchor>& anchors = {});
+/// Per vertex of `mesh`, whether the map folds there (folding_triangles' test).
+std::vector<char> folding_vertices(const TriangleMesh& mesh, const SweepMap& map,
+                                   const std::vector<Anchor>& anchors = {});
+
+/// Far places ride rigidly (docs/deformation.md, "Far places"): where the map folds on `mesh` (a
+/// place farther from the skeleton than its bend allows), the place is carried rigidly with the
+/// skeleton's frame at the median arc length of the surface around it, blended smoothly into the
+/// sweep over half the places' distance from the skeleton (along the surface, across UV seams),
+/// and the test repeated on the blend (four times at most). Vertices already wholly rigid keep
+/// their anchors.
+/// @param anchors per vertex (resized to the mesh), changed in place
+/// @return the vertices carried so (0: the map folds nowhere)
+std::size_t carry_folds_rigidly(const TriangleMesh& mesh, const SweepMap& map, std::vector<Anchor>& anchors);
 
 /// The pairs of triangles of a mesh's welded surface that intersect other than along a shared edge
 /// or vertex: CGAL's Polygon_mesh_processing::self_intersections, on the surface made of the mesh's
@@ -86,9 +113,12 @@ std::size_t self_intersections(const TriangleMesh& mesh, std::size_t limit = 100
 /// closed: the two copies of an edge split alike. Stops before the mesh would pass `max_triangles`.
 /// @param length an edge's length by another measure (e.g. its extent along a skeleton, so that only
 ///   edges that must bend are split); empty: the Euclidean length
+/// @param parents if given, receives the two ends of the edge each new vertex splits, in the order
+///   the vertices are added (ends may be new vertices added before)
 /// @return whether every edge is now at most max_length
 bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles = 2000000,
-                      const std::function<double(const Vec3&, const Vec3&)>& length = {});
+                      const std::function<double(const Vec3&, const Vec3&)>& length = {},
+                      std::vector<std::array<int, 2>>* parents = nullptr);
 
 /// How far apart two surfaces are.
 struct SurfaceDistance {

@@ -100,7 +100,8 @@ class SweepMap {
   Vec3 forward(const Vec3& p) const;
   /// Where a point goes when it is carried rigidly with the skeleton's frame at source arc length
   /// `s` (a part attached there: a side branch, a separate component): moved and turned as that
-  /// frame is, with the roll, never bent, stretched or scaled.
+  /// frame is, with the roll, and scaled about it as the cross-section is there (structure.scale,
+  /// the fit, a focal cap), never bent or stretched.
   Vec3 rigid(const Vec3& p, double s) const;
   /// The rotation rigid() applies at source arc length `s`.
   Eigen::Matrix3d rotation_at(double s) const;

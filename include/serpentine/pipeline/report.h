@@ -100,7 +100,9 @@ struct DeformationFigures {
   struct MeshFigures {
     std::vector<std::string> parts;
     int components = 1;
-    std::size_t rigid_vertices = 0;                   ///< carried with a frame: other components, far places
+    std::size_t rigid_vertices = 0;   ///< carried with a frame: other components, side branches
+    std::size_t branch_vertices = 0;  ///< on side branches (rigid, or blended where they join)
+    std::size_t far_vertices = 0;     ///< where the map folded, carried rigidly (or blended) instead
     std::size_t triangles_in = 0, triangles_out = 0;  ///< before and after splitting long edges
     double max_edge = 0;                ///< the split's edge length limit (0: no bend to follow)
     double scale = 1;                   ///< structure.scale, times what the fit shrank it by

@@ -72,6 +72,11 @@ struct StructureSource {
   /// Per vertex of `parts` (in order): its connected component, 0 the largest (the skeleton's).
   std::vector<int> component;
   int components = 1;
+  /// Per vertex of `parts`, when it lies on a side branch of the skeleton (docs/deformation.md,
+  /// "Side branches"): the flow graph's node it hangs from on the main path, and how far out (the
+  /// node's distance from there); -1 for the main part and the other components.
+  std::vector<std::pair<int, double>> branch;
+  std::size_t branch_vertices = 0;
   LevelSet level_set;       ///< level 0, or the mesh's
   double voxel = 1;         ///< the level-0 voxel, the unit of the agreement
   NurbsCurve skeleton;      ///< the smoothed skeleton, oriented start → end as it is laid

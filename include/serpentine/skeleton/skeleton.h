@@ -96,6 +96,13 @@ struct SkeletonPath {
   int branches = 0;            ///< side branches longer than the spur length (0: branchless)
   int loops = 0;               ///< independent cycles longer than the spur length (cut, reported)
   std::size_t components = 1;  ///< connected components (the largest is used)
+  /// Per graph node, where it hangs off the path (docs/deformation.md, "Side branches"): the path
+  /// node it hangs from (itself on the path; -1 outside the largest component), its distance from
+  /// there along the spanning tree, and whether it belongs to a side branch (a subtree of the
+  /// path that reaches farther than the spur length; shorter spurs are bumps of the main part).
+  std::vector<int> attachment;
+  std::vector<double> hang;
+  std::vector<char> in_branch;
 };
 
 /// The longest geodesic path through the graph's largest component (on its shortest-edge spanning
