@@ -64,3 +64,8 @@ add_test(NAME gltf_validator
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/exporters/validate_outputs.sh" "$<TARGET_FILE:serpentine>"
                  "${CMAKE_CURRENT_BINARY_DIR}/validator_out")
 set_tests_properties(gltf_validator PROPERTIES LABELS cli TIMEOUT 300)
+# A second reader (assimp, Debian's assimp-utils) finds the materials and textures we write.
+add_test(NAME assimp_import
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/exporters/assimp_check.sh" "$<TARGET_FILE:serpentine>"
+                 "${CMAKE_CURRENT_BINARY_DIR}/assimp_out")
+set_tests_properties(assimp_import PROPERTIES LABELS cli TIMEOUT 300)

@@ -320,11 +320,9 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
       if (std::size_t(node.mesh) >= m.meshes.size())
         throw InputError(path.string(), "glTF", "a mesh index is out of range");
       const tinygltf::Mesh& mesh = m.meshes[std::size_t(node.mesh)];
-      std::vector<std::string> part_path = here;
-      if (!mesh.name.empty() && mesh.name != here.back()) part_path.push_back(mesh.name);
       const std::string part_name = node.name.empty() && !mesh.name.empty() ? mesh.name : here.back();
       for (const auto& prim : mesh.primitives)
-        read_primitive(m, prim, unique_part_name(part_name, names), part_path, world, out, path.string());
+        read_primitive(m, prim, unique_part_name(part_name, names), here, world, out, path.string());
     }
     if (node.camera >= 0 && !have_camera && std::size_t(node.camera) < m.cameras.size())
       have_camera = read_camera(m, node, world, out);

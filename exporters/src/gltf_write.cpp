@@ -228,6 +228,29 @@ tinygltf::Model build_model(const Assembly& a, const std::vector<std::string>& t
   const double s = a.metres_per_unit;
   tinygltf::Node root;
   root.name = "serpentine";
+  // The nodes a part sat under in the asset it came from (Part::path without its own), as empty
+  // nodes: names and hierarchy kept, transforms already applied to the positions.
+  std::map<std::vector<std::string>, int> groups;
+  auto adopt = [&](int parent, int child) {  // by index: m.nodes grows as nodes are added
+    (parent < 0 ? root.children : m.nodes[std::size_t(parent)].children).push_back(child);
+  };
+  auto parent_of = [&](const Part& part) {
+    int parent = -1;  // the root
+    std::vector<std::string> prefix;
+    for (std::size_t k = 0; k + 1 < part.path.size(); ++k) {
+      prefix.push_back(part.path[k]);
+      auto it = groups.find(prefix);
+      if (it == groups.end()) {
+        tinygltf::Node group;
+        group.name = part.path[k];
+        m.nodes.push_back(group);
+        it = groups.emplace(prefix, int(m.nodes.size()) - 1).first;
+        adopt(parent, it->second);
+      }
+      parent = it->second;
+    }
+    return parent;
+  };
   for (const Part& part : a.parts) {
     const TriangleMesh& mesh = part.mesh;
     tinygltf::Primitive prim;
@@ -252,7 +275,8 @@ tinygltf::Model build_model(const Assembly& a, const std::vector<std::string>& t
     const int view = b.view(idx.data(), idx.size() * sizeof(std::uint32_t), kElementArrayBuffer);
     prim.indices =
         add_accessor(m, view, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, idx.size(), TINYGLTF_TYPE_SCALAR);
-    root.children.push_back(add_mesh_node(m, part.name, std::move(prim)));
+    const int parent = parent_of(part);
+    adopt(parent, add_mesh_node(m, part.name, std::move(prim)));
   }
   for (const Line& line : a.lines) {
     tinygltf::Primitive prim;

@@ -237,8 +237,8 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
     Assembly asset = read_scene_mesh(p.mesh, p.mesh_mm_per_unit);
     out.textures = asset.textures;
     for (Part& part : asset.parts) {
-      const bool picked =
-          p.node.empty() || std::find(part.path.begin(), part.path.end(), p.node) != part.path.end();
+      const bool picked = p.node.empty() || part.name == p.node ||
+                          std::find(part.path.begin(), part.path.end(), p.node) != part.path.end();
       (picked ? out.parts : out.context).push_back(std::move(part));
     }
     if (out.parts.empty()) {

@@ -137,7 +137,6 @@ TEST(Gltf, ATexturedAssetKeepsItsTextureUvsMaterialAndName) {
   EXPECT_EQ(in.textures[0].mime_type, "image/png");
   const Part& part = in.parts[0];
   EXPECT_EQ(part.name, "Mesh");  // its node is unnamed: the mesh's name
-  EXPECT_NE(std::find(part.path.begin(), part.path.end(), "Mesh"), part.path.end());
   ASSERT_TRUE(part.material.base_color_texture);
   EXPECT_EQ(part.material.name, "Texture");
   ASSERT_EQ(part.mesh.uvs.size(), part.mesh.positions.size());
@@ -148,6 +147,11 @@ TEST(Gltf, ATexturedAssetKeepsItsTextureUvsMaterialAndName) {
   EXPECT_EQ(back.textures[0].bytes, in.textures[0].bytes);
   ASSERT_EQ(back.parts.size(), 1u);
   EXPECT_EQ(back.parts[0].name, part.name);
+  // Its node sits under the file's root node as it did, under our own root, named as the part.
+  std::vector<std::string> path{"serpentine"};
+  path.insert(path.end(), part.path.begin(), part.path.end() - 1);
+  path.push_back(part.name);
+  EXPECT_EQ(back.parts[0].path, path);
   EXPECT_EQ(back.parts[0].material.name, "Texture");
   EXPECT_TRUE(back.parts[0].material.base_color_texture);
   ASSERT_EQ(back.parts[0].mesh.uvs.size(), part.mesh.uvs.size());
@@ -160,6 +164,33 @@ TEST(Gltf, ATexturedAssetKeepsItsTextureUvsMaterialAndName) {
   // The OBJ's MTL names the same file.
   const ObjFiles o = write_obj(in, "box.mtl", texture_file_names(in, "box"));
   EXPECT_NE(o.mtl.find("map_Kd " + texture_file_names(in, "box")[0]), std::string::npos);
+}
+
+// Khronos' 2CylinderEngine (83 nodes nested up to 6 deep, most unnamed): written and read back,
+// every part sits under the same chain of nodes (named by index where the file has no names; its
+// own node is named as the part, by its mesh where the node has no name), so
+// Blender's outliner shows the engine's hierarchy, not a flat list.
+TEST(Gltf, AnAssetsNodeHierarchySurvivesTheRoundTrip) {
+  const std::filesystem::path engine =
+      "/usr/share/assimp/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
+  ASSERT_TRUE(std::filesystem::exists(engine)) << "assimp-testmodels is missing: run bash cmake/setup.sh";
+  const Assembly in = read_gltf(engine);
+  ASSERT_GT(in.parts.size(), 20u);
+  std::size_t deepest = 0;
+  for (const Part& part : in.parts) deepest = std::max(deepest, part.path.size());
+  EXPECT_GE(deepest, 3u);
+  const Assembly back = read_gltf_bytes(write_glb(in), "back.glb");
+  ASSERT_EQ(back.parts.size(), in.parts.size());
+  for (std::size_t i = 0; i < in.parts.size(); ++i) {
+    std::vector<std::string> path{"serpentine"};
+    path.insert(path.end(), in.parts[i].path.begin(), in.parts[i].path.end() - 1);
+    path.push_back(in.parts[i].name);  // a part's own node is named as the part
+    EXPECT_EQ(back.parts[i].path, path) << in.parts[i].name;
+    EXPECT_EQ(back.parts[i].name, in.parts[i].name);
+    ASSERT_EQ(back.parts[i].mesh.positions.size(), in.parts[i].mesh.positions.size());
+    const Vec3& p = in.parts[i].mesh.positions.back();  // in place, to float precision
+    EXPECT_LT((back.parts[i].mesh.positions.back() - p).norm(), 1e-6 * std::max(1.0, p.norm()));
+  }
 }
 
 }  // namespace
