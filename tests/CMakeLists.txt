@@ -30,13 +30,11 @@ serpentine_test(test_pipeline LABEL unit SOURCES pipeline/test_pipeline.cpp
   LIBS serpentine_pipeline serpentine_io nlohmann_json::nlohmann_json)
 serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curve serpentine_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
-# Meshes nobody here wrote: CGAL's femur and elephant, from the data archive libcgal-dev installs.
-set(SERPENTINE_CGAL_DATA /usr/share/doc/libcgal-dev/data.tar.gz)
-if(EXISTS ${SERPENTINE_CGAL_DATA})
-  file(ARCHIVE_EXTRACT INPUT ${SERPENTINE_CGAL_DATA} DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/cgal
-       PATTERNS data/meshes/femur.off data/meshes/elephant.off)
-  target_compile_definitions(test_cli PRIVATE SERPENTINE_CGAL_MESHES="${CMAKE_CURRENT_BINARY_DIR}/cgal/data/meshes")
+# CGAL's femur and elephant (the top-level CMakeLists.txt extracts them into build/cgal-data).
+if(EXISTS ${CMAKE_BINARY_DIR}/cgal-data/data/meshes/elephant.off)
+  target_compile_definitions(test_cli PRIVATE SERPENTINE_CGAL_MESHES="${CMAKE_BINARY_DIR}/cgal-data/data/meshes")
 endif()
+
 add_dependencies(test_cli serpentine)
 
 # Fuzz harnesses for every parser that reads bytes itself. With SERPENTINE_FUZZ (clang) they are

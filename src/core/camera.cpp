@@ -16,7 +16,10 @@ Vec3 Camera::ray_direction(const Vec2& px, const ImageSize& image) const {
   const double aspect = double(image.width) / double(image.height);
   const double sx = (2.0 * px.x() / image.width - 1.0) * half_h * aspect;
   const double sy = (1.0 - 2.0 * px.y() / image.height) * half_h;
-  return forward() + sx * right() + sy * true_up();
+  // The basis once (right() and true_up() would each find forward() again): a ray per sample.
+  const Vec3 f = forward();
+  const Vec3 r = f.cross(up).normalized();
+  return f + sx * r + sy * r.cross(f);
 }
 
 Vec2 Camera::project(const Vec3& p, const ImageSize& image) const {

@@ -7,9 +7,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <queue>
+#include <stdexcept>
 #include <tuple>
 
 #include "serpentine/core/error.h"
@@ -47,12 +49,20 @@ void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
     }
 }
 
+/// An edge is torn when its ends lie this many times farther apart along the skeleton than in
+/// space (the arc length changes that fast only three quarters of the way to a bend's centre).
+constexpr double kTearRatio = 4;
+
 }  // namespace
 
 Vec3 carry(const SweepMap& map, const Vec3& p, const Anchor& anchor) {
   if (anchor.swept()) return map.forward(p);
-  const Vec3 r = map.rigid(p, anchor.s);
-  return anchor.weight >= 1 ? r : Vec3(anchor.weight * r + (1 - anchor.weight) * map.forward(p));
+  if (anchor.weight >= 1) return map.rigid(p, anchor.s);
+  // Between: rigidly with the frame part of the way from the point's own (where the rigid motion
+  // is the sweep) to the anchor's. A mean of the two positions instead would draw the surface out
+  // into sheets where they lie far apart along a bent curve.
+  const double own = map.source().local(p).x();
+  return map.rigid(p, (1 - anchor.weight) * own + anchor.weight * anchor.s);
 }
 
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
@@ -82,6 +92,24 @@ std::vector<char> folding_vertices(const TriangleMesh& mesh, const SweepMap& map
       folds[v] = j.determinant() <= 0;
     }
   });
+  // Tears: an edge between swept vertices whose ends lie much farther apart along the skeleton than
+  // they are in space. The nearest skeleton point jumps between them (a place about as near to two
+  // stretches of the skeleton), and the triangle would be drawn out into a sheet; nowhere near a
+  // jump, the arc length changes by at most 1 / (1 - r·curvature) times the distance.
+  std::vector<double> at(mesh.positions.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, at.size(), 1024), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      at[v] = map.source().local(mesh.positions[v]).x();
+  });
+  auto swept = [&](int v) { return std::size_t(v) >= anchors.size() || anchors[std::size_t(v)].swept(); };
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
+      if (!swept(a) || !swept(b)) continue;
+      const double gap = (mesh.positions[std::size_t(a)] - mesh.positions[std::size_t(b)]).norm();
+      if (std::abs(at[std::size_t(a)] - at[std::size_t(b)]) > kTearRatio * gap + 1e-9)
+        folds[std::size_t(a)] = folds[std::size_t(b)] = 1;
+    }
   return folds;
 }
 
@@ -175,82 +203,96 @@ std::size_t carry_folds_rigidly(const TriangleMesh& mesh, const SweepMap& map, s
   return count;
 }
 
-bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles,
-                      const std::function<double(const Vec3&, const Vec3&)>& length,
-                      std::vector<std::array<int, 2>>* parents) {
-  if (!(max_length > 0) || !std::isfinite(max_length)) return true;
-  auto too_long = [&](const Vec3& a, const Vec3& b) {
-    return length ? length(a, b) > max_length : (a - b).squaredNorm() > max_length * max_length;
+bool slice_along(TriangleMesh& mesh, std::vector<double>& at, double spacing, std::size_t max_triangles,
+                 std::vector<Slice>* made) {
+  if (at.size() != mesh.positions.size())
+    throw std::invalid_argument("slice_along: one arc length per vertex");
+  if (!(spacing > 0) || !std::isfinite(spacing) || mesh.triangles.empty()) return true;
+  // The levels strictly inside (x, y): k·h for k in [first, last].
+  auto levels = [](double x, double y, double h) {
+    return std::make_pair(std::floor(std::min(x, y) / h) + 1, std::ceil(std::max(x, y) / h) - 1);
   };
-  for (int pass = 0; pass < 30; ++pass) {
-    // The edges to split, each with its midpoint vertex.
-    std::map<std::pair<int, int>, int> mid;
-    auto key = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
-    for (const auto& t : mesh.triangles)
-      for (int k = 0; k < 3; ++k) {
-        const int a = t[std::size_t(k)], b = t[std::size_t((k + 1) % 3)];
-        if (!mid.count(key(a, b)) && too_long(mesh.positions[std::size_t(a)], mesh.positions[std::size_t(b)]))
-          mid.emplace(key(a, b), -1);
-      }
-    if (mid.empty()) return true;
-    if (mesh.triangles.size() + 3 * mid.size() > max_triangles) return false;
-    auto lerp = [](auto& v, std::size_t a, std::size_t b) {
-      if (!v.empty()) v.push_back(0.5 * (v[a] + v[b]));
-    };
-    for (auto& [edge, index] : mid) {
-      const auto a = std::size_t(edge.first), b = std::size_t(edge.second);
-      index = int(mesh.positions.size());
-      if (parents) parents->push_back({int(a), int(b)});
-      mesh.positions.push_back(0.5 * (mesh.positions[a] + mesh.positions[b]));
-      if (!mesh.normals.empty()) {
-        const Vec3 n = mesh.normals[a] + mesh.normals[b];
-        mesh.normals.push_back(n.norm() > 0 ? Vec3(n.normalized()) : mesh.normals[a]);
-      }
-      lerp(mesh.uvs, a, b);
-      for (auto& uv : mesh.more_uvs) lerp(uv, a, b);
-      if (!mesh.colors.empty()) {
-        const Color &x = mesh.colors[a], &y = mesh.colors[b];
-        mesh.colors.push_back({(x.r + y.r) / 2, (x.g + y.g) / 2, (x.b + y.b) / 2, (x.a + y.a) / 2});
-      }
-    }
-    std::vector<std::array<int, 3>> next;
-    next.reserve(mesh.triangles.size() * 2);
+  // Coarser while the slices would pass the budget: every level a triangle crosses adds about
+  // two triangles.
+  bool fine = true;
+  for (;; spacing *= 2) {
+    double count = 0;
     for (const auto& t : mesh.triangles) {
-      std::array<int, 3> m{};
-      int count = 0;
-      for (int k = 0; k < 3; ++k) {
-        const auto it = mid.find(key(t[std::size_t(k)], t[std::size_t((k + 1) % 3)]));
-        m[std::size_t(k)] = it == mid.end() ? -1 : it->second;  // the midpoint of edge k -> k+1
-        count += it != mid.end();
-      }
-      if (count == 0) {
-        next.push_back(t);
-        continue;
-      }
-      if (count == 3) {
-        next.push_back({t[0], m[0], m[2]});
-        next.push_back({m[0], t[1], m[1]});
-        next.push_back({m[2], m[1], t[2]});
-        next.push_back({m[0], m[1], m[2]});
-        continue;
-      }
-      // Rotate so that edge 0 -> 1 is split (and, with two, edge 1 -> 2 as well, or 2 -> 0).
-      int r = 0;
-      while (m[std::size_t(r)] < 0 || (count == 2 && m[std::size_t((r + 1) % 3)] < 0)) ++r;
-      const int a = t[std::size_t(r)], b = t[std::size_t((r + 1) % 3)], c = t[std::size_t((r + 2) % 3)];
-      const int ab = m[std::size_t(r)], bc = m[std::size_t((r + 1) % 3)];
-      if (count == 1) {
-        next.push_back({a, ab, c});
-        next.push_back({ab, b, c});
-      } else {
-        next.push_back({ab, b, bc});
-        next.push_back({a, ab, bc});
-        next.push_back({a, bc, c});
-      }
+      const double x = std::min({at[std::size_t(t[0])], at[std::size_t(t[1])], at[std::size_t(t[2])]});
+      const double y = std::max({at[std::size_t(t[0])], at[std::size_t(t[1])], at[std::size_t(t[2])]});
+      const auto [first, last] = levels(x, y, spacing);
+      count += 1 + 2 * std::max(0.0, last - first + 1);
     }
-    mesh.triangles = std::move(next);
+    if (count <= double(max_triangles)) break;
+    fine = false;
   }
-  return false;
+  // The point where edge a -> b crosses level k, made once per edge and level (a seam's two copies
+  // of an edge make theirs from the same positions, so the seam stays closed).
+  std::map<std::tuple<int, int, long long>, int> crossing;
+  auto cross = [&](int a, int b, long long k) {
+    if (a > b) std::swap(a, b);
+    const auto [it, fresh] = crossing.try_emplace({a, b, k}, -1);
+    if (!fresh) return it->second;
+    const auto i = std::size_t(a), j = std::size_t(b);
+    const double t = (double(k) * spacing - at[i]) / (at[j] - at[i]);
+    auto lerp = [&](auto& values) {
+      if (!values.empty()) values.push_back((1 - t) * values[i] + t * values[j]);
+    };
+    it->second = int(mesh.positions.size());
+    lerp(mesh.positions);
+    if (!mesh.normals.empty()) {
+      const Vec3 n = (1 - t) * mesh.normals[i] + t * mesh.normals[j];
+      mesh.normals.push_back(n.norm() > 0 ? Vec3(n.normalized()) : mesh.normals[i]);
+    }
+    lerp(mesh.uvs);
+    for (auto& uv : mesh.more_uvs) lerp(uv);
+    if (!mesh.colors.empty()) {
+      const Color &x = mesh.colors[i], &y = mesh.colors[j];
+      mesh.colors.push_back({(1 - t) * x.r + t * y.r, (1 - t) * x.g + t * y.g, (1 - t) * x.b + t * y.b,
+                             (1 - t) * x.a + t * y.a});
+    }
+    at.push_back(double(k) * spacing);
+    if (made) made->push_back({a, b, t});
+    return it->second;
+  };
+  std::vector<std::array<int, 3>> out;
+  out.reserve(mesh.triangles.size() * 2);
+  const std::vector<std::array<int, 3>> triangles = std::move(mesh.triangles);
+  for (const auto& t : triangles) {
+    // The triangle's boundary in its winding: each corner, then where its edge crosses the levels.
+    std::vector<int> ring;
+    for (int e = 0; e < 3; ++e) {
+      const int a = t[std::size_t(e)], b = t[std::size_t((e + 1) % 3)];
+      ring.push_back(a);
+      const double sa = at[std::size_t(a)], sb = at[std::size_t(b)];
+      const auto [first, last] = levels(sa, sb, spacing);
+      if (first > last) continue;
+      if (sa < sb)
+        for (double k = first; k <= last; ++k) ring.push_back(cross(a, b, static_cast<long long>(k)));
+      else
+        for (double k = last; k >= first; --k) ring.push_back(cross(a, b, static_cast<long long>(k)));
+    }
+    if (ring.size() == 3) {
+      out.push_back(t);
+      continue;
+    }
+    // Each band between two levels is the convex polygon of the boundary points inside it, in
+    // the boundary's order: triangulated as a fan.
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int v : ring) lo = std::min(lo, at[std::size_t(v)]), hi = std::max(hi, at[std::size_t(v)]);
+    std::vector<double> cuts{lo};
+    for (double k = std::floor(lo / spacing) + 1; k * spacing < hi; ++k) cuts.push_back(k * spacing);
+    cuts.push_back(hi);
+    for (std::size_t band = 0; band + 1 < cuts.size(); ++band) {
+      std::vector<int> polygon;
+      for (int v : ring)
+        if (at[std::size_t(v)] >= cuts[band] && at[std::size_t(v)] <= cuts[band + 1]) polygon.push_back(v);
+      for (std::size_t k = 1; k + 1 < polygon.size(); ++k)
+        out.push_back({polygon[0], polygon[k], polygon[k + 1]});
+    }
+  }
+  mesh.triangles = std::move(out);
+  return fine;
 }
 
 }  // namespace serpentine

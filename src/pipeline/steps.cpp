@@ -333,13 +333,14 @@ double min_radius_of_curvature(const SweepCurve& tgt, double a, double b) {
   return r;
 }
 
-/// A mesh structure's parts as they are laid: split, merged, with each vertex's rigid anchor.
+/// A mesh structure's parts as they are laid: cut along the skeleton, merged, with each vertex's rigid
+/// anchor.
 struct LaidMesh {
   TriangleMesh mesh;
   std::vector<Anchor> rigid;
 };
 
-/// A mesh structure's parts laid along the curve (deform_structure's mesh branch): long edges split
+/// A mesh structure's parts laid along the curve (deform_structure's mesh branch): cut along the skeleton
 /// so the bend shows, the other components carried rigidly, the fit checked on the result and, with
 /// deform.fit "shrink", the thickness lowered until nothing flips or cuts through itself.
 LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown, const SweepOptions& capped,
@@ -398,7 +399,6 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
   // stay small against the thinned walls.
   const double bend = min_radius_of_curvature(tgt, shown.target_s0(), shown.target_s1());
   const double max_edge = std::isfinite(bend) ? 0.2 * bend / std::max(1.0, shown.stretch()) : 0;
-  auto along = [&](const Vec3& a, const Vec3& b) { return std::abs(src.local(a).x() - src.local(b).x()); };
   struct Round {
     double k = 1, max_edge = 0;
     std::vector<Part> parts;  ///< split, deformed
@@ -440,36 +440,48 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     for (std::size_t i = 0; i < source.parts.size(); ++i) {
       Part part = source.parts[i];
       std::vector<Anchor> anchor = anchors[i];
+      // Where the map folds or tears on the mesh as it came (a place farther from the skeleton
+      // than its bend allows, or about as near to two stretches of it), the place rides rigidly
+      // with the frame around it, and is not cut: cut, a tear would be drawn out into a sheet.
+      r.far += carry_folds_rigidly(part.mesh, map, anchor);
       if (r.max_edge > 0) {
-        // Only what must bend is split: an edge's extent along the skeleton (symmetric in its ends,
-        // so a seam's two copies split alike).
-        // At most 64 times the triangles it came with (and 1M): past that it is faceted, with a warning.
+        // Each vertex's arc length as it is carried: a rigid place's is its anchor's.
+        std::vector<double> along(part.mesh.positions.size());
+        for (std::size_t v = 0; v < along.size(); ++v) {
+          const double s = src.local(part.mesh.positions[v]).x();
+          const Anchor& a = anchor[v];
+          along[v] = a.swept() ? s : (1 - a.weight) * s + a.weight * a.s;
+        }
+        // Only what must bend is cut: along the skeleton, at levels of its arc length. Up to 64
+        // times the triangles it came with (at least 1M); past that, coarser, with a warning.
         const std::size_t cap = std::max<std::size_t>(64 * part.mesh.triangles.size(), 1000000);
-        std::vector<std::array<int, 2>> parents;
-        r.complete = split_long_edges(part.mesh, r.max_edge, cap, along, &parents) && r.complete;
-        // A new vertex is carried as the mean of its edge's ends (a swept end weighs 0).
-        for (const auto& [a, b] : parents) {
-          const Anchor x = anchor[std::size_t(a)], y = anchor[std::size_t(b)];
+        std::vector<Slice> made;
+        r.complete = slice_along(part.mesh, along, r.max_edge, cap, &made) && r.complete;
+        // A new vertex is carried as its edge's ends are, weighed by where it lies (a swept end
+        // weighs 0).
+        for (const Slice& c : made) {
+          const Anchor x = anchor[std::size_t(c.a)], y = anchor[std::size_t(c.b)];
           Anchor mid;
           if (!x.swept() || !y.swept()) {
             mid.s = !x.swept() && (y.swept() || x.weight >= y.weight) ? x.s : y.s;
-            mid.weight = 0.5 * ((x.swept() ? 0 : x.weight) + (y.swept() ? 0 : y.weight));
+            mid.weight = (1 - c.t) * (x.swept() ? 0 : x.weight) + c.t * (y.swept() ? 0 : y.weight);
           }
           anchor.push_back(mid);
         }
       }
-      // Where the map still folds (a place farther from the skeleton than its bend allows), the
-      // place rides rigidly with the frame around it.
-      r.far += carry_folds_rigidly(part.mesh, map, anchor);
+      // And where the cut mesh shows more.
+      if (part.mesh.positions.size() > anchors[i].size())
+        r.far += carry_folds_rigidly(part.mesh, map, anchor);
       r.laid.mesh.append(part.mesh);
       r.laid.rigid.insert(r.laid.rigid.end(), anchor.begin(), anchor.end());
       part.mesh = deform_vertices(part.mesh, map, anchor);
       after.append(part.mesh);
       r.parts.push_back(std::move(part));
     }
-    // Where the map folds, counted first; CGAL's self-intersection test (the costly one) only when
-    // it does not, or for the report of the round kept.
-    r.folds.flipped = folding_triangles(r.laid.mesh, map, r.laid.rigid);
+    // Where the map folds, counted first (nowhere when no place had to be carried rigidly: that
+    // test found no fold); CGAL's self-intersection test (the costly one) only when it does not,
+    // or for the report of the round kept.
+    r.folds.flipped = r.far > 0 ? folding_triangles(r.laid.mesh, map, r.laid.rigid) : 0;
     r.after = std::move(after);
     if (r.folds.flipped == 0) count_intersections(r);
     r.score = r.folds.flipped + r.fresh;
@@ -506,12 +518,13 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
         scene_file, best.after.triangles.size(), kIntersectionBudget);
   if (best.far > 0)
     logger().warn(
-        "{}: structure: {} vertices lie farther from the skeleton than its bends allow; those places "
-        "ride rigidly with the frame around them instead of folding",
+        "{}: structure: {} vertices lie farther from the skeleton than its bends allow, or about as near "
+        "to two stretches of it; those places ride rigidly with the frame around them instead of folding "
+        "or tearing",
         scene_file, best.far);
   if (!best.complete)
     logger().warn(
-        "{}: structure: too coarse to split finely enough for the bend (edges of {:.3g} along the "
+        "{}: structure: too many triangles to cut finely enough for the bend (slices {:.3g} apart along the "
         "skeleton wanted); it may look faceted",
         scene_file, best.max_edge);
   const std::string what =

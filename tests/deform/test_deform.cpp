@@ -298,13 +298,19 @@ TEST(MeshDeform, ACoarseBoxSplitAlongItsSkeletonBendsOntoTheSweptSurface) {
   EXPECT_GT(worst_midpoint_gap(box), 10.0);  // sheared: the long edges cut across the half circle
   const SweepCurve& src = map.source();
   const double max_edge = 0.2 * 30 / map.stretch();
-  ASSERT_TRUE(split_long_edges(box, max_edge, 100000, [&](const Vec3& a, const Vec3& b) {
-    return std::abs(src.local(a).x() - src.local(b).x());
-  }));
+  std::vector<Slice> made;
+  std::vector<double> along;
+  for (const Vec3& p : box.positions) along.push_back(src.local(p).x());
+  ASSERT_TRUE(slice_along(box, along, max_edge, 100000, &made));
+  ASSERT_EQ(along.size(), box.positions.size());
   // A chord of arc length c = 6 on a bend of radius about 30 is off the arc by c^2 / (8 R) = 0.15.
   EXPECT_LT(worst_midpoint_gap(box), 0.5);
-  // Only what must bend was split: no edge across the skeleton is shorter than the box's width.
-  EXPECT_LT(box.triangles.size(), 12u * 64);
+  // Only what must bend was cut: the 4 long faces' 8 triangles into ceil(40 / max_edge) bands
+  // each (a band is a triangle, a quad or a pentagon: at most 3 triangles), the 2 ends whole.
+  const auto bands = std::size_t(std::ceil(40 / max_edge));
+  EXPECT_LE(box.triangles.size(), 8 * bands * 3 + 4);
+  EXPECT_GE(box.triangles.size(), 8 * bands + 4);
+  EXPECT_EQ(made.size(), box.positions.size() - seamed_box(3, 40).positions.size());
   // The seams stay closed: welded, the box is still a closed surface.
   EXPECT_TRUE(inspect_topology(deform_vertices(box, map), 1e-9).watertight());
 }

@@ -58,7 +58,9 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
 
 /// How a vertex that is not simply swept is carried: with the skeleton's frame at source arc length
 /// `s` (SweepMap::rigid), by `weight`: 1 rigidly (a separate component, a side branch), between 0
-/// and 1 blended with the sweep (where a side branch joins the part that bends).
+/// and 1 blended with the sweep (where a side branch joins the part that bends): rigidly with the
+/// frame at the arc length that far from the point's own (where the rigid motion is the sweep) to
+/// `s`.
 struct Anchor {
   double s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: swept
   double weight = 1;
@@ -84,12 +86,16 @@ struct FoldCheck {
 };
 
 /// The triangles of `mesh` at a vertex where the map's Jacobian determinant is not positive (forward
-/// differences of carry()): the map itself folds there, a point past the bend's centre. A vertex
+/// differences of carry()): the map itself folds there, a point past the bend's centre; or where it
+/// tears (folding_vertices). A vertex
 /// carried wholly rigidly never folds. A triangle's chord normal is not used: on a thin part of a
 /// strong bend the chord triangles tilt while the surface does not fold.
 std::size_t folding_triangles(const TriangleMesh& mesh, const SweepMap& map,
                               const std::vector<Anchor>& anchors = {});
-/// Per vertex of `mesh`, whether the map folds there (folding_triangles' test).
+/// Per vertex of `mesh`, whether the map folds there (folding_triangles' test), or tears: an edge
+/// between swept vertices whose ends are more than 4 times farther apart along the skeleton than
+/// in space (the nearest skeleton point jumps between them, and the triangle would be drawn out
+/// into a sheet).
 std::vector<char> folding_vertices(const TriangleMesh& mesh, const SweepMap& map,
                                    const std::vector<Anchor>& anchors = {});
 
@@ -108,17 +114,25 @@ std::size_t carry_folds_rigidly(const TriangleMesh& mesh, const SweepMap& map, s
 /// triangles (non-manifold places duplicated so it can be built). Counting stops at `limit`.
 std::size_t self_intersections(const TriangleMesh& mesh, std::size_t limit = 10000);
 
-/// Splits every edge longer than `max_length` at its midpoint (UVs, normals and colours
-/// interpolated), pass after pass until none is longer, so a coarse mesh can bend. Seams stay
-/// closed: the two copies of an edge split alike. Stops before the mesh would pass `max_triangles`.
-/// @param length an edge's length by another measure (e.g. its extent along a skeleton, so that only
-///   edges that must bend are split); empty: the Euclidean length
-/// @param parents if given, receives the two ends of the edge each new vertex splits, in the order
-///   the vertices are added (ends may be new vertices added before)
-/// @return whether every edge is now at most max_length
-bool split_long_edges(TriangleMesh& mesh, double max_length, std::size_t max_triangles = 2000000,
-                      const std::function<double(const Vec3&, const Vec3&)>& length = {},
-                      std::vector<std::array<int, 2>>* parents = nullptr);
+/// A vertex slice_along() made: on edge a -> b of the mesh as it was then, at parameter t from a.
+struct Slice {
+  int a = 0, b = 0;
+  double t = 0;
+};
+
+/// Cuts every triangle of `mesh` along the levels of `along` (each vertex's arc length along a
+/// skeleton; a part carried rigidly gives all its vertices one, and is not cut) every `spacing`, so
+/// a coarse mesh can bend: each triangle becomes the bands between
+/// the levels it crosses, each band a fan. A crossing is interpolated along its edge (position,
+/// UVs, normals, colours), made once per edge and level, so a seam's two copies of an edge are cut
+/// alike and the seam stays closed. Only what must bend is cut: an edge across the skeleton is not.
+/// The spacing is doubled until the result fits `max_triangles`.
+/// @param along per vertex, extended with the new vertices' (their level)
+/// @param made if given, receives each new vertex's edge and parameter, in the order they are added
+/// @return whether the spacing asked for was kept
+/// @throw std::invalid_argument when `along` is not one value per vertex
+bool slice_along(TriangleMesh& mesh, std::vector<double>& along, double spacing,
+                 std::size_t max_triangles = 2000000, std::vector<Slice>* made = nullptr);
 
 /// How far apart two surfaces are.
 struct SurfaceDistance {
