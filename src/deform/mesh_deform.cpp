@@ -208,6 +208,14 @@ bool slice_along(TriangleMesh& mesh, std::vector<double>& at, double spacing, st
   if (at.size() != mesh.positions.size())
     throw std::invalid_argument("slice_along: one arc length per vertex");
   if (!(spacing > 0) || !std::isfinite(spacing) || mesh.triangles.empty()) return true;
+  // A mesh whose every edge is shorter along the skeleton than the spacing already bends: cut, it
+  // would only gain a triangle or two wherever a level crosses one.
+  bool coarse = false;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3 && !coarse; ++k)
+      coarse = std::abs(at[std::size_t(t[std::size_t(k)])] - at[std::size_t(t[std::size_t((k + 1) % 3)])]) >
+               spacing;
+  if (!coarse) return true;
   // The levels strictly inside (x, y): k·h for k in [first, last].
   auto levels = [](double x, double y, double h) {
     return std::make_pair(std::floor(std::min(x, y) / h) + 1, std::ceil(std::max(x, y) / h) - 1);

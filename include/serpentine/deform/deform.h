@@ -126,7 +126,8 @@ struct Slice {
 /// the levels it crosses, each band a fan. A crossing is interpolated along its edge (position,
 /// UVs, normals, colours), made once per edge and level, so a seam's two copies of an edge are cut
 /// alike and the seam stays closed. Only what must bend is cut: an edge across the skeleton is not.
-/// The spacing is doubled until the result fits `max_triangles`.
+/// A mesh with no edge longer along the skeleton than the spacing is left as it is. The spacing is
+/// doubled until the result fits `max_triangles`.
 /// @param along per vertex, extended with the new vertices' (their level)
 /// @param made if given, receives each new vertex's edge and parameter, in the order they are added
 /// @return whether the spacing asked for was kept
