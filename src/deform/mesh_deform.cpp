@@ -57,12 +57,11 @@ constexpr double kTearRatio = 4;
 
 Vec3 carry(const SweepMap& map, const Vec3& p, const Anchor& anchor) {
   if (anchor.swept()) return map.forward(p);
-  if (anchor.weight >= 1) return map.rigid(p, anchor.s);
+  if (anchor.rigid()) return map.rigid(p, anchor.s);
   // Between: rigidly with the frame part of the way from the point's own (where the rigid motion
   // is the sweep) to the anchor's. A mean of the two positions instead would draw the surface out
   // into sheets where they lie far apart along a bent curve.
-  const double own = map.source().local(p).x();
-  return map.rigid(p, (1 - anchor.weight) * own + anchor.weight * anchor.s);
+  return map.rigid(p, anchor.arc(map.source().local(p).x()));
 }
 
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
@@ -84,7 +83,7 @@ std::vector<char> folding_vertices(const TriangleMesh& mesh, const SweepMap& map
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, folds.size(), 256), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       const Anchor a = v < anchors.size() ? anchors[v] : Anchor{};
-      if (!a.swept() && a.weight >= 1) continue;  // a rigid motion never folds
+      if (a.rigid()) continue;  // a rigid motion never folds
       const Vec3& p = mesh.positions[v];
       const Vec3 f = carry(map, p, a);
       Eigen::Matrix3d j;
@@ -124,6 +123,8 @@ std::size_t folding_triangles(const TriangleMesh& mesh, const SweepMap& map,
 
 std::size_t carry_folds_rigidly(const TriangleMesh& mesh, const SweepMap& map, std::vector<Anchor>& anchors) {
   anchors.resize(mesh.positions.size());
+  std::vector<char> folds = folding_vertices(mesh, map, anchors);
+  if (std::find(folds.begin(), folds.end(), 1) == folds.end()) return 0;  // the usual case: nothing to do
   // The welded surface's edges, so a place grows across UV seams.
   const std::vector<int> id = weld_by_position(mesh);
   const std::size_t n = id.empty() ? 0 : std::size_t(*std::max_element(id.begin(), id.end())) + 1;
@@ -137,7 +138,7 @@ std::size_t carry_folds_rigidly(const TriangleMesh& mesh, const SweepMap& map, s
   auto at = [&](std::size_t u) -> const Vec3& { return mesh.positions[std::size_t(copies[u][0])]; };
   std::vector<char> carried(n, 0);
   for (int round = 0; round < 4; ++round) {
-    const std::vector<char> folds = folding_vertices(mesh, map, anchors);
+    if (round > 0) folds = folding_vertices(mesh, map, anchors);
     std::vector<int> sources;
     std::vector<double> reach;
     for (std::size_t v = 0; v < folds.size(); ++v)
@@ -191,7 +192,7 @@ std::size_t carry_folds_rigidly(const TriangleMesh& mesh, const SweepMap& map, s
         const double weight = t * t * (3 - 2 * t);
         for (int v : copies[std::size_t(u)]) {
           Anchor& a = anchors[std::size_t(v)];
-          if (!a.swept() && a.weight >= 1) continue;  // already rigid (a component, a branch)
+          if (a.rigid()) continue;  // already rigid (a component, a branch)
           if (a.swept() || weight > a.weight) a = Anchor{s, weight};
         }
         carried[std::size_t(u)] = 1;

@@ -401,8 +401,8 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
   const double max_edge = std::isfinite(bend) ? 0.2 * bend / std::max(1.0, shown.stretch()) : 0;
   struct Round {
     double k = 1, max_edge = 0;
-    std::vector<Part> parts;  ///< split, deformed
-    LaidMesh laid;            ///< split, as they came
+    std::vector<Part> parts;  ///< cut, deformed
+    LaidMesh laid;            ///< cut, as they came
     FoldCheck folds;
     std::size_t score = 0;  ///< folding triangles plus new self-intersections
     std::size_t fresh = 0;  ///< new self-intersections
@@ -411,7 +411,7 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
     bool counted = false;
     std::size_t far = 0;  ///< vertices carried rigidly because the map folded there
   };
-  // CGAL's test on a split mesh of long thin triangles grows past linear (their boxes overlap), so
+  // CGAL's test on a cut mesh of long thin triangles grows past linear (their boxes overlap), so
   // it runs up to a size; past it the map's own fold test stands alone and the report says so.
   constexpr std::size_t kIntersectionBudget = 400000;
   auto count_intersections = [&](Round& r) {
@@ -447,11 +447,8 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
       if (r.max_edge > 0) {
         // Each vertex's arc length as it is carried: a rigid place's is its anchor's.
         std::vector<double> along(part.mesh.positions.size());
-        for (std::size_t v = 0; v < along.size(); ++v) {
-          const double s = src.local(part.mesh.positions[v]).x();
-          const Anchor& a = anchor[v];
-          along[v] = a.swept() ? s : (1 - a.weight) * s + a.weight * a.s;
-        }
+        for (std::size_t v = 0; v < along.size(); ++v)
+          along[v] = anchor[v].arc(src.local(part.mesh.positions[v]).x());
         // Only what must bend is cut: along the skeleton, at levels of its arc length. Up to 64
         // times the triangles it came with (at least 1M); past that, coarser, with a warning.
         const std::size_t cap = std::max<std::size_t>(64 * part.mesh.triangles.size(), 1000000);
@@ -510,7 +507,7 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
   m.scale = p.scale * best.k;
   m.folds = best.folds;
   for (const Part& part : best.parts) m.triangles_out += part.mesh.triangles.size();
-  for (const Anchor& a : best.laid.rigid) m.rigid_vertices += !a.swept() && a.weight >= 1;
+  for (const Anchor& a : best.laid.rigid) m.rigid_vertices += a.rigid();
   if (!m.intersections_counted)
     logger().warn(
         "{}: structure: {} triangles: too many for the self-intersection test (at most {}); only "

@@ -65,6 +65,10 @@ struct Anchor {
   double s = std::numeric_limits<double>::quiet_NaN();  ///< NaN: swept
   double weight = 1;
   bool swept() const { return std::isnan(s) || weight <= 0; }
+  bool rigid() const { return !swept() && weight >= 1; }
+  /// The arc length whose frame carries a point whose own is `own`: `own` when swept, `s` when
+  /// rigid, and that far between them when blended.
+  double arc(double own) const { return swept() ? own : rigid() ? s : (1 - weight) * own + weight * s; }
 };
 
 /// Where `p` goes under `map`, carried as `anchor` says.

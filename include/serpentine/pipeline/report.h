@@ -95,7 +95,7 @@ struct DeformationFigures {
   double vertex_seconds = 0;
   /// A mesh structure: its parts vertex-deformed over sections [first, last].
   std::optional<std::pair<std::size_t, std::size_t>> mesh_sections;
-  /// A mesh structure: its parts, components, the edges split to bend, what the fit did, and the
+  /// A mesh structure: its parts, components, the cut that lets it bend, what the fit did, and the
   /// fold checks of the result (flipped triangles, self-intersecting pairs before and after).
   struct MeshFigures {
     std::vector<std::string> parts;
@@ -103,8 +103,8 @@ struct DeformationFigures {
     std::size_t rigid_vertices = 0;   ///< carried with a frame: other components, side branches
     std::size_t branch_vertices = 0;  ///< on side branches (rigid, or blended where they join)
     std::size_t far_vertices = 0;     ///< where the map folded, carried rigidly (or blended) instead
-    std::size_t triangles_in = 0, triangles_out = 0;  ///< before and after splitting long edges
-    double max_edge = 0;                ///< the split's edge length limit (0: no bend to follow)
+    std::size_t triangles_in = 0, triangles_out = 0;  ///< before and after the cut along the skeleton
+    double max_edge = 0;                ///< the cut's spacing along the skeleton (0: no bend to follow)
     double scale = 1;                   ///< structure.scale, times what the fit shrank it by
     std::string fit;                    ///< "fail", "shrink" or "warn"
     int fit_rounds = 0;                 ///< deformations tried by the fit
