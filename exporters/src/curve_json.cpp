@@ -12,6 +12,13 @@ json arr(const Vec2& v) { return json::array({v.x(), v.y()}); }
 json arr(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 json arr(const Cell& c) { return json::array({c.row, c.col}); }
 
+json cap_aim_json(const CapAim& a) {
+  json j = {{"turned", a.turned}, {"moved", a.moved}};
+  if (a.turned) j["half_length"] = a.half_length, j["bend_radius"] = a.bend_radius;
+  if (!a.why_not.empty()) j["why_not"] = a.why_not;
+  return j;
+}
+
 }  // namespace
 
 json curve_metrics_json(const CurveMetrics& m) {
@@ -24,6 +31,8 @@ json curve_metrics_json(const CurveMetrics& m) {
       {"orientation",
        {{"toward_viewer", m.toward_viewer},
         {"cap_view_angle_deg", m.cap_view_angle_deg},
+        {"cap_face_deg", m.cap_face_deg},
+        {"cap_faces", m.cap_faces},
         {"caps_facing_camera", m.caps_facing_camera}}},
       {"length", m.length},
       {"min_radius_of_curvature", m.min_radius_of_curvature},
@@ -41,7 +50,12 @@ std::string curve_json(const SnakingCurve& c, const CurveMetrics& m, const Camer
     if (c.grid.excluded[std::size_t(id)]) excluded.push_back(arr(c.grid.cell(id)));
   for (const Vec3& p : c.nurbs.control_points) cps.push_back(arr(p));
   json sections = json::array();
-  for (const CurveSection& s : c.sections) sections.push_back({{"start", s.start}, {"end", s.end}});
+  for (std::size_t k = 0; k < c.sections.size(); ++k) {
+    const CurveSection& s = c.sections[k];
+    json section = {{"start", s.start}, {"end", s.end}};
+    if (k < c.caps.size()) section["cap"] = cap_aim_json(c.caps[k]);
+    sections.push_back(section);
+  }
   const Box2& b = c.grid.box;
   json doc = {
       {"path",

@@ -87,7 +87,8 @@ void draw_nodes(std::string& svg, const SnakingCurve& c) {
 
 /// The projected curve as a ribbon per section (width ∝ 1 / view depth) and each section's focal
 /// cap as the projection of a disc orthogonal to the curve.
-void draw_curve(std::string& svg, const SnakingCurve& c, const Camera& cam, const ImageSize& image) {
+void draw_curve(std::string& svg, const SnakingCurve& c, const CurveMetrics& m, const Camera& cam,
+                const ImageSize& image) {
   const ArcLength arc(c.nurbs);
   const double focal = image.height / (2 * std::tan(deg_to_rad(cam.fov_deg) / 2));
   double z_far = 0;
@@ -128,15 +129,20 @@ void draw_curve(std::string& svg, const SnakingCurve& c, const Camera& cam, cons
       const double a = 2 * kPi * j / 48;
       disc.push_back(cam.project(d[0] + radius_world * (std::cos(a) * N + std::sin(a) * B), image));
     }
+    // A cap that faces away from the eye (beyond curve.cap_facing_deg) is outlined red and dashed,
+    // its label giving its angle.
+    const bool away = k < m.cap_faces.size() && !m.cap_faces[k];
     svg += fmt::format(
-        "  <polygon id=\"cap_{}\" points=\"{}\" fill=\"{}\" fill-opacity=\"0.85\" stroke=\"#1d2630\" "
-        "stroke-width=\"1.2\"/>\n",
-        k + 1, points_attr(disc), fill);
+        "  <polygon id=\"cap_{}\" points=\"{}\" fill=\"{}\" fill-opacity=\"0.85\" stroke=\"{}\" "
+        "stroke-width=\"{}\"{}/>\n",
+        k + 1, points_attr(disc), fill, away ? "#d32f2f" : "#1d2630", away ? "2.4" : "1.2",
+        away ? " stroke-dasharray=\"5 3\"" : "");
     const Vec2 label = cam.project(d[0], image);
     svg += fmt::format(
         "  <text x=\"{:.2f}\" y=\"{:.2f}\" font-family=\"sans-serif\" font-size=\"14\" font-weight=\"bold\" "
-        "fill=\"#1d2630\" stroke=\"#fbfaf7\" stroke-width=\"3\" paint-order=\"stroke\">{}</text>\n",
-        label.x() + 1.6 * width_at(d[0]) / 2 + 4, label.y() + 5, k + 1);
+        "fill=\"{}\" stroke=\"#fbfaf7\" stroke-width=\"3\" paint-order=\"stroke\">{}{}</text>\n",
+        label.x() + 1.6 * width_at(d[0]) / 2 + 4, label.y() + 5, away ? "#d32f2f" : "#1d2630", k + 1,
+        away ? fmt::format(" faces away ({:.0f}°)", m.cap_view_angle_deg[k]) : "");
   }
   svg += "</g>\n";
 }
@@ -155,12 +161,12 @@ std::string path_svg(const SnakingCurve& c, const CurveMetrics& m, const Camera&
       "<rect id=\"image\" width=\"{0}\" height=\"{1}\" fill=\"#fbfaf7\" stroke=\"#9e9e9e\"/>\n",
       image.width, image.height);
   draw_grid(svg, c.grid);
-  draw_curve(svg, c, cam, image);
+  draw_curve(svg, c, m, cam, image);
   draw_nodes(svg, c);
   svg += fmt::format(
       "<text id=\"caption\" x=\"16\" y=\"{:.0f}\" font-family=\"sans-serif\" font-size=\"15\" fill=\"#333\">"
       "{}x{} grid · total turn {:.1f}°{} · {} switchback{} across {} · toward viewer {:.0f}% · "
-      "caps facing camera {}/{}</text>\n",
+      "caps facing the eye {}/{}</text>\n",
       image.height - 16.0, c.grid.rows, c.grid.cols, rad_to_deg(c.path.total_turn_rad),
       c.path.optimal ? " (optimal)" : "", m.switchbacks, m.switchbacks == 1 ? "" : "s", m.sweep_axis,
       100 * m.toward_viewer, m.caps_facing_camera, c.sections.size());

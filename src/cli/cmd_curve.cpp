@@ -9,6 +9,7 @@
 #include "serpentine/curve/metrics.h"
 #include "serpentine/exporters/curve_files.h"
 #include "serpentine/model/scene.h"
+#include "serpentine/pipeline/illustration.h"
 
 namespace serpentine::cli {
 namespace {
@@ -26,8 +27,9 @@ void run_curve(const CurveOptionsCli& o) {
                 curve.grid.rows, curve.grid.cols, curve.path.nodes.size(),
                 rad_to_deg(curve.path.total_turn_rad), optimality_text(curve.path), m.switchbacks,
                 m.sweep_axis);
-  logger().info("curve length {:.1f}, {:.0f}% oriented toward the viewer, {}/{} caps facing the camera",
+  logger().info("curve length {:.1f}, {:.0f}% oriented toward the viewer, {}/{} caps facing the eye",
                 m.length, 100 * m.toward_viewer, m.caps_facing_camera, curve.sections.size());
+  warn_caps(scene.source, curve, m);
   const std::filesystem::path dir(o.out);
   OutputSet out;
   out.add(dir / "curve.json", curve_json(curve, m, scene.camera, scene.image));

@@ -74,8 +74,14 @@ CurveMetrics measure_curve(const SnakingCurve& c, const Camera& camera, const Im
     const auto d = c.nurbs.derivatives(arc.param_at(s.end * m.length), 1);
     const double cosang = d[1].normalized().dot((camera.position - d[0]).normalized());
     const double ang = rad_to_deg(std::acos(std::clamp(cosang, -1.0, 1.0)));
+    const std::size_t k = m.cap_view_angle_deg.size();
+    const double tilt = k < c.cap_tilt_deg.size() ? c.cap_tilt_deg[k] : 0.0;
+    const double face = std::max(0.0, ang - tilt);  // the cap's normal turns toward the eye by the tilt
+    const bool faces = ang <= c.cap_facing_deg + 1e-9 && face <= kCapFaceLimitDeg + 1e-9;
     m.cap_view_angle_deg.push_back(ang);
-    m.caps_facing_camera += ang < 90;
+    m.cap_face_deg.push_back(face);
+    m.cap_faces.push_back(faces);
+    m.caps_facing_camera += faces;
   }
   // Geometry checks.
   m.node_depths_decreasing = true;

@@ -313,9 +313,46 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
   return out;
 }
 
+namespace {
+
+/// How thick the structure is about its skeleton: the 90th percentile of its surface's distance
+/// from it (of at most 20,000 vertices, against 256 points of the skeleton).
+double structure_thickness(const StructureSource& source) {
+  const std::vector<Vec3>& v = source.mesh.positions;
+  if (v.empty()) return 0;
+  std::vector<Vec3> axis;
+  const ArcLength arc(source.skeleton);
+  for (double u : arc.uniform_params(256)) axis.push_back(source.skeleton.point(u));
+  const std::size_t step = std::max<std::size_t>(1, v.size() / 20000);
+  std::vector<double> d;
+  for (std::size_t i = 0; i < v.size(); i += step) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j + 1 < axis.size(); ++j) {
+      const Vec3 e = axis[j + 1] - axis[j];
+      const double t = std::clamp((v[i] - axis[j]).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
+      best = std::min(best, (v[i] - (axis[j] + t * e)).squaredNorm());
+    }
+    d.push_back(std::sqrt(best));
+  }
+  auto at = d.begin() + std::ptrdiff_t(0.9 * double(d.size() - 1));
+  std::nth_element(d.begin(), at, d.end());
+  return *at;
+}
+
+}  // namespace
+
 CurveParams attached_curve(const CurveParams& curve, const std::vector<SectionParams>& sections,
                            const DeformParams& deform, const StructureSource& source) {
   CurveParams c = curve;
+  // The structure's caps are as thick as it is: the turns toward the eye must not fold them.
+  const double thickness = structure_thickness(source);
+  c.cap_radius.resize(sections.size(), 0.0);
+  c.section_radius.resize(sections.size(), 0.0);
+  for (std::size_t k = 0; k < sections.size(); ++k)
+    if (sections[k].source == SectionSource::structure) {
+      c.section_radius[k] = std::max(c.section_radius[k], thickness);
+      c.cap_radius[k] = std::max(c.cap_radius[k], thickness * sections[k].cap.scale);
+    }
   if (!deform.attach || structure_sections(sections).first != 0) return c;
   const auto d = source.skeleton.derivatives(source.skeleton.u_min(), 1);
   c.start_point = d[0];

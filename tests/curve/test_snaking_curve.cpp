@@ -35,7 +35,7 @@ TEST(SnakingCurve, ControlPointsProjectBackToTheirNodesPixels) {
     const SnakingCurve c = build_snaking_curve(p, kCamera, kImage, {1});
     ASSERT_EQ(c.control_node.size(), c.nurbs.control_points.size());
     for (std::size_t i = 0; i < c.control_node.size(); ++i) {
-      ASSERT_GE(c.control_node[i], 0);
+      if (c.control_node[i] < 0) continue;  // a cap's straight stretch (docs/curve.md)
       const Vec2 px = kCamera.project(c.nurbs.control_points[i], kImage);
       EXPECT_LT((px - c.pixels[std::size_t(c.control_node[i])]).norm(), 1e-6);
       EXPECT_NEAR(kCamera.view_depth(c.nurbs.control_points[i]),
@@ -91,13 +91,21 @@ TEST(SnakingCurve, TurnsOf135AreClassifiedInGridTerms) {
 }
 
 TEST(SnakingCurve, SectionsSplitByNormalizedArcLength) {
-  const SnakingCurve c = build_snaking_curve(params_3x4(), kCamera, kImage, {1, 1, 2});
+  CurveParams thesis = params_3x4();
+  thesis.cap_facing = false;
+  const SnakingCurve c = build_snaking_curve(thesis, kCamera, kImage, {1, 1, 2});
   ASSERT_EQ(c.sections.size(), 3u);
   EXPECT_DOUBLE_EQ(c.sections[0].start, 0);
   EXPECT_DOUBLE_EQ(c.sections[0].end, 0.25);
   EXPECT_DOUBLE_EQ(c.sections[1].start, 0.25);
   EXPECT_DOUBLE_EQ(c.sections[1].end, 0.5);
   EXPECT_DOUBLE_EQ(c.sections[2].end, 1);
+  // Caps turned toward the eye keep the lengths to 0.1% of the curve.
+  const SnakingCurve turned = build_snaking_curve(params_3x4(), kCamera, kImage, {1, 1, 2});
+  EXPECT_NEAR(turned.sections[0].end, 0.25, 1e-3);
+  EXPECT_DOUBLE_EQ(turned.sections[1].start, turned.sections[0].end);
+  EXPECT_NEAR(turned.sections[1].end, 0.5, 1e-3);
+  EXPECT_DOUBLE_EQ(turned.sections[2].end, 1);
   EXPECT_THROW(build_snaking_curve(params_3x4(), kCamera, kImage, {1, 0}), InputError);
 }
 

@@ -75,9 +75,8 @@ TEST(Scene, ErrorsNameTheFileTheFieldAndWhatWasExpected) {
   EXPECT_EQ(
       error_of(
           R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 4], "start": [0, 0], "end": [1, 1], "colour": 1}})"),
-      "scene.json: curve.colour: unknown key (allowed: box, degree, depth, end, end_tangent, exclude, grid, "
-      "move, "
-      "start, start_tangent, time_limit_s, turn_weight_135, weights)");
+      "scene.json: curve.colour: unknown key (allowed: box, cap_facing, cap_facing_deg, degree, depth, end, "
+      "end_tangent, exclude, grid, move, start, start_tangent, time_limit_s, turn_weight_135, weights)");
   EXPECT_EQ(
       error_of(R"({"curve": {"box": [0, 0, 400, 300], "grid": [3, 0], "start": [0, 0], "end": [1, 1]}})"),
       "scene.json: curve.grid[1]: an integer in [1, 64] expected, got 0");

@@ -5,6 +5,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
+#include <string>
 
 #include "serpentine/core/error.h"
 #include "serpentine/curve/arc_length.h"
@@ -216,6 +218,41 @@ TEST(TubeAssembly, OverlapPolicyFailsShrinksOrWarns) {
   const TubeAssembly w = make_tube_assembly(warn, make_scene_curve(warn));
   EXPECT_FALSE(w.clearance.clear());
   EXPECT_EQ(w.shrink_factor, 1);
+}
+
+// Turning the caps toward the eye (docs/curve.md, "Caps that face the eye") never makes tubes fold
+// or touch that were clear on the thesis's curve: on random grids, depths and tube radii, the tube
+// stage's own clearance check, not the curve's, has the last word.
+TEST(TubeAssembly, CapsTurnedTowardTheEyeKeepTheTubesClear) {
+  std::mt19937 rng(17);
+  auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  int clear = 0, turned = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const int rows = std::uniform_int_distribution<int>(2, 4)(rng),
+              cols = std::uniform_int_distribution<int>(2, 5)(rng);
+    const int sections = std::uniform_int_distribution<int>(1, 4)(rng);
+    std::string json = R"({"curve": {"box": [200, 150, 1080, 810], "grid": [)" + std::to_string(rows) + ", " +
+                       std::to_string(cols) +
+                       R"(], "start": [200, 150], "end": [1080, 810], "depth": {"spacing": ")" +
+                       (trial % 2 ? "log" : "uniform") + R"(", "change": )" + std::to_string(uni(300, 900)) +
+                       R"(, "offset": )" + std::to_string(uni(100, 200)) + R"(}}, "sections": [)";
+    for (int k = 0; k < sections; ++k)
+      json += std::string(k ? ", " : "") + R"({"radius": )" + std::to_string(uni(4, 18)) + "}";
+    json += R"(], "tube": {"segments": 12, "on_overlap": "warn"}})";
+    Scene s = parse_scene(json, "random.json");
+    SCOPED_TRACE(json);
+    Scene thesis = s;
+    thesis.curve.cap_facing = false;
+    const TubeAssembly before = make_tube_assembly(thesis, make_scene_curve(thesis));
+    if (!before.clearance.clear()) continue;
+    ++clear;
+    const SnakingCurve curve = make_scene_curve(s);
+    const TubeAssembly after = make_tube_assembly(s, curve);
+    EXPECT_TRUE(after.clearance.clear()) << after.clearance.describe();
+    for (const CapAim& c : curve.caps) turned += c.turned;
+  }
+  EXPECT_GT(clear, 12);      // most random scenes are clear on the thesis's curve
+  EXPECT_GT(turned, clear);  // and most of their caps are turned
 }
 
 }  // namespace

@@ -24,8 +24,10 @@ struct CurveMetrics {
   // (3) orientation towards the viewer
   double toward_viewer = 0;                ///< fraction of arc length whose tangent points towards the camera
   std::vector<double> cap_view_angle_deg;  ///< per section end: angle between tangent and the
-                                           ///< direction to the camera (< 90 faces the camera)
-  int caps_facing_camera = 0;
+                                           ///< direction to the eye, degrees
+  std::vector<double> cap_face_deg;        ///< per section end: the same for the cap's tilted face
+  std::vector<bool> cap_faces;             ///< per section end: both within their limits
+  int caps_facing_camera = 0;  ///< caps within the limits (curve.cap_facing_deg, kCapFaceLimitDeg)
   // geometry
   double length = 0;                     ///< arc length, world units
   double min_radius_of_curvature = 0;    ///< world units, over the sampled curve

@@ -5,6 +5,7 @@
 /// grid → min-turn path → moved nodes → depths → control points, weights, tangents → sections.
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "serpentine/core/camera.h"
@@ -47,11 +48,34 @@ struct CurveParams {
   double time_limit_s = 0;  ///< seconds for the exact path search (0: none); past it, the best path found
   /// The first node's world position (default: its pixel lifted to its depth).
   std::optional<Vec3> start_point;
+  // Caps that face the eye (docs/curve.md, "Caps that face the eye").
+  bool cap_facing = true;      ///< turn every section's end toward the eye (false: the thesis's curve)
+  double cap_facing_deg = 45;  ///< a cap faces the eye when its tangent is within this angle of it
+  /// Per section: its cap's radius, world units, which the turn toward the eye must not fold (missing
+  /// or 0: not known, the turn takes its length from the curve's).
+  std::vector<double> cap_radius;
+  /// Per section: the tube's (or structure's) radius before it flares into its cap, world units: the
+  /// turns must not fold it or bring rows of the snake together (missing or 0: not known, not checked).
+  std::vector<double> section_radius;
+  std::vector<double> cap_tilt_deg;  ///< per section: its cap's tilt toward the eye (missing: 0)
 };
+
+/// A cap's face may lean at most this far from the direction to the eye once tilted (docs/curve.md).
+constexpr double kCapFaceLimitDeg = 30;
 
 /// One section of the curve, as fractions of its arc length.
 struct CurveSection {
   double start = 0, end = 1;
+};
+
+/// How one section's end was turned toward the eye (docs/curve.md, "Caps that face the eye").
+struct CapAim {
+  bool turned = false;          ///< control points were added so that the curve heads toward the eye here
+  double half_length = 0;       ///< the straight stretch on either side of the cap, world units
+  double bend_radius = 0;       ///< the smallest radius of curvature within 1.6 half-lengths of the cap
+  double moved = 0;             ///< the section end's shift along the curve, a fraction of its length
+  bool short_of_depth = false;  ///< not turned: for want of depth the turn would have folded the cap
+  std::string why_not;          ///< why the cap does not face the eye within the limit ("" when it does)
 };
 
 /// The snaking curve and everything it was made from.
@@ -65,6 +89,9 @@ struct SnakingCurve {
   NurbsCurve nurbs;
   std::vector<int> control_node;  ///< #control points: index into path nodes, -1 if injected
   std::vector<CurveSection> sections;
+  std::vector<CapAim> caps;          ///< #sections: how each section's end was turned toward the eye
+  double cap_facing_deg = 45;        ///< the parameters' limit, for the metrics
+  std::vector<double> cap_tilt_deg;  ///< #sections: the caps' tilts, for the metrics
 };
 
 /// The min-turn path of the parameters' grid (box, rows, cols, exclusions), from the node nearest
