@@ -15,7 +15,7 @@ endfunction()
 
 serpentine_test(test_curve LABEL unit
   SOURCES curve/test_path.cpp curve/test_path_scale.cpp curve/reference_path_solver.cpp curve/test_nurbs.cpp
-          curve/test_depth_frames.cpp curve/test_snaking_curve.cpp
+          curve/test_depth_frames.cpp curve/test_snaking_curve.cpp curve/test_cap_facing.cpp
   LIBS serpentine_curve)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
@@ -67,3 +67,8 @@ add_test(NAME assimp_import
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/exporters/assimp_check.sh" "$<TARGET_FILE:serpentine>"
                  "${CMAKE_CURRENT_BINARY_DIR}/assimp_out")
 set_tests_properties(assimp_import PROPERTIES LABELS cli TIMEOUT 300)
+# Blender (Debian's 3.4) imports what we write and renders it lit, upright, where the still shows it.
+add_test(NAME blender_render
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_check.sh" "$<TARGET_FILE:serpentine>"
+                 "${CMAKE_CURRENT_BINARY_DIR}/blender_out")
+set_tests_properties(blender_render PROPERTIES LABELS cli TIMEOUT 600)

@@ -169,6 +169,10 @@ int add_mesh_node(tinygltf::Model& m, const std::string& name, tinygltf::Primiti
   return int(m.nodes.size()) - 1;
 }
 
+/// Illuminance of a light of relative intensity 1 (the still's key light is 0.85), lux: what a
+/// Blender import turns into a sun of that strength.
+constexpr double kLuxPerLight = 3;
+
 int add_camera_node(tinygltf::Model& m, const Camera& cam, const ImageSize& image, double scale) {
   tinygltf::Camera c;
   c.name = "camera";
@@ -190,6 +194,26 @@ int add_camera_node(tinygltf::Model& m, const Camera& cam, const ImageSize& imag
   node.rotation = {q.x(), q.y(), q.z(), q.w()};
   const Vec3 t = cam.position * scale;
   node.translation = {t.x(), t.y(), t.z()};
+  // The still's lights ride with the camera (KHR_lights_punctual: a directional light shines down
+  // its local -Z), so a plain import renders lit as the still is.
+  for (const CameraLight& l : camera_lights(cam)) {
+    tinygltf::Light light;
+    light.name = l.name;
+    light.type = "directional";
+    light.color = {1, 1, 1};
+    light.intensity = kLuxPerLight * l.intensity;
+    m.lights.push_back(light);
+    const Vec3 local(l.direction.dot(cam.right()), l.direction.dot(cam.true_up()),
+                     -l.direction.dot(cam.forward()));
+    const Eigen::Quaterniond lq = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), local);
+    tinygltf::Node ln;
+    ln.name = std::string(l.name) + "_light";
+    ln.rotation = {lq.x(), lq.y(), lq.z(), lq.w()};
+    tinygltf::Value::Object ext{{"light", tinygltf::Value(int(m.lights.size()) - 1)}};
+    ln.extensions["KHR_lights_punctual"] = tinygltf::Value(ext);
+    m.nodes.push_back(ln);
+    node.children.push_back(int(m.nodes.size()) - 1);
+  }
   m.nodes.push_back(node);
   return int(m.nodes.size()) - 1;
 }
@@ -286,6 +310,10 @@ tinygltf::Model build_model(const Assembly& a, const std::vector<std::string>& t
     root.children.push_back(add_mesh_node(m, line.name, std::move(prim)));
   }
   root.children.push_back(add_camera_node(m, a.camera, a.image, s));
+  if (a.up_from_camera) {  // glTF's +Y up: the root turns the scene's up (the camera's up vector) to it
+    const Eigen::Quaterniond q = up_rotation(a.camera);
+    if (q.vec().norm() > 1e-12) root.rotation = {q.x(), q.y(), q.z(), q.w()};
+  }
   m.nodes.push_back(root);
   tinygltf::Scene scene;
   scene.name = "serpentine";
@@ -318,6 +346,10 @@ std::vector<std::string> texture_file_names(const Assembly& a, const std::string
     out.push_back(file);
   }
   return out;
+}
+
+Eigen::Quaterniond up_rotation(const Camera& camera) {
+  return Eigen::Quaterniond::FromTwoVectors(camera.up.normalized(), Vec3::UnitY());
 }
 
 GltfFiles write_gltf(const Assembly& a, const std::string& bin_name,

@@ -22,7 +22,25 @@ constexpr const char* kRunFiles =
 
 struct RunOptions {
   std::string scene, out, name;
+  int spp = 0, width = 0;  ///< the still's, over the scene's output block (0: the scene's)
+  bool no_still = false;
 };
+
+// --spp, --width and --no-still: a quick preview, or no still at all.
+void still_options(CLI::App& sub, RunOptions& o) {
+  sub.add_option("--spp", o.spp, "the still's samples per pixel (default: output.still.spp)")
+      ->check(CLI::Range(1, 4096));
+  sub.add_option("--width", o.width, "the still's width in pixels, the height keeping the aspect")
+      ->check(CLI::Range(16, 16384));
+  sub.add_flag("--no-still", o.no_still, "write no still");
+}
+
+Scene with_still_options(Scene scene, const RunOptions& o) {
+  if (o.spp > 0) scene.output.spp = o.spp;
+  if (o.width > 0) scene.output.width = o.width;
+  if (o.no_still) scene.output.still = false;
+  return scene;
+}
 
 // SCENE, -o DIR and --name, shared by run and deform.
 std::shared_ptr<RunOptions> scene_options(CLI::App& sub) {
@@ -33,6 +51,7 @@ std::shared_ptr<RunOptions> scene_options(CLI::App& sub) {
       ->required()
       ->type_name("DIR");
   sub.add_option("--name", o->name, "base name of the files")->check(plain_file_name())->type_name("NAME");
+  still_options(sub, *o);
   return o;
 }
 
@@ -65,7 +84,7 @@ CommandSpec run_command() {
                 "cross-section image swept along it; each section ends in a focal cap. Then the still. ") +
             kRunFiles + " NAME is the scene file's name without its extension unless --name is given.");
         auto o = scene_options(sub);
-        return [o] { run_scene(load_scene(o->scene), o->out, base_name(*o)); };
+        return [o] { run_scene(with_still_options(load_scene(o->scene), *o), o->out, base_name(*o)); };
       }};
 }
 
@@ -82,7 +101,10 @@ CommandSpec demo_command() {
             ->check(non_empty_path())
             ->required()
             ->type_name("DIR");
-        return [o] { run_scene(parse_scene(kDemoScene, "built-in demo scene"), o->out, "demo"); };
+        still_options(sub, *o);
+        return [o] {
+          run_scene(with_still_options(parse_scene(kDemoScene, "built-in demo scene"), *o), o->out, "demo");
+        };
       }};
 }
 
@@ -104,7 +126,7 @@ CommandSpec deform_command() {
             "context or sculpting: `run` does the whole scene. NAME is the scene file's name without its "
             "extension unless --name is given. All files are written or none.");
         auto o = scene_options(sub);
-        return [o] { run_scene(load_scene(o->scene), o->out, base_name(*o), true); };
+        return [o] { run_scene(with_still_options(load_scene(o->scene), *o), o->out, base_name(*o), true); };
       }};
 }
 

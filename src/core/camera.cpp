@@ -32,6 +32,13 @@ Vec2 Camera::project(const Vec3& p, const ImageSize& image) const {
   return {(sx + 1.0) * image.width / 2.0, (1.0 - sy) * image.height / 2.0};
 }
 
+std::vector<CameraLight> camera_lights(const Camera& cam) {
+  const Vec3 r = cam.right(), u = cam.true_up(), b = -cam.forward();
+  return {{"key", (-0.45 * r + 0.75 * u + 0.5 * b).normalized(), 0.85, true},
+          {"fill", (0.7 * r + 0.15 * u + 0.7 * b).normalized(), 0.30, true},
+          {"rim", (0.1 * r + 0.6 * u - 0.8 * b).normalized(), 0.30, false}};
+}
+
 Camera frame_bounds(const Vec3& lo, const Vec3& hi, const Vec3& from, const Vec3& up, double fov_deg) {
   Camera c;
   c.look_at = (lo + hi) / 2;

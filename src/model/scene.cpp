@@ -23,7 +23,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"image", {"width", "height"}},
       {"curve",
        {"box", "grid", "start", "end", "exclude", "move", "depth", "degree", "turn_weight_135", "weights",
-        "start_tangent", "end_tangent", "time_limit_s"}},
+        "start_tangent", "end_tangent", "time_limit_s", "cap_facing", "cap_facing_deg"}},
       {"curve.move[]", {"node", "to"}},
       {"curve.depth", {"spacing", "change", "offset"}},
       {"curve.weights[]", {"node", "weight"}},
@@ -31,8 +31,8 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"sections[]", {"length", "source", "level", "radius", "color", "strip", "cap"}},
       {"sections[].cap", {"scale", "tilt_deg"}},
       {"tube", {"segments", "on_overlap"}},
-      {"output", {"gltf", "glb", "obj", "still"}},
-      {"output.still", {"spp"}},
+      {"output", {"gltf", "glb", "obj", "still", "up"}},
+      {"output.still", {"spp", "width", "frame"}},
       {"structure",
        {"volume", "mesh", "units", "axis", "node", "scale", "label_file", "label_table", "labels", "range",
         "iso", "box", "box_units", "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
@@ -125,6 +125,8 @@ CurveParams read_curve(const JsonField& f) {
   if (f.has("start_tangent")) c.start_tangent = read_tangent(f["start_tangent"]);
   if (f.has("end_tangent")) c.end_tangent = read_tangent(f["end_tangent"]);
   if (f.has("time_limit_s")) c.time_limit_s = f["time_limit_s"].number(0, 1e6);
+  if (f.has("cap_facing")) c.cap_facing = f["cap_facing"].boolean();
+  if (f.has("cap_facing_deg")) c.cap_facing_deg = f["cap_facing_deg"].number(1, 90);
   return c;
 }
 
@@ -345,8 +347,11 @@ OutputParams read_output(const JsonField& f) {
     } else {
       st.object(keys("output.still"));
       if (st.has("spp")) o.spp = st["spp"].integer(1, 4096);
+      if (st.has("width")) o.width = st["width"].integer(16, 16384);
+      if (st.has("frame")) o.fit = st["frame"].one_of({"fit", "scene"}) == "fit";
     }
   }
+  if (f.has("up")) o.up_from_camera = f["up"].one_of({"camera", "scene"}) == "camera";
   return o;
 }
 
@@ -514,8 +519,22 @@ PathResult solve_scene_path(const Scene& scene, Progress* progress) {
 }
 
 SnakingCurve make_scene_curve(const Scene& scene, const CurveParams& params, const PathResult& path) {
+  // The caps the curve turns toward the eye: their tilts, and the thickest tube cap (a structure's or
+  // a cross-section image's thickness is not known yet; its turns take their length from the curve's).
+  CurveParams p = params;
+  p.cap_tilt_deg.clear();
+  p.cap_radius.resize(scene.sections.size(), 0.0);
+  p.section_radius.resize(scene.sections.size(), 0.0);
+  for (std::size_t k = 0; k < scene.sections.size(); ++k) {
+    const SectionParams& sp = scene.sections[k];
+    p.cap_tilt_deg.push_back(sp.cap.tilt_deg);
+    if (sp.source != SectionSource::tube) continue;
+    const double r = scene.layers.empty() ? sp.radius : scene.layers.front().radius;
+    p.section_radius[k] = std::max(p.section_radius[k], r);
+    p.cap_radius[k] = std::max(p.cap_radius[k], r * sp.cap.scale);
+  }
   return in_curve_block(scene, [&] {
-    return build_snaking_curve(params, scene.camera, scene.image, scene.section_lengths(), path);
+    return build_snaking_curve(p, scene.camera, scene.image, scene.section_lengths(), path);
   });
 }
 

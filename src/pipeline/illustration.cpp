@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
@@ -73,7 +74,42 @@ void add_volume_surfaces(const Scene& scene, bool structure_deformed, Illustrati
   }
 }
 
+/// The field of view, degrees, in which what was built fills the frame with a margin, from the
+/// camera's eye and direction (docs/scene.md, `output.still.frame`): narrowed, or widened up to 1.5
+/// times where the context reaches out of the scene's frame.
+double fitted_fov_deg(const Assembly& a) {
+  const Camera& c = a.camera;
+  const Vec3 f = c.forward(), r = c.right(), u = c.true_up();
+  const double t = std::tan(deg_to_rad(c.fov_deg) / 2), aspect = double(a.image.width) / a.image.height;
+  double reach = 0;  // the farthest point from the image centre, in half frames
+  auto see = [&](const Vec3& p) {
+    const Vec3 d = p - c.position;
+    const double z = d.dot(f);
+    if (!(z > 0)) return;
+    reach = std::max({reach, std::abs(d.dot(r)) / (z * t * aspect), std::abs(d.dot(u)) / (z * t)});
+  };
+  for (const Part& part : a.parts)
+    for (const Vec3& p : part.mesh.positions) see(p);
+  for (const Line& line : a.lines)
+    for (const Vec3& p : line.points) see(p);
+  if (!(reach > 0)) return c.fov_deg;
+  constexpr double kMargin = 1.06;
+  return rad_to_deg(2 * std::atan(t * std::clamp(kMargin * reach, 0.05, 1.5)));
+}
+
 }  // namespace
+
+void warn_caps(const std::string& scene_file, const SnakingCurve& c, const CurveMetrics& m) {
+  for (std::size_t k = 0; k < c.caps.size(); ++k) {
+    const CapAim& cap = c.caps[k];
+    if (!m.cap_faces[k])
+      logger().warn(
+          "{}: curve: the cap of sections[{}] faces away from the eye ({:.0f} deg, its face {:.0f} deg; "
+          "at most {:.0f} and {:.0f}): {}",
+          scene_file, k, m.cap_view_angle_deg[k], m.cap_face_deg[k], c.cap_facing_deg, kCapFaceLimitDeg,
+          cap.why_not);
+  }
+}
 
 Illustration build_illustration(const Scene& scene, const BuildOptions& options, Progress* progress) {
   const auto t_start = Clock::now();
@@ -106,6 +142,7 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   const SnakingCurve& curve = ill.curve;
   ill.metrics = measure_curve(curve, scene.camera, scene.image);
   report.time("curve_s", since(t));
+  warn_caps(scene.source, curve, ill.metrics);
   logger().info("{}x{} grid: total turn {:.1f} deg ({}), {} switchbacks, {:.0f}% toward the viewer",
                 curve.grid.rows, curve.grid.cols, rad_to_deg(curve.path.total_turn_rad),
                 optimality_text(curve.path), ill.metrics.switchbacks, 100 * ill.metrics.toward_viewer);
@@ -168,6 +205,14 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   // The .vdb holds the surfaces' level sets, then the swept and the deformed sections'.
   for (LevelSet& g : swept_grids) ill.grids.push_back(std::move(g));
   for (LevelSet& g : section_grids) ill.grids.push_back(std::move(g));
+  ill.layout_camera = scene.camera;
+  a.up_from_camera = scene.output.up_from_camera;
+  if (scene.output.fit) {
+    const double fov = fitted_fov_deg(a);
+    logger().info("still framed on what was built: field of view {:.1f} deg (the scene's {:.1f})", fov,
+                  a.camera.fov_deg);
+    a.camera.fov_deg = fov;
+  }
   report.parts = a.parts.size();
   report.vertices = a.vertex_count();
   report.triangles = a.triangle_count();
@@ -226,7 +271,7 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
   // The still is rendered from these GLB bytes, so they are made whenever either needs them.
   const std::string glb = o.glb || o.still ? write_glb(ill.assembly) : std::string();
   add_model_files(out, ill.assembly, dir, base, {o.gltf, o.glb, o.obj}, glb);
-  out.add(dir / "path.svg", path_svg(ill.curve, ill.metrics, ill.assembly.camera, ill.assembly.image));
+  out.add(dir / "path.svg", path_svg(ill.curve, ill.metrics, ill.layout_camera, ill.assembly.image));
   for (const auto& [stem, mesh] : {std::pair{"deformed_grid", &ill.deformed_grid},
                                    std::pair{"deformed_vertices", &ill.deformed_vertices}}) {
     if (!*mesh) continue;
@@ -244,7 +289,9 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
   }
   report.time("export_s", since(t));
   if (o.still) {
-    const ImageSize& image = ill.assembly.image;
+    ImageSize image = ill.assembly.image;
+    if (o.width > 0)  // the scene's aspect
+      image = {o.width, std::max(1, int(std::lround(double(o.width) * image.height / image.width)))};
     Progress progress("render", std::size_t(image.height));
     RenderFigures figures;
     const RgbaImage img =

@@ -8,12 +8,15 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/progress.h"
@@ -66,33 +69,56 @@ struct Rng {
   double uniform() { return next() * (1.0 / 4294967296.0); }
 };
 
-struct Light {
-  Vec3 direction;  ///< towards the light, unit
-  double intensity;
-  bool shadows;
-};
-
 double to_srgb(double c) {
   c = std::clamp(c, 0.0, 1.0);
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
 
-/// Key, fill and rim lights fixed to the camera, so a still reads the same from any viewpoint.
-std::vector<Light> camera_lights(const Camera& cam) {
-  const Vec3 r = cam.right(), u = cam.true_up(), b = -cam.forward();
-  return {{(-0.45 * r + 0.75 * u + 0.5 * b).normalized(), 0.85, true},
-          {(0.7 * r + 0.15 * u + 0.7 * b).normalized(), 0.30, true},
-          {(0.1 * r + 0.6 * u - 0.8 * b).normalized(), 0.30, false}};
-}
-
-Vec3 cosine_hemisphere(const Vec3& n, Rng& rng) {
-  const double r1 = rng.uniform(), r2 = rng.uniform();
-  const double phi = 2 * kPi * r1, sr = std::sqrt(r2);
+/// An orthonormal pair spanning the plane orthogonal to unit `n`.
+std::pair<Vec3, Vec3> tangents(const Vec3& n) {
   const Vec3 t =
       std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()).normalized() : n.cross(Vec3::UnitY()).normalized();
-  const Vec3 bt = n.cross(t);
-  return (std::cos(phi) * sr * t + std::sin(phi) * sr * bt + std::sqrt(1 - r2) * n).normalized();
+  return {t, n.cross(t)};
 }
+
+/// A cosine-distributed direction about unit `n` from a point `r` of the unit square.
+Vec3 cosine_hemisphere(const Vec3& n, const Vec2& r) {
+  const double phi = 2 * kPi * r.x(), sr = std::sqrt(r.y());
+  const auto [t, bt] = tangents(n);
+  return (std::cos(phi) * sr * t + std::sin(phi) * sr * bt + std::sqrt(1 - r.y()) * n).normalized();
+}
+
+/// A direction within `radius` radians of unit `d`, uniform over the cone's disc, from `r`.
+Vec3 in_cone(const Vec3& d, double radius, const Vec2& r) {
+  if (radius <= 0) return d;
+  const double phi = 2 * kPi * r.x(), rho = std::tan(radius) * std::sqrt(r.y());
+  const auto [t, bt] = tangents(d);
+  return (d + rho * (std::cos(phi) * t + std::sin(phi) * bt)).normalized();
+}
+
+/// The point of the unit square for a pixel's sample `s` of one effect: stratum (s·step mod n²) of an
+/// n × n grid, jittered, shifted by the pixel's own `shift` (Cranley–Patterson rotation). A pixel's
+/// samples cover the square evenly, the camera's, the occlusion's and each light's in a different
+/// order, so their errors do not line up.
+Vec2 stratified(int s, int n, int step, const Vec2& shift, Rng& rng) {
+  const int i = int((std::int64_t(s) * step) % (std::int64_t(n) * n));
+  const double x = (i % n + rng.uniform()) / n + shift.x(), y = (i / n + rng.uniform()) / n + shift.y();
+  return {x - std::floor(x), y - std::floor(y)};
+}
+
+/// The smallest step >= `want` with no factor in common with n² (n² = 1: 1).
+int coprime_step(int n, int want) {
+  const int m = n * n;
+  if (m <= 1) return 1;
+  for (int k = want;; ++k)
+    if (std::gcd(k, m) == 1) return k;
+}
+
+/// The samples of one camera sample for the shading: the occlusion ray's and each light's.
+struct ShadeSample {
+  Vec2 occlusion;
+  std::array<Vec2, 4> light;
+};
 
 RTCRay make_ray(const Vec3& o, const Vec3& d, double tnear, double tfar) {
   RTCRay ray{};
@@ -191,6 +217,11 @@ class Renderer {
     Rng rng((std::uint64_t(o_.seed) << 32) ^
             (std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x)));
     const int n = std::max(1, int(std::ceil(std::sqrt(double(o_.spp)))));
+    std::array<Vec2, 5> shift;  // the occlusion's and each light's rotation of the strata
+    for (Vec2& v : shift) v = {rng.uniform(), rng.uniform()};
+    // Steps coprime to n² visit every stratum once per n² samples, each effect in its own order.
+    const std::array<int, 5> steps = {coprime_step(n, 5), coprime_step(n, 7), coprime_step(n, 11),
+                                      coprime_step(n, 13), coprime_step(n, 17)};
     Vec3 sum = Vec3::Zero();
     double alpha = 0;
     for (int s = 0; s < o_.spp; ++s) {
@@ -209,7 +240,14 @@ class Renderer {
         ++rays;
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
         const double a = std::clamp(geometry_part_[rh.hit.geomID]->material.base_color.a, 0.0, 1.0);
-        sum += transmitted * a * shade(rh, dir, rng, rays);
+        ShadeSample ss;
+        auto sample = [&](std::size_t k) {
+          return o_.stratified ? stratified(s, n, steps[k], shift[k], rng)
+                               : Vec2(rng.uniform(), rng.uniform());
+        };
+        ss.occlusion = sample(0);
+        for (std::size_t k = 0; k < ss.light.size(); ++k) ss.light[k] = sample(k + 1);
+        sum += transmitted * a * shade(rh, dir, ss, rays);
         alpha += transmitted * a;
         transmitted *= 1 - a;
         tnear = double(rh.ray.tfar) + 1e-5 * scale_;
@@ -241,7 +279,7 @@ class Renderer {
   }
 
   /// Linear radiance of a hit: ambient (with occlusion) plus diffuse and a soft highlight per light.
-  Vec3 shade(const RTCRayHit& rh, const Vec3& dir, Rng& rng, std::uint64_t& rays) const {
+  Vec3 shade(const RTCRayHit& rh, const Vec3& dir, const ShadeSample& ss, std::uint64_t& rays) const {
     const Part& part = *geometry_part_[rh.hit.geomID];
     const auto& tri = part.mesh.triangles[rh.hit.primID];
     const double u = rh.hit.u, v = rh.hit.v;
@@ -261,7 +299,8 @@ class Renderer {
     const Vec3 albedo = base_color(part, tri, u, v);
     double ao = 1;
     if (o_.ambient_occlusion > 0)
-      ao = 1 - o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, rng), 0.08 * scale_, rays);
+      ao = 1 -
+           o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, ss.occlusion), 0.08 * scale_, rays);
     // Ambient from a sky above and a darker ground below the camera's up, occluded.
     const double sky = 0.5 + 0.5 * n.dot(a_.camera.true_up());
     Vec3 c = (0.18 + 0.14 * sky) * ao * albedo;
@@ -269,10 +308,14 @@ class Renderer {
     const double diffuse = 1 - 0.6 * m.metallic;
     const double shininess = 8 + 160 * (1 - m.roughness) * (1 - m.roughness);
     const Vec3 specular_colour = (1 - m.metallic) * Vec3::Constant(0.04) + m.metallic * albedo;
-    for (const Light& l : lights_) {
+    for (std::size_t k = 0; k < lights_.size(); ++k) {
+      const CameraLight& l = lights_[k];
       const double ndl = n.dot(l.direction);
       if (ndl <= 0) continue;
-      if (l.shadows && occluded(origin, l.direction, 1e30, rays)) continue;
+      // A light of some size: its shadow ray aims at a point of its disc, so shadow edges are soft.
+      const Vec3 towards =
+          in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k % ss.light.size()]);
+      if (l.shadows && occluded(origin, towards, 1e30, rays)) continue;
       const Vec3 half = (l.direction - dir).normalized();
       const double spec = (shininess + 2) / 8 * std::pow(std::max(0.0, n.dot(half)), shininess);
       c += l.intensity * ndl * (diffuse * albedo + spec * specular_colour);
@@ -338,7 +381,7 @@ class Renderer {
   Device device_;
   Scene scene_;
   std::vector<const Part*> geometry_part_;
-  std::vector<Light> lights_;
+  std::vector<CameraLight> lights_;
   std::size_t triangles_ = 0;
   double scale_ = 1;
 };

@@ -235,6 +235,51 @@ TEST_F(Cli, DemoWritesTheWholeIllustrationDeterministically) {
   EXPECT_EQ(slurp(out / "demo.png"), slurp(dir_ / "again" / "demo.png"));
 }
 
+// The bounding box of what a still shows (pixels not the white background): {x0, y0, x1, y1}.
+std::array<int, 4> shown_box(const serpentine::RgbaImage& img) {
+  std::array<int, 4> b{img.width, img.height, -1, -1};
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const std::uint8_t* p = img.at(x, y);
+      if (p[0] > 245 && p[1] > 245 && p[2] > 245) continue;
+      b[0] = std::min(b[0], x), b[1] = std::min(b[1], y), b[2] = std::max(b[2], x), b[3] = std::max(b[3], y);
+    }
+  return b;
+}
+
+// output.still.frame "fit" (the default) narrows the field of view around what was built, from the
+// scene's eye and direction: the picture fills the frame to its margin where the scene's camera left
+// most of it empty, and the glTF's camera is the still's. --width and --spp make a quick preview.
+TEST_F(Cli, StillsAreFramedOnWhatWasBuilt) {
+  const std::string demo = std::string(SERPENTINE_SAMPLES_DIR) + "/demo_coax.json";
+  auto scene = nlohmann::json::parse(slurp(demo));
+  scene["output"]["still"] = {{"frame", "scene"}};
+  const fs::path as_scene = write("as_scene.json", scene.dump());
+  ASSERT_EQ(run("-q run " + demo + " -o " + (dir_ / "fit").string() + " --width 320 --spp 2").code, 0);
+  ASSERT_EQ(
+      run("-q run " + as_scene.string() + " -o " + (dir_ / "scene").string() + " --width 320 --spp 2").code,
+      0);
+  const auto fit = serpentine::decode_png(slurp(dir_ / "fit" / "demo_coax.png"), "fit.png");
+  const auto kept = serpentine::decode_png(slurp(dir_ / "scene" / "as_scene.png"), "scene.png");
+  ASSERT_EQ(fit.width, 320);
+  ASSERT_EQ(fit.height, 240);  // the scene's aspect
+  const auto bf = shown_box(fit), bs = shown_box(kept);
+  const double fill_fit = std::max(double(bf[2] - bf[0]) / fit.width, double(bf[3] - bf[1]) / fit.height);
+  const double fill_scene = std::max(double(bs[2] - bs[0]) / kept.width, double(bs[3] - bs[1]) / kept.height);
+  EXPECT_GT(fill_fit, 0.85) << "fit: the picture fills the frame to its margin";
+  EXPECT_LT(fill_fit, 0.97) << "fit: and keeps a margin";
+  EXPECT_LT(fill_scene, 0.8 * fill_fit) << "the scene's camera leaves more of the frame empty";
+  // The glTF's camera: the scene's eye and direction, the fitted field of view.
+  const serpentine::Assembly a = serpentine::read_gltf(dir_ / "fit" / "demo_coax.glb");
+  EXPECT_LT((a.camera.position - serpentine::Vec3(0, 0, 0.8)).norm(), 1e-9);  // (0, 0, 800) mm
+  EXPECT_NEAR(a.camera.forward().dot(-serpentine::Vec3::UnitZ()), 1, 1e-9);
+  EXPECT_LT(a.camera.fov_deg, 0.8 * scene["camera"]["fov_deg"].get<double>());
+  // --no-still writes no still.
+  ASSERT_EQ(run("-q run " + demo + " -o " + (dir_ / "none").string() + " --no-still").code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "none" / "demo_coax.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "none" / "demo_coax.glb"));
+}
+
 TEST_F(Cli, RunNamesFilesAfterTheScene) {
   const fs::path scene = write(
       "tiny.json",
@@ -254,9 +299,11 @@ TEST_F(Cli, TubesThatWouldFoldStopWithNothingWritten) {
     "end": [1000, 700], "depth": {"spacing": "uniform", "change": 20, "offset": 500}}, "sections": [{"radius": 60}]})");
   const Result r = run("-q run " + scene.string() + " -o " + (dir_ / "never").string());
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  EXPECT_NE(r.err.find(scene.string() + ": sections: "), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("on_overlap"), std::string::npos) << r.err;
+  // One error line (after the warning that the caps cannot turn toward the eye in so little depth).
+  const std::string error = r.err.substr(r.err.find("serpentine: error:"));
+  EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << r.err;
+  EXPECT_NE(error.find(scene.string() + ": sections: "), std::string::npos) << r.err;
+  EXPECT_NE(error.find("on_overlap"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "never"));
 }
 

@@ -29,6 +29,8 @@ Assembly demo_like() {
 }
 
 void expect_same(const Assembly& a, const Assembly& back) {
+  const Eigen::Quaterniond turn = up_rotation(a.camera);
+  EXPECT_GT(turn.vec().norm(), 0.01);  // the scene's up, (0.1, 1, 0), is not +Y
   ASSERT_EQ(back.parts.size(), a.parts.size());
   for (std::size_t i = 0; i < a.parts.size(); ++i) {
     const TriangleMesh &m = a.parts[i].mesh, &r = back.parts[i].mesh;
@@ -37,20 +39,21 @@ void expect_same(const Assembly& a, const Assembly& back) {
     EXPECT_EQ(r.triangles.size(), m.triangles.size());
     EXPECT_EQ(r.normals.size(), m.normals.size());
     EXPECT_EQ(r.uvs.size(), m.uvs.size());
-    const auto [lo, hi] = bounds(m);
-    const auto [rlo, rhi] = bounds(r);
-    EXPECT_LT((rlo - lo * 0.001).norm(), 1e-6);  // millimetres to metres, float precision
-    EXPECT_LT((rhi - hi * 0.001).norm(), 1e-6);
+    // Millimetres to metres, turned so that the scene's up is glTF's +Y, to float precision.
+    for (std::size_t j : {std::size_t(0), m.positions.size() / 2, m.positions.size() - 1}) {
+      EXPECT_LT((r.positions[j] - turn * m.positions[j] * 0.001).norm(), 1e-6);
+    }
     EXPECT_EQ(r.triangles, m.triangles);
     EXPECT_NEAR(back.parts[i].material.base_color.r, a.parts[i].material.base_color.r, 1e-6);
     EXPECT_EQ(back.parts[i].material.metallic, a.parts[i].material.metallic);
   }
   ASSERT_EQ(back.lines.size(), a.lines.size());
   EXPECT_EQ(back.lines[0].points.size(), a.lines[0].points.size());
-  // The camera comes back in metres, looking the same way.
-  EXPECT_LT((back.camera.position - a.camera.position * 0.001).norm(), 1e-9);
-  EXPECT_NEAR(back.camera.forward().dot(a.camera.forward()), 1, 1e-9);
-  EXPECT_NEAR(back.camera.true_up().dot(a.camera.true_up()), 1, 1e-9);
+  // The camera comes back in metres, looking the same way, turned with the rest; its up is +Y.
+  EXPECT_LT((back.camera.position - turn * a.camera.position * 0.001).norm(), 1e-9);
+  EXPECT_NEAR(back.camera.forward().dot(turn * a.camera.forward()), 1, 1e-9);
+  EXPECT_NEAR(back.camera.true_up().dot(turn * a.camera.true_up()), 1, 1e-9);
+  EXPECT_NEAR((turn * a.camera.up.normalized()).dot(Vec3::UnitY()), 1, 1e-12);
   EXPECT_NEAR(back.camera.fov_deg, a.camera.fov_deg, 1e-9);
   EXPECT_EQ(back.image.width, 1280);
 }
@@ -77,6 +80,39 @@ TEST(Gltf, GltfWithExternalBinRoundTrip) {
   std::ofstream(dir / "model.bin", std::ios::binary) << g.bin;
   expect_same(a, read_gltf(dir / "model.gltf"));
   std::filesystem::remove_all(dir);
+}
+
+// The still's lights travel in the file (KHR_lights_punctual): three directional lights, children of
+// the camera node, each shining (down its node's -Z) opposite to camera_lights()'s direction toward
+// it; a plain import renders lit as the still is.
+TEST(Gltf, TheStillsLightsAreWrittenWithTheCamera) {
+  const Assembly a = demo_like();
+  const auto doc = nlohmann::json::parse(write_gltf(a, "x.bin", {}).json);
+  const auto& used = doc.at("extensionsUsed");
+  EXPECT_NE(std::find(used.begin(), used.end(), "KHR_lights_punctual"), used.end());
+  const auto& lights = doc.at("extensions").at("KHR_lights_punctual").at("lights");
+  ASSERT_EQ(lights.size(), 3u);
+  const auto& nodes = doc.at("nodes");
+  std::size_t camera = nodes.size();
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].contains("camera")) camera = i;
+  ASSERT_LT(camera, nodes.size());
+  auto quaternion = [](const nlohmann::json& n) {
+    const auto r = n.at("rotation");
+    return Eigen::Quaterniond(r[3].get<double>(), r[0].get<double>(), r[1].get<double>(), r[2].get<double>());
+  };
+  const Eigen::Quaterniond cam = quaternion(nodes[camera]);
+  const auto rig = camera_lights(a.camera);
+  const auto& children = nodes[camera].at("children");
+  ASSERT_EQ(children.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& light = nodes[children[k].get<std::size_t>()];
+    const int index = light.at("extensions").at("KHR_lights_punctual").at("light");
+    EXPECT_EQ(lights[std::size_t(index)].at("type"), "directional");
+    EXPECT_GT(lights[std::size_t(index)].at("intensity").get<double>(), 0);
+    const Vec3 shines = cam * quaternion(light) * Vec3(0, 0, -1);  // in the root's frame: the scene's
+    EXPECT_NEAR(shines.dot(-rig[k].direction), 1, 1e-6) << rig[k].name;
+  }
 }
 
 TEST(Gltf, ReadingBadFilesNamesTheFile) {
@@ -179,7 +215,9 @@ TEST(Gltf, AnAssetsNodeHierarchySurvivesTheRoundTrip) {
   std::size_t deepest = 0;
   for (const Part& part : in.parts) deepest = std::max(deepest, part.path.size());
   EXPECT_GE(deepest, 3u);
-  const Assembly back = read_gltf_bytes(write_glb(in), "back.glb");
+  Assembly out = in;
+  out.up_from_camera = false;  // in place: the asset is glTF, +Y up already
+  const Assembly back = read_gltf_bytes(write_glb(out), "back.glb");
   ASSERT_EQ(back.parts.size(), in.parts.size());
   for (std::size_t i = 0; i < in.parts.size(); ++i) {
     std::vector<std::string> path{"serpentine"};

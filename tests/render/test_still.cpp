@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -94,6 +95,69 @@ TEST(Still, DeterministicWhateverTheThreadCount) {
   EXPECT_EQ(one.pixels, many.pixels);
   o.seed = 8;
   EXPECT_NE(render_still(a, o).pixels, many.pixels) << "the seed must matter";
+}
+
+/// A flat cap face seen face on (a square facing the camera) with a post standing on it: its
+/// ambient occlusion and its soft shadow fall on the flat face, where grain shows.
+Assembly cap_face_scene() {
+  Assembly a;
+  Part face;
+  face.name = "face";
+  face.material.base_color = {0.8, 0.75, 0.7, 1};
+  face.mesh.positions = {{-50, -50, 0}, {50, -50, 0}, {50, 50, 0}, {-50, 50, 0}};
+  face.mesh.normals.assign(4, {0, 0, 1});
+  face.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
+  a.parts.push_back(face);
+  Part post;
+  post.name = "post";
+  post.material.base_color = {0.6, 0.6, 0.65, 1};
+  post.mesh = sphere({0, 0, 8}, 10, 32, 64);
+  a.parts.push_back(post);
+  a.camera.position = {0, -20, 160};
+  a.camera.look_at = {0, 0, 0};
+  a.camera.fov_deg = 40;
+  a.image = {96, 72};
+  return a;
+}
+
+/// Root mean square difference of two images' colour channels, in 8-bit levels, over the pixels
+/// where `reference` is smooth (its 3 × 3 neighbourhood within 6 levels): grain, not edges.
+double rms_where_smooth(const RgbaImage& a, const RgbaImage& reference) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (int y = 1; y + 1 < reference.height; ++y)
+    for (int x = 1; x + 1 < reference.width; ++x) {
+      int lo = 255, hi = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int v = reference.at(x + dx, y + dy)[1];
+          lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+      if (hi - lo > 6 || reference.at(x, y)[1] > 250) continue;  // an edge, or the background
+      for (int c = 0; c < 3; ++c) {
+        const double d = double(a.at(x, y)[c]) - double(reference.at(x, y)[c]);
+        sum += d * d, ++n;
+      }
+    }
+  return n ? std::sqrt(sum / double(n)) : 0.0;
+}
+
+// Stratified occlusion and shadow rays (docs/architecture.md, "Lights") leave less grain on a flat
+// cap face at 16 samples per pixel than independent ones at the same number of rays, measured
+// against a 1024-sample render of the same picture.
+TEST(Still, StratifiedShadingIsSmootherAtTheSameSamples) {
+  const Assembly a = cap_face_scene();
+  StillOptions o;
+  o.spp = 1024;
+  const RgbaImage reference = render_still(a, o);
+  o.spp = 16;
+  const RgbaImage stratified = render_still(a, o);
+  o.stratified = false;
+  const RgbaImage independent = render_still(a, o);
+  const double e_strat = rms_where_smooth(stratified, reference),
+               e_indep = rms_where_smooth(independent, reference);
+  EXPECT_LT(e_strat, 0.75 * e_indep) << "stratified " << e_strat << ", independent " << e_indep;
+  EXPECT_LT(e_strat, 3.0);  // levels of 255
 }
 
 // A quad facing the camera textured with a 2x1 image, red left and blue right: the still shows the

@@ -37,6 +37,9 @@ struct Assembly {
   ImageSize image;
   std::vector<Texture> textures;   ///< the images the parts' materials sample
   double metres_per_unit = 0.001;  ///< scene units are millimetres unless said otherwise
+  /// Written files turn the camera's up to +Y (glTF's up; `output.up` "camera"), or keep the
+  /// scene's axes ("scene").
+  bool up_from_camera = true;
 
   /// Adds `part`, whose material indexes `from` (another assembly's textures), with the textures it
   /// uses: each stored once (equal bytes are one texture), the material's indices remapped.

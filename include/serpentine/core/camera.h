@@ -3,6 +3,8 @@
 /// @file
 /// The pinhole camera of a scene: rays through image pixels and projection back to pixels.
 
+#include <vector>
+
 #include "serpentine/core/geometry.h"
 
 namespace serpentine {
@@ -38,6 +40,18 @@ struct Camera {
   /// Distance of `p` in front of the camera along forward(), world units.
   double view_depth(const Vec3& p) const { return (p - position).dot(forward()); }
 };
+
+/// A directional light of the rig that travels with the camera (docs/architecture.md, "Lights").
+struct CameraLight {
+  const char* name;
+  Vec3 direction;    ///< towards the light, unit, world
+  double intensity;  ///< relative to the key light's 0.85
+  bool shadows;
+};
+
+/// Key, fill and rim lights fixed to the camera, so a still reads the same from any viewpoint: the
+/// still's lights, and the lights written into the glTF.
+std::vector<CameraLight> camera_lights(const Camera& camera);
 
 /// A camera looking at the centre of the box {lo, hi} from direction `from`, far enough back that
 /// the box's bounding sphere fits the vertical field of view.

@@ -75,6 +75,9 @@ struct OutputParams {
   bool gltf = true, glb = true, obj = true;
   bool still = true;  ///< ray-traced PNG
   int spp = 16;       ///< still: samples per pixel
+  int width = 0;      ///< still: pixels across (0: the scene's image; the height keeps its aspect)
+  bool fit = true;    ///< still: "fit" narrows the camera's field of view around what was built; "scene"
+  bool up_from_camera = true;  ///< `output.up`: "camera" turns the camera's up to +Y in the files
 };
 
 /// A surface from a volume: the scene's `structure` (the focal structure) or `context` block. File

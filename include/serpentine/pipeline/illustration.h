@@ -36,15 +36,21 @@ struct BuildOptions {
 
 /// An illustration built from a scene, in memory.
 struct Illustration {
-  Assembly assembly;     ///< every part with its material, the curve line, the scene's camera and image size
-  SnakingCurve curve;    ///< the snaking curve the parts follow
-  CurveMetrics metrics;  ///< of the curve under the scene's camera
-  OutputParams output;   ///< which files the scene asks for
+  /// Every part with its material, the curve line, the camera (the scene's, its field of view
+  /// narrowed around what was built when `output.still.frame` is "fit") and the image size.
+  Assembly assembly;
+  Camera layout_camera;         ///< the scene's camera, which laid the curve out (path.svg)
+  SnakingCurve curve;           ///< the snaking curve the parts follow
+  CurveMetrics metrics;         ///< of the curve under the scene's camera
+  OutputParams output;          ///< which files the scene asks for
   std::vector<LevelSet> grids;  ///< the level sets written to the .vdb (surfaces, sections)
   /// The whole deformed structure by each method (the agreement's two surfaces), when deformed.
   std::optional<TriangleMesh> deformed_grid, deformed_vertices;
   Report report;  ///< the figures; render, files and the export/render timings are filled on writing
 };
+
+/// Warns, naming the scene file, of each cap of `curve` that does not face the eye, and why.
+void warn_caps(const std::string& scene_file, const SnakingCurve& curve, const CurveMetrics& metrics);
 
 /// Builds every part of `scene`: the path (solved once), the structure's skeleton and the curve
 /// attached to it, the tubes, the deformed structure, the swept cross-section, the sculpted context

@@ -22,6 +22,10 @@ struct StillOptions {
   std::uint32_t seed = 1;     ///< the only source of randomness
   std::optional<Color> background = Color{1, 1, 1, 1};  ///< linear; nullopt renders transparent
   double ambient_occlusion = 1.0;                       ///< strength of the AO term in [0, 1]
+  double light_radius_deg = 4;  ///< angular radius of each light: soft shadow edges (0: hard)
+  /// Occlusion and shadow rays stratified over each pixel's samples (docs/architecture.md, "Lights");
+  /// false draws them independently, as the first release did (for comparison).
+  bool stratified = true;
 };
 
 /// Counters of one render.

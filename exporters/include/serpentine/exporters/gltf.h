@@ -4,6 +4,7 @@
 /// glTF 2.0 (.gltf + .bin, and .glb) written and read with tinygltf. Files are in metres: scene
 /// units are scaled by `Assembly::metres_per_unit` on export.
 
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,10 +24,16 @@ struct GltfFiles {
 /// refer to the same files.
 std::vector<std::string> texture_file_names(const Assembly& assembly, const std::string& stem);
 
+/// The rotation the written root node applies when `Assembly::up_from_camera`: the least one that
+/// turns the camera's up vector (the scene's up) to glTF's +Y.
+Eigen::Quaterniond up_rotation(const Camera& camera);
+
 /// One node and mesh per part (triangles with normals, every TEXCOORD set and COLOR_0), one per line
 /// (LINE_STRIP), a PBR material per distinct material (factors, textures and their samplers, alpha
-/// mode, double-sidedness), and the camera as a perspective glTF camera, all under a root node
-/// `serpentine`. @param bin_name the .bin's file name, as the .gltf refers to it
+/// mode, double-sidedness), the camera as a perspective glTF camera with the still's three lights
+/// (KHR_lights_punctual) as its children, all under a root node `serpentine`, which turns the
+/// scene's up to +Y (up_rotation) unless `Assembly::up_from_camera` is false. @param bin_name the .bin's file
+/// name, as the .gltf refers to it
 /// @param texture_files the texture files beside it, one per texture (texture_file_names)
 GltfFiles write_gltf(const Assembly& assembly, const std::string& bin_name,
                      const std::vector<std::string>& texture_files);
