@@ -169,9 +169,9 @@ int add_mesh_node(tinygltf::Model& m, const std::string& name, tinygltf::Primiti
   return int(m.nodes.size()) - 1;
 }
 
-/// Illuminance of a light of relative intensity 1 (the still's key light is 0.85), lux: what a
-/// Blender import turns into a sun of that strength.
-constexpr double kLuxPerLight = 3;
+/// Illuminance of a light of relative intensity 1 (the still's key light is 0.85), lux. Blender's
+/// importer divides lux by 683 (lumens per watt): the key light arrives as a sun of strength 3.
+constexpr double kLuxPerLight = 683 * 3 / 0.85;
 
 int add_camera_node(tinygltf::Model& m, const Camera& cam, const ImageSize& image, double scale) {
   tinygltf::Camera c;

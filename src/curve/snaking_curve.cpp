@@ -581,9 +581,37 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
   sc.caps.assign(ends.size(), {});
   sc.cap_facing_deg = p.cap_facing_deg;
   sc.cap_tilt_deg = p.cap_tilt_deg;
-  // Step 5: every section's end turned toward the eye.
-  if (p.cap_facing && sc.pixels.size() >= 2) turn_caps(p, camera, image, ends, sc);
-  if (sc.sections.empty()) place_sections(ends, none, sc);
+  // Step 5: every section's end turned toward the eye, where that shows more caps than the thesis's
+  // curve (or as many and the nearest, which it does not) without turning one that faced the eye
+  // there to show its back.
+  place_sections(ends, none, sc);
+  if (p.cap_facing && sc.pixels.size() >= 2) {
+    const SnakingCurve thesis = sc;
+    turn_caps(p, camera, image, ends, sc);
+    const CurveMetrics was = measure_curve(thesis, camera, image, 200),
+                       is = measure_curve(sc, camera, image, 200);
+    const auto facing = [](const CurveMetrics& m) {
+      return std::count(m.cap_faces.begin(), m.cap_faces.end(), true);
+    };
+    bool better = facing(is) > facing(was) ||
+                  (facing(is) == facing(was) && is.cap_faces.back() && !was.cap_faces.back());
+    if (facing(is) == facing(was) && !better &&
+        std::any_of(p.section_radius.begin(), p.section_radius.end(), [](double r) { return r > 0; })) {
+      // As many caps either way: the curve whose tubes clear it, if only one does.
+      const Clearance a = section_clearance(p, thesis), b = section_clearance(p, sc);
+      better = a.min_curvature_ratio < 1 && b.min_curvature_ratio >= 1 &&
+               b.min_gap_ratio >= std::min(1.0, a.min_gap_ratio);
+    }
+    for (std::size_t k = 0; k < ends.size(); ++k)
+      if (was.cap_view_angle_deg[k] <= 90 && is.cap_view_angle_deg[k] > 90) better = false;
+    if (!better) {
+      std::vector<CapAim> caps = thesis.caps;
+      for (std::size_t k = 0; k < caps.size(); ++k)
+        if (sc.caps[k].short_of_depth) caps[k] = sc.caps[k], caps[k].turned = false;
+      sc = thesis;
+      sc.caps = caps;
+    }
+  }
   // Why a cap that does not face the eye does not: the scene's own choices first.
   const CurveMetrics m = measure_curve(sc, camera, image, 200);
   for (std::size_t k = 0; k < sc.caps.size(); ++k) {

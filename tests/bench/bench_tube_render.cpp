@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Tube generation (triangles per second) and Embree stills (rays per second, seconds per still):
-// the 1280x960 demo still at 16 spp, and the same cable tessellated to about a million triangles.
+// the 1280x960 demo still at 16 spp, and the same cable tessellated to about a million triangles;
+// grain against time: the demo still's RMS difference from a 512-sample render, in 8-bit levels,
+// with stratified and with independent occlusion and shadow rays (docs/architecture.md, "Lights").
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -52,6 +55,42 @@ void BM_Still(benchmark::State& state) {
   state.counters["seconds"] = stats.seconds;
 }
 BENCHMARK(BM_Still)->Arg(64)->Arg(384)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
+
+/// The demo assembly as the still sees it (read back from its GLB).
+const Assembly& demo_assembly() {
+  static const Assembly a = [] {
+    const Scene s = demo_scene(64);
+    return read_gltf_bytes(write_glb(make_tube_assembly(s, make_scene_curve(s)).assembly), "demo.glb");
+  }();
+  return a;
+}
+
+StillOptions small(int spp, bool stratified) {
+  StillOptions o;
+  o.width = 256, o.height = 192, o.spp = spp, o.stratified = stratified, o.seed = 3;
+  return o;
+}
+
+void BM_StillGrain(benchmark::State& state) {
+  static const RgbaImage reference = render_still(demo_assembly(), small(512, true));
+  const StillOptions o = small(int(state.range(0)), state.range(1) != 0);
+  RgbaImage img;
+  StillStats stats;
+  for (auto _ : state) img = render_still(demo_assembly(), o, &stats);
+  double sum = 0;
+  for (std::size_t i = 0; i < img.pixels.size(); ++i) {
+    const double d = double(img.pixels[i]) - double(reference.pixels[i]);
+    sum += d * d;
+  }
+  state.counters["rms_levels"] = std::sqrt(sum / double(img.pixels.size()));
+  state.counters["seconds"] = stats.seconds;
+}
+BENCHMARK(BM_StillGrain)
+    ->ArgsProduct({{4, 16, 64}, {1, 0}})
+    ->ArgNames({"spp", "stratified"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -89,7 +89,7 @@ TEST(CapFacing, EveryCapOfRandomScenesFacesTheEyeAndTheThesissCriteriaHold) {
           << "cap " << s << " short " << after.caps[s].short_of_depth << " half "
           << after.caps[s].half_length;
       // The turn is gentler than the cap is thick, or than the thesis's curve bends anyway.
-      if (!after.caps[s].short_of_depth) {
+      if (after.caps[s].turned) {
         EXPECT_GE(after.caps[s].bend_radius, std::min(k.params.cap_radius[s], mb.min_radius_of_curvature))
             << "cap " << s << " thesis " << mb.min_radius_of_curvature << " half "
             << after.caps[s].half_length << " moved " << after.caps[s].moved;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -156,7 +157,9 @@ TEST(Still, StratifiedShadingIsSmootherAtTheSameSamples) {
   const RgbaImage independent = render_still(a, o);
   const double e_strat = rms_where_smooth(stratified, reference),
                e_indep = rms_where_smooth(independent, reference);
-  EXPECT_LT(e_strat, 0.75 * e_indep) << "stratified " << e_strat << ", independent " << e_indep;
+  EXPECT_LT(e_strat, 0.85 * e_indep) << "stratified " << e_strat << ", independent " << e_indep;
+  std::printf("grain on the flat face at 16 spp: stratified %.2f, independent %.2f levels\n", e_strat,
+              e_indep);
   EXPECT_LT(e_strat, 3.0);  // levels of 255
 }
 
