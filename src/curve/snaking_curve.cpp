@@ -77,8 +77,17 @@ struct Turn {
   std::size_t control = 0;  ///< once assembled: the index of its centre control point
   Vec3 direction = Vec3::Zero();
   std::size_t leg() const { return std::size_t(tau); }
+  /// The depth it takes: kRoom·a on either side of its centre (the end: before it).
+  double room() const { return (at_end ? 1 : 2) * kRoom * half; }
   double fraction() const { return tau - std::floor(tau); }
 };
+
+/// The depth the turns take.
+double need_for(const std::vector<Turn>& turns) {
+  double need = 0;
+  for (const Turn& t : turns) need += t.room();
+  return need;
+}
 
 /// The nodes' depths with room for the turns: each takes kRoom·a on either side of its centre (the
 /// end: before it) out of the spacing rule's steps, which shrink in proportion; the first and the last
@@ -86,20 +95,12 @@ struct Turn {
 std::vector<double> depths_with_room(const std::vector<double>& d, const std::vector<Turn>& turns,
                                      double& share) {
   std::vector<double> room(d.size() - 1, 0.0), out(d.size());
-  for (const Turn& t : turns) room[t.leg()] += (t.at_end ? 1 : 2) * kRoom * t.half;
-  const double total = d.front() - d.back();
-  share = 1 - std::accumulate(room.begin(), room.end(), 0.0) / total;
+  for (const Turn& t : turns) room[t.leg()] += t.room();
+  share = 1 - need_for(turns) / (d.front() - d.back());
   out[0] = d[0];
   for (std::size_t i = 0; i + 1 < d.size(); ++i) out[i + 1] = out[i] - (share * (d[i] - d[i + 1]) + room[i]);
   out.back() = d.back();
   return out;
-}
-
-/// The depth the turns take.
-double need_for(const std::vector<Turn>& turns) {
-  double need = 0;
-  for (const Turn& t : turns) need += (t.at_end ? 1 : 2) * kRoom * t.half;
-  return need;
 }
 
 /// Pixel fraction of `p`'s projection along the segment a → b.
@@ -114,6 +115,17 @@ Vec3 toward_eye(const Vec3& at, const Vec3& eye, const Vec3& a, const Vec3& b, d
   Vec3 w = (b - a) - (b - a).dot(e) * e;
   w = w.norm() > 0 ? w.normalized() : Vec3::Zero();
   return (std::cos(angle) * e + std::sin(angle) * w).normalized();
+}
+
+/// Sets the turn's direction with `aim` (which says whether its stretch stays within its stretch of
+/// the leg in the image) and halves its angle until it does: after 8 halvings, straight at the eye.
+template <class Aim>
+void lean(Turn& t, Aim aim) {
+  for (int tries = 0;; ++tries) {
+    if (aim() || tries == 8) return;
+    t.angle *= 0.5;
+    if (tries == 7) t.angle = 0;
+  }
 }
 
 /// Lifts the nodes to `depths`, lays the control points out (nodes, turns, injected tangents) and
@@ -151,14 +163,12 @@ void assemble(const CurveParams& p, const Camera& camera, const ImageSize& image
       const double depth = d[i] - share * (base[i] - base[i + 1]) * f - room_used - kRoom * t.half;
       room_used += 2 * kRoom * t.half;
       const Vec3 c = lift_to_depth(camera, image, a + f * (b - a), depth, p.depth_offset);
-      for (int tries = 0;; ++tries) {
+      lean(t, [&] {
         t.direction = toward_eye(c, camera.position, sc.node_points[i], sc.node_points[i + 1], t.angle);
         const double before = along(camera, image, c - t.half * t.direction, a, b);
         const double after = along(camera, image, c + t.half * t.direction, a, b);
-        if ((before >= lo + 0.5 * (f - lo) && after <= f + 0.5 * (hi - f)) || tries == 8) break;
-        t.angle *= 0.5;
-        if (tries == 7) t.angle = 0;
-      }
+        return before >= lo + 0.5 * (f - lo) && after <= f + 0.5 * (hi - f);
+      });
       lo = f;
       cp.push_back(c - t.half * t.direction), cw.push_back(1), sc.control_node.push_back(-1);
       t.control = cp.size();
@@ -178,13 +188,10 @@ void assemble(const CurveParams& p, const Camera& camera, const ImageSize& image
     double lo = 0;
     for (const Turn& o : turns)
       if (!o.at_end && o.leg() == n - 2) lo = o.fraction();
-    for (int tries = 0;; ++tries) {
+    lean(t, [&] {
       t.direction = toward_eye(cp.back(), camera.position, sc.node_points[n - 2], cp.back(), t.angle);
-      if (along(camera, image, cp.back() - t.half * t.direction, a, b) >= lo + 0.5 * (1 - lo) || tries == 8)
-        break;
-      t.angle *= 0.5;
-      if (tries == 7) t.angle = 0;
-    }
+      return along(camera, image, cp.back() - t.half * t.direction, a, b) >= lo + 0.5 * (1 - lo);
+    });
     forced_end = true, end_tangent = t.direction, end_leg = t.half;
   }
   if (forced_end && cp.size() >= 2) {
@@ -262,12 +269,17 @@ double greville(const NurbsCurve& c, std::size_t m) {
   return c.degree > 0 ? u / c.degree : c.knots[m];
 }
 
+/// The arc length of the turn's centre (the end's: the whole curve's).
+double centre_s(const SnakingCurve& sc, const ArcLength& arc, const Turn& t) {
+  return t.at_end ? arc.total() : arc.length_at(greville(sc.nurbs, t.control));
+}
+
 /// The sections' end fractions: the turns' centres, the requested ends elsewhere.
 void place_sections(const std::vector<double>& ends, const std::vector<Turn>& turns, SnakingCurve& sc) {
   const ArcLength arc(sc.nurbs);
   std::vector<double> at = ends;
   for (const Turn& t : turns)
-    if (!t.at_end) at[t.section] = arc.length_at(greville(sc.nurbs, t.control)) / arc.total();
+    if (!t.at_end) at[t.section] = centre_s(sc, arc, t) / arc.total();
   sc.sections.clear();
   double from = 0;
   for (std::size_t k = 0; k < at.size(); ++k) {
@@ -286,7 +298,7 @@ double position_at(const SnakingCurve& sc, const std::vector<Turn>& turns, doubl
     if (sc.control_node[m] >= 0)
       known.push_back({arc.length_at(greville(sc.nurbs, m)) / arc.total(), double(sc.control_node[m])});
   for (const Turn& t : turns)
-    if (!t.at_end) known.push_back({arc.length_at(greville(sc.nurbs, t.control)) / arc.total(), t.tau});
+    if (!t.at_end) known.push_back({centre_s(sc, arc, t) / arc.total(), t.tau});
   std::sort(known.begin(), known.end());
   if (f <= known.front().first) return known.front().second;
   for (std::size_t i = 1; i < known.size(); ++i)
@@ -316,15 +328,19 @@ void keep_on_legs(std::vector<Turn>& turns, std::size_t nodes, std::size_t first
   }
 }
 
+/// The radius of curvature from a curve's point, first and second derivatives (infinite where it
+/// runs straight).
+double radius_of_curvature(const std::vector<Vec3>& d) {
+  const double speed = d[1].norm(), cross = d[1].cross(d[2]).norm();
+  return cross > 0 ? speed * speed * speed / cross : std::numeric_limits<double>::infinity();
+}
+
 /// The smallest radius of curvature of `c` between arc lengths a and b.
 double bend_radius(const NurbsCurve& c, const ArcLength& arc, double a, double b) {
   double r = std::numeric_limits<double>::infinity();
   a = std::max(a, 0.0), b = std::min(b, arc.total());
-  for (int i = 0; i <= 200; ++i) {
-    const auto d = c.derivatives(arc.param_at(a + (b - a) * i / 200), 2);
-    const double speed = d[1].norm(), cross = d[1].cross(d[2]).norm();
-    if (cross > 0) r = std::min(r, speed * speed * speed / cross);
-  }
+  for (int i = 0; i <= 200; ++i)
+    r = std::min(r, radius_of_curvature(c.derivatives(arc.param_at(a + (b - a) * i / 200), 2)));
   return r;
 }
 
@@ -333,9 +349,7 @@ double worst_shift(const SnakingCurve& sc, const std::vector<Turn>& turns, const
   const ArcLength arc(sc.nurbs);
   double worst = 0;
   for (const Turn& t : turns)
-    if (!t.at_end)
-      worst = std::max(
-          worst, std::abs(arc.length_at(greville(sc.nurbs, t.control)) / arc.total() - ends[t.section]));
+    if (!t.at_end) worst = std::max(worst, std::abs(centre_s(sc, arc, t) / arc.total() - ends[t.section]));
   return worst;
 }
 
@@ -391,8 +405,6 @@ void settle_turns(const CurveParams& p, const Camera& camera, const ImageSize& i
   }
 }
 
-double d_inf() { return std::numeric_limits<double>::infinity(); }
-
 /// The clearance along the curve of tubes of the sections' radii, flaring into their caps over the
 /// last max(2·r, 2.5·(cap − r)) of each section (at most 45% of it), as the tubes do (docs/tubes.md).
 Clearance section_clearance(const CurveParams& p, const SnakingCurve& sc) {
@@ -413,12 +425,11 @@ Clearance section_clearance(const CurveParams& p, const SnakingCurve& sc) {
     const double f = double(i) / n;
     while (k + 1 < sc.sections.size() && f > sc.sections[k].end) ++k;
     const auto d = sc.nurbs.derivatives(arc.param_at(f * length), 2);
-    const double speed = d[1].norm(), cross = d[1].cross(d[2]).norm();
     ClearanceSample c;
     c.s = f * length;
     c.point = d[0];
     c.radius = radius_at(k, c.s);
-    c.radius_of_curvature = cross > 0 ? speed * speed * speed / cross : d_inf();
+    c.radius_of_curvature = radius_of_curvature(d);
     x.push_back(c);
   }
   return measure_clearance(x);
@@ -449,9 +460,8 @@ void turn_caps(const CurveParams& p, const Camera& camera, const ImageSize& imag
   double share = 1;
   const bool radii_known =
       std::any_of(p.section_radius.begin(), p.section_radius.end(), [](double r) { return r > 0; });
-  SnakingCurve thesis = sc;
-  place_sections(ends, {}, thesis);
-  const Clearance before = radii_known ? section_clearance(p, thesis) : Clearance{};
+  // The thesis's curve, its sections placed, as it came.
+  const Clearance before = radii_known ? section_clearance(p, sc) : Clearance{};
   for (;;) {
     // A turn that would bend tighter than the cap is thick, for want of depth, is not made: the
     // tightest is given up and the others are laid out again with its depth.
@@ -471,7 +481,7 @@ void turn_caps(const CurveParams& p, const Camera& camera, const ImageSize& imag
         const ArcLength arc(sc.nurbs);
         bool bent = false;
         for (Turn& t : turns) {
-          const double s = t.at_end ? arc.total() : arc.length_at(greville(sc.nurbs, t.control));
+          const double s = centre_s(sc, arc, t);
           const double r = bend_radius(sc.nurbs, arc, s - kBendWindow * t.half, s + kBendWindow * t.half);
           if (radius(t) > 0 && r < kBendMargin * radius(t)) {
             t.half *= std::clamp(kBendMargin * radius(t) / r, 1.2, 2.0);
@@ -485,7 +495,7 @@ void turn_caps(const CurveParams& p, const Camera& camera, const ImageSize& imag
       double tightest_r = 0, worst = 1;
       for (std::size_t k = 0; k < turns.size() && short_of_depth; ++k) {
         const Turn& t = turns[k];
-        const double s = t.at_end ? arc.total() : arc.length_at(greville(sc.nurbs, t.control));
+        const double s = centre_s(sc, arc, t);
         const double r = bend_radius(sc.nurbs, arc, s - kBendWindow * t.half, s + kBendWindow * t.half);
         if (r < worst * radius(t)) tightest = k, tightest_r = r, worst = r / radius(t);
       }
@@ -515,8 +525,9 @@ void turn_caps(const CurveParams& p, const Camera& camera, const ImageSize& imag
     std::size_t nearest = 0;
     double nearest_d = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < turns.size(); ++k) {
-      const double s = turns[k].at_end ? arc.total() : arc.length_at(greville(sc.nurbs, turns[k].control));
-      const double d = std::min(std::abs(s - worst_s), folds ? d_inf() : std::abs(s - after.gap_worst_s0));
+      const double s = centre_s(sc, arc, turns[k]);
+      const double d = std::min(std::abs(s - worst_s), folds ? std::numeric_limits<double>::infinity()
+                                                             : std::abs(s - after.gap_worst_s0));
       if (d < nearest_d) nearest = k, nearest_d = d;
     }
     CapAim& c = sc.caps[turns[nearest].section];
@@ -539,7 +550,7 @@ void turn_caps(const CurveParams& p, const Camera& camera, const ImageSize& imag
   const ArcLength arc(sc.nurbs);
   for (const Turn& t : turns) {
     CapAim& c = sc.caps[t.section];
-    const double s = t.at_end ? arc.total() : arc.length_at(greville(sc.nurbs, t.control));
+    const double s = centre_s(sc, arc, t);
     c.turned = true;
     c.half_length = t.half;
     c.bend_radius = bend_radius(sc.nurbs, arc, s - kBendWindow * t.half, s + kBendWindow * t.half);
@@ -585,13 +596,14 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
   // curve (or as many and the nearest, which it does not) without turning one that faced the eye
   // there to show its back.
   place_sections(ends, none, sc);
+  CurveMetrics m;
   if (p.cap_facing && sc.pixels.size() >= 2) {
     const SnakingCurve thesis = sc;
     turn_caps(p, camera, image, ends, sc);
     const CurveMetrics was = measure_curve(thesis, camera, image, 200),
                        is = measure_curve(sc, camera, image, 200);
-    const auto facing = [](const CurveMetrics& m) {
-      return std::count(m.cap_faces.begin(), m.cap_faces.end(), true);
+    const auto facing = [](const CurveMetrics& x) {
+      return std::count(x.cap_faces.begin(), x.cap_faces.end(), true);
     };
     bool better = facing(is) > facing(was) ||
                   (facing(is) == facing(was) && is.cap_faces.back() && !was.cap_faces.back());
@@ -611,9 +623,11 @@ SnakingCurve build_snaking_curve(const CurveParams& p, const Camera& camera, con
       sc = thesis;
       sc.caps = caps;
     }
+    m = better ? is : was;
+  } else {
+    m = measure_curve(sc, camera, image, 200);
   }
   // Why a cap that does not face the eye does not: the scene's own choices first.
-  const CurveMetrics m = measure_curve(sc, camera, image, 200);
   for (std::size_t k = 0; k < sc.caps.size(); ++k) {
     std::string& why = sc.caps[k].why_not;
     if (m.cap_faces[k]) {

@@ -165,6 +165,10 @@ class Renderer {
     const auto [lo, hi] = a.bounds();
     scale_ = (hi - lo).norm();
     lights_ = camera_lights(a.camera);
+    // Steps coprime to n² visit every stratum once per n² samples, each effect in its own order.
+    strata_ = std::max(1, int(std::ceil(std::sqrt(double(o_.spp)))));
+    steps_ = {coprime_step(strata_, 5), coprime_step(strata_, 7), coprime_step(strata_, 11),
+              coprime_step(strata_, 13), coprime_step(strata_, 17)};
     // The textures, decoded once (8-bit RGBA; a texture that does not decode is left out).
     for (const Texture& t : a.textures) {
       Image img;
@@ -216,12 +220,10 @@ class Renderer {
   void shade_pixel(RgbaImage& img, const ImageSize& size, int x, int y, std::uint64_t& rays) const {
     Rng rng((std::uint64_t(o_.seed) << 32) ^
             (std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x)));
-    const int n = std::max(1, int(std::ceil(std::sqrt(double(o_.spp)))));
+    const int n = strata_;
     std::array<Vec2, 5> shift;  // the occlusion's and each light's rotation of the strata
     for (Vec2& v : shift) v = {rng.uniform(), rng.uniform()};
-    // Steps coprime to n² visit every stratum once per n² samples, each effect in its own order.
-    const std::array<int, 5> steps = {coprime_step(n, 5), coprime_step(n, 7), coprime_step(n, 11),
-                                      coprime_step(n, 13), coprime_step(n, 17)};
+    const std::array<int, 5>& steps = steps_;
     Vec3 sum = Vec3::Zero();
     double alpha = 0;
     for (int s = 0; s < o_.spp; ++s) {
@@ -382,6 +384,8 @@ class Renderer {
   Scene scene_;
   std::vector<const Part*> geometry_part_;
   std::vector<CameraLight> lights_;
+  int strata_ = 1;              ///< n: a pixel's samples on an n × n grid
+  std::array<int, 5> steps_{};  ///< the occlusion's and each light's step through the strata
   std::size_t triangles_ = 0;
   double scale_ = 1;
 };
