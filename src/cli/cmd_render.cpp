@@ -20,6 +20,7 @@ struct RenderOptionsCli {
   int width = 0, height = 0, spp = 16;
   unsigned seed = 1;
   double ao = 1.0;
+  Look look;
 };
 
 std::optional<Color> parse_background(const std::string& text) {
@@ -49,6 +50,7 @@ void run_render(const RenderOptionsCli& o) {
   so.seed = o.seed;
   so.background = parse_background(o.background);
   so.ambient_occlusion = o.ao;
+  so.look = o.look;
   StillStats stats;
   Progress progress("render", std::size_t(so.height ? so.height : a.image.height));
   RgbaImage img;
@@ -97,6 +99,22 @@ CommandSpec render_command() {
         sub.add_option("--look-at", o->look_at, "point the camera looks at, X,Y,Z (metres)")
             ->type_name("X,Y,Z");
         sub.add_option("--fov", o->fov, "vertical field of view, degrees")->check(CLI::Range(1.0, 179.0));
+        sub.add_option("--outline", o->look.outline_px,
+                       "ink outlines (silhouettes and creases) this many pixels wide; 0: none")
+            ->check(CLI::Range(0.0, 16.0))
+            ->type_name("PX");
+        sub.add_option("--crease", o->look.crease_deg, "normals further apart than this make a crease line")
+            ->check(CLI::Range(0.0, 180.0))
+            ->capture_default_str()
+            ->type_name("DEG");
+        sub.add_option("--depth-cue", o->look.depth_cue,
+                       "how far the farthest surface fades toward the background, in [0, 1]; 0: none")
+            ->check(CLI::Range(0.0, 1.0));
+        sub.add_option(
+               "--ground", o->look.ground,
+               "darkness of the shadows on a ground below the model that shows only them, in [0, 1]; 0: "
+               "no ground")
+            ->check(CLI::Range(0.0, 1.0));
         sub.add_option("--ao", o->ao, "ambient occlusion strength")
             ->check(CLI::Range(0.0, 1.0))
             ->capture_default_str();

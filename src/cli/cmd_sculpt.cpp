@@ -8,6 +8,7 @@
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
 #include "serpentine/exporters/png.h"
 #include "serpentine/pipeline/illustration.h"
 #include "serpentine/pipeline/steps.h"
@@ -32,7 +33,10 @@ std::filesystem::path removed_path(const std::filesystem::path& dir, const std::
 void run_sculpt_command(const SculptOptionsCli& o) {
   const Scene scene = load_scene(o.scene);
   if (!scene.sculpt) throw InputError(o.scene, "sculpt", "a sculpt block expected (docs/scene.md)");
-  const SculptResult r = apply_sculpt(*scene.sculpt, scene.camera, scene.image);
+  const SculptResult r = [&] {
+    const Activity shown("sculpt");
+    return apply_sculpt(*scene.sculpt, scene.camera, scene.image);
+  }();
   const std::size_t removed = std::size_t(std::count(r.removed.values.begin(), r.removed.values.end(), 1.0f));
   logger().info("{} strokes, {} tool points, {} voxels touched, {} removed", scene.sculpt->strokes.size(),
                 r.points, r.grid.touched_voxels(), removed);
@@ -43,6 +47,7 @@ void run_sculpt_command(const SculptOptionsCli& o) {
     files.add(path, std::move(bytes));
   // Stills of the context before and after, under the scene's camera.
   if (scene.context) {
+    const Activity shown("stills before and after");
     const auto [before, after] = sculpt_before_after(scene, r);
     StillOptions so;
     so.spp = o.spp;

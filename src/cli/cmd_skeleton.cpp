@@ -6,6 +6,7 @@
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
 #include "serpentine/exporters/mesh_read.h"
 #include "serpentine/pipeline/skeleton_figure.h"
 #include "serpentine/volume/surface.h"
@@ -55,14 +56,20 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
     if (!o.label_table.empty()) spec.label_table = o.label_table;
     spec.labels = split_list(o.labels);
     spec.keep_mask = true;
-    Surface s = extract_surface(spec, "command line", "--");
+    Surface s = [&] {
+      const Activity shown("surface from the volume");
+      return extract_surface(spec, "command line", "--");
+    }();
     mesh = std::move(s.mesh);
     mask = std::move(s.mask);
     voxel = mask->geometry.spacing.minCoeff();
   }
   logger().info("{}: {} vertices, {} triangles", o.input, mesh.positions.size(), mesh.triangles.size());
-  const SkeletonFigure figure =
-      skeleton_figure(mesh, mask ? &*mask : nullptr, voxel, !mesh_input, o.input, options);
+  const SkeletonFigure figure = [&] {
+    const Activity shown("skeletons");
+    return skeleton_figure(mesh, mask ? &*mask : nullptr, voxel, !mesh_input, o.input, options);
+  }();
+  const Activity shown("files and the still");
   OutputSet files = skeleton_files(figure, o.out, o.spp);
   files.commit();
   for (const auto& p : files.paths()) logger().info("wrote {}", p.string());

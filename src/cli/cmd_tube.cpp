@@ -6,6 +6,7 @@
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
 #include "serpentine/model/assembly.h"
 #include "serpentine/pipeline/illustration.h"
 #include "serpentine/pipeline/steps.h"
@@ -24,7 +25,10 @@ void run_tube(const TubeOptionsCli& o) {
     throw InputError("command line", "--output",
                      "a file ending in .obj, .glb or .gltf expected, got '" + o.out + "'");
   const Scene scene = load_scene(o.scene);
-  const TubeAssembly tubes = make_tube_assembly(scene, make_scene_curve(scene));
+  const TubeAssembly tubes = [&] {
+    const Activity shown("tubes");
+    return make_tube_assembly(scene, make_scene_curve(scene));
+  }();
   logger().info("{} parts, {} triangles; clearance: {}", tubes.assembly.parts.size(),
                 tubes.assembly.triangle_count(), tubes.clearance.describe());
   OutputSet files;

@@ -10,6 +10,7 @@
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
 #include "serpentine/pipeline/illustration.h"
 #include "serpentine/pipeline/steps.h"
 #include "serpentine/volume/level_set.h"
@@ -129,7 +130,10 @@ void run_mesh(const MeshOptionsCli& o) {
   spec.level_set.voxel_size = o.voxel_size;
   spec.level_set.smoothing = o.smoothing;
   spec.adaptivity = o.adaptivity;
-  const Surface s = extract_surface(spec, "command line", "--");
+  const Surface s = [&] {
+    const Activity shown("surface from the volume");
+    return extract_surface(spec, "command line", "--");
+  }();
   const MeshTopology topo = inspect_topology(s.mesh);
   logger().info("{} mask voxels; level set of {} active voxels at {:.4g} mm; {} triangles, {}", s.mask_voxels,
                 s.level_set.active_voxels(), s.level_set.voxel_size(), s.mesh.triangles.size(),
@@ -159,7 +163,10 @@ struct SampleOptionsCli {
 };
 
 void run_sample(const SampleOptionsCli& o) {
-  const SampleVolume s = make_sample(o.name, o.size);
+  const SampleVolume s = [&] {
+    const Activity shown("sample volume");
+    return make_sample(o.name, o.size);
+  }();
   const std::filesystem::path dir(o.out);
   OutputSet files;
   auto add = [&](const Volume& v, const std::string& file) {

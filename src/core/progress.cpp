@@ -3,11 +3,24 @@
 
 #include <unistd.h>
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
+#include <thread>
 
 namespace serpentine {
 namespace {
 bool g_quiet = false;
+std::atomic<bool> g_line_drawn{false};  // a progress line is on stderr, not yet cleared
+std::mutex g_line_mutex;                // one writer of the progress line at a time
+}  // namespace
+
+void clear_progress_line() {
+  if (!g_line_drawn.exchange(false)) return;
+  const std::lock_guard<std::mutex> lock(g_line_mutex);
+  std::fprintf(stderr, "\r\033[K");
+  std::fflush(stderr);
 }
 
 Progress::Progress(std::string task, std::size_t total)
@@ -24,15 +37,54 @@ void Progress::update(std::size_t done) {
   if (drawn_ && now - last_ < std::chrono::milliseconds(100) && done < total_) return;
   last_ = now;
   drawn_ = true;
+  const std::lock_guard<std::mutex> lock(g_line_mutex);
   std::fprintf(stderr, "\r%s: %3zu%% (%zu/%zu)", task_.c_str(), done * 100 / total_, done, total_);
   std::fflush(stderr);
+  g_line_drawn = true;
 }
 
 void Progress::finish() {
   if (!drawn_) return;
-  std::fprintf(stderr, "\r\033[K");
-  std::fflush(stderr);
   drawn_ = false;
+  clear_progress_line();
+}
+
+struct Activity::Ticker {
+  std::string task;
+  std::mutex mutex;
+  std::condition_variable wake;
+  bool done = false;
+  std::thread thread;
+};
+
+Activity::Activity(std::string task) {
+  if (!Progress::enabled()) return;
+  ticker_ = std::make_unique<Ticker>();
+  ticker_->task = std::move(task);
+  ticker_->thread = std::thread([t = ticker_.get()] {
+    const auto start = std::chrono::steady_clock::now();
+    std::unique_lock<std::mutex> lock(t->mutex);
+    // Quiet for the first second, then twice a second until done.
+    for (auto next = start + std::chrono::seconds(1);
+         !t->wake.wait_until(lock, next, [t] { return t->done; }); next += std::chrono::milliseconds(500)) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const std::lock_guard<std::mutex> line(g_line_mutex);
+      std::fprintf(stderr, "\r%s: %.0f s\033[K", t->task.c_str(), s);
+      std::fflush(stderr);
+      g_line_drawn = true;
+    }
+  });
+}
+
+Activity::~Activity() {
+  if (!ticker_) return;
+  {
+    const std::lock_guard<std::mutex> lock(ticker_->mutex);
+    ticker_->done = true;
+  }
+  ticker_->wake.notify_one();
+  ticker_->thread.join();
+  clear_progress_line();
 }
 
 }  // namespace serpentine

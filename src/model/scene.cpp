@@ -32,7 +32,7 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"sections[].cap", {"scale", "tilt_deg"}},
       {"tube", {"segments", "on_overlap"}},
       {"output", {"gltf", "glb", "obj", "still", "up"}},
-      {"output.still", {"spp", "width", "frame"}},
+      {"output.still", {"spp", "width", "frame", "outline", "crease_deg", "depth_cue", "ground"}},
       {"structure",
        {"volume", "mesh", "units", "axis", "node", "scale", "label_file", "label_table", "labels", "range",
         "iso", "box", "box_units", "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
@@ -349,6 +349,15 @@ OutputParams read_output(const JsonField& f) {
       if (st.has("spp")) o.spp = st["spp"].integer(1, 4096);
       if (st.has("width")) o.width = st["width"].integer(16, 16384);
       if (st.has("frame")) o.fit = st["frame"].one_of({"fit", "scene"}) == "fit";
+      // The looks: a number, or true for the defaults of docs/scene.md.
+      auto strength = [&](const char* key, double if_true, double hi) {
+        const JsonField v = st[key];
+        return v.json().is_boolean() ? (v.boolean() ? if_true : 0.0) : v.number(0, hi);
+      };
+      if (st.has("outline")) o.look.outline_px = strength("outline", kDefaultOutlinePx, 16);
+      if (st.has("crease_deg")) o.look.crease_deg = st["crease_deg"].number(0, 180);
+      if (st.has("depth_cue")) o.look.depth_cue = strength("depth_cue", kDefaultDepthCue, 1);
+      if (st.has("ground")) o.look.ground = strength("ground", kDefaultGround, 1);
     }
   }
   if (f.has("up")) o.up_from_camera = f["up"].one_of({"camera", "scene"}) == "camera";

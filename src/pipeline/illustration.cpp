@@ -129,6 +129,7 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   if (scene.has_sections(SectionSource::structure)) {
     const SnakingCurve planned = make_scene_curve(scene, scene.curve, path);
     const auto t_structure = Clock::now();
+    const Activity shown("structure: surface and skeleton");
     structure =
         prepare_structure(*scene.structure, scene.deform, scene.source,
                           planned.node_points[std::min<std::size_t>(1, planned.node_points.size() - 1)]);
@@ -137,6 +138,7 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
         make_scene_curve(scene, attached_curve(scene.curve, scene.sections, scene.deform, *structure), path);
     t += Clock::now() - t_structure;  // curve_s: the curve's own time
   } else {
+    const Activity shown("curve");
     ill.curve = make_scene_curve(scene, scene.curve, path);
   }
   const SnakingCurve& curve = ill.curve;
@@ -160,7 +162,10 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   Scene tube_scene = scene;
   if (deform_only)
     for (SectionParams& sp : tube_scene.sections) sp.source = SectionSource::structure;
-  const TubeAssembly tubes = make_tube_assembly(tube_scene, curve);
+  const TubeAssembly tubes = [&] {
+    const Activity shown("tubes");
+    return make_tube_assembly(tube_scene, curve);
+  }();
   ill.assembly = tubes.assembly;
   Assembly& a = ill.assembly;
   report.time("tube_s", since(t));
@@ -173,6 +178,7 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   std::vector<LevelSet> section_grids;
   if (structure) {
     t = Clock::now();
+    const Activity shown("deform the structure");
     DeformedStructure d =
         deform_structure(*structure, curve, scene.sections, *scene.structure, scene.deform, scene.source);
     for (Part& part : d.parts) a.add_part(std::move(part), structure->textures);
@@ -188,6 +194,7 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   std::vector<LevelSet> swept_grids;
   if (!deform_only && scene.has_sections(SectionSource::image)) {  // the parser made sure of cross_section
     t = Clock::now();
+    const Activity shown("sweep the cross-section");
     SweptSections swept =
         sweep_image_sections(*scene.cross_section, scene.layers, scene.sections, curve, scene.source);
     for (Part& part : swept.parts) a.parts.push_back(std::move(part));
@@ -199,6 +206,7 @@ Illustration build_illustration(const Scene& scene, const BuildOptions& options,
   // Step 4: the context (and the structure, when no section takes it) from the volume.
   if (!deform_only && ((scene.structure && !structure) || scene.context)) {
     t = Clock::now();
+    const Activity shown("surfaces from the volume");
     add_volume_surfaces(scene, structure.has_value(), ill);
     report.time("volume_s", since(t));
   }
@@ -240,13 +248,17 @@ void add_model_files(OutputSet& out, const Assembly& a, const std::filesystem::p
 
 namespace {
 
-RgbaImage render_glb(const std::string& glb, const std::string& name, int width, int height, int spp,
-                     RenderFigures* figures, Progress* progress) {
+/// The still of the GLB bytes `glb`, with the looks of `ill`'s scene, the outline's width scaled
+/// from the scene's image to `width`.
+RgbaImage render_glb(const std::string& glb, const std::string& name, const Illustration& ill, int width,
+                     int height, int spp, RenderFigures* figures, Progress* progress) {
   const Assembly written = read_gltf_bytes(glb, name);
   StillOptions so;
   so.width = width;
   so.height = height;
   so.spp = spp;
+  so.look = ill.output.look;
+  so.look.outline_px *= double(width) / std::max(1, ill.assembly.image.width);
   StillStats stats;
   const RgbaImage img = render_still(written, so, &stats, progress);
   if (figures) *figures = {so.width, so.height, so.spp, stats.seconds, stats.rays};
@@ -259,7 +271,7 @@ RgbaImage render_glb(const std::string& glb, const std::string& name, int width,
 
 RgbaImage render_illustration(const Illustration& ill, int width, int height, int spp, RenderFigures* stats,
                               Progress* progress) {
-  return render_glb(write_glb(ill.assembly), "illustration.glb", width, height, spp, stats, progress);
+  return render_glb(write_glb(ill.assembly), "illustration.glb", ill, width, height, spp, stats, progress);
 }
 
 OutputSet illustration_files(const Illustration& ill, const std::filesystem::path& dir,
@@ -268,6 +280,7 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
   auto t = Clock::now();
   OutputSet out;
   const OutputParams& o = ill.output;
+  std::optional<Activity> shown(std::in_place, "encode the files");
   // The still is rendered from these GLB bytes, so they are made whenever either needs them.
   const std::string glb = o.glb || o.still ? write_glb(ill.assembly) : std::string();
   add_model_files(out, ill.assembly, dir, base, {o.gltf, o.glb, o.obj}, glb);
@@ -288,6 +301,7 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
     out.add(dir / (base + ".vdb"), encode_vdb(grids));
   }
   report.time("export_s", since(t));
+  shown.reset();
   if (o.still) {
     ImageSize image = ill.assembly.image;
     if (o.width > 0)  // the scene's aspect
@@ -295,7 +309,7 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
     Progress progress("render", std::size_t(image.height));
     RenderFigures figures;
     const RgbaImage img =
-        render_glb(glb, base + ".glb", image.width, image.height, o.spp, &figures, &progress);
+        render_glb(glb, base + ".glb", ill, image.width, image.height, o.spp, &figures, &progress);
     progress.finish();
     out.add(dir / (base + ".png"), encode_png(img));
     report.render = figures;

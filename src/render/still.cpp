@@ -132,11 +132,15 @@ RTCRay make_ray(const Vec3& o, const Vec3& d, double tnear, double tfar) {
 
 constexpr unsigned kOpaque = 1, kTransparent = 2;  // Embree geometry masks
 constexpr int kMaxLayers = 8;                      // transparent surfaces a primary ray passes
+const Vec3 kInk = Vec3::Constant(0.012);           // linear: sRGB 0.1, the ink of the outlines
 
 class Renderer {
  public:
   Renderer(const Assembly& a, const StillOptions& o) : a_(a), o_(o) {
     scene_.handle = rtcNewScene(device_.handle);
+    // Watertight: a ray through a shared edge hits one of its triangles, never the gap between
+    // (the outlines' probes, on a regular grid, would draw every such miss as a silhouette).
+    rtcSetSceneFlags(scene_.handle, RTC_SCENE_FLAG_ROBUST);
     for (const Part& p : a.parts) {
       if (p.mesh.triangles.empty()) continue;
       RTCGeometry g = rtcNewGeometry(device_.handle, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -165,6 +169,21 @@ class Renderer {
     const auto [lo, hi] = a.bounds();
     scale_ = (hi - lo).norm();
     lights_ = camera_lights(a.camera);
+    forward_ = a.camera.forward();
+    // The ground lies across the scene's up (a table under a camera looking down at it), not the
+    // camera's own true up; the scene reader makes sure up is not along the view.
+    up_ = a.camera.up.normalized();
+    // The depth cue's range and the ground's height: the nearest and farthest vertex in view depth,
+    // the lowest along the camera's up.
+    near_ = 1e300, far_ = -1e300, ground_height_ = 1e300;
+    for (const Part& p : a.parts)
+      for (const Vec3& q : p.mesh.positions) {
+        const double z = (q - a.camera.position).dot(forward_);
+        near_ = std::min(near_, z), far_ = std::max(far_, z);
+        ground_height_ = std::min(ground_height_, q.dot(up_));
+      }
+    near_ = std::max(near_, 0.0);
+    if (o_.look.ground > 0) ground_areas(lo, hi);
     // Steps coprime to n² visit every stratum once per n² samples, each effect in its own order.
     strata_ = std::max(1, int(std::ceil(std::sqrt(double(o_.spp)))));
     steps_ = {coprime_step(strata_, 5), coprime_step(strata_, 7), coprime_step(strata_, 11),
@@ -195,6 +214,10 @@ class Renderer {
     std::atomic<int> rows_done{0};
     std::mutex progress_mutex;
     const ImageSize size{w, h};
+    if (o_.look.outline_px > 0) {
+      const Activity shown("outlines");
+      ink_ = ink(size, rays);
+    }
     tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& range) {
       std::uint64_t local_rays = 0;
       for (int y = range.begin(); y != range.end(); ++y) {
@@ -230,37 +253,53 @@ class Renderer {
       // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
       const double jx = (s % n + rng.uniform()) / n, jy = ((s / n) % n + rng.uniform()) / n;
       const Vec3 dir = a_.camera.ray_direction({x + jx, y + jy}, size).normalized();
+      auto sample = [&](std::size_t k) {
+        return o_.stratified ? stratified(s, n, steps[k], shift[k], rng) : Vec2(rng.uniform(), rng.uniform());
+      };
+      auto shade_sample = [&] {
+        ShadeSample ss;
+        ss.occlusion = sample(0);
+        for (std::size_t k = 0; k < ss.light.size(); ++k) ss.light[k] = sample(k + 1);
+        return ss;
+      };
       // Front to back through transparent surfaces: each adds its colour by its alpha.
       double tnear = 0, transmitted = 1;
       for (int layer = 0; layer < kMaxLayers && transmitted > 0.004; ++layer) {
-        RTCRayHit rh{};
-        rh.ray = make_ray(a_.camera.position, dir, tnear, 1e30);
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        RTCIntersectContext ctx;
-        rtcInitIntersectContext(&ctx);
-        rtcIntersect1(scene_.handle, &ctx, &rh);
-        ++rays;
+        const RTCRayHit rh = intersect(dir, tnear, rays);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
         const double a = std::clamp(geometry_part_[rh.hit.geomID]->material.base_color.a, 0.0, 1.0);
-        ShadeSample ss;
-        auto sample = [&](std::size_t k) {
-          return o_.stratified ? stratified(s, n, steps[k], shift[k], rng)
-                               : Vec2(rng.uniform(), rng.uniform());
-        };
-        ss.occlusion = sample(0);
-        for (std::size_t k = 0; k < ss.light.size(); ++k) ss.light[k] = sample(k + 1);
-        sum += transmitted * a * shade(rh, dir, ss, rays);
-        alpha += transmitted * a;
+        const ShadeSample ss = shade_sample();
+        // Depth cueing: a far surface gives way to the background (or, over no background, to
+        // transparency) by its share of the assembly's depth.
+        const double f = fade(double(rh.ray.tfar) * dir.dot(forward_));
+        const Vec3 c = shade(rh, dir, ss, rays);
+        const Vec3 faded = o_.background ? Vec3((1 - f) * c + f * background()) : Vec3((1 - f) * c);
+        sum += transmitted * a * faded;
+        alpha += transmitted * a * (o_.background ? 1 : 1 - f);
         transmitted *= 1 - a;
         tnear = double(rh.ray.tfar) + 1e-5 * scale_;
+        if (transmitted <= 0.004) break;
+      }
+      // What the ray meets beyond every surface: the ground's shadow, a black layer as dark as the
+      // shadow (so over no background it is black of that opacity, as Blender's shadow catcher).
+      if (o_.look.ground > 0 && transmitted > 0.004) {
+        const double ud = dir.dot(up_);
+        const double tg = ud < -1e-9 ? (ground_height_ - a_.camera.position.dot(up_)) / ud : -1;
+        if (tg > tnear)
+          alpha += transmitted * ground_shadow(a_.camera.position + tg * dir, shade_sample(), rays) *
+                   (1 - fade(tg * dir.dot(forward_)));
       }
     }
     sum /= o_.spp;
     alpha /= o_.spp;
+    if (!ink_.empty()) {  // ink over everything: (1 - q) of the picture, q of the ink
+      const double q = ink_[std::size_t(y) * std::size_t(size.width) + std::size_t(x)];
+      sum = (1 - q) * sum + q * kInk;
+      alpha = (1 - q) * alpha + q;
+    }
     std::uint8_t* px = img.at(x, y);
     if (o_.background) {
-      const Vec3 bg(o_.background->r, o_.background->g, o_.background->b);
-      const Vec3 c = sum + (1 - alpha) * bg;
+      const Vec3 c = sum + (1 - alpha) * background();
       for (int k = 0; k < 3; ++k) px[k] = std::uint8_t(std::lround(255 * to_srgb(c[k])));
       px[3] = 255;
     } else {
@@ -268,6 +307,18 @@ class Renderer {
         px[k] = std::uint8_t(std::lround(255 * to_srgb(alpha > 0 ? sum[k] / alpha : 0)));
       px[3] = std::uint8_t(std::lround(255 * alpha));
     }
+  }
+
+  /// The first surface of any part along the ray from the eye in unit direction `dir`, past `tnear`.
+  RTCRayHit intersect(const Vec3& dir, double tnear, std::uint64_t& rays) const {
+    RTCRayHit rh{};
+    rh.ray = make_ray(a_.camera.position, dir, tnear, 1e30);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    rtcIntersect1(scene_.handle, &ctx, &rh);
+    ++rays;
+    return rh;
   }
 
   bool occluded(const Vec3& o, const Vec3& d, double tfar, std::uint64_t& rays) const {
@@ -280,17 +331,254 @@ class Renderer {
     return ray.tfar < 0;
   }
 
+  Vec3 background() const { return {o_.background->r, o_.background->g, o_.background->b}; }
+
+  /// The depth cue's share of the background at view depth `z`: none at the assembly's nearest
+  /// vertex, `depth_cue` at its farthest and beyond.
+  double fade(double z) const {
+    if (o_.look.depth_cue <= 0 || far_ <= near_) return 0;
+    return o_.look.depth_cue * std::clamp((z - near_) / (far_ - near_), 0.0, 1.0);
+  }
+
+  /// A rectangle of the ground, in the coordinates of ground_axes_.
+  struct Area {
+    double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+    void add(const Vec2& q) {
+      for (int i = 0; i < 2; ++i) lo[i] = std::min(lo[i], q[i]), hi[i] = std::max(hi[i], q[i]);
+    }
+    bool contains(const Vec2& q) const {
+      return q.x() >= lo[0] && q.x() <= hi[0] && q.y() >= lo[1] && q.y() <= hi[1];
+    }
+  };
+
+  Vec2 on_ground(const Vec3& p) const { return {p.dot(ground_axes_.first), p.dot(ground_axes_.second)}; }
+
+  /// Where on the ground the assembly (inside the box {lo, hi}) can cast a shadow: per light, the
+  /// box's corners projected down along the directions of the light's disc (its centre and eight
+  /// points of its rim); for the occlusion, the box straight below, widened by the rays' reach.
+  /// Ground points outside them are lit without a ray (most of the picture is such ground).
+  void ground_areas(const Vec3& lo, const Vec3& hi) {
+    ground_axes_ = tangents(up_);
+    const double margin = 0.01 * scale_;
+    for (std::size_t k = 0; k < lights_.size() && k < shadow_areas_.size(); ++k) {
+      const CameraLight& l = lights_[k];
+      if (!l.shadows || up_.dot(l.direction) <= 0) continue;
+      const auto [t, b] = tangents(l.direction);
+      const double rim = std::tan(deg_to_rad(o_.light_radius_deg));
+      for (int j = 0; j <= 8; ++j) {
+        const double phi = 2 * kPi * j / 8;
+        const Vec3 d =
+            j == 8 ? l.direction : (l.direction + rim * (std::cos(phi) * t + std::sin(phi) * b)).normalized();
+        for (int c = 0; c < 8; ++c) {
+          const Vec3 corner(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z());
+          const double height = corner.dot(up_) - ground_height_;
+          shadow_areas_[k].add(on_ground(corner - d * (height / std::max(d.dot(up_), 1e-6))));
+        }
+      }
+      shadow_areas_[k].lo[0] -= margin, shadow_areas_[k].lo[1] -= margin;
+      shadow_areas_[k].hi[0] += margin, shadow_areas_[k].hi[1] += margin;
+    }
+    for (int c = 0; c < 8; ++c)
+      occlusion_area_.add(
+          on_ground(Vec3(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z())));
+    const double reach = 0.08 * scale_ + margin;
+    occlusion_area_.lo[0] -= reach, occlusion_area_.lo[1] -= reach;
+    occlusion_area_.hi[0] += reach, occlusion_area_.hi[1] += reach;
+  }
+
+  /// The ground's darkness at `p`: the share of the shadow-casting lights' light on the ground that
+  /// the assembly holds back, with contact occlusion within the AO's reach, times `ground`.
+  double ground_shadow(const Vec3& p, const ShadeSample& ss, std::uint64_t& rays) const {
+    const Vec3 origin = p + 1e-4 * scale_ * up_;
+    const Vec2 q = on_ground(p);
+    double all = 0, lit = 0;
+    for (std::size_t k = 0; k < lights_.size(); ++k) {
+      const CameraLight& l = lights_[k];
+      const double w = l.intensity * std::max(0.0, up_.dot(l.direction));
+      if (!l.shadows || w <= 0) continue;
+      all += w;
+      if (k < shadow_areas_.size() && !shadow_areas_[k].contains(q)) {
+        lit += w;
+        continue;
+      }
+      const Vec3 towards =
+          in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k % ss.light.size()]);
+      if (!occluded(origin, towards, 1e30, rays)) lit += w;
+    }
+    double open = 1;  // half the ground's light is the sky's, which occlusion takes
+    if (o_.ambient_occlusion > 0 && occlusion_area_.contains(q))
+      open = 1 - 0.5 * o_.ambient_occlusion *
+                     occluded(origin, cosine_hemisphere(up_, ss.occlusion), 0.08 * scale_, rays);
+    return o_.look.ground * (1 - (all > 0 ? lit / all : 1) * open);
+  }
+
+  /// What an outline probe meets: a surface of part `id` (-1: nothing) at distance `t` along the
+  /// unit ray, its shading normal toward the eye, and |cos| of the angle between the two.
+  struct Probe {
+    int id = -1;
+    float t = 0, cos = 1;
+    Eigen::Vector3f n = Eigen::Vector3f::Zero();
+  };
+  /// A probe through the first surface and through the first opaque one, with what each weighs in
+  /// the picture (the front's alpha; the light that reaches the opaque one through those in front).
+  struct Probes {
+    Probe front, opaque;
+    float front_weight = 0, opaque_weight = 0;
+  };
+  static constexpr int kInkGrid = 2;  // outline probes per pixel, across and down
+
+  Probes probe(const Vec2& px, const ImageSize& size, std::uint64_t& rays) const {
+    const Vec3 dir = a_.camera.ray_direction(px, size).normalized();
+    Probes g;
+    double tnear = 0, transmitted = 1;
+    for (int layer = 0; layer < kMaxLayers; ++layer) {
+      const RTCRayHit rh = intersect(dir, tnear, rays);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
+      const Part& part = *geometry_part_[rh.hit.geomID];
+      Probe p;
+      p.id = int(rh.hit.geomID);
+      p.t = rh.ray.tfar;
+      Vec3 n = shading_normal(part, rh);
+      if (n.dot(dir) > 0) n = -n;
+      p.n = n.cast<float>();
+      p.cos = float(std::abs(n.dot(dir)));
+      const double a = std::clamp(part.material.base_color.a, 0.0, 1.0);
+      if (layer == 0) g.front = p, g.front_weight = float(std::sqrt(a));  // a faint shell, a fainter line
+      if (a >= 1) {
+        g.opaque = p, g.opaque_weight = float(transmitted);
+        break;
+      }
+      transmitted *= 1 - a;
+      tnear = double(rh.ray.tfar) + 1e-5 * scale_;
+    }
+    return g;
+  }
+
+  /// The line between neighbouring probes `a` and `b`: 1 a silhouette (one meets nothing, or
+  /// another part, or a surface farther than the two's slopes allow), 2 a crease (normals further
+  /// apart than the crease angle), 0 none.
+  int edge(const Probe& a, const Probe& b, double probe_angle) const {
+    if (a.id < 0 && b.id < 0) return 0;
+    if (a.id < 0 || b.id < 0 || a.id != b.id) return 1;
+    // Along a continuous surface the distance changes by at most the footprint times the slopes
+    // (tan of the angle to the ray, capped at 85 degrees); a jump beyond that is a fold behind.
+    auto slope = [](float c) {
+      const double cc = std::max(double(c), 0.087);
+      return std::sqrt(1 - cc * cc) / cc;
+    };
+    const double footprint = std::min(a.t, b.t) * probe_angle;
+    if (std::abs(double(b.t) - a.t) > 1.5 * footprint * (slope(a.cos) + slope(b.cos)) + 1e-4 * scale_)
+      return 1;
+    return double(a.n.dot(b.n)) < std::cos(deg_to_rad(o_.look.crease_deg)) ? 2 : 0;
+  }
+
+  /// The ink's coverage of every pixel (docs/architecture.md, "Looks"). Probes on a grid kInkGrid
+  /// times finer than the pixels, in bands of rows with the lines' reach above and below, find the
+  /// edges between neighbours; each edge marks its nearer probe with the weight of the surface
+  /// there (faded by the depth cue). A probe is inked by the nearest marks: fully within half the
+  /// line's width (0.6 of that for creases), falling to nothing one probe spacing further.
+  std::vector<float> ink(const ImageSize& size, std::atomic<std::uint64_t>& rays) const {
+    const int k = kInkGrid, gw = size.width * k, gh = size.height * k;
+    const double silhouette = o_.look.outline_px * k / 2, crease = 0.6 * silhouette;  // in probe spacings
+    const int reach = int(std::ceil(silhouette)) + 1;
+    const double probe_angle = 2 * std::tan(deg_to_rad(a_.camera.fov_deg) / 2) / gh;
+    std::vector<std::pair<int, int>> offsets;
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx)
+        if (dx * dx + dy * dy <= reach * reach) offsets.emplace_back(dx, dy);
+    std::vector<float> coverage(std::size_t(size.width) * std::size_t(size.height), 0);
+    constexpr int kBand = 32;  // pixel rows
+    std::vector<Probes> probes;
+    std::vector<std::array<float, 2>> marks;  // per probe: the silhouette's and the crease's weight
+    for (int y0 = 0; y0 < size.height; y0 += kBand) {
+      const int y1 = std::min(size.height, y0 + kBand);
+      const int g0 = std::max(0, y0 * k - reach - 1), g1 = std::min(gh, y1 * k + reach + 1);
+      const auto index = [&](int gx, int gy) {
+        return std::size_t(gy - g0) * std::size_t(gw) + std::size_t(gx);
+      };
+      probes.assign(std::size_t(g1 - g0) * std::size_t(gw), Probes());
+      marks.assign(probes.size(), {0.f, 0.f});
+      tbb::parallel_for(tbb::blocked_range<int>(g0, g1), [&](const tbb::blocked_range<int>& r) {
+        std::uint64_t local = 0;
+        for (int gy = r.begin(); gy != r.end(); ++gy)
+          for (int gx = 0; gx < gw; ++gx)
+            probes[index(gx, gy)] = probe({(gx + 0.5) / k, (gy + 0.5) / k}, size, local);
+        rays += local;
+      });
+      // Each probe against its four neighbours, front layer and opaque layer: an edge marks the
+      // nearer of the two (of equal ones, the left or upper).
+      tbb::parallel_for(tbb::blocked_range<int>(g0, g1), [&](const tbb::blocked_range<int>& r) {
+        for (int gy = r.begin(); gy != r.end(); ++gy)
+          for (int gx = 0; gx < gw; ++gx) {
+            const std::size_t i = index(gx, gy);
+            for (const auto& [dx, dy] :
+                 {std::pair{1, 0}, std::pair{0, 1}, std::pair{-1, 0}, std::pair{0, -1}}) {
+              if (gx + dx < 0 || gx + dx >= gw || gy + dy < g0 || gy + dy >= g1) continue;
+              const std::size_t j = index(gx + dx, gy + dy);
+              for (const bool front : {true, false}) {
+                const Probe &a = front ? probes[i].front : probes[i].opaque,
+                            &b = front ? probes[j].front : probes[j].opaque;
+                if (a.id < 0 || (b.id >= 0 && (b.t < a.t || (b.t == a.t && dx + dy < 0)))) continue;
+                const int e = edge(a, b, probe_angle);
+                if (!e) continue;
+                const float w = front ? probes[i].front_weight : probes[i].opaque_weight;
+                const auto strength = float(w * (1 - fade(double(a.t) * ray_depth(gx, gy, k, size))));
+                float& mark = marks[i][std::size_t(e - 1)];
+                mark = std::max(mark, strength);
+              }
+            }
+          }
+      });
+      tbb::parallel_for(tbb::blocked_range<int>(y0, y1), [&](const tbb::blocked_range<int>& r) {
+        for (int y = r.begin(); y != r.end(); ++y)
+          for (int x = 0; x < size.width; ++x) {
+            double sum = 0;
+            for (int j = 0; j < k; ++j)
+              for (int i = 0; i < k; ++i) {
+                const int gx = x * k + i, gy = y * k + j;
+                double q = 0;
+                for (const auto& [dx, dy] : offsets) {
+                  const int mx = gx + dx, my = gy + dy;
+                  if (mx < 0 || my < g0 || mx >= gw || my >= g1) continue;
+                  const auto& m = marks[index(mx, my)];
+                  if (m[0] == 0 && m[1] == 0) continue;
+                  const double d = std::sqrt(double(dx * dx + dy * dy));
+                  q = std::max({q, m[0] * std::clamp(silhouette + 0.5 - d, 0.0, 1.0),
+                                m[1] * std::clamp(crease + 0.5 - d, 0.0, 1.0)});
+                }
+                sum += q;
+              }
+            coverage[std::size_t(y) * std::size_t(size.width) + std::size_t(x)] = float(sum / (k * k));
+          }
+      });
+    }
+    return coverage;
+  }
+
+  /// View depth per unit distance along the ray through probe (gx, gy).
+  double ray_depth(int gx, int gy, int k, const ImageSize& size) const {
+    return a_.camera.ray_direction({(gx + 0.5) / k, (gy + 0.5) / k}, size).normalized().dot(forward_);
+  }
+
+  /// The shading normal of a hit: interpolated from the vertices' normals, or the triangle's.
+  static Vec3 shading_normal(const Part& part, const RTCRayHit& rh) {
+    Vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+    if (!part.mesh.normals.empty()) {
+      const auto& tri = part.mesh.triangles[rh.hit.primID];
+      const double u = rh.hit.u, v = rh.hit.v;
+      n = (1 - u - v) * part.mesh.normals[std::size_t(tri[0])] + u * part.mesh.normals[std::size_t(tri[1])] +
+          v * part.mesh.normals[std::size_t(tri[2])];
+    }
+    return n.normalized();
+  }
+
   /// Linear radiance of a hit: ambient (with occlusion) plus diffuse and a soft highlight per light.
   Vec3 shade(const RTCRayHit& rh, const Vec3& dir, const ShadeSample& ss, std::uint64_t& rays) const {
     const Part& part = *geometry_part_[rh.hit.geomID];
     const auto& tri = part.mesh.triangles[rh.hit.primID];
     const double u = rh.hit.u, v = rh.hit.v;
     const Vec3 p = a_.camera.position + double(rh.ray.tfar) * dir;
-    Vec3 n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-    if (!part.mesh.normals.empty())
-      n = (1 - u - v) * part.mesh.normals[std::size_t(tri[0])] + u * part.mesh.normals[std::size_t(tri[1])] +
-          v * part.mesh.normals[std::size_t(tri[2])];
-    n.normalize();
+    Vec3 n = shading_normal(part, rh);
     if (n.dot(dir) > 0) n = -n;
     // Secondary rays leave along the geometric normal: in concave places the interpolated normal
     // can point into the surface, and rays leaving along it shadow their own triangle (speckles).
@@ -388,6 +676,14 @@ class Renderer {
   std::array<int, 5> steps_{};  ///< the occlusion's and each light's step through the strata
   std::size_t triangles_ = 0;
   double scale_ = 1;
+  Vec3 forward_;                       ///< the camera's
+  Vec3 up_;                            ///< the scene's up, unit: the ground's normal
+  double near_ = 0, far_ = 0;          ///< the assembly's view depths, for the depth cue
+  double ground_height_ = 0;           ///< the ground's, along up_
+  std::pair<Vec3, Vec3> ground_axes_;  ///< across the ground, for its areas
+  std::array<Area, 4> shadow_areas_;   ///< per light: where the assembly's shadow can fall
+  Area occlusion_area_;                ///< where the ground's occlusion rays can meet the assembly
+  std::vector<float> ink_;             ///< the outline's coverage per pixel (empty: no outline)
 };
 
 }  // namespace
@@ -400,6 +696,15 @@ RgbaImage render_still(const Assembly& assembly, const StillOptions& options, St
     throw InputError("", "size", "width and height in [1, 16384] expected");
   if (options.spp < 1 || options.spp > 4096)
     throw InputError("", "spp", "samples per pixel in [1, 4096] expected");
+  const Look& look = options.look;
+  if (!(look.outline_px >= 0 && look.outline_px <= 16))
+    throw InputError("", "outline", "a line width in [0, 16] pixels expected");
+  if (!(look.crease_deg >= 0 && look.crease_deg <= 180))
+    throw InputError("", "crease_deg", "an angle in [0, 180] degrees expected");
+  if (!(look.depth_cue >= 0 && look.depth_cue <= 1))
+    throw InputError("", "depth_cue", "a strength in [0, 1] expected");
+  if (!(look.ground >= 0 && look.ground <= 1))
+    throw InputError("", "ground", "a darkness in [0, 1] expected");
   Renderer r(assembly, options);
   return r.render(stats, progress);
 }

@@ -2,7 +2,8 @@
 // Tube generation (triangles per second) and Embree stills (rays per second, seconds per still):
 // the 1280x960 demo still at 16 spp, and the same cable tessellated to about a million triangles;
 // grain against time: the demo still's RMS difference from a 512-sample render, in 8-bit levels,
-// with stratified and with independent occlusion and shadow rays (docs/architecture.md, "Lights").
+// with stratified and with independent occlusion and shadow rays (docs/architecture.md, "Lights");
+// the time each look adds to the demo still (docs/architecture.md, "Looks").
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -89,6 +90,31 @@ BENCHMARK(BM_StillGrain)
     ->ArgsProduct({{4, 16, 64}, {1, 0}})
     ->ArgNames({"spp", "stratified"})
     ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+// The looks' cost (docs/architecture.md, "Looks"): the 1280x960 demo still at 16 spp plain, with
+// outlines, depth cueing, the ground, and all three; `to_plain` is the time over the plain still's
+// in the same run.
+void BM_StillLooks(benchmark::State& state) {
+  static double plain_seconds = 0;
+  StillOptions o;
+  o.width = 1280, o.height = 960, o.spp = 16;
+  const int look = int(state.range(0));
+  if (look == 1 || look == 4) o.look.outline_px = 1.5;
+  if (look == 2 || look == 4) o.look.depth_cue = 0.6;
+  if (look == 3 || look == 4) o.look.ground = 0.5;
+  StillStats stats;
+  for (auto _ : state) benchmark::DoNotOptimize(render_still(demo_assembly(), o, &stats).pixels.data());
+  if (look == 0) plain_seconds = stats.seconds;
+  state.counters["seconds"] = stats.seconds;
+  state.counters["rays"] = double(stats.rays);
+  if (plain_seconds > 0) state.counters["to_plain"] = stats.seconds / plain_seconds;
+}
+BENCHMARK(BM_StillLooks)
+    ->DenseRange(0, 4)
+    ->ArgName("look")  // 0 plain, 1 outline, 2 depth cue, 3 ground, 4 all
+    ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
 

@@ -280,6 +280,50 @@ TEST_F(Cli, StillsAreFramedOnWhatWasBuilt) {
   EXPECT_TRUE(fs::exists(dir_ / "none" / "demo_coax.glb"));
 }
 
+// The scene's looks reach the still, the outline's width scaled with the still's: the share of
+// the picture that is ink (each pixel's darkening against the same still without outlines, as a
+// share of the way to the ink's level) stays as the width doubles. A look out of range, from the
+// scene or the command line, is one line and exit code 2.
+TEST_F(Cli, TheScenesLooksReachTheStill) {
+  const std::string demo = std::string(SERPENTINE_SAMPLES_DIR) + "/demo_coax.json";
+  auto scene = nlohmann::json::parse(slurp(demo));
+  const fs::path plain = write("plain.json", scene.dump());
+  scene["output"]["still"] = {{"outline", true}};
+  const fs::path inked = write("inked.json", scene.dump());
+  auto still = [&](const fs::path& scene_file, int width) {
+    const std::string out = (dir_ / (scene_file.stem().string() + std::to_string(width))).string();
+    const Result r =
+        run("-q run " + scene_file.string() + " -o " + out + " --spp 2 --width " + std::to_string(width));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return serpentine::decode_png(slurp(fs::path(out) / (scene_file.stem().string() + ".png")), "still");
+  };
+  auto ink_share = [&](int width) {
+    const auto with = still(inked, width), without = still(plain, width);
+    double ink = 0;
+    for (int y = 0; y < with.height; ++y)
+      for (int x = 0; x < with.width; ++x) {
+        const double p = without.at(x, y)[1], q = with.at(x, y)[1];
+        if (p > 60) ink += std::clamp((p - q) / (p - 26), 0.0, 1.0);  // the ink is level 26
+      }
+    return ink / (double(with.width) * with.height);
+  };
+  const double small = ink_share(320), large = ink_share(640);
+  EXPECT_GT(small, 0.002) << "the outline adds ink";
+  EXPECT_NEAR(large / small, 1.0, 0.25) << "ink share " << small << " at 320, " << large << " at 640";
+  scene["output"]["still"] = {{"ground", 1.5}};
+  const fs::path bad = write("bad_look.json", scene.dump());
+  const Result b = run("run " + bad.string() + " -o " + (dir_ / "bad").string());
+  EXPECT_EQ(b.code, 2);
+  EXPECT_EQ(b.err, "serpentine: error: " + bad.string() +
+                       ": output.still.ground: a number in [0, 1] expected, got 1.5\n");
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+  const Result n = run("render " + (dir_ / "inked320" / "inked.glb").string() + " -o " +
+                       (dir_ / "n.png").string() + " --outline nan");
+  EXPECT_EQ(n.code, 2);
+  EXPECT_NE(n.err.find("--outline"), std::string::npos) << n.err;
+  EXPECT_FALSE(fs::exists(dir_ / "n.png"));
+}
+
 TEST_F(Cli, RunNamesFilesAfterTheScene) {
   const fs::path scene = write(
       "tiny.json",

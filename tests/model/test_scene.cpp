@@ -102,6 +102,32 @@ TEST(Scene, ErrorsNameTheFileTheFieldAndWhatWasExpected) {
             "scene.json: camera.look_at: a point other than camera.position expected");
 }
 
+// The still's looks: numbers, true for the defaults, false for none; a bad one names its field.
+TEST(Scene, StillLooksAreNumbersOrTrueForTheDefaults) {
+  const std::string rest = std::string(", ") + (kMinimal + 1);
+  const Scene s = parse_scene(
+      R"({"output": {"still": {"outline": 2.5, "crease_deg": 30, "depth_cue": true, "ground": 0.25}})" + rest,
+      "scene.json");
+  EXPECT_DOUBLE_EQ(s.output.look.outline_px, 2.5);
+  EXPECT_DOUBLE_EQ(s.output.look.crease_deg, 30);
+  EXPECT_DOUBLE_EQ(s.output.look.depth_cue, kDefaultDepthCue);
+  EXPECT_DOUBLE_EQ(s.output.look.ground, 0.25);
+  const Scene t =
+      parse_scene(R"({"output": {"still": {"outline": true, "ground": false}})" + rest, "scene.json");
+  EXPECT_DOUBLE_EQ(t.output.look.outline_px, kDefaultOutlinePx);
+  EXPECT_DOUBLE_EQ(t.output.look.ground, 0);
+  const Scene plain = parse_scene(kMinimal, "scene.json");
+  EXPECT_EQ(plain.output.look.outline_px, 0);
+  EXPECT_EQ(plain.output.look.depth_cue, 0);
+  EXPECT_EQ(plain.output.look.ground, 0);
+  EXPECT_EQ(error_of(R"({"output": {"still": {"depth_cue": 2}})" + rest),
+            "scene.json: output.still.depth_cue: a number in [0, 1] expected, got 2");
+  EXPECT_EQ(error_of(R"({"output": {"still": {"outline": "thick"}})" + rest),
+            "scene.json: output.still.outline: a number expected, got string");
+  EXPECT_EQ(error_of(R"({"output": {"still": {"crease_deg": -1}})" + rest),
+            "scene.json: output.still.crease_deg: a number in [0, 180] expected, got -1");
+}
+
 TEST(Scene, CurveErrorsAreAttributedToTheSceneFile) {
   Scene s = parse_scene(kMinimal, "scene.json");
   s.curve.exclude = {{0, 0}};

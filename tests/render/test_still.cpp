@@ -41,6 +41,17 @@ TriangleMesh sphere(const Vec3& centre, double radius, int rings, int segments) 
   return m;
 }
 
+/// Points `a`'s camera from `eye` at `at` with `up` and a vertical field of view of `fov_deg`, for
+/// a picture of `image`.
+void look_from(Assembly& a, const Vec3& eye, const Vec3& at, const Vec3& up, double fov_deg,
+               ImageSize image) {
+  a.camera.position = eye;
+  a.camera.look_at = at;
+  a.camera.up = up;
+  a.camera.fov_deg = fov_deg;
+  a.image = image;
+}
+
 Assembly sphere_scene(double radius, double distance) {
   Assembly a;
   Part part;
@@ -180,11 +191,7 @@ TEST(Still, BaseColourTexturesShowWhereTheirUvsPutThem) {
   quad.material.base_color = {1, 1, 1, 1};
   quad.material.base_color_texture.texture = 0;
   a.parts.push_back(quad);
-  a.camera.position = {0, 0, 5};
-  a.camera.look_at = {0, 0, 0};
-  a.camera.up = {0, 1, 0};
-  a.camera.fov_deg = 30;
-  a.image = {64, 64};
+  look_from(a, {0, 0, 5}, {0, 0, 0}, {0, 1, 0}, 30, {64, 64});
   StillOptions o;
   o.spp = 1;
   const RgbaImage img = render_still(a, o);
@@ -227,8 +234,253 @@ std::pair<double, double> compare(const RgbaImage& a, const RgbaImage& b) {
           double(off) / double(std::max<std::size_t>(covered, 1))};
 }
 
-TEST(Still, GoldenCoaxialCable) {
-  // The built-in demo's layers on a small grid, rendered small, through the glTF as written.
+/// Writes `img` as NAME.png into $SERPENTINE_TEST_OUT when it is set, to look at.
+void keep(const RgbaImage& img, const std::string& name) {
+  if (const char* dir = std::getenv("SERPENTINE_TEST_OUT"))
+    std::ofstream(std::filesystem::path(dir) / (name + ".png"), std::ios::binary) << encode_png(img);
+}
+
+/// The linear value of an 8-bit sRGB level.
+double linear(std::uint8_t level) { return srgb_to_linear(level / 255.0, 0, 0).r; }
+
+/// The pixel radius of the disc a sphere of `radius` at `distance` straight ahead projects to.
+double projected_radius(const Assembly& a, double radius, double distance) {
+  const double focal = a.image.height / 2.0 / std::tan(deg_to_rad(a.camera.fov_deg) / 2);
+  return focal * std::tan(std::asin(radius / distance));
+}
+
+// Outlines (docs/architecture.md, "Looks"): on a smooth sphere the ink lies in a ring at the
+// analytic silhouette, as wide as asked, all the way round, and nowhere inside (no crease).
+TEST(Still, OutlinesTraceTheSilhouetteOfASphere) {
+  const Assembly a = sphere_scene(30, 200);
+  StillOptions o;
+  o.spp = 4;
+  const RgbaImage plain = render_still(a, o);
+  o.look.outline_px = 2;
+  const RgbaImage inked = render_still(a, o);
+  keep(inked, "outline_sphere");
+  const double cx = a.image.width / 2.0, cy = a.image.height / 2.0, R = projected_radius(a, 30, 200);
+  std::size_t ink = 0, stray = 0;
+  for (int y = 0; y < a.image.height; ++y)
+    for (int x = 0; x < a.image.width; ++x) {
+      const bool dark = inked.at(x, y)[1] + 40 < plain.at(x, y)[1] || inked.at(x, y)[1] < 60;
+      if (!dark) continue;
+      ++ink;
+      const double r = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
+      // The line is centred on the silhouette: 1 px either side, and a pixel for the falloff.
+      if (r < R - 2.5 || r > R + 2.5) ++stray;
+    }
+  EXPECT_EQ(stray, 0u) << "inked pixels away from the silhouette (radius " << R << ")";
+  // All round: at every degree a pixel within a pixel of the silhouette is mostly ink.
+  int gaps = 0;
+  for (int deg = 0; deg < 360; ++deg) {
+    const double t = deg_to_rad(deg);
+    int darkest = 255;
+    for (const double dr : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+      const int x = int(std::floor(cx + (R + dr) * std::cos(t))),
+                y = int(std::floor(cy + (R + dr) * std::sin(t)));
+      darkest = std::min<int>(darkest, inked.at(x, y)[1]);
+    }
+    gaps += darkest > 110;  // two-thirds covered at least, at any slope of the line
+  }
+  EXPECT_EQ(gaps, 0);
+  // And about as much ink as a ring 2 px wide: 2·2πR pixels, give or take the falloff.
+  EXPECT_GT(double(ink), 0.8 * 2 * 2 * kPi * R);
+  EXPECT_LT(double(ink), 1.6 * 2 * 2 * kPi * R);
+}
+
+/// A unit cube of side `side` at the origin with split (flat) normals: 24 vertices.
+TriangleMesh cube(double side) {
+  TriangleMesh m;
+  const double h = side / 2;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const double sign : {-1.0, 1.0}) {
+      Vec3 n = Vec3::Zero();
+      n[axis] = sign;
+      const Vec3 u = Vec3::Unit((axis + 1) % 3), v = Vec3::Unit((axis + 2) % 3);
+      const int base = int(m.positions.size());
+      for (const auto& [a, b] : {std::pair{-1, -1}, std::pair{1, -1}, std::pair{1, 1}, std::pair{-1, 1}}) {
+        m.positions.push_back(h * n + h * a * u + h * b * v);
+        m.normals.push_back(n);
+      }
+      if (sign > 0)
+        m.triangles.push_back({base, base + 1, base + 2}), m.triangles.push_back({base, base + 2, base + 3});
+      else
+        m.triangles.push_back({base, base + 2, base + 1}), m.triangles.push_back({base, base + 3, base + 2});
+    }
+  return m;
+}
+
+// A cube seen along its diagonal shows a hexagon with three creases from the middle corner to
+// alternate corners of the hexagon, each as long as the projected edge: lines on them with the
+// default crease angle, none with crease_deg 180 (silhouettes only), and none inside the faces.
+TEST(Still, OutlinesDrawCreasesAtTheirAngle) {
+  Assembly a;
+  Part part;
+  part.name = "cube";
+  part.material.base_color = {0.7, 0.7, 0.7, 1};
+  part.mesh = cube(60);
+  a.parts.push_back(part);
+  look_from(a, Vec3(1, 1, 1).normalized() * 300, {0, 0, 0}, {0, 0, 1}, 30, {200, 200});
+  StillOptions o;
+  o.spp = 4;
+  o.look.outline_px = 2;
+  const ImageSize size = a.image;
+  const Vec2 centre = a.camera.project({30, 30, 30}, size);  // the corner facing the eye
+  // The three creases end at the corners one edge away from it.
+  const std::array<Vec2, 3> ends = {a.camera.project({-30, 30, 30}, size),
+                                    a.camera.project({30, -30, 30}, size),
+                                    a.camera.project({30, 30, -30}, size)};
+  auto distance_to_creases = [&](const Vec2& p) {
+    double best = 1e9;
+    for (const Vec2& e : ends) {
+      const Vec2 d = e - centre;
+      const double t = std::clamp((p - centre).dot(d) / d.squaredNorm(), 0.0, 1.0);
+      best = std::min(best, (p - (centre + t * d)).norm());
+    }
+    return best;
+  };
+  o.look.outline_px = 0;
+  const RgbaImage plain = render_still(a, o);
+  o.look.outline_px = 2;
+  auto interior_ink = [&](double crease_deg, std::size_t* off_crease) {
+    o.look.crease_deg = crease_deg;
+    const RgbaImage img = render_still(a, o);
+    keep(img, "outline_cube_" + std::to_string(int(crease_deg)));
+    std::size_t on = 0;
+    *off_crease = 0;
+    for (int y = 0; y < size.height; ++y)
+      for (int x = 0; x < size.width; ++x) {
+        const Vec2 p(x + 0.5, y + 0.5);
+        if ((p - centre).norm() > 0.6 * (ends[0] - centre).norm()) continue;  // inside, off the rim
+        if (img.at(x, y)[1] + 40 > plain.at(x, y)[1]) continue;               // not inked
+        const bool near = distance_to_creases(p) < 2.5;
+        (near ? on : *off_crease) += 1;
+      }
+    return on;
+  };
+  std::size_t off = 0;
+  const std::size_t with = interior_ink(45, &off);
+  EXPECT_EQ(off, 0u) << "ink inside the faces";
+  const double length = 0.6 * (ends[0] - centre).norm();  // the creases within the region counted
+  EXPECT_GT(double(with), 3 * length * 1.0) << "the three creases, a pixel wide at least";
+  const std::size_t without = interior_ink(180, &off);
+  EXPECT_LT(double(without), 0.05 * double(with));
+}
+
+// Depth cueing: three equal spheres one behind another, side by side in the picture. Over white,
+// a surface's difference from the background is kept by 1 - f, f = depth_cue times its share of
+// the assembly's depth range (nearest vertex to farthest): 1 for the nearest sphere's front, and
+// exactly that for the others', since the same seed draws the same rays.
+TEST(Still, DepthCueFadesWithTheShareOfDepth) {
+  Assembly a;
+  const double r = 10;
+  const std::array<double, 3> depth = {100, 160, 220};
+  const std::array<double, 3> across = {-28, 0, 28};
+  for (int i = 0; i < 3; ++i) {
+    Part p;
+    p.name = "sphere" + std::to_string(i);
+    p.material.base_color = {0.3, 0.3, 0.3, 1};
+    p.mesh =
+        sphere({across[std::size_t(i)] * depth[std::size_t(i)] / 100, 0, -depth[std::size_t(i)]}, r, 64, 128);
+    a.parts.push_back(p);
+  }
+  a.camera.position = {0, 0, 0};
+  a.camera.look_at = {0, 0, -1};
+  a.camera.fov_deg = 40;
+  a.image = {240, 80};
+  StillOptions o;
+  o.spp = 4;
+  o.ambient_occlusion = 0;
+  const RgbaImage plain = render_still(a, o);
+  o.look.depth_cue = 0.8;
+  const RgbaImage cued = render_still(a, o);
+  const double near = depth[0] - r, far = depth[2] + r;
+  for (int i = 0; i < 3; ++i) {
+    // The pixel at each sphere's centre: its front point, at view depth depth - r.
+    const Vec2 px = a.camera.project(
+        {across[std::size_t(i)] * depth[std::size_t(i)] / 100, 0, -depth[std::size_t(i)] + r}, a.image);
+    const int x = int(px.x()), y = int(px.y());
+    const double kept = (1 - linear(cued.at(x, y)[1])) / (1 - linear(plain.at(x, y)[1]));
+    const double want = 1 - 0.8 * ((depth[std::size_t(i)] - r) - near) / (far - near);
+    EXPECT_NEAR(kept, want, 0.03) << "sphere " << i;
+  }
+  // The background is untouched.
+  EXPECT_EQ(cued.at(2, 2)[1], 255);
+}
+
+// The ground catches only shadows: a sphere resting on it, the key and fill lights' shadows fall
+// where the analytic shadow of a sphere by a directional light does (points of the ground whose
+// ray toward the light passes within the radius of the centre). Deep in the key's shadow alone the
+// ground is as dark as the key's share of the shadow-casting lights' light on it times `ground`;
+// out of both shadows and of contact it is the background. With no ground, all is background.
+TEST(Still, GroundCatchesTheAnalyticShadow) {
+  Assembly a;
+  const double r = 20;
+  Part p;
+  p.name = "ball";
+  p.material.base_color = {0.5, 0.5, 0.5, 1};
+  p.mesh = sphere({0, 0, r}, r, 96, 192);
+  a.parts.push_back(p);
+  look_from(a, {0, -260, 150}, {0, 0, 0}, {0, 0, 1}, 28, {160, 120});
+  StillOptions o;
+  o.spp = 16;
+  o.light_radius_deg = 0;  // hard shadows: the analytic edge
+  const RgbaImage none = render_still(a, o);
+  o.look.ground = 0.6;
+  const RgbaImage img = render_still(a, o);
+  keep(img, "ground_ball");
+  const std::vector<CameraLight> lights = camera_lights(a.camera);
+  const Vec3 up = a.camera.up.normalized(), centre(0, 0, r);
+  const double ground = (centre - Vec3(0, 0, r)).dot(up);  // the lowest vertex, along up
+  double all = 0;
+  for (const CameraLight& l : lights)
+    if (l.shadows) all += l.intensity * std::max(0.0, up.dot(l.direction));
+  auto in_shadow = [&](const CameraLight& l, const Vec3& q, double margin) {
+    const Vec3 to = centre - q;
+    return to.dot(l.direction) > 0 && to.cross(l.direction).norm() < margin * r;
+  };
+  int checked_shadow = 0, checked_lit = 0;
+  for (int y = 0; y < a.image.height; ++y)
+    for (int x = 0; x < a.image.width; ++x) {
+      EXPECT_EQ(none.at(x, y)[1] == 255, none.at(x, y)[0] == 255);
+      const Vec3 d = a.camera.ray_direction({x + 0.5, y + 0.5}, a.image).normalized();
+      // Background pixels only: the ray misses the sphere.
+      const Vec3 oc = a.camera.position - centre;
+      const double b = oc.dot(d), disc = b * b - (oc.squaredNorm() - 1.05 * 1.05 * r * r);
+      if (disc > 0) continue;
+      EXPECT_EQ(none.at(x, y)[1], 255);
+      if (d.dot(up) >= 0) continue;  // above the horizon: no ground
+      const double t = (ground - a.camera.position.dot(up)) / d.dot(up);
+      const Vec3 q = a.camera.position + t * d;
+      if ((q - Vec3(0, 0, 0)).norm() < 0.9 * r) continue;  // contact occlusion
+      const double darkness = 1 - linear(img.at(x, y)[1]);
+      const CameraLight &key = lights[0], &fill = lights[1];
+      if (in_shadow(key, q, 0.8) && !in_shadow(fill, q, 1.2)) {
+        const double share = key.intensity * std::max(0.0, up.dot(key.direction)) / all;
+        EXPECT_NEAR(darkness, 0.6 * share, 0.04) << x << "," << y;
+        ++checked_shadow;
+      } else if (!in_shadow(key, q, 1.2) && !in_shadow(fill, q, 1.2) &&
+                 (q - Vec3(0, 0, 0)).norm() > 2.5 * r) {
+        EXPECT_LT(darkness, 0.01) << x << "," << y;
+        ++checked_lit;
+      }
+    }
+  EXPECT_GT(checked_shadow, 50);
+  EXPECT_GT(checked_lit, 1000);
+}
+
+/// One golden image: the coaxial cable with a look.
+struct Golden {
+  const char* name;
+  Look look;
+};
+
+class GoldenStill : public ::testing::TestWithParam<Golden> {};
+
+// The built-in demo's layers on a small grid, rendered small through the glTF as written, plain
+// and with each look (docs/architecture.md, "Looks"), against the images in tests/render/golden.
+TEST_P(GoldenStill, CoaxialCableMatchesItsGoldenImage) {
   const Scene s = parse_scene(
       R"({"curve": {"box": [25, 18, 135, 102], "grid": [3, 3], "start": [25, 18], "end": [135, 102],
       "depth": {"spacing": "uniform", "change": 500, "offset": 150}},
@@ -242,9 +494,10 @@ TEST(Still, GoldenCoaxialCable) {
       read_gltf_bytes(write_glb(make_tube_assembly(s, make_scene_curve(s)).assembly), "golden.glb");
   StillOptions o;
   o.width = 160, o.height = 120, o.spp = 4;
+  o.look = GetParam().look;
   const RgbaImage img = render_still(written, o);
-  const std::filesystem::path golden =
-      std::filesystem::path(SERPENTINE_SOURCE_DIR) / "tests/render/golden/coax_160x120.png";
+  const std::filesystem::path golden = std::filesystem::path(SERPENTINE_SOURCE_DIR) / "tests/render/golden" /
+                                       (std::string(GetParam().name) + ".png");
   if (std::getenv("SERPENTINE_UPDATE_GOLDEN")) {
     std::ofstream(golden, std::ios::binary) << encode_png(img);
     GTEST_SKIP() << "golden image written to " << golden;
@@ -264,6 +517,35 @@ TEST(Still, GoldenCoaxialCable) {
   for (std::size_t i = 0; i < img.pixels.size(); i += 4) dark += img.pixels[i] < 200;
   EXPECT_GT(dark, img.pixels.size() / 4 / 50);
 }
+
+Look outlined() {
+  Look l;
+  l.outline_px = 1.5;
+  return l;
+}
+Look depth_cued() {
+  Look l;
+  l.depth_cue = 0.7;
+  return l;
+}
+Look grounded() {
+  Look l;
+  l.ground = 0.6;
+  return l;
+}
+Look all_looks() {
+  Look l = outlined();
+  l.depth_cue = 0.5, l.ground = 0.5;
+  return l;
+}
+
+INSTANTIATE_TEST_SUITE_P(Looks, GoldenStill,
+                         ::testing::Values(Golden{"coax_160x120", Look{}},
+                                           Golden{"coax_160x120_outline", outlined()},
+                                           Golden{"coax_160x120_depth_cue", depth_cued()},
+                                           Golden{"coax_160x120_ground", grounded()},
+                                           Golden{"coax_160x120_all_looks", all_looks()}),
+                         [](const ::testing::TestParamInfo<Golden>& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace serpentine

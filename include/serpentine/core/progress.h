@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <memory>
 #include <string>
 
 namespace serpentine {
@@ -36,5 +37,27 @@ class Progress {
   bool drawn_ = false;
   std::chrono::steady_clock::time_point last_;
 };
+
+/// Names a phase of long work that has no steps to count, for as long as it runs: from its second
+/// second on, "task: 3 s" on the progress line, redrawn every half second by a thread of its own
+/// (none is started when progress is off). The line is cleared when it ends.
+/// \code
+///   { const Activity shown("sweep the cross-section"); sweep(...); }
+/// \endcode
+class Activity {
+ public:
+  explicit Activity(std::string task);
+  ~Activity();
+  Activity(const Activity&) = delete;
+  Activity& operator=(const Activity&) = delete;
+
+ private:
+  struct Ticker;
+  std::unique_ptr<Ticker> ticker_;
+};
+
+/// Clears a progress line if one is drawn, so a log message starts at the line's beginning (the
+/// logger's sink calls it; the line is redrawn at its next update).
+void clear_progress_line();
 
 }  // namespace serpentine

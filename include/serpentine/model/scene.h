@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "serpentine/core/camera.h"
+#include "serpentine/core/look.h"
 #include "serpentine/core/mesh.h"
 #include "serpentine/curve/snaking_curve.h"
 
@@ -78,7 +79,13 @@ struct OutputParams {
   int width = 0;      ///< still: pixels across (0: the scene's image; the height keeps its aspect)
   bool fit = true;    ///< still: "fit" narrows the camera's field of view around what was built; "scene"
   bool up_from_camera = true;  ///< `output.up`: "camera" turns the camera's up to +Y in the files
+  /// still: outlines, depth cueing, ground (`output.still.outline`, `crease_deg`, `depth_cue`,
+  /// `ground`); the outline's width is in pixels of the scene's image, scaled with `width`
+  Look look;
 };
+
+/// What `true` asks of a look (`output.still.outline: true`, ...).
+constexpr double kDefaultOutlinePx = 1.5, kDefaultDepthCue = 0.6, kDefaultGround = 0.5;
 
 /// A surface from a volume: the scene's `structure` (the focal structure) or `context` block. File
 /// paths are resolved against the scene file's directory when parsed.

@@ -2,14 +2,16 @@
 #pragma once
 /// @file
 /// Ray-traced stills with Embree 3: base colours from the materials, three directional lights (two
-/// casting shadows), ambient occlusion, stratified anti-aliasing. Deterministic for a fixed seed,
-/// whatever the number of threads.
+/// casting shadows), ambient occlusion, stratified anti-aliasing, and the looks of core/look.h (ink
+/// outlines, depth cueing, a shadow-catching ground). Deterministic for a fixed seed, whatever the
+/// number of threads.
 
 #include <cstdint>
 #include <optional>
 
 #include "serpentine/core/assembly.h"
 #include "serpentine/core/image.h"
+#include "serpentine/core/look.h"
 
 namespace serpentine {
 
@@ -26,6 +28,7 @@ struct StillOptions {
   /// Occlusion and shadow rays stratified over each pixel's samples (docs/architecture.md, "Lights");
   /// false draws them independently, as the first release did (for comparison).
   bool stratified = true;
+  Look look;  ///< outlines, depth cueing, ground; all off by default
 };
 
 /// Counters of one render.
@@ -35,8 +38,9 @@ struct StillStats {
   std::size_t triangles = 0;
 };
 
-/// Renders `assembly` from its camera. Lines are not drawn.
-/// @throw InputError (field `render`) for a bad size or spp; InternalError when Embree fails
+/// Renders `assembly` from its camera. Its polylines (`Assembly::lines`) are not drawn.
+/// @throw InputError (fields `size`, `spp`, `outline`, `crease_deg`, `depth_cue`, `ground`) for a bad
+/// option; InternalError when Embree fails
 RgbaImage render_still(const Assembly& assembly, const StillOptions& options, StillStats* stats = nullptr,
                        Progress* progress = nullptr);
 
