@@ -33,6 +33,10 @@ if(EXISTS ${SERPENTINE_CGAL_DATA} AND NOT EXISTS ${CMAKE_BINARY_DIR}/cgal-data/d
 endif()
 add_subdirectory(src)
 add_subdirectory(exporters)
+option(SERPENTINE_PYTHON "Build the Python module (python/; docs/python.md)" ON)
+if(SERPENTINE_PYTHON)
+  add_subdirectory(python)
+endif()
 include(SerpentineInstall)
 
 # Our own switch: a dependency's CMake code pre-seeds BUILD_TESTING=OFF in the cache.

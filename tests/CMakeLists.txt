@@ -72,3 +72,10 @@ add_test(NAME blender_render
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/blender/render_check.sh" "$<TARGET_FILE:serpentine>"
                  "${CMAKE_CURRENT_BINARY_DIR}/blender_out")
 set_tests_properties(blender_render PROPERTIES LABELS cli TIMEOUT 600)
+# The Python module (python/, docs/python.md) by pytest, from the build tree.
+if(TARGET _serpentine)
+  add_test(NAME python_module
+           COMMAND ${SERPENTINE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/python")
+  set_tests_properties(python_module PROPERTIES LABELS cli TIMEOUT 600
+                       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SERPENTINE_EXE=$<TARGET_FILE:serpentine>")
+endif()

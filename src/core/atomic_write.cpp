@@ -32,6 +32,7 @@ std::vector<fs::path> OutputSet::paths() const {
 }
 
 void OutputSet::commit() {
+  if (committed_) throw InternalError("an output set committed twice");
   std::vector<fs::path> written;
   auto fail = [&](const fs::path& path, const std::string& what) {
     for (const auto& t : written) remove_quietly(t);
@@ -56,7 +57,8 @@ void OutputSet::commit() {
     fs::rename(temporary_for(path), path, ec);
     if (ec) fail(path, "cannot be renamed into place: " + ec.message());
   }
-  files_.clear();
+  for (auto& f : files_) std::string().swap(f.second);  // the bytes are on disk; the paths stay
+  committed_ = true;
 }
 
 void write_file_atomically(const fs::path& path, const std::string& contents) {

@@ -21,14 +21,15 @@ class OutputSet {
  public:
   /// Queues `contents` (bytes) for `path`.
   void add(std::filesystem::path path, std::string contents);
-  /// Writes every queued file to `<path>.tmp-<pid>`, then renames each into place.
+  /// Writes every queued file to `<path>.tmp-<pid>`, then renames each into place; once.
   /// @throw IoError naming the file that could not be written; no temporary is left behind.
   void commit();
-  /// The paths queued, in order.
+  /// The paths queued, in order (after commit(): the paths written).
   std::vector<std::filesystem::path> paths() const;
 
  private:
   std::vector<std::pair<std::filesystem::path, std::string>> files_;
+  bool committed_ = false;  ///< the contents are gone, the paths kept
 };
 
 /// Writes one file atomically (an OutputSet of one).

@@ -1,0 +1,412 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The Python face of Serpentine (docs/python.md): the stages as functions on plain data, NumPy
+// arrays in and out, the GIL released while C++ works. The package serpentine/__init__.py wraps
+// these with its docstrings; this module is serpentine._serpentine.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "serpentine/core/error.h"
+#include "serpentine/core/log.h"
+#include "serpentine/curve/metrics.h"
+#include "serpentine/curve/path.h"
+#include "serpentine/exporters/curve_files.h"
+#include "serpentine/exporters/gltf.h"
+#include "serpentine/model/scene.h"
+#include "serpentine/pipeline/illustration.h"
+#include "serpentine/pipeline/report.h"
+#include "serpentine/render/still.h"
+#include "serpentine/skeleton/skeleton.h"
+#include "serpentine/volume/surface.h"
+#include "serpentine/volume/volume_io.h"
+
+namespace py = pybind11;
+using namespace serpentine;
+
+namespace {
+
+using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+
+/// An (n, 3) array of `points`, copied.
+py::array_t<double> points_array(const std::vector<Vec3>& points) {
+  py::array_t<double> a({py::ssize_t(points.size()), py::ssize_t(3)});
+  auto v = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k) v(py::ssize_t(i), k) = points[i][k];
+  return a;
+}
+
+py::array_t<double> doubles_array(const std::vector<double>& values) {
+  py::array_t<double> a(py::ssize_t(values.size()));
+  std::memcpy(a.mutable_data(), values.data(), values.size() * sizeof(double));
+  return a;
+}
+
+py::array_t<std::int32_t> triangles_array(const std::vector<std::array<int, 3>>& triangles) {
+  py::array_t<std::int32_t> a({py::ssize_t(triangles.size()), py::ssize_t(3)});
+  auto v = a.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+    for (int k = 0; k < 3; ++k) v(py::ssize_t(i), k) = triangles[i][std::size_t(k)];
+  return a;
+}
+
+/// A mesh from an (n, 3) array of vertices and an (m, 3) array of vertex indices.
+/// @throw InputError naming the argument for a wrong shape or an index out of range
+TriangleMesh mesh_from(const Doubles& vertices, const Ints& faces) {
+  if (vertices.ndim() != 2 || vertices.shape(1) != 3)
+    throw InputError("python", "vertices", "an (n, 3) array expected");
+  if (faces.ndim() != 2 || faces.shape(1) != 3)
+    throw InputError("python", "faces", "an (m, 3) array expected");
+  TriangleMesh m;
+  const auto v = vertices.unchecked<2>();
+  for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+    const Vec3 p(v(i, 0), v(i, 1), v(i, 2));
+    if (!p.allFinite()) throw InputError("python", "vertices", "finite coordinates expected");
+    m.positions.push_back(p);
+  }
+  const auto f = faces.unchecked<2>();
+  for (py::ssize_t i = 0; i < f.shape(0); ++i) {
+    std::array<int, 3> t{};
+    for (int k = 0; k < 3; ++k) {
+      const std::int64_t j = f(i, k);
+      if (j < 0 || j >= v.shape(0))
+        throw InputError("python", "faces",
+                         "vertex indices in [0, " + std::to_string(v.shape(0)) + ") expected");
+      t[std::size_t(k)] = int(j);
+    }
+    m.triangles.push_back(t);
+  }
+  return m;
+}
+
+py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+/// A scene from a path or from JSON text (the package turns a dict into text), relative paths in
+/// it resolved against `base`.
+Scene scene_from(const py::object& scene, const std::string& base) {
+  if (py::isinstance<py::str>(scene) && !py::str(scene).cast<std::string>().empty() &&
+      py::str(scene).cast<std::string>()[0] != '{')
+    return load_scene(scene.cast<std::string>());
+  const std::string text = scene.cast<std::string>();
+  return parse_scene(text, base == "." ? "scene" : (std::filesystem::path(base) / "scene").string());
+}
+
+/// The curve as the package's snaking_curve() returns it: curve.json's fields (path, NURBS,
+/// sections, metrics) and arrays of `samples` points along it with their frames.
+py::dict curve_dict(const SnakingCurve& curve, const CurveMetrics& metrics, const Camera& camera,
+                    const ImageSize& image, int samples) {
+  std::string text;
+  {
+    py::gil_scoped_release released;
+    text = curve_json(curve, metrics, camera, image);
+  }
+  py::dict d = json_loads(text);
+  const NurbsCurve& n = curve.nurbs;
+  d["degree"] = n.degree;
+  d["control_points"] = points_array(n.control_points);
+  d["weights"] = doubles_array(n.weights);
+  d["knots"] = doubles_array(n.knots);
+  std::vector<Vec3> points, tangents;
+  for (int i = 0; i < samples; ++i) {
+    const double u = n.u_min() + (n.u_max() - n.u_min()) * i / std::max(1, samples - 1);
+    const auto der = n.derivatives(u, 1);
+    points.push_back(der[0]);
+    tangents.push_back(der[1].normalized());
+  }
+  d["points"] = points_array(points);
+  d["tangents"] = points_array(tangents);
+  return d;
+}
+
+py::dict material_dict(const Material& m) {
+  py::dict d;
+  d["name"] = m.name;
+  d["base_color"] = std::vector<double>{m.base_color.r, m.base_color.g, m.base_color.b, m.base_color.a};
+  d["metallic"] = m.metallic;
+  d["roughness"] = m.roughness;
+  d["base_color_texture"] =
+      m.base_color_texture ? py::object(py::int_(m.base_color_texture.texture)) : py::none();
+  return d;
+}
+
+py::dict part_dict(const Part& p) {
+  py::dict d;
+  d["name"] = p.name;
+  d["vertices"] = points_array(p.mesh.positions);
+  d["triangles"] = triangles_array(p.mesh.triangles);
+  d["normals"] = points_array(p.mesh.normals);
+  py::array_t<double> uvs({py::ssize_t(p.mesh.uvs.size()), py::ssize_t(2)});
+  auto u = uvs.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < p.mesh.uvs.size(); ++i)
+    u(py::ssize_t(i), 0) = p.mesh.uvs[i].x(), u(py::ssize_t(i), 1) = p.mesh.uvs[i].y();
+  d["uvs"] = uvs;
+  d["material"] = material_dict(p.material);
+  d["path"] = p.path;
+  return d;
+}
+
+py::array_t<std::uint8_t> image_array(const RgbaImage& img) {
+  py::array_t<std::uint8_t> a({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(4)});
+  std::memcpy(a.mutable_data(), img.pixels.data(), img.pixels.size());
+  return a;
+}
+
+/// An illustration built in C++, held for Python.
+struct PyIllustration {
+  Illustration ill;
+  std::string name;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_serpentine, m) {
+  m.doc() = "Serpentine's C++ stages; use the package serpentine (docs/python.md)";
+  m.attr("__version__") = SERPENTINE_VERSION;
+  // Errors carry the program's one-line message. InfeasibleError is an InputError in C++, and so
+  // in Python.
+  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
+  static py::exception<InfeasibleError> infeasible_error(m, "InfeasibleError", input_error.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InfeasibleError& e) {
+      infeasible_error(e.what());
+    } catch (const InputError& e) {
+      input_error(e.what());
+    } catch (const Error& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+
+  m.def(
+      "set_log_level", [](int verbosity) { set_log_verbosity(verbosity); }, py::arg("verbosity"));
+
+  m.def(
+      "solve_path",
+      [](int rows, int cols, std::pair<int, int> start, std::pair<int, int> end,
+         const std::vector<std::pair<int, int>>& exclude, std::optional<double> time_limit,
+         std::optional<std::array<double, 4>> box) {
+        PathResult p;
+        Grid g;
+        {
+          py::gil_scoped_release released;
+          const std::array<double, 4> b =
+              box.value_or(std::array<double, 4>{0, 0, double(cols), double(rows)});
+          g = make_grid(Box2{b[0], b[1], b[2], b[3]}, rows, cols);
+          std::vector<Cell> cells;
+          for (const auto& [r, c] : exclude) cells.push_back({r, c});
+          exclude_cells(g, cells);
+          PathOptions o;
+          if (time_limit) {
+            if (!(*time_limit > 0 && *time_limit <= 1e6))
+              throw InputError("python", "time_limit", "seconds in (0, 1e6] expected");
+            o.time_limit_s = *time_limit;
+          }
+          const Cell s{start.first, start.second}, t{end.first, end.second};
+          for (const auto& [c, name] : {std::pair{s, "start"}, std::pair{t, "end"}})
+            if (!g.inside(c))
+              throw InputError(
+                  "python", name,
+                  "a node of the " + std::to_string(rows) + "x" + std::to_string(cols) + " grid expected");
+          p = min_turn_path(g, s, t, o);
+        }
+        py::array_t<std::int32_t> nodes({py::ssize_t(p.nodes.size()), py::ssize_t(2)});
+        auto v = nodes.mutable_unchecked<2>();
+        for (std::size_t i = 0; i < p.nodes.size(); ++i)
+          v(py::ssize_t(i), 0) = p.nodes[i].row, v(py::ssize_t(i), 1) = p.nodes[i].col;
+        py::dict d;
+        d["nodes"] = nodes;
+        d["total_turn_deg"] = rad_to_deg(p.total_turn_rad);
+        d["optimal"] = p.optimal;
+        d["lower_bound_deg"] = rad_to_deg(p.lower_bound_rad);
+        d["method"] = p.method;
+        return d;
+      },
+      py::arg("rows"), py::arg("cols"), py::arg("start"), py::arg("end"),
+      py::arg("exclude") = std::vector<std::pair<int, int>>{}, py::arg("time_limit") = py::none(),
+      py::arg("box") = py::none());
+
+  m.def(
+      "snaking_curve",
+      [](const py::object& scene, const std::string& base, int samples) {
+        Scene s;
+        SnakingCurve c;
+        CurveMetrics metrics;
+        {
+          py::gil_scoped_release released;
+          s = scene_from(scene, base);
+          c = make_scene_curve(s);
+          metrics = measure_curve(c, s.camera, s.image);
+        }
+        return curve_dict(c, metrics, s.camera, s.image, samples);
+      },
+      py::arg("scene"), py::arg("base") = ".", py::arg("samples") = 201);
+
+  m.def(
+      "read_volume",
+      [](const std::string& path) {
+        Volume v;
+        {
+          py::gil_scoped_release released;
+          v = read_volume(path);
+        }
+        const auto& g = v.geometry;
+        // NumPy's order is (k, j, i): the file's x varies fastest, as it is stored.
+        py::array_t<float> voxels({py::ssize_t(g.dims[2]), py::ssize_t(g.dims[1]), py::ssize_t(g.dims[0])});
+        std::memcpy(voxels.mutable_data(), v.values.data(), v.values.size() * sizeof(float));
+        py::dict d;
+        d["voxels"] = voxels;
+        d["spacing"] = std::vector<double>{g.spacing.x(), g.spacing.y(), g.spacing.z()};
+        d["origin"] = std::vector<double>{g.origin.x(), g.origin.y(), g.origin.z()};
+        std::vector<std::vector<double>> dir(3, std::vector<double>(3));
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) dir[std::size_t(r)][std::size_t(c)] = g.direction(r, c);
+        d["direction"] = dir;
+        d["integer_valued"] = integer_valued(v);
+        return d;
+      },
+      py::arg("path"));
+
+  m.def(
+      "mesh_volume",
+      [](const std::string& path, const std::vector<std::string>& labels, std::optional<double> iso,
+         std::optional<std::string> label_table, int level) {
+        Surface s;
+        {
+          py::gil_scoped_release released;
+          SurfaceSpec spec;
+          spec.volume = path;
+          spec.labels = labels;
+          if (iso) spec.iso = *iso;
+          if (label_table) spec.label_table = *label_table;
+          spec.level = level;
+          s = extract_surface(spec, "python", "");
+        }
+        return py::make_tuple(points_array(s.mesh.positions), triangles_array(s.mesh.triangles));
+      },
+      py::arg("path"), py::arg("labels") = std::vector<std::string>{}, py::arg("iso") = py::none(),
+      py::arg("label_table") = py::none(), py::arg("level") = 0);
+
+  m.def(
+      "skeleton",
+      [](const Doubles& vertices, const Ints& faces, const std::string& method, int levels) {
+        const TriangleMesh mesh = mesh_from(vertices, faces);
+        StructureSkeleton k;
+        {
+          py::gil_scoped_release released;
+          SkeletonOptions o;
+          o.method = parse_skeleton_method(method, "python", "method");
+          o.levels = levels;
+          k = structure_skeleton(mesh, nullptr, 0, "python", o);
+        }
+        py::dict d;
+        d["path"] = points_array(k.path.points);
+        d["method"] = skeleton_method_name(k.used);
+        d["warnings"] = k.warnings;
+        d["spur_length"] = k.spur_length;
+        d["branches"] = k.path.branches;
+        d["loops"] = k.path.loops;
+        if (k.flow) {
+          d["graph_nodes"] = points_array(k.flow->graph.nodes);
+          d["graph_edges"] = k.flow->graph.edges;
+        }
+        const NurbsCurve& n = k.curve;
+        std::vector<Vec3> samples;
+        for (int i = 0; i <= 200; ++i)
+          samples.push_back(n.point(n.u_min() + (n.u_max() - n.u_min()) * i / 200));
+        d["curve"] = points_array(samples);
+        return d;
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("method") = "mcf", py::arg("levels") = 3);
+
+  py::class_<PyIllustration>(m, "Illustration")
+      .def_property_readonly("parts",
+                             [](const PyIllustration& p) {
+                               py::list parts;
+                               for (const Part& part : p.ill.assembly.parts) parts.append(part_dict(part));
+                               return parts;
+                             })
+      .def_property_readonly("report",
+                             [](const PyIllustration& p) { return json_loads(report_json(p.ill.report)); })
+      .def_property_readonly("curve",
+                             [](const PyIllustration& p) {
+                               return curve_dict(p.ill.curve, p.ill.metrics, p.ill.layout_camera,
+                                                 p.ill.assembly.image, 201);
+                             })
+      .def_property_readonly("name", [](const PyIllustration& p) { return p.name; })
+      .def(
+          "write",
+          [](PyIllustration& p, const std::string& dir, bool still) {
+            std::vector<std::string> written;
+            {
+              py::gil_scoped_release released;
+              if (dir.empty()) throw InputError("python", "dir", "a directory expected");
+              // The scene's still, unless asked for none (restored however the writing ends).
+              struct Restore {
+                bool& flag;
+                bool was;
+                ~Restore() { flag = was; }
+              } restore{p.ill.output.still, p.ill.output.still};
+              p.ill.output.still = p.ill.output.still && still;
+              OutputSet files = illustration_files(p.ill, dir, p.name);
+              for (const auto& f : files.paths()) written.push_back(f.string());
+              files.commit();
+            }
+            return written;
+          },
+          py::arg("dir"), py::arg("still") = true)
+      .def(
+          "render",
+          [](const PyIllustration& p, int width, int height, int spp) {
+            RgbaImage img;
+            {
+              py::gil_scoped_release released;
+              const ImageSize size = p.ill.assembly.image;
+              if (width <= 0) width = size.width;
+              if (height <= 0) height = int(std::lround(double(width) * size.height / size.width));
+              img = render_illustration(p.ill, width, height, spp);
+            }
+            return image_array(img);
+          },
+          py::arg("width") = 0, py::arg("height") = 0, py::arg("spp") = 16);
+
+  m.def(
+      "build",
+      [](const py::object& scene, const std::string& base, const std::string& name) {
+        auto p = std::make_unique<PyIllustration>();
+        {
+          py::gil_scoped_release released;
+          const Scene s = scene_from(scene, base);
+          p->ill = build_illustration(s);
+          p->name = name.empty() ? std::filesystem::path(s.source).stem().string() : name;
+        }
+        return p;
+      },
+      py::arg("scene"), py::arg("base") = ".", py::arg("name") = "");
+
+  m.def(
+      "render_file",
+      [](const std::string& path, int width, int height, int spp) {
+        RgbaImage img;
+        {
+          py::gil_scoped_release released;
+          const Assembly a = read_gltf(path);
+          StillOptions o;
+          o.width = width;
+          o.height = height;
+          if (width > 0 && height <= 0)
+            o.height = int(std::lround(double(width) * a.image.height / a.image.width));
+          o.spp = spp;
+          img = render_still(a, o);
+        }
+        return image_array(img);
+      },
+      py::arg("path"), py::arg("width") = 0, py::arg("height") = 0, py::arg("spp") = 16);
+}

@@ -1,0 +1,130 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Serpentine from Python: focus+context illustrations along snaking paths.
+
+The stages of the program as functions on plain data (docs/python.md). Arrays are NumPy arrays,
+copied in and out; lengths are in the scene's units (millimetres unless the scene says otherwise),
+points are rows (x, y, z). Bad input raises InputError (a ValueError) with the same one-line message
+the command line prints; a grid with no path raises InfeasibleError (an InputError). The GIL is
+released while C++ works, so other Python threads run meanwhile.
+
+    import serpentine
+    ill = serpentine.build("samples/vessel_in_tissue.json")
+    rgba = ill.render(width=640, spp=8)       # (480, 640, 4) uint8
+    ill.write("out/vessel")                    # the files `serpentine run` writes
+"""
+
+import json as _json
+import os as _os
+
+from . import _serpentine as _core
+from ._serpentine import InfeasibleError, Illustration, InputError, __version__
+
+__all__ = [
+    "InputError",
+    "InfeasibleError",
+    "Illustration",
+    "solve_path",
+    "snaking_curve",
+    "read_volume",
+    "mesh_volume",
+    "skeleton",
+    "build",
+    "render",
+    "set_log_level",
+    "__version__",
+]
+
+
+def _scene_text(scene):
+    """A scene as the C++ side takes it: a file path as is, a dict as JSON text."""
+    if isinstance(scene, dict):
+        return _json.dumps(scene)
+    if isinstance(scene, (str, _os.PathLike)):
+        return _os.fspath(scene)
+    raise TypeError("scene: a path or a dict expected, got " + type(scene).__name__)
+
+
+def set_log_level(verbosity):
+    """Sets what Serpentine logs to stderr: -1 warnings only, 0 information (default), 1 debug."""
+    _core.set_log_level(int(verbosity))
+
+
+def solve_path(rows, cols, start, end, exclude=(), time_limit=None, box=None):
+    """The minimum-turn Hamiltonian path through a rows x cols grid (docs/paths.md).
+
+    start, end: (row, col) nodes; exclude: (row, col) nodes the path leaves out; time_limit: seconds
+    for the exact search (None: none; past it, the best path found and a proven lower bound);
+    box: (x0, y0, x1, y1) the grid spans, in pixels (default: square cells, (0, 0, cols, rows)).
+
+    Returns a dict: nodes, an (n, 2) int32 array of (row, col) in path order; total_turn_deg;
+    optimal (proven); lower_bound_deg; method ("bounds", "exact" or "beam+relaxation").
+    """
+    return _core.solve_path(
+        int(rows),
+        int(cols),
+        tuple(start),
+        tuple(end),
+        [tuple(c) for c in exclude],
+        None if time_limit is None else float(time_limit),
+        None if box is None else tuple(float(v) for v in box),
+    )
+
+
+def snaking_curve(scene, base=".", samples=201):
+    """The snaking curve of a scene (a path to a scene file, or a dict of one; docs/scene.md).
+
+    Relative paths in a dict resolve against base. Returns curve.json's fields (path, nurbs,
+    sections, metrics, as `serpentine curve` writes them) plus arrays: control_points (n, 3),
+    weights (n,), knots, degree, and points and unit tangents (samples, 3) at parameters evenly
+    spaced over the curve.
+    """
+    return _core.snaking_curve(_scene_text(scene), str(base), int(samples))
+
+
+def read_volume(path):
+    """A volume file (NRRD, NIfTI, MetaImage, DICOM directory, INR, VDB) as a dict: voxels, a float32
+    array indexed [k, j, i] (the file's x fastest); spacing, origin (the centre of voxel 0) and
+    direction (3 x 3, columns the i, j, k axes) in world units; integer_valued (labels)."""
+    return _core.read_volume(_os.fspath(path))
+
+
+def mesh_volume(path, labels=(), iso=None, label_table=None, level=0):
+    """The surface of a volume's labels (ids or names from label_table) or of an iso-value of its
+    intensities, as `serpentine volume mesh` makes it: (vertices (n, 3) float64 in world units,
+    triangles (m, 3) int32). level halves the resolution that many times."""
+    return _core.mesh_volume(
+        _os.fspath(path),
+        [str(x) for x in labels],
+        None if iso is None else float(iso),
+        None if label_table is None else _os.fspath(label_table),
+        int(level),
+    )
+
+
+def skeleton(vertices, faces, method="mcf", levels=3):
+    """The curve skeleton of a closed triangle mesh by CGAL's mean curvature flow (docs/skeletons.md).
+
+    vertices (n, 3), faces (m, 3) vertex indices. Returns a dict: path (the branchless path, ends
+    extended, (k, 3)); curve (the smoothed curve, 201 points); method; warnings (branches, loops,
+    repairs); spur_length; graph_nodes and graph_edges (the flow's whole graph).
+    """
+    return _core.skeleton(vertices, faces, str(method), int(levels))
+
+
+def build(scene, base=".", name=""):
+    """Builds every part of a scene (a path or a dict) as `serpentine run` does, writing nothing.
+
+    Returns an Illustration: parts (dicts of name, vertices, triangles, normals, uvs, material,
+    path), curve (as snaking_curve), report (report.json's figures), write(dir, still=True) (the
+    files of `run`, all or none, the still unless still=False; returns their paths) and render(width, height, spp) (an RGBA uint8 array).
+    name: the files' stem (default the scene file's).
+    """
+    return _core.build(_scene_text(scene), str(base), str(name))
+
+
+def render(source, width=0, height=0, spp=16):
+    """The Embree still of an Illustration, or of a .glb/.gltf file from its camera: an (h, w, 4)
+    uint8 RGBA array. width 0 takes the scene's image; height 0 keeps its aspect."""
+    if isinstance(source, Illustration):
+        return source.render(int(width), int(height), int(spp))
+    return _core.render_file(_os.fspath(source), int(width), int(height), int(spp))

@@ -1,0 +1,257 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The Python module against independent truths (docs/python.md): the path against brute force on
+small grids, a sphere volume meshes to a sphere, a cylinder's skeleton is its axis, volumes
+round-trip exactly, bad input raises InputError with the command line's message, and build() of
+samples gives the same report figures as `serpentine run`.
+
+Run by ctest (python_module) with PYTHONPATH at the build tree's python/ and SERPENTINE_EXE the
+program; by hand: PYTHONPATH=build/python SERPENTINE_EXE=build/src/cli/serpentine pytest tests/python
+"""
+
+import itertools
+import json
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import serpentine
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SAMPLES = os.path.join(HERE, "..", "..", "samples")
+EXE = os.environ.get("SERPENTINE_EXE", "serpentine")
+
+
+def brute_force_turn(rows, cols, start, end, excluded=()):
+    """The least total turn (degrees) of a Hamiltonian path from start to end by 8-neighbour steps
+    that never uses both diagonals of one square, over every such path; None if there is none."""
+    nodes = [(r, c) for r in range(rows) for c in range(cols) if (r, c) not in excluded]
+    pos = {n: (n[1] + 0.5, n[0] + 0.5) for n in nodes}
+    best = [None]
+
+    def turn(a, b, c):
+        u = (pos[b][0] - pos[a][0], pos[b][1] - pos[a][1])
+        v = (pos[c][0] - pos[b][0], pos[c][1] - pos[b][1])
+        cos = (u[0] * v[0] + u[1] * v[1]) / math.hypot(*u) / math.hypot(*v)
+        return math.degrees(math.acos(max(-1.0, min(1.0, cos))))
+
+    def walk(path, seen, diagonals, cost):
+        if best[0] is not None and cost >= best[0] - 1e-9:
+            return
+        here = path[-1]
+        if len(path) == len(nodes):
+            if here == end:
+                best[0] = cost
+            return
+        for dr, dc in itertools.product((-1, 0, 1), repeat=2):
+            nxt = (here[0] + dr, here[1] + dc)
+            if (dr, dc) == (0, 0) or nxt not in pos or nxt in seen or (nxt == end and len(path) + 1 < len(nodes)):
+                continue
+            square = None
+            if dr and dc:  # a diagonal of the square with corners here and nxt
+                square = (min(here[0], nxt[0]), min(here[1], nxt[1]))
+                kind = (dr * dc) > 0
+                if (square, not kind) in diagonals:
+                    continue
+            extra = turn(path[-2], here, nxt) if len(path) >= 2 else 0.0
+            seen.add(nxt)
+            path.append(nxt)
+            if square is not None:
+                diagonals.add((square, kind))
+            walk(path, seen, diagonals, cost + extra)
+            if square is not None:
+                diagonals.discard((square, kind))
+            path.pop()
+            seen.discard(nxt)
+
+    walk([start], {start}, set(), 0.0)
+    return best[0]
+
+
+@pytest.mark.parametrize(
+    "rows,cols,start,end,excluded",
+    [(3, 3, (0, 0), (2, 2), ()), (3, 4, (0, 0), (2, 3), ()), (2, 5, (0, 0), (1, 4), ()),
+     (3, 4, (1, 0), (1, 3), ()), (4, 4, (0, 0), (3, 3), ((1, 2),)), (3, 5, (0, 2), (2, 2), ())],
+)
+def test_path_is_the_brute_force_optimum(rows, cols, start, end, excluded):
+    p = serpentine.solve_path(rows, cols, start, end, exclude=excluded)
+    want = brute_force_turn(rows, cols, start, end, set(excluded))
+    assert want is not None
+    assert p["optimal"]
+    assert p["total_turn_deg"] == pytest.approx(want, abs=1e-6)
+    nodes = [tuple(n) for n in p["nodes"]]
+    assert nodes[0] == start and nodes[-1] == end
+    assert sorted(nodes) == sorted((r, c) for r in range(rows) for c in range(cols) if (r, c) not in excluded)
+
+
+def test_no_path_is_an_infeasible_error():
+    # On a 1 x 3 grid no Hamiltonian path joins the middle to an end... it does; the two ends
+    # of a 3 x 3 grid's middle row do not: a path from centre to centre is impossible.
+    with pytest.raises(serpentine.InfeasibleError):
+        serpentine.solve_path(3, 3, (1, 1), (1, 1))
+    with pytest.raises(serpentine.InputError, match="end: a node of the 3x4 grid expected"):
+        serpentine.solve_path(3, 4, (0, 0), (5, 3))
+
+
+def write_nrrd(path, voxels, spacing):
+    """A raw little-endian float NRRD of voxels indexed [k, j, i], written by hand."""
+    k, j, i = voxels.shape
+    header = (
+        "NRRD0004\ntype: float\ndimension: 3\nspace: left-posterior-superior\n"
+        f"sizes: {i} {j} {k}\nspace directions: ({spacing[0]},0,0) (0,{spacing[1]},0) (0,0,{spacing[2]})\n"
+        "encoding: raw\nendian: little\nspace origin: (0,0,0)\n\n"
+    )
+    with open(path, "wb") as f:
+        f.write(header.encode())
+        f.write(np.ascontiguousarray(voxels, dtype="<f4").tobytes())
+
+
+def ball(n, radius, spacing):
+    k, j, i = np.meshgrid(*(np.arange(n) for _ in range(3)), indexing="ij")
+    c = (n - 1) / 2
+    d = np.sqrt(((i - c) * spacing[0]) ** 2 + ((j - c) * spacing[1]) ** 2 + ((k - c) * spacing[2]) ** 2)
+    return (d <= radius).astype(np.float32), c
+
+
+def test_volume_round_trips_exactly(tmp_path):
+    rng = np.random.default_rng(3)
+    voxels = rng.random((5, 6, 7)).astype(np.float32)
+    write_nrrd(tmp_path / "v.nrrd", voxels, (0.5, 0.75, 2.0))
+    v = serpentine.read_volume(tmp_path / "v.nrrd")
+    assert v["voxels"].shape == (5, 6, 7)
+    assert v["voxels"].dtype == np.float32
+    np.testing.assert_array_equal(v["voxels"], voxels)
+    assert v["spacing"] == pytest.approx([0.5, 0.75, 2.0])
+
+
+def test_a_sphere_volume_meshes_to_a_sphere(tmp_path):
+    spacing = (1.0, 1.0, 1.0)
+    voxels, c = ball(40, 12.0, spacing)
+    write_nrrd(tmp_path / "ball.nrrd", voxels, spacing)
+    vertices, triangles = serpentine.mesh_volume(tmp_path / "ball.nrrd", labels=[1])
+    assert vertices.shape[1] == 3 and triangles.shape[1] == 3
+    r = np.linalg.norm(vertices - np.array([c, c, c]), axis=1)
+    assert abs(r.mean() - 12.0) < 0.6
+    assert r.std() < 0.5
+    # Closed and oriented: the divergence theorem gives a ball's volume, of a radius within half a
+    # voxel of the mask's.
+    a, b, d = (vertices[triangles[:, k]] for k in range(3))
+    volume = abs(np.einsum("ij,ij->i", a, np.cross(b, d)).sum()) / 6
+    assert 4 / 3 * math.pi * 11.5**3 < volume < 4 / 3 * math.pi * 12.5**3
+
+
+def closed_cylinder(radius, length, segments=48, rings=60):
+    """A closed cylinder along z with its ends capped by fans: vertices and triangles."""
+    v = []
+    for r in range(rings + 1):
+        z = length * r / rings
+        for s in range(segments):
+            t = 2 * math.pi * s / segments
+            v.append((radius * math.cos(t), radius * math.sin(t), z))
+    f = []
+    for r in range(rings):
+        for s in range(segments):
+            a, b = r * segments + s, r * segments + (s + 1) % segments
+            f += [(a, b, b + segments), (a, b + segments, a + segments)]
+    bottom, top = len(v), len(v) + 1
+    v += [(0, 0, 0), (0, 0, length)]
+    for s in range(segments):
+        f.append((bottom, (s + 1) % segments, s))
+        f.append((top, rings * segments + s, rings * segments + (s + 1) % segments))
+    return np.array(v, dtype=float), np.array(f, dtype=np.int64)
+
+
+def test_a_cylinders_skeleton_is_its_axis():
+    vertices, faces = closed_cylinder(3.0, 60.0)
+    k = serpentine.skeleton(vertices, faces)
+    assert k["method"] == "mcf"
+    assert k["branches"] == 0 and k["loops"] == 0
+    off_axis = np.hypot(k["curve"][:, 0], k["curve"][:, 1])
+    assert off_axis.max() < 0.3  # a tenth of the radius
+    span = k["curve"][:, 2].max() - k["curve"][:, 2].min()
+    assert span > 50.0  # most of the 60 mm, the ends extended into the caps
+
+
+def test_bad_meshes_are_input_errors():
+    vertices, faces = closed_cylinder(3.0, 60.0, segments=8, rings=4)
+    with pytest.raises(serpentine.InputError, match="faces: vertex indices in"):
+        serpentine.skeleton(vertices, np.array([[0, 1, 999]]))
+    with pytest.raises(serpentine.InputError, match="vertices: an \\(n, 3\\) array expected"):
+        serpentine.skeleton(vertices[:, :2], faces)
+    bad = vertices.copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(serpentine.InputError, match="finite coordinates"):
+        serpentine.skeleton(bad, faces)
+
+
+def run_cli(*args):
+    return subprocess.run([EXE, *args], capture_output=True, text=True)
+
+
+def test_scene_errors_carry_the_command_lines_message(tmp_path):
+    scene = {"curve": {"box": [0, 0, 400, 300], "grid": [3, 0], "start": [0, 0], "end": [1, 1]}}
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(scene))
+    cli = run_cli("curve", str(path), "-o", str(tmp_path / "out"))
+    assert cli.returncode == 2
+    with pytest.raises(serpentine.InputError) as e:
+        serpentine.snaking_curve(str(path))
+    assert cli.stderr.strip() == "serpentine: error: " + str(e.value)
+    with pytest.raises(TypeError):
+        serpentine.build(42)
+
+
+def test_the_curve_is_the_command_lines(tmp_path):
+    scene = os.path.join(SAMPLES, "fig6_5_moved_nodes.json")
+    assert run_cli("-q", "curve", scene, "-o", str(tmp_path)).returncode == 0
+    want = json.loads((tmp_path / "curve.json").read_text())
+    got = serpentine.snaking_curve(scene)
+    assert got["path"] == want["path"]
+    assert got["metrics"] == want["metrics"]
+    np.testing.assert_allclose(got["control_points"], np.array(want["nurbs"]["control_points"]), rtol=0, atol=1e-9)
+    # The sampled points lie on the curve: the first and last are its ends.
+    np.testing.assert_allclose(got["points"][0], got["control_points"][0], atol=1e-9)
+    np.testing.assert_allclose(got["points"][-1], got["control_points"][-1], atol=1e-9)
+    assert np.allclose(np.linalg.norm(got["tangents"], axis=1), 1)
+
+
+def figures(report):
+    """report.json without what depends on the moment or on writing: every time (as
+    tests/pipeline/compare_reports.py leaves them out), the files and the still."""
+    if isinstance(report, dict):
+        return {k: figures(v) for k, v in report.items()
+                if k not in ("files", "render") and not any(t in k for t in ("seconds", "per_second", "timings", "rays"))}
+    if isinstance(report, list):
+        return [figures(v) for v in report]
+    return report
+
+
+@pytest.mark.parametrize("sample", ["demo_coax", "fig6_5_moved_nodes", "vessel_in_tissue", "mesh_box_textured"])
+def test_build_gives_the_figures_of_run(tmp_path, sample):
+    scene = os.path.join(SAMPLES, sample + ".json")
+    cli = run_cli("-q", "run", scene, "-o", str(tmp_path / "cli"), "--no-still")
+    assert cli.returncode == 0, cli.stderr
+    want = json.loads((tmp_path / "cli" / "report.json").read_text())
+    ill = serpentine.build(scene)
+    assert ill.name == sample
+    written = ill.write(str(tmp_path / "py"), still=False)
+    got = json.loads((tmp_path / "py" / "report.json").read_text())
+    assert figures(got) == figures(want)
+    assert figures(ill.report)["counts"] == want["counts"]
+    assert {os.path.basename(p) for p in written} >= {sample + ".glb", "report.json"}
+    names = [p["name"] for p in ill.parts]
+    assert len(names) == want["counts"]["parts"]
+    assert sum(len(p["triangles"]) for p in ill.parts) == want["counts"]["triangles"]
+
+
+def test_the_still_is_the_command_lines(tmp_path):
+    scene = os.path.join(SAMPLES, "fig6_5_moved_nodes.json")
+    assert run_cli("-q", "run", scene, "-o", str(tmp_path), "--width", "160", "--spp", "2").returncode == 0
+    ill = serpentine.build(scene)
+    rgba = ill.render(width=160, spp=2)
+    assert rgba.shape == (120, 160, 4) and rgba.dtype == np.uint8
+    from_file = serpentine.render(tmp_path / "fig6_5_moved_nodes.glb", width=160, spp=2)
+    np.testing.assert_array_equal(rgba, from_file)
+    assert (rgba[..., :3] < 200).any(), "something is drawn"
