@@ -6,16 +6,22 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/core/progress.h"
+#include "serpentine/curve/arc_length.h"
 #include "serpentine/curve/metrics.h"
 #include "serpentine/curve/path.h"
+#include "serpentine/deform/deform.h"
+#include "serpentine/deform/sweep.h"
 #include "serpentine/exporters/curve_files.h"
 #include "serpentine/exporters/gltf.h"
 #include "serpentine/model/scene.h"
@@ -125,6 +131,38 @@ py::dict curve_dict(const SnakingCurve& curve, const CurveMetrics& metrics, cons
   return d;
 }
 
+/// An (n, 3) polyline of at least two finite points. @throw InputError naming `field`
+std::vector<Vec3> polyline_from(const Doubles& points, const std::string& field) {
+  if (points.ndim() != 2 || points.shape(1) != 3 || points.shape(0) < 2)
+    throw InputError("python", field, "an (n, 3) array of at least 2 points expected");
+  std::vector<Vec3> out;
+  const auto v = points.unchecked<2>();
+  for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+    out.emplace_back(v(i, 0), v(i, 1), v(i, 2));
+    if (!out.back().allFinite()) throw InputError("python", field, "finite coordinates expected");
+  }
+  return out;
+}
+
+/// The NURBS of a curve dict (snaking_curve()'s: degree, control_points, weights, knots).
+/// @throw InputError (`curve`) when they do not make a curve
+NurbsCurve nurbs_from(const py::dict& curve) {
+  for (const char* key : {"degree", "control_points", "weights", "knots"})
+    if (!curve.contains(key))
+      throw InputError("python", std::string("curve.") + key, "required field is missing");
+  NurbsCurve n;
+  n.degree = curve["degree"].cast<int>();
+  n.control_points = polyline_from(curve["control_points"].cast<Doubles>(), "curve.control_points");
+  n.weights = curve["weights"].cast<std::vector<double>>();
+  n.knots = curve["knots"].cast<std::vector<double>>();
+  try {
+    n.validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError("python", "curve", std::string("a consistent NURBS curve expected: ") + e.what());
+  }
+  return n;
+}
+
 py::dict material_dict(const Material& m) {
   py::dict d;
   d["name"] = m.name;
@@ -156,6 +194,46 @@ py::array_t<std::uint8_t> image_array(const RgbaImage& img) {
   py::array_t<std::uint8_t> a({py::ssize_t(img.height), py::ssize_t(img.width), py::ssize_t(4)});
   std::memcpy(a.mutable_data(), img.pixels.data(), img.pixels.size());
   return a;
+}
+
+/// Runs `work` with the GIL released, watched: at every progress point of the C++ side (each
+/// phase's start, each step of the path search, each rendered row; docs/python.md) the listener
+/// takes the GIL, checks for Ctrl-C (on the main thread, where Python delivers it) and calls
+/// `callback(task, done, total)` unless it is None. A KeyboardInterrupt, or an exception the
+/// callback raises, cancels the work (Cancelled unwinds the C++ side, nothing is written) and is
+/// raised here.
+template <class Work>
+auto watched(const py::object& callback, Work&& work) {
+  std::mutex mutex;
+  std::optional<py::error_already_set> raised;
+  ProgressListener previous =
+      set_progress_listener([&](const std::string& task, std::size_t done, std::size_t total) {
+        const py::gil_scoped_acquire gil;
+        const std::lock_guard<std::mutex> lock(mutex);
+        if (raised) return false;
+        if (PyErr_CheckSignals() != 0) {
+          raised.emplace();  // the KeyboardInterrupt the signal handler raised
+          return false;
+        }
+        if (!callback.is_none()) try {
+            callback(task, done, total);
+          } catch (py::error_already_set& e) {
+            raised.emplace(std::move(e));
+            return false;
+          }
+        return true;
+      });
+  struct Restore {
+    ProgressListener listener;
+    ~Restore() { set_progress_listener(std::move(listener)); }
+  } restore{std::move(previous)};
+  try {
+    const py::gil_scoped_release released;
+    return work();
+  } catch (const Cancelled&) {
+    if (raised) throw std::move(*raised);
+    throw;
+  }
 }
 
 /// An illustration built in C++, held for Python.
@@ -235,19 +313,20 @@ PYBIND11_MODULE(_serpentine, m) {
 
   m.def(
       "snaking_curve",
-      [](const py::object& scene, const std::string& base, int samples) {
+      [](const py::object& scene, const std::string& base, int samples, const py::object& progress) {
         Scene s;
         SnakingCurve c;
         CurveMetrics metrics;
-        {
-          py::gil_scoped_release released;
+        watched(progress, [&] {
           s = scene_from(scene, base);
-          c = make_scene_curve(s);
+          Progress shown("path", path_progress_steps(s.curve.rows * s.curve.cols));
+          c = make_scene_curve(s, &shown);
           metrics = measure_curve(c, s.camera, s.image);
-        }
+          return 0;
+        });
         return curve_dict(c, metrics, s.camera, s.image, samples);
       },
-      py::arg("scene"), py::arg("base") = ".", py::arg("samples") = 201);
+      py::arg("scene"), py::arg("base") = ".", py::arg("samples") = 201, py::arg("progress") = py::none());
 
   m.def(
       "read_volume",
@@ -326,6 +405,57 @@ PYBIND11_MODULE(_serpentine, m) {
       },
       py::arg("vertices"), py::arg("faces"), py::arg("method") = "mcf", py::arg("levels") = 3);
 
+  m.def(
+      "deform",
+      [](const Doubles& vertices, const Ints& faces, const Doubles& skeleton, const py::dict& curve,
+         double start, double end, double scale, bool preserve_volume, double roll_deg) {
+        const TriangleMesh mesh = mesh_from(vertices, faces);
+        const std::vector<Vec3> axis = polyline_from(skeleton, "skeleton");
+        const NurbsCurve target = nurbs_from(curve);
+        if (!(start >= 0 && start < end && end <= 1))
+          throw InputError("python", "start",
+                           "0 <= start < end <= 1 (fractions of the curve's length) expected");
+        if (!(scale > 0 && scale <= 100))
+          throw InputError("python", "scale", "a number in (0, 100] expected");
+        if (!std::isfinite(roll_deg)) throw InputError("python", "roll_deg", "a finite angle expected");
+        TriangleMesh out;
+        std::size_t folding = 0;
+        double stretch = 0;
+        {
+          py::gil_scoped_release released;
+          // The unit of sampling: the mesh's mean edge length, as the flow's skeleton takes it.
+          double edges = 0;
+          for (const auto& t : mesh.triangles)
+            for (int k = 0; k < 3; ++k)
+              edges += (mesh.positions[std::size_t(t[std::size_t(k)])] -
+                        mesh.positions[std::size_t(t[std::size_t((k + 1) % 3)])])
+                           .norm();
+          const double h = mesh.triangles.empty() ? 1.0 : edges / double(3 * mesh.triangles.size());
+          const double length = ArcLength(target).total();
+          const SweepCurve src(clamped_bspline(axis, 1), std::max(0.5 * h, 1e-4), Vec3(0, 0, 1), 8 * h);
+          const SweepCurve tgt(target, std::max(0.5 * h, length / 20000), src.frames().front().normal, 8 * h);
+          SweepOptions o;
+          o.target_s0 = start * length;
+          o.target_s1 = end * length;
+          o.scale = scale;
+          o.preserve_volume = preserve_volume;
+          o.roll_deg = roll_deg;
+          const SweepMap map(src, tgt, o);
+          out = deform_vertices(mesh, map);
+          folding = folding_triangles(mesh, map);
+          stretch = map.stretch();
+        }
+        py::dict d;
+        d["vertices"] = points_array(out.positions);
+        d["normals"] = points_array(out.normals);
+        d["folding_triangles"] = folding;
+        d["stretch"] = stretch;
+        return d;
+      },
+      py::arg("vertices"), py::arg("faces"), py::arg("skeleton"), py::arg("curve"), py::arg("start") = 0.0,
+      py::arg("end") = 1.0, py::arg("scale") = 1.0, py::arg("preserve_volume") = false,
+      py::arg("roll_deg") = 0.0);
+
   py::class_<PyIllustration>(m, "Illustration")
       .def_property_readonly("parts",
                              [](const PyIllustration& p) {
@@ -343,10 +473,9 @@ PYBIND11_MODULE(_serpentine, m) {
       .def_property_readonly("name", [](const PyIllustration& p) { return p.name; })
       .def(
           "write",
-          [](PyIllustration& p, const std::string& dir, bool still) {
+          [](PyIllustration& p, const std::string& dir, bool still, const py::object& progress) {
             std::vector<std::string> written;
-            {
-              py::gil_scoped_release released;
+            watched(progress, [&] {
               if (dir.empty()) throw InputError("python", "dir", "a directory expected");
               // The scene's still, unless asked for none (restored however the writing ends).
               struct Restore {
@@ -358,45 +487,48 @@ PYBIND11_MODULE(_serpentine, m) {
               OutputSet files = illustration_files(p.ill, dir, p.name);
               for (const auto& f : files.paths()) written.push_back(f.string());
               files.commit();
-            }
+              return 0;
+            });
             return written;
           },
-          py::arg("dir"), py::arg("still") = true)
+          py::arg("dir"), py::arg("still") = true, py::arg("progress") = py::none())
       .def(
           "render",
-          [](const PyIllustration& p, int width, int height, int spp) {
+          [](const PyIllustration& p, int width, int height, int spp, const py::object& progress) {
             RgbaImage img;
-            {
-              py::gil_scoped_release released;
+            watched(progress, [&] {
               const ImageSize size = p.ill.assembly.image;
               if (width <= 0) width = size.width;
               if (height <= 0) height = int(std::lround(double(width) * size.height / size.width));
-              img = render_illustration(p.ill, width, height, spp);
-            }
+              Progress shown("render", std::size_t(height));
+              img = render_illustration(p.ill, width, height, spp, nullptr, &shown);
+              return 0;
+            });
             return image_array(img);
           },
-          py::arg("width") = 0, py::arg("height") = 0, py::arg("spp") = 16);
+          py::arg("width") = 0, py::arg("height") = 0, py::arg("spp") = 16, py::arg("progress") = py::none());
 
   m.def(
       "build",
-      [](const py::object& scene, const std::string& base, const std::string& name) {
+      [](const py::object& scene, const std::string& base, const std::string& name,
+         const py::object& progress) {
         auto p = std::make_unique<PyIllustration>();
-        {
-          py::gil_scoped_release released;
+        watched(progress, [&] {
           const Scene s = scene_from(scene, base);
-          p->ill = build_illustration(s);
+          Progress shown("path", path_progress_steps(s.curve.rows * s.curve.cols));
+          p->ill = build_illustration(s, {}, &shown);
           p->name = name.empty() ? std::filesystem::path(s.source).stem().string() : name;
-        }
+          return 0;
+        });
         return p;
       },
-      py::arg("scene"), py::arg("base") = ".", py::arg("name") = "");
+      py::arg("scene"), py::arg("base") = ".", py::arg("name") = "", py::arg("progress") = py::none());
 
   m.def(
       "render_file",
-      [](const std::string& path, int width, int height, int spp) {
+      [](const std::string& path, int width, int height, int spp, const py::object& progress) {
         RgbaImage img;
-        {
-          py::gil_scoped_release released;
+        watched(progress, [&] {
           const Assembly a = read_gltf(path);
           StillOptions o;
           o.width = width;
@@ -404,9 +536,12 @@ PYBIND11_MODULE(_serpentine, m) {
           if (width > 0 && height <= 0)
             o.height = int(std::lround(double(width) * a.image.height / a.image.width));
           o.spp = spp;
-          img = render_still(a, o);
-        }
+          Progress shown("render", std::size_t(o.height > 0 ? o.height : a.image.height));
+          img = render_still(a, o, nullptr, &shown);
+          return 0;
+        });
         return image_array(img);
       },
-      py::arg("path"), py::arg("width") = 0, py::arg("height") = 0, py::arg("spp") = 16);
+      py::arg("path"), py::arg("width") = 0, py::arg("height") = 0, py::arg("spp") = 16,
+      py::arg("progress") = py::none());
 }

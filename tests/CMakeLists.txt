@@ -78,4 +78,12 @@ if(TARGET _serpentine)
            COMMAND ${SERPENTINE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/python")
   set_tests_properties(python_module PROPERTIES LABELS cli TIMEOUT 600
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SERPENTINE_EXE=$<TARGET_FILE:serpentine>")
+  # The Blender add-on (blender/serpentine_addon, docs/blender.md) on assimp's spider, in Blender 3.4.
+  add_test(NAME blender_addon
+           COMMAND blender -b --factory-startup --python-exit-code 1
+                   --python "${CMAKE_CURRENT_SOURCE_DIR}/blender/addon_check.py" --
+                   "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/blender_addon.png")
+  set_tests_properties(blender_addon PROPERTIES LABELS cli TIMEOUT 600
+                       ENVIRONMENT "SERPENTINE_PYTHONPATH=${CMAKE_BINARY_DIR}/python"
+                       PASS_REGULAR_EXPRESSION "addon_check: passed")
 endif()

@@ -7,6 +7,12 @@ points are rows (x, y, z). Bad input raises InputError (a ValueError) with the s
 the command line prints; a grid with no path raises InfeasibleError (an InputError). The GIL is
 released while C++ works, so other Python threads run meanwhile.
 
+Long calls (snaking_curve, build, Illustration.write and .render, render) take progress=None or a
+callable progress(task, done, total), called at each progress point: the start of each phase
+(done = total = 0), each step of the path search, each rendered row. Ctrl-C (KeyboardInterrupt),
+or an exception the callable raises, stops the work at the next progress point and is raised;
+nothing is written.
+
     import serpentine
     ill = serpentine.build("samples/vessel_in_tissue.json")
     rgba = ill.render(width=640, spp=8)       # (480, 640, 4) uint8
@@ -28,6 +34,7 @@ __all__ = [
     "read_volume",
     "mesh_volume",
     "skeleton",
+    "deform",
     "build",
     "render",
     "set_log_level",
@@ -70,7 +77,7 @@ def solve_path(rows, cols, start, end, exclude=(), time_limit=None, box=None):
     )
 
 
-def snaking_curve(scene, base=".", samples=201):
+def snaking_curve(scene, base=".", samples=201, progress=None):
     """The snaking curve of a scene (a path to a scene file, or a dict of one; docs/scene.md).
 
     Relative paths in a dict resolve against base. Returns curve.json's fields (path, nurbs,
@@ -78,7 +85,7 @@ def snaking_curve(scene, base=".", samples=201):
     weights (n,), knots, degree, and points and unit tangents (samples, 3) at parameters evenly
     spaced over the curve.
     """
-    return _core.snaking_curve(_scene_text(scene), str(base), int(samples))
+    return _core.snaking_curve(_scene_text(scene), str(base), int(samples), progress)
 
 
 def read_volume(path):
@@ -111,7 +118,27 @@ def skeleton(vertices, faces, method="mcf", levels=3):
     return _core.skeleton(vertices, faces, str(method), int(levels))
 
 
-def build(scene, base=".", name=""):
+def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, preserve_volume=False, roll_deg=0.0):
+    """Lays a mesh along a curve by the sweep map (thesis section 4.1.5; docs/deformation.md).
+
+    vertices (n, 3), faces (m, 3): the mesh, in the same units as the rest. skeleton (k, 3): the
+    mesh's axis, start to end (skeleton()["curve"], or any polyline). curve: where it goes, a dict
+    with degree, control_points, weights and knots (snaking_curve()'s, or any NURBS). start, end:
+    the stretch of the curve the skeleton fills, as fractions of its length. scale: the
+    cross-section's; preserve_volume thins it by 1/sqrt(stretch); roll_deg twists it to that angle
+    at the end. Each point goes to the curve's frame at its own arc length along the skeleton, its
+    offset from the skeleton kept in the frame (the first frames agree: no roll where it starts).
+
+    Returns a dict: vertices (n, 3) in the input's order (UV seams and faces unchanged, so the
+    input's faces and UVs go with them), normals (n, 3) recomputed, folding_triangles (those at a
+    vertex where the map folds: the mesh is thicker than the bend is tight), stretch (the curve's
+    stretch over the skeleton's length).
+    """
+    return _core.deform(vertices, faces, skeleton, dict(curve), float(start), float(end), float(scale),
+                        bool(preserve_volume), float(roll_deg))
+
+
+def build(scene, base=".", name="", progress=None):
     """Builds every part of a scene (a path or a dict) as `serpentine run` does, writing nothing.
 
     Returns an Illustration: parts (dicts of name, vertices, triangles, normals, uvs, material,
@@ -119,12 +146,12 @@ def build(scene, base=".", name=""):
     files of `run`, all or none, the still unless still=False; returns their paths) and render(width, height, spp) (an RGBA uint8 array).
     name: the files' stem (default the scene file's).
     """
-    return _core.build(_scene_text(scene), str(base), str(name))
+    return _core.build(_scene_text(scene), str(base), str(name), progress)
 
 
-def render(source, width=0, height=0, spp=16):
+def render(source, width=0, height=0, spp=16, progress=None):
     """The Embree still of an Illustration, or of a .glb/.gltf file from its camera: an (h, w, 4)
     uint8 RGBA array. width 0 takes the scene's image; height 0 keeps its aspect."""
     if isinstance(source, Illustration):
-        return source.render(int(width), int(height), int(spp))
-    return _core.render_file(_os.fspath(source), int(width), int(height), int(spp))
+        return source.render(int(width), int(height), int(spp), progress)
+    return _core.render_file(_os.fspath(source), int(width), int(height), int(spp), progress)

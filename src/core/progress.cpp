@@ -14,7 +14,25 @@ namespace {
 bool g_quiet = false;
 std::atomic<bool> g_line_drawn{false};  // a progress line is on stderr, not yet cleared
 std::mutex g_line_mutex;                // one writer of the progress line at a time
+std::mutex g_listener_mutex;
+ProgressListener g_listener;
+
+/// Tells the listener, if any. @throw Cancelled when it says to stop
+void tell(const std::string& task, std::size_t done, std::size_t total) {
+  ProgressListener listener;
+  {
+    const std::lock_guard<std::mutex> lock(g_listener_mutex);
+    listener = g_listener;
+  }
+  if (listener && !listener(task, done, total)) throw Cancelled();
+}
 }  // namespace
+
+ProgressListener set_progress_listener(ProgressListener listener) {
+  const std::lock_guard<std::mutex> lock(g_listener_mutex);
+  std::swap(g_listener, listener);
+  return listener;
+}
 
 void clear_progress_line() {
   if (!g_line_drawn.exchange(false)) return;
@@ -32,10 +50,12 @@ bool Progress::enabled() { return !g_quiet && isatty(STDERR_FILENO); }
 void Progress::set_quiet(bool quiet) { g_quiet = quiet; }
 
 void Progress::update(std::size_t done) {
-  if (!enabled()) return;
   const auto now = std::chrono::steady_clock::now();
-  if (drawn_ && now - last_ < std::chrono::milliseconds(100) && done < total_) return;
+  if (told_ && now - last_ < std::chrono::milliseconds(100) && done < total_) return;
   last_ = now;
+  told_ = true;
+  tell(task_, done, total_);
+  if (!enabled()) return;
   drawn_ = true;
   const std::lock_guard<std::mutex> lock(g_line_mutex);
   std::fprintf(stderr, "\r%s: %3zu%% (%zu/%zu)", task_.c_str(), done * 100 / total_, done, total_);
@@ -58,6 +78,7 @@ struct Activity::Ticker {
 };
 
 Activity::Activity(std::string task) {
+  tell(task, 0, 0);
   if (!Progress::enabled()) return;
   ticker_ = std::make_unique<Ticker>();
   ticker_->task = std::move(task);

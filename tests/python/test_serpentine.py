@@ -255,3 +255,114 @@ def test_the_still_is_the_command_lines(tmp_path):
     from_file = serpentine.render(tmp_path / "fig6_5_moved_nodes.glb", width=160, spp=2)
     np.testing.assert_array_equal(rgba, from_file)
     assert (rgba[..., :3] < 200).any(), "something is drawn"
+
+
+def open_tube(radius, length, segments=32, rings=40):
+    """An open tube along z (no caps): vertices and triangles."""
+    v, f = closed_cylinder(radius, length, segments, rings)
+    n = (rings + 1) * segments
+    return v[:n], np.array([t for t in f if max(t) < n], dtype=np.int64)
+
+
+def straight_curve(p0, p1):
+    """A clamped cubic NURBS along the segment p0 -> p1 (control points evenly spaced)."""
+    cps = np.linspace(p0, p1, 4)
+    return {"degree": 3, "control_points": cps, "weights": np.ones(4), "knots": [0, 0, 0, 0, 1, 1, 1, 1]}
+
+
+def quarter_circle(radius):
+    """The exact quarter circle of `radius` about the origin in z = 0, from (R, 0, 0) to (0, R, 0),
+    as a rational quadratic (weights 1, 1/sqrt(2), 1)."""
+    return {"degree": 2, "control_points": np.array([[radius, 0, 0], [radius, radius, 0], [0, radius, 0]]),
+            "weights": np.array([1, math.sqrt(0.5), 1]), "knots": [0, 0, 0, 1, 1, 1]}
+
+
+def test_a_straight_tube_deforms_to_itself():
+    vertices, faces = open_tube(2.0, 40.0)
+    axis = np.array([[0, 0, 0], [0, 0, 40.0]])
+    d = serpentine.deform(vertices, faces, axis, straight_curve([0, 0, 0], [0, 0, 40.0]))
+    assert d["stretch"] == pytest.approx(1, abs=1e-6)
+    assert d["folding_triangles"] == 0
+    np.testing.assert_allclose(d["vertices"], vertices, atol=1e-6 * 40)
+
+
+def test_a_straight_tube_bends_onto_an_exact_arc():
+    # A tube of radius 2 along z, laid along a quarter circle of radius 30: every vertex ends 2 from
+    # the arc (the analytic distance to the circle), and the tube's length becomes the arc's.
+    R, r = 30.0, 2.0
+    length = R * math.pi / 2
+    vertices, faces = open_tube(r, length)
+    axis = np.array([[0, 0, 0], [0, 0, length]])
+    d = serpentine.deform(vertices, faces, axis, quarter_circle(R))
+    q = d["vertices"]
+    to_circle = np.hypot(np.hypot(q[:, 0], q[:, 1]) - R, q[:, 2])
+    np.testing.assert_allclose(to_circle, r, rtol=0.01)
+    assert d["stretch"] == pytest.approx(1, rel=1e-3)
+    assert d["folding_triangles"] == 0
+    # The ends land on the arc's ends: the first ring about (R, 0, 0), the last about (0, R, 0).
+    first, last = q[:32].mean(axis=0), q[-32:].mean(axis=0)
+    np.testing.assert_allclose(first, [R, 0, 0], atol=0.05)
+    np.testing.assert_allclose(last, [0, R, 0], atol=0.05)
+    # A bend tighter than the tube is thick folds, and says so.
+    tight = serpentine.deform(vertices * [1, 1, 0.1], faces, axis * [1, 1, 0.1], quarter_circle(1.0))
+    assert tight["folding_triangles"] > 0
+
+
+def test_deform_checks_its_arguments():
+    vertices, faces = open_tube(2.0, 40.0, 8, 4)
+    axis = np.array([[0, 0, 0], [0, 0, 40.0]])
+    with pytest.raises(serpentine.InputError, match="skeleton: an \\(n, 3\\) array of at least 2 points"):
+        serpentine.deform(vertices, faces, axis[:1], straight_curve([0, 0, 0], [0, 0, 1]))
+    bad = straight_curve([0, 0, 0], [0, 0, 1])
+    bad["knots"] = [0, 1]
+    with pytest.raises(serpentine.InputError, match="curve: a consistent NURBS curve expected"):
+        serpentine.deform(vertices, faces, axis, bad)
+    with pytest.raises(serpentine.InputError, match="start"):
+        serpentine.deform(vertices, faces, axis, straight_curve([0, 0, 0], [0, 0, 1]), start=0.8, end=0.2)
+
+
+def test_deform_along_a_scenes_curve_keeps_the_mesh(tmp_path):
+    # The curve snaking_curve() returns is a curve deform() takes; faces stay as they were.
+    vertices, faces = open_tube(3.0, 100.0)
+    c = serpentine.snaking_curve(os.path.join(SAMPLES, "fig6_5_moved_nodes.json"))
+    d = serpentine.deform(vertices, faces, np.array([[0, 0, 0], [0, 0, 100.0]]), c, start=0.1, end=0.4)
+    assert d["vertices"].shape == vertices.shape
+    assert np.isfinite(d["vertices"]).all()
+
+
+def test_progress_reaches_the_callback():
+    seen = []
+    ill = serpentine.build(os.path.join(SAMPLES, "demo_coax.json"), progress=lambda *t: seen.append(t))
+    tasks = [t for t, _, _ in seen]
+    assert "path" in tasks and "tubes" in tasks
+    seen.clear()
+    ill.render(width=160, spp=1, progress=lambda *t: seen.append(t))
+    assert seen[-1] == ("render", 120, 120)
+    assert all(0 <= d <= n for _, d, n in seen)
+
+
+def test_an_exception_in_the_callback_stops_the_work_and_nothing_is_written(tmp_path):
+    ill = serpentine.build(os.path.join(SAMPLES, "fig6_5_moved_nodes.json"))
+
+    def stop(task, done, total):
+        if task == "render" and done > 10:
+            raise RuntimeError("enough")
+
+    with pytest.raises(RuntimeError, match="enough"):
+        ill.write(str(tmp_path / "out"), progress=stop)
+    assert not (tmp_path / "out").exists()
+    # The listener is gone afterwards: the next call runs to its end.
+    assert len(ill.write(str(tmp_path / "again"), still=False)) > 3
+
+
+def test_ctrl_c_interrupts_a_long_still(tmp_path):
+    import _thread
+    import threading
+    import time
+    ill = serpentine.build(os.path.join(SAMPLES, "fig6_5_moved_nodes.json"))
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        ill.render(width=1280, spp=512)  # a minute's work
+    assert time.monotonic() - start < 10

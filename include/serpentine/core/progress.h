@@ -6,8 +6,11 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
+
+#include "serpentine/core/error.h"
 
 namespace serpentine {
 
@@ -21,7 +24,7 @@ class Progress {
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
 
-  /// Marks `done` steps finished (monotonic).
+  /// Marks `done` steps finished (monotonic). @throw Cancelled when the listener says to stop
   void update(std::size_t done);
   /// Clears the line.
   void finish();
@@ -35,6 +38,7 @@ class Progress {
   std::string task_;
   std::size_t total_;
   bool drawn_ = false;
+  bool told_ = false;  ///< the listener was told once: later updates are throttled
   std::chrono::steady_clock::time_point last_;
 };
 
@@ -46,6 +50,7 @@ class Progress {
 /// \endcode
 class Activity {
  public:
+  /// @throw Cancelled when the progress listener says to stop
   explicit Activity(std::string task);
   ~Activity();
   Activity(const Activity&) = delete;
@@ -55,6 +60,21 @@ class Activity {
   struct Ticker;
   std::unique_ptr<Ticker> ticker_;
 };
+
+/// The work was cancelled by the progress listener (the Python module's Ctrl-C or callback).
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled") {}
+};
+
+/// Told of the progress of long work, whatever the terminal: every Progress::update (at most ten
+/// times a second, and the last) as (task, done, total), and every Activity as it starts as
+/// (task, 0, 0). It may be called from any thread. Returning false cancels the work: the update
+/// (or the Activity's constructor) throws Cancelled.
+using ProgressListener = std::function<bool(const std::string& task, std::size_t done, std::size_t total)>;
+
+/// Sets the process's one listener (an empty function: none); returns the one it replaces.
+ProgressListener set_progress_listener(ProgressListener listener);
 
 /// Clears a progress line if one is drawn, so a log message starts at the line's beginning (the
 /// logger's sink calls it; the line is redrawn at its next update).
