@@ -27,6 +27,7 @@
 #include "serpentine/model/scene.h"
 #include "serpentine/pipeline/illustration.h"
 #include "serpentine/pipeline/report.h"
+#include "serpentine/pipeline/steps.h"
 #include "serpentine/render/still.h"
 #include "serpentine/skeleton/skeleton.h"
 #include "serpentine/volume/surface.h"
@@ -408,7 +409,8 @@ PYBIND11_MODULE(_serpentine, m) {
   m.def(
       "deform",
       [](const Doubles& vertices, const Ints& faces, const Doubles& skeleton, const py::dict& curve,
-         double start, double end, double scale, bool preserve_volume, double roll_deg) {
+         double start, double end, double scale, bool preserve_volume, double roll_deg,
+         std::optional<double> cap_scale) {
         const TriangleMesh mesh = mesh_from(vertices, faces);
         const std::vector<Vec3> axis = polyline_from(skeleton, "skeleton");
         const NurbsCurve target = nurbs_from(curve);
@@ -418,6 +420,15 @@ PYBIND11_MODULE(_serpentine, m) {
         if (!(scale > 0 && scale <= 100))
           throw InputError("python", "scale", "a number in (0, 100] expected");
         if (!std::isfinite(roll_deg)) throw InputError("python", "roll_deg", "a finite angle expected");
+        if (cap_scale && !(*cap_scale >= 1 && *cap_scale <= 100))
+          throw InputError("python", "cap_scale", "a number in [1, 100] expected (sections[].cap.scale)");
+        // The focal caps: each of the curve's sections (or the whole stretch) widens to cap_scale over
+        // its last quarter, as the structure's sections of a scene do.
+        std::vector<std::pair<double, double>> sections;
+        if (cap_scale && curve.contains("sections"))
+          for (const py::handle& sec : curve["sections"].cast<py::list>())
+            sections.emplace_back(sec["start"].cast<double>(), sec["end"].cast<double>());
+        if (cap_scale && sections.empty()) sections.emplace_back(start, end);
         TriangleMesh out;
         std::size_t folding = 0;
         double stretch = 0;
@@ -440,6 +451,12 @@ PYBIND11_MODULE(_serpentine, m) {
           o.scale = scale;
           o.preserve_volume = preserve_volume;
           o.roll_deg = roll_deg;
+          if (cap_scale)
+            o.profile = [=](double t) {
+              double k = 1;
+              for (const auto& [a, b] : sections) k *= focal_cap(t, a * length, b * length, *cap_scale);
+              return k;
+            };
           const SweepMap map(src, tgt, o);
           out = deform_vertices(mesh, map);
           folding = folding_triangles(mesh, map);
@@ -454,7 +471,7 @@ PYBIND11_MODULE(_serpentine, m) {
       },
       py::arg("vertices"), py::arg("faces"), py::arg("skeleton"), py::arg("curve"), py::arg("start") = 0.0,
       py::arg("end") = 1.0, py::arg("scale") = 1.0, py::arg("preserve_volume") = false,
-      py::arg("roll_deg") = 0.0);
+      py::arg("roll_deg") = 0.0, py::arg("cap_scale") = py::none());
 
   py::class_<PyIllustration>(m, "Illustration")
       .def_property_readonly("parts",

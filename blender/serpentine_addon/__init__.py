@@ -69,6 +69,12 @@ class SerpentineSettings(bpy.types.PropertyGroup):
                                    description="structure.scale: the cross-section's scale")
     cap_facing: bpy.props.BoolProperty(name="Caps face the eye", default=True,
                                        description="curve.cap_facing: turn each section's end toward the camera")
+    cap_scale: bpy.props.FloatProperty(name="Cap scale", default=1.6, min=1.0, max=100.0,
+                                       description="sections[].cap.scale: each section widens to this over its last quarter")
+    volume: bpy.props.StringProperty(name="Volume", subtype="FILE_PATH", default="",
+                                     description="structure.volume: a label volume (NRRD, NIfTI, MetaImage, ...) to mesh and lay, instead of the selected mesh")
+    labels: bpy.props.StringProperty(name="Labels", default="",
+                                     description="structure.labels: the volume's labels, ids or names, separated by commas")
 
 
 def _vertical_fov(camera, width, height):
@@ -167,7 +173,8 @@ def lay_along_snaking_path(context, obj, settings, progress=None):
     if np.linalg.norm(axis[0] - eye) < np.linalg.norm(axis[-1] - eye):
         axis = axis[::-1]
     step(3)
-    laid = serpentine.deform(vertices, triangles, axis, curve, scale=settings.scale)
+    laid = serpentine.deform(vertices, triangles, axis, curve, scale=settings.scale,
+                             cap_scale=settings.cap_scale if settings.cap_scale > 1 else None)
     warnings = list(skeleton["warnings"])
     if laid["folding_triangles"]:
         warnings.append(f"{laid['folding_triangles']} triangles fold where the curve bends tighter than "
@@ -197,6 +204,26 @@ def lay_along_snaking_path(context, obj, settings, progress=None):
     return collection, deformed, curve_obj, warnings
 
 
+def volume_object(context, settings):
+    """A mesh object of the volume's labels (serpentine.mesh_volume), in world coordinates."""
+    serpentine = _serpentine()
+    path = bpy.path.abspath(settings.volume)
+    labels = [x.strip() for x in settings.labels.split(",") if x.strip()]
+    if not labels:
+        raise ValueError(path + ": labels: the structure's labels expected (ids or names, separated by commas)")
+    # Label names come from an ITK-SNAP table beside the volume (vessel_labels.nrrd: vessel_labels.txt).
+    stem = path[: -len(".nii.gz")] if path.endswith(".nii.gz") else os.path.splitext(path)[0]
+    table = stem + ".txt" if os.path.isfile(stem + ".txt") else None
+    vertices, triangles = serpentine.mesh_volume(path, labels=labels, label_table=table)
+    to_mm = 1000.0 * context.scene.unit_settings.scale_length
+    mesh = bpy.data.meshes.new(os.path.basename(path) + " " + settings.labels)
+    mesh.from_pydata([tuple(v / to_mm) for v in vertices], [], [tuple(int(i) for i in t) for t in triangles])
+    mesh.update()
+    obj = bpy.data.objects.new(mesh.name, mesh)
+    context.scene.collection.objects.link(obj)
+    return obj
+
+
 class SERPENTINE_OT_lay_along(bpy.types.Operator):
     """Lay the active mesh along a snaking path built for the active camera"""
     bl_idname = "serpentine.lay_along"
@@ -206,14 +233,17 @@ class SERPENTINE_OT_lay_along(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         obj = context.active_object
-        return obj is not None and obj.type == "MESH" and context.scene.camera is not None
+        has_input = (obj is not None and obj.type == "MESH") or bool(context.scene.serpentine.volume)
+        return has_input and context.scene.camera is not None
 
     def execute(self, context):
         wm = context.window_manager
         wm.progress_begin(0, 4)
+        settings = context.scene.serpentine
         try:
-            _, deformed, _, warnings = lay_along_snaking_path(
-                context, context.active_object, context.scene.serpentine, wm.progress_update)
+            # A volume file, when one is named, else the selected mesh.
+            obj = volume_object(context, settings) if settings.volume else context.active_object
+            _, deformed, _, warnings = lay_along_snaking_path(context, obj, settings, wm.progress_update)
         except (ImportError, ValueError, RuntimeError) as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
@@ -248,7 +278,12 @@ class SERPENTINE_PT_panel(bpy.types.Panel):
         col.prop(s, "far")
         col = layout.column(align=True)
         col.prop(s, "scale")
+        col.prop(s, "cap_scale")
         col.prop(s, "cap_facing")
+        col = layout.column(align=True)
+        col.label(text="Or a volume file")
+        col.prop(s, "volume", text="")
+        col.prop(s, "labels")
         layout.operator(SERPENTINE_OT_lay_along.bl_idname, icon="CURVE_PATH")
         if context.scene.camera is None:
             layout.label(text="The scene needs a camera", icon="ERROR")

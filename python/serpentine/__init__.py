@@ -118,7 +118,8 @@ def skeleton(vertices, faces, method="mcf", levels=3):
     return _core.skeleton(vertices, faces, str(method), int(levels))
 
 
-def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, preserve_volume=False, roll_deg=0.0):
+def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, preserve_volume=False, roll_deg=0.0,
+           cap_scale=None):
     """Lays a mesh along a curve by the sweep map (thesis section 4.1.5; docs/deformation.md).
 
     vertices (n, 3), faces (m, 3): the mesh, in the same units as the rest. skeleton (k, 3): the
@@ -126,7 +127,9 @@ def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, pres
     with degree, control_points, weights and knots (snaking_curve()'s, or any NURBS). start, end:
     the stretch of the curve the skeleton fills, as fractions of its length. scale: the
     cross-section's; preserve_volume thins it by 1/sqrt(stretch); roll_deg twists it to that angle
-    at the end. Each point goes to the curve's frame at its own arc length along the skeleton, its
+    at the end. cap_scale (in [1, 100], sections[].cap.scale): each of the curve's sections (its
+    "sections", fractions of its length; else the stretch [start, end]) widens smoothly to this
+    scale over its last quarter, the focal caps of a scene's structure sections. Each point goes to the curve's frame at its own arc length along the skeleton, its
     offset from the skeleton kept in the frame (the first frames agree: no roll where it starts).
 
     Returns a dict: vertices (n, 3) in the input's order (UV seams and faces unchanged, so the
@@ -135,7 +138,7 @@ def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, pres
     stretch over the skeleton's length).
     """
     return _core.deform(vertices, faces, skeleton, dict(curve), float(start), float(end), float(scale),
-                        bool(preserve_volume), float(roll_deg))
+                        bool(preserve_volume), float(roll_deg), None if cap_scale is None else float(cap_scale))
 
 
 def build(scene, base=".", name="", progress=None):

@@ -62,6 +62,7 @@ def deform(
     scale: float = ...,
     preserve_volume: bool = ...,
     roll_deg: float = ...,
+    cap_scale: Optional[float] = ...,
 ) -> dict[str, Any]: ...
 def build(
     scene: Scene, base: Union[str, PathLike] = ..., name: str = ..., progress: Progress = ...

@@ -1,9 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Blender (background mode) runs the add-on on a mesh nobody here wrote: assimp's textured spider
 (OBJ with MTL), its leg Bein1Li laid along a snaking path for the scene's camera. Checks the new
-collection (the deformed leg with the leg's own materials and UV map and its vertex count, the
-curve as a curve object), that the original is hidden and unchanged, that a bad case (no faces)
-is reported, and that a small Cycles render of the result is not empty.
+collection (the deformed leg with the leg's own materials and UV map, more vertices to bend, the
+curve as a curve object), that the original is hidden and unchanged, that a volume file's labels
+are laid too, that a bad case (no faces) is reported, and that a small Cycles render of the result
+is not empty.
 
 blender -b --factory-startup --python tests/blender/addon_check.py -- REPO OUT.png [WxH]
 """
@@ -75,6 +76,18 @@ if curve:
     check(len(curve.data.splines) == 1 and len(curve.data.splines[0].points) > 100, "the curve has its points")
 check(leg.hide_get() and leg.hide_render, "the original is hidden")
 check([tuple(v.co) for v in leg.data.vertices] == before, "and unchanged")
+
+# A volume file instead of a mesh: the vessel sample's labels, meshed, laid along the path.
+scene.serpentine.volume = os.path.join(repo, "samples", "volumes", "vessel_labels.nrrd")
+scene.serpentine.labels = "vessel"
+scene.serpentine.cap_scale = 1.6
+result = bpy.ops.serpentine.lay_along()
+check(result == {"FINISHED"}, f"the operator lays a volume's labels ({result})")
+made = [c for c in bpy.data.collections if c.name.startswith("Serpentine: vessel_labels.nrrd")]
+check(len(made) == 1 and any(o.type == "MESH" for o in made[0].objects), "on its own collection")
+for o in list(made[0].objects) if made else []:
+    o.hide_render = True  # the render below shows the leg
+scene.serpentine.volume = ""
 
 # A mesh without faces is reported, not a crash.
 verts_only = bpy.data.meshes.new("points")

@@ -228,19 +228,37 @@ def figures(report):
     return report
 
 
-@pytest.mark.parametrize("sample", ["demo_coax", "fig6_5_moved_nodes", "vessel_in_tissue", "mesh_box_textured"])
+EVERY_SAMPLE = sorted(os.path.splitext(f)[0] for f in os.listdir(SAMPLES) if f.endswith(".json"))
+# Samples whose figures differ from run to run of the program itself, and why: for them only the
+# parts (names and counts) are compared.
+VARYING = {
+    name: "the skeleton of a remeshed mesh by CGAL's flow varies with the threads' timing (issue 19)"
+    for name in ("mesh_elephant", "mesh_femur", "mesh_spider_leg")
+}
+
+
+@pytest.mark.parametrize("sample", EVERY_SAMPLE)
 def test_build_gives_the_figures_of_run(tmp_path, sample):
+    """Every sample: build() gives the figures `serpentine run` writes, or fails with its message."""
     scene = os.path.join(SAMPLES, sample + ".json")
     cli = run_cli("-q", "run", scene, "-o", str(tmp_path / "cli"), "--no-still")
-    assert cli.returncode == 0, cli.stderr
+    if cli.returncode != 0:
+        assert cli.returncode == 2, cli.stderr
+        with pytest.raises(serpentine.InputError) as e:
+            serpentine.build(scene)
+        assert cli.stderr.strip().splitlines()[-1] == "serpentine: error: " + str(e.value)
+        return
     want = json.loads((tmp_path / "cli" / "report.json").read_text())
     ill = serpentine.build(scene)
+    if sample in VARYING:
+        assert ill.report["counts"]["parts"] == want["counts"]["parts"], VARYING[sample]
+        return
     assert ill.name == sample
-    written = ill.write(str(tmp_path / "py"), still=False)
-    got = json.loads((tmp_path / "py" / "report.json").read_text())
-    assert figures(got) == figures(want)
-    assert figures(ill.report)["counts"] == want["counts"]
-    assert {os.path.basename(p) for p in written} >= {sample + ".glb", "report.json"}
+    assert figures(ill.report) == figures(want)
+    if sample == "demo_coax":  # and the files it writes are run's, with the same report
+        written = ill.write(str(tmp_path / "py"), still=False)
+        assert sorted(os.path.basename(p) for p in written) == sorted(want["files"])
+        assert figures(json.loads((tmp_path / "py" / "report.json").read_text())) == figures(want)
     names = [p["name"] for p in ill.parts]
     assert len(names) == want["counts"]["parts"]
     assert sum(len(p["triangles"]) for p in ill.parts) == want["counts"]["triangles"]
@@ -366,3 +384,22 @@ def test_ctrl_c_interrupts_a_long_still(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         ill.render(width=1280, spp=512)  # a minute's work
     assert time.monotonic() - start < 10
+
+
+def test_focal_caps_widen_the_last_quarter_of_each_section():
+    # A straight tube along a straight curve with two sections: its radius is the tube's over the
+    # first three quarters of each section and grows to cap_scale times it at each section's end.
+    r, length = 2.0, 80.0
+    vertices, faces = open_tube(r, length, segments=16, rings=160)
+    axis = np.array([[0, 0, 0], [0, 0, length]])
+    curve = dict(straight_curve([0, 0, 0], [0, 0, length]), sections=[{"start": 0, "end": 0.5}, {"start": 0.5, "end": 1}])
+    d = serpentine.deform(vertices, faces, axis, curve, cap_scale=2.0)
+    q = d["vertices"]
+    radius, z = np.hypot(q[:, 0], q[:, 1]), q[:, 2]
+    for s0, s1 in ((0, 40), (40, 80)):
+        body = (z > s0 + 1) & (z < s0 + 0.75 * (s1 - s0) - 1)
+        np.testing.assert_allclose(radius[body], r, rtol=1e-6)
+        end = np.abs(z - (s1 - 1e-9)) < 0.3
+        assert radius[end].max() == pytest.approx(2 * r, rel=0.02)
+    with pytest.raises(serpentine.InputError, match="cap_scale"):
+        serpentine.deform(vertices, faces, axis, curve, cap_scale=0.5)
