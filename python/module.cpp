@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
 #include "serpentine/curve/arc_length.h"
+#include "serpentine/curve/frames.h"
 #include "serpentine/curve/metrics.h"
 #include "serpentine/curve/path.h"
 #include "serpentine/deform/deform.h"
@@ -120,15 +122,27 @@ py::dict curve_dict(const SnakingCurve& curve, const CurveMetrics& metrics, cons
   d["control_points"] = points_array(n.control_points);
   d["weights"] = doubles_array(n.weights);
   d["knots"] = doubles_array(n.knots);
-  std::vector<Vec3> points, tangents;
-  for (int i = 0; i < samples; ++i) {
-    const double u = n.u_min() + (n.u_max() - n.u_min()) * i / std::max(1, samples - 1);
-    const auto der = n.derivatives(u, 1);
-    points.push_back(der[0]);
-    tangents.push_back(der[1].normalized());
+  // Rotation-minimizing frames equally spaced in arc length, the first normal as the tubes take
+  // it (docs/tubes.md): the curve's own frames, for laying anything along it.
+  std::vector<Vec3> points, tangents, normals, binormals;
+  std::vector<double> arc;
+  {
+    py::gil_scoped_release released;
+    const ArcLength length(n);
+    const Vec3 t0 = n.derivatives(n.u_min(), 1)[1].normalized();
+    for (const Frame& f : curve_frames(n, length, std::max(2, samples), orthogonal_to(t0, Vec3::UnitY()))) {
+      points.push_back(f.origin);
+      tangents.push_back(f.tangent);
+      normals.push_back(f.normal);
+      binormals.push_back(f.binormal);
+      arc.push_back(f.s);
+    }
   }
   d["points"] = points_array(points);
   d["tangents"] = points_array(tangents);
+  d["normals"] = points_array(normals);
+  d["binormals"] = points_array(binormals);
+  d["arc_length"] = doubles_array(arc);
   return d;
 }
 
@@ -331,11 +345,17 @@ PYBIND11_MODULE(_serpentine, m) {
 
   m.def(
       "read_volume",
-      [](const std::string& path) {
+      [](const std::string& path, std::optional<std::string> label_table) {
         Volume v;
+        LabelTable table;
+        std::map<int, std::size_t> histogram;
+        bool labels = false;
         {
           py::gil_scoped_release released;
           v = read_volume(path);
+          if (label_table) table = read_label_table(*label_table);
+          labels = integer_valued(v);
+          if (labels) histogram = label_histogram(v);
         }
         const auto& g = v.geometry;
         // NumPy's order is (k, j, i): the file's x varies fastest, as it is stored.
@@ -349,10 +369,22 @@ PYBIND11_MODULE(_serpentine, m) {
         for (int r = 0; r < 3; ++r)
           for (int c = 0; c < 3; ++c) dir[std::size_t(r)][std::size_t(c)] = g.direction(r, c);
         d["direction"] = dir;
-        d["integer_valued"] = integer_valued(v);
+        d["integer_valued"] = labels;
+        // A label volume's labels: id -> voxels, and the name and sRGB colour the table gives.
+        py::dict ids;
+        for (const auto& [id, count] : histogram) {
+          py::dict info;
+          info["voxels"] = count;
+          if (const auto it = table.find(id); it != table.end()) {
+            info["name"] = it->second.name;
+            info["color"] = std::vector<double>(it->second.color.begin(), it->second.color.end());
+          }
+          ids[py::int_(id)] = info;
+        }
+        d["labels"] = ids;
         return d;
       },
-      py::arg("path"));
+      py::arg("path"), py::arg("label_table") = py::none());
 
   m.def(
       "mesh_volume",
@@ -376,19 +408,49 @@ PYBIND11_MODULE(_serpentine, m) {
 
   m.def(
       "skeleton",
-      [](const Doubles& vertices, const Ints& faces, const std::string& method, int levels) {
-        const TriangleMesh mesh = mesh_from(vertices, faces);
+      [](const std::optional<Doubles>& vertices, const std::optional<Ints>& faces, const std::string& method,
+         int levels, std::optional<std::string> volume, const std::vector<std::string>& labels,
+         std::optional<std::string> label_table) {
+        if (volume.has_value() == (vertices.has_value() || faces.has_value()))
+          throw InputError("python", "volume",
+                           "a mesh (vertices and faces) or a volume with its labels expected");
+        TriangleMesh mesh;
+        if (vertices) {
+          if (!faces) throw InputError("python", "faces", "the mesh's faces expected");
+          mesh = mesh_from(*vertices, *faces);
+        }
         StructureSkeleton k;
         {
           py::gil_scoped_release released;
           SkeletonOptions o;
-          o.method = parse_skeleton_method(method, "python", "method");
+          o.method = method == "auto" ? SkeletonMethod::automatic
+                                      : parse_skeleton_method(method, "python", "method");
           o.levels = levels;
-          k = structure_skeleton(mesh, nullptr, 0, "python", o);
+          if (volume) {
+            // As `serpentine skeleton VOLUME --labels`: the labels' surface and mask, both skeletons
+            // compared; the thinning unless method says otherwise.
+            if (labels.empty())
+              throw InputError("python", "labels", "the structure's labels expected for a volume");
+            SurfaceSpec spec;
+            spec.volume = *volume;
+            spec.labels = labels;
+            if (label_table) spec.label_table = *label_table;
+            spec.keep_mask = true;
+            Surface surface = extract_surface(spec, "python", "");
+            o.cross_check = true;
+            k = structure_skeleton(surface.mesh, &*surface.mask, surface.mask->geometry.spacing.minCoeff(),
+                                   *volume, o);
+          } else {
+            k = structure_skeleton(mesh, nullptr, 0, "python", o);
+          }
         }
         py::dict d;
         d["path"] = points_array(k.path.points);
         d["method"] = skeleton_method_name(k.used);
+        if (k.agreement) {  // both skeletons ran (a volume): how far apart, in voxels
+          d["agreement_voxels"] = k.agreement->hausdorff / k.voxel;
+          if (k.thinned) d["thinning_nodes"] = points_array(k.thinned->nodes);
+        }
         d["warnings"] = k.warnings;
         d["spur_length"] = k.spur_length;
         d["branches"] = k.path.branches;
@@ -404,7 +466,9 @@ PYBIND11_MODULE(_serpentine, m) {
         d["curve"] = points_array(samples);
         return d;
       },
-      py::arg("vertices"), py::arg("faces"), py::arg("method") = "mcf", py::arg("levels") = 3);
+      py::arg("vertices") = py::none(), py::arg("faces") = py::none(), py::arg("method") = "auto",
+      py::arg("levels") = 3, py::arg("volume") = py::none(), py::arg("labels") = std::vector<std::string>{},
+      py::arg("label_table") = py::none());
 
   m.def(
       "deform",

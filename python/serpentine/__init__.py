@@ -82,17 +82,20 @@ def snaking_curve(scene, base=".", samples=201, progress=None):
 
     Relative paths in a dict resolve against base. Returns curve.json's fields (path, nurbs,
     sections, metrics, as `serpentine curve` writes them) plus arrays: control_points (n, 3),
-    weights (n,), knots, degree, and points and unit tangents (samples, 3) at parameters evenly
-    spaced over the curve.
+    weights (n,), knots, degree; and at `samples` points equally spaced in arc length, the curve's
+    rotation-minimizing frames (the tubes' own): points, tangents, normals, binormals (samples, 3)
+    and arc_length (samples,).
     """
     return _core.snaking_curve(_scene_text(scene), str(base), int(samples), progress)
 
 
-def read_volume(path):
+def read_volume(path, label_table=None):
     """A volume file (NRRD, NIfTI, MetaImage, DICOM directory, INR, VDB) as a dict: voxels, a float32
     array indexed [k, j, i] (the file's x fastest); spacing, origin (the centre of voxel 0) and
-    direction (3 x 3, columns the i, j, k axes) in world units; integer_valued (labels)."""
-    return _core.read_volume(_os.fspath(path))
+    direction (3 x 3, columns the i, j, k axes) in world units; integer_valued; and for a label
+    volume, labels: {id: {"voxels": count, "name": ..., "color": [r, g, b] (sRGB)}}, the names and
+    colours from label_table (an ITK-SNAP or Slicer table) when given."""
+    return _core.read_volume(_os.fspath(path), None if label_table is None else _os.fspath(label_table))
 
 
 def mesh_volume(path, labels=(), iso=None, label_table=None, level=0):
@@ -108,14 +111,21 @@ def mesh_volume(path, labels=(), iso=None, label_table=None, level=0):
     )
 
 
-def skeleton(vertices, faces, method="mcf", levels=3):
-    """The curve skeleton of a closed triangle mesh by CGAL's mean curvature flow (docs/skeletons.md).
+def skeleton(vertices=None, faces=None, method="auto", levels=3, volume=None, labels=(), label_table=None):
+    """The curve skeleton of a structure (docs/skeletons.md), as `serpentine skeleton` finds it.
 
-    vertices (n, 3), faces (m, 3) vertex indices. Returns a dict: path (the branchless path, ends
-    extended, (k, 3)); curve (the smoothed curve, 201 points); method; warnings (branches, loops,
-    repairs); spur_length; graph_nodes and graph_edges (the flow's whole graph).
+    Either a closed triangle mesh, vertices (n, 3) and faces (m, 3) vertex indices (CGAL's mean
+    curvature flow), or a volume file and its labels (ids, or names from label_table): the labels'
+    mask thinned and their surface's flow, both run and compared. method: "auto" (the thinning for
+    a volume, the flow for a mesh), "thinning" or "mcf". Returns a dict: path (the branchless path,
+    ends extended, (k, 3)); curve (the smoothed curve, 201 points); method (the one used); warnings
+    (branches, loops, repairs, disagreement); branches, loops; spur_length; graph_nodes and
+    graph_edges (the flow's graph); for a volume, agreement_voxels (the two skeletons' Hausdorff
+    distance) and thinning_nodes.
     """
-    return _core.skeleton(vertices, faces, str(method), int(levels))
+    return _core.skeleton(vertices, faces, str(method), int(levels),
+                          None if volume is None else _os.fspath(volume), [str(x) for x in labels],
+                          None if label_table is None else _os.fspath(label_table))
 
 
 def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, preserve_volume=False, roll_deg=0.0,

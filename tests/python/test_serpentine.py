@@ -403,3 +403,43 @@ def test_focal_caps_widen_the_last_quarter_of_each_section():
         assert radius[end].max() == pytest.approx(2 * r, rel=0.02)
     with pytest.raises(serpentine.InputError, match="cap_scale"):
         serpentine.deform(vertices, faces, axis, curve, cap_scale=0.5)
+
+
+def test_the_curves_frames_are_orthonormal_and_follow_it():
+    c = serpentine.snaking_curve(os.path.join(SAMPLES, "demo_coax.json"), samples=401)
+    t, n, b = c["tangents"], c["normals"], c["binormals"]
+    for u, v in ((t, n), (t, b), (n, b)):
+        np.testing.assert_allclose(np.einsum("ij,ij->i", u, v), 0, atol=1e-9)
+    np.testing.assert_allclose(np.cross(t, n), b, atol=1e-9)  # right-handed
+    # Equally spaced in arc length, the last at the curve's length; the tangent is the chord's
+    # direction between close samples.
+    s = c["arc_length"]
+    np.testing.assert_allclose(np.diff(s), s[-1] / 400, rtol=1e-6)
+    assert s[-1] == pytest.approx(c["metrics"]["length"], rel=1e-4)
+    chords = np.diff(c["points"], axis=0)
+    chords /= np.linalg.norm(chords, axis=1)[:, None]
+    assert np.einsum("ij,ij->i", chords, t[:-1]).min() > 0.99
+
+
+def test_a_label_volume_reads_with_its_labels():
+    v = serpentine.read_volume(os.path.join(SAMPLES, "volumes", "vessel_labels.nrrd"),
+                               label_table=os.path.join(SAMPLES, "volumes", "vessel_labels.txt"))
+    assert v["integer_valued"]
+    counts = {i: int((v["voxels"] == i).sum()) for i in (0, 1, 2)}
+    assert {i: info["voxels"] for i, info in v["labels"].items()} == counts
+    assert v["labels"][2]["name"] == "vessel"
+
+
+def test_a_volumes_skeleton_runs_both_methods_like_the_command_line(tmp_path):
+    volume = os.path.join(SAMPLES, "volumes", "vessel_labels.nrrd")
+    k = serpentine.skeleton(volume=volume, labels=[2])
+    assert k["method"] == "thinning"
+    assert k["agreement_voxels"] < 2
+    cli = run_cli("-q", "skeleton", volume, "--labels", "2", "--spp", "1", "-o", str(tmp_path))
+    assert cli.returncode == 0, cli.stderr
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["used"] == k["method"]
+    with pytest.raises(serpentine.InputError, match="a mesh \\(vertices and faces\\) or a volume"):
+        serpentine.skeleton()
+    with pytest.raises(serpentine.InputError, match="labels"):
+        serpentine.skeleton(volume=volume)
