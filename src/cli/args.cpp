@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "command.h"
 #include "serpentine/core/error.h"
@@ -63,6 +66,20 @@ Vec3 parse_vec3(const std::string& text, const std::string& option) {
 CLI::Validator non_empty_path() {
   return CLI::Validator(
       [](std::string& v) { return v.empty() ? std::string("a path expected, got an empty one") : ""; }, "");
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& v) {
+        // CLI11's Range lets NaN through (every comparison with it is false): a finite number only.
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (v.empty() || *end != '\0' || !std::isfinite(x) || x < lo || x > hi)
+          return "a number in [" + fmt::format("{}", lo) + ", " + fmt::format("{}", hi) +
+                 "] expected, got '" + v + "'";
+        return std::string();
+      },
+      "NUMBER in [" + fmt::format("{}", lo) + " - " + fmt::format("{}", hi) + "]");
 }
 
 CLI::Validator plain_file_name() {

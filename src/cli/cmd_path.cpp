@@ -105,7 +105,7 @@ CommandSpec path_command() {
                "--time-limit", o->time_limit,
                "seconds the exact search may take; past it, the best path found and a proven lower bound "
                "(0: no limit)")
-            ->check(CLI::Range(0.0, 1e6))
+            ->check(number_in(0.0, 1e6))
             ->type_name("SECONDS");
         sub.add_flag("--json", o->json, "print one JSON object instead of the drawing");
         return [o] { run_path(*o); };

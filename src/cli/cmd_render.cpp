@@ -98,25 +98,25 @@ CommandSpec render_command() {
             ->type_name("X,Y,Z");
         sub.add_option("--look-at", o->look_at, "point the camera looks at, X,Y,Z (metres)")
             ->type_name("X,Y,Z");
-        sub.add_option("--fov", o->fov, "vertical field of view, degrees")->check(CLI::Range(1.0, 179.0));
+        sub.add_option("--fov", o->fov, "vertical field of view, degrees")->check(number_in(1.0, 179.0));
         sub.add_option("--outline", o->look.outline_px,
                        "ink outlines (silhouettes and creases) this many pixels wide; 0: none")
-            ->check(CLI::Range(0.0, 16.0))
+            ->check(number_in(0.0, 16.0))
             ->type_name("PX");
         sub.add_option("--crease", o->look.crease_deg, "normals further apart than this make a crease line")
-            ->check(CLI::Range(0.0, 180.0))
+            ->check(number_in(0.0, 180.0))
             ->capture_default_str()
             ->type_name("DEG");
         sub.add_option("--depth-cue", o->look.depth_cue,
                        "how far the farthest surface fades toward the background, in [0, 1]; 0: none")
-            ->check(CLI::Range(0.0, 1.0));
+            ->check(number_in(0.0, 1.0));
         sub.add_option(
                "--ground", o->look.ground,
                "darkness of the shadows on a ground below the model that shows only them, in [0, 1]; 0: "
                "no ground")
-            ->check(CLI::Range(0.0, 1.0));
+            ->check(number_in(0.0, 1.0));
         sub.add_option("--ao", o->ao, "ambient occlusion strength")
-            ->check(CLI::Range(0.0, 1.0))
+            ->check(number_in(0.0, 1.0))
             ->capture_default_str();
         return [o] { run_render(*o); };
       }};

@@ -112,6 +112,7 @@ CommandSpec skeleton_command() {
             ->capture_default_str()
             ->type_name("VOXELS");
         sub.add_option("--time-limit", o->time_limit, "stop the flow after this long, seconds")
+            ->check(number_in(0, 1e6))
             ->capture_default_str()
             ->type_name("S");
         sub.add_option("--mcf-max-angle", o->mcf.max_triangle_angle_deg,

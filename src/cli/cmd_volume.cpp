@@ -241,7 +241,7 @@ CommandSpec volume_command() {
             ->capture_default_str()
             ->type_name("K");
         m->add_option("--voxel-size", mesh->voxel_size, "level-set voxel size in mm (0: smallest spacing)")
-            ->check(CLI::Range(0.0, 1e6))
+            ->check(number_in(0.0, 1e6))
             ->capture_default_str()
             ->type_name("MM");
         m->add_option("--smoothing", mesh->smoothing, "level-set Gaussian smoothing passes")
@@ -249,7 +249,7 @@ CommandSpec volume_command() {
             ->capture_default_str()
             ->type_name("N");
         m->add_option("--adaptivity", mesh->adaptivity, "volume-to-mesh adaptivity, 0 (uniform) to 1")
-            ->check(CLI::Range(0.0, 1.0))
+            ->check(number_in(0.0, 1.0))
             ->capture_default_str()
             ->type_name("A");
         return [i, m, info, mesh] {

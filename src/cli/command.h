@@ -38,6 +38,8 @@ Vec3 parse_vec3(const std::string& text, const std::string& option);
 /// directory); a base name must be a plain file name (no directory part, not "." or "..").
 CLI::Validator non_empty_path();
 CLI::Validator plain_file_name();
+/// A finite number in [lo, hi] (CLI::Range lets NaN through), for options of type double.
+CLI::Validator number_in(double lo, double hi);
 
 /// Comma-separated items, as given (label ids or names).
 std::vector<std::string> split_list(const std::string& text);

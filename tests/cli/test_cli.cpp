@@ -324,6 +324,26 @@ TEST_F(Cli, TheScenesLooksReachTheStill) {
   EXPECT_FALSE(fs::exists(dir_ / "n.png"));
 }
 
+// Numbers on the command line are finite and in range: CLI11's own range check lets NaN through
+// (issue: `path --time-limit nan` was accepted). One line, exit code 2, the option named.
+TEST_F(Cli, CommandLineNumbersMustBeFinite) {
+  const Result p = run("path --grid 3x3 --start 0,0 --end 2,2 --time-limit nan");
+  EXPECT_EQ(p.code, 2);
+  EXPECT_EQ(p.err,
+            "serpentine: error: command line: --time-limit: a number in [0, 1000000] expected, got 'nan'\n");
+  const Result s = run("skeleton x.off -o " + (dir_ / "k").string() + " --time-limit inf");
+  EXPECT_EQ(s.code, 2);
+  EXPECT_NE(s.err.find("--time-limit: a number in [0, 1000000] expected, got 'inf'"), std::string::npos)
+      << s.err;
+  for (const char* option : {"--fov", "--outline", "--crease", "--depth-cue", "--ground", "--ao"}) {
+    const Result r = run("render m.glb -o " + (dir_ / "m.png").string() + " " + option + " nan");
+    EXPECT_EQ(r.code, 2) << option;
+    EXPECT_NE(r.err.find(std::string(option) + ": a number in ["), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "k"));
+  EXPECT_FALSE(fs::exists(dir_ / "m.png"));
+}
+
 TEST_F(Cli, RunNamesFilesAfterTheScene) {
   const fs::path scene = write(
       "tiny.json",
