@@ -66,28 +66,37 @@ py::array_t<std::int32_t> triangles_array(const std::vector<std::array<int, 3>>&
   return a;
 }
 
+/// The rows of an (n, 3) array of finite points, n >= `at_least`. @throw InputError naming `field`
+std::vector<Vec3> points_from(const Doubles& points, const std::string& field, py::ssize_t at_least = 0) {
+  if (points.ndim() != 2 || points.shape(1) != 3 || points.shape(0) < at_least)
+    throw InputError("python", field,
+                     at_least > 0
+                         ? "an (n, 3) array of at least " + std::to_string(at_least) + " points expected"
+                         : std::string("an (n, 3) array expected"));
+  std::vector<Vec3> out;
+  const auto v = points.unchecked<2>();
+  for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+    out.emplace_back(v(i, 0), v(i, 1), v(i, 2));
+    if (!out.back().allFinite()) throw InputError("python", field, "finite coordinates expected");
+  }
+  return out;
+}
+
 /// A mesh from an (n, 3) array of vertices and an (m, 3) array of vertex indices.
 /// @throw InputError naming the argument for a wrong shape or an index out of range
 TriangleMesh mesh_from(const Doubles& vertices, const Ints& faces) {
-  if (vertices.ndim() != 2 || vertices.shape(1) != 3)
-    throw InputError("python", "vertices", "an (n, 3) array expected");
+  TriangleMesh m;
+  m.positions = points_from(vertices, "vertices");
   if (faces.ndim() != 2 || faces.shape(1) != 3)
     throw InputError("python", "faces", "an (m, 3) array expected");
-  TriangleMesh m;
-  const auto v = vertices.unchecked<2>();
-  for (py::ssize_t i = 0; i < v.shape(0); ++i) {
-    const Vec3 p(v(i, 0), v(i, 1), v(i, 2));
-    if (!p.allFinite()) throw InputError("python", "vertices", "finite coordinates expected");
-    m.positions.push_back(p);
-  }
+  const auto n = std::int64_t(m.positions.size());
   const auto f = faces.unchecked<2>();
   for (py::ssize_t i = 0; i < f.shape(0); ++i) {
     std::array<int, 3> t{};
     for (int k = 0; k < 3; ++k) {
       const std::int64_t j = f(i, k);
-      if (j < 0 || j >= v.shape(0))
-        throw InputError("python", "faces",
-                         "vertex indices in [0, " + std::to_string(v.shape(0)) + ") expected");
+      if (j < 0 || j >= n)
+        throw InputError("python", "faces", "vertex indices in [0, " + std::to_string(n) + ") expected");
       t[std::size_t(k)] = int(j);
     }
     m.triangles.push_back(t);
@@ -97,14 +106,11 @@ TriangleMesh mesh_from(const Doubles& vertices, const Ints& faces) {
 
 py::object json_loads(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
-/// A scene from a path or from JSON text (the package turns a dict into text), relative paths in
-/// it resolved against `base`.
-Scene scene_from(const py::object& scene, const std::string& base) {
-  if (py::isinstance<py::str>(scene) && !py::str(scene).cast<std::string>().empty() &&
-      py::str(scene).cast<std::string>()[0] != '{')
-    return load_scene(scene.cast<std::string>());
-  const std::string text = scene.cast<std::string>();
-  return parse_scene(text, base == "." ? "scene" : (std::filesystem::path(base) / "scene").string());
+/// A scene: the file at `scene`, or when `is_text` the JSON text of one (the package turns a dict
+/// into text), relative paths in it resolved against `base`.
+Scene scene_from(const std::string& scene, bool is_text, const std::string& base) {
+  if (!is_text) return load_scene(scene);
+  return parse_scene(scene, base == "." ? "scene" : (std::filesystem::path(base) / "scene").string());
 }
 
 /// The curve as the package's snaking_curve() returns it: curve.json's fields (path, NURBS,
@@ -146,19 +152,6 @@ py::dict curve_dict(const SnakingCurve& curve, const CurveMetrics& metrics, cons
   return d;
 }
 
-/// An (n, 3) polyline of at least two finite points. @throw InputError naming `field`
-std::vector<Vec3> polyline_from(const Doubles& points, const std::string& field) {
-  if (points.ndim() != 2 || points.shape(1) != 3 || points.shape(0) < 2)
-    throw InputError("python", field, "an (n, 3) array of at least 2 points expected");
-  std::vector<Vec3> out;
-  const auto v = points.unchecked<2>();
-  for (py::ssize_t i = 0; i < v.shape(0); ++i) {
-    out.emplace_back(v(i, 0), v(i, 1), v(i, 2));
-    if (!out.back().allFinite()) throw InputError("python", field, "finite coordinates expected");
-  }
-  return out;
-}
-
 /// The NURBS of a curve dict (snaking_curve()'s: degree, control_points, weights, knots).
 /// @throw InputError (`curve`) when they do not make a curve
 NurbsCurve nurbs_from(const py::dict& curve) {
@@ -167,7 +160,7 @@ NurbsCurve nurbs_from(const py::dict& curve) {
       throw InputError("python", std::string("curve.") + key, "required field is missing");
   NurbsCurve n;
   n.degree = curve["degree"].cast<int>();
-  n.control_points = polyline_from(curve["control_points"].cast<Doubles>(), "curve.control_points");
+  n.control_points = points_from(curve["control_points"].cast<Doubles>(), "curve.control_points", 2);
   n.weights = curve["weights"].cast<std::vector<double>>();
   n.knots = curve["knots"].cast<std::vector<double>>();
   try {
@@ -328,12 +321,13 @@ PYBIND11_MODULE(_serpentine, m) {
 
   m.def(
       "snaking_curve",
-      [](const py::object& scene, const std::string& base, int samples, const py::object& progress) {
+      [](const std::string& scene, bool is_text, const std::string& base, int samples,
+         const py::object& progress) {
         Scene s;
         SnakingCurve c;
         CurveMetrics metrics;
         watched(progress, [&] {
-          s = scene_from(scene, base);
+          s = scene_from(scene, is_text, base);
           Progress shown("path", path_progress_steps(s.curve.rows * s.curve.cols));
           c = make_scene_curve(s, &shown);
           metrics = measure_curve(c, s.camera, s.image);
@@ -341,7 +335,8 @@ PYBIND11_MODULE(_serpentine, m) {
         });
         return curve_dict(c, metrics, s.camera, s.image, samples);
       },
-      py::arg("scene"), py::arg("base") = ".", py::arg("samples") = 201, py::arg("progress") = py::none());
+      py::arg("scene"), py::arg("is_text"), py::arg("base") = ".", py::arg("samples") = 201,
+      py::arg("progress") = py::none());
 
   m.def(
       "read_volume",
@@ -476,7 +471,7 @@ PYBIND11_MODULE(_serpentine, m) {
          double start, double end, double scale, bool preserve_volume, double roll_deg,
          std::optional<double> cap_scale) {
         const TriangleMesh mesh = mesh_from(vertices, faces);
-        const std::vector<Vec3> axis = polyline_from(skeleton, "skeleton");
+        const std::vector<Vec3> axis = points_from(skeleton, "skeleton", 2);
         const NurbsCurve target = nurbs_from(curve);
         if (!(start >= 0 && start < end && end <= 1))
           throw InputError("python", "start",
@@ -591,11 +586,11 @@ PYBIND11_MODULE(_serpentine, m) {
 
   m.def(
       "build",
-      [](const py::object& scene, const std::string& base, const std::string& name,
+      [](const std::string& scene, bool is_text, const std::string& base, const std::string& name,
          const py::object& progress) {
         auto p = std::make_unique<PyIllustration>();
         watched(progress, [&] {
-          const Scene s = scene_from(scene, base);
+          const Scene s = scene_from(scene, is_text, base);
           Progress shown("path", path_progress_steps(s.curve.rows * s.curve.cols));
           p->ill = build_illustration(s, {}, &shown);
           p->name = name.empty() ? std::filesystem::path(s.source).stem().string() : name;
@@ -603,7 +598,8 @@ PYBIND11_MODULE(_serpentine, m) {
         });
         return p;
       },
-      py::arg("scene"), py::arg("base") = ".", py::arg("name") = "", py::arg("progress") = py::none());
+      py::arg("scene"), py::arg("is_text"), py::arg("base") = ".", py::arg("name") = "",
+      py::arg("progress") = py::none());
 
   m.def(
       "render_file",

@@ -43,11 +43,11 @@ __all__ = [
 
 
 def _scene_text(scene):
-    """A scene as the C++ side takes it: a file path as is, a dict as JSON text."""
+    """A scene as the C++ side takes it: (a file path, False), or (a dict's JSON text, True)."""
     if isinstance(scene, dict):
-        return _json.dumps(scene)
+        return _json.dumps(scene), True
     if isinstance(scene, (str, _os.PathLike)):
-        return _os.fspath(scene)
+        return _os.fspath(scene), False
     raise TypeError("scene: a path or a dict expected, got " + type(scene).__name__)
 
 
@@ -86,7 +86,7 @@ def snaking_curve(scene, base=".", samples=201, progress=None):
     rotation-minimizing frames (the tubes' own): points, tangents, normals, binormals (samples, 3)
     and arc_length (samples,).
     """
-    return _core.snaking_curve(_scene_text(scene), str(base), int(samples), progress)
+    return _core.snaking_curve(*_scene_text(scene), str(base), int(samples), progress)
 
 
 def read_volume(path, label_table=None):
@@ -159,7 +159,7 @@ def build(scene, base=".", name="", progress=None):
     files of `run`, all or none, the still unless still=False; returns their paths) and render(width, height, spp) (an RGBA uint8 array).
     name: the files' stem (default the scene file's).
     """
-    return _core.build(_scene_text(scene), str(base), str(name), progress)
+    return _core.build(*_scene_text(scene), str(base), str(name), progress)
 
 
 def render(source, width=0, height=0, spp=16, progress=None):

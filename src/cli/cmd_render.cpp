@@ -101,7 +101,7 @@ CommandSpec render_command() {
         sub.add_option("--fov", o->fov, "vertical field of view, degrees")->check(number_in(1.0, 179.0));
         sub.add_option("--outline", o->look.outline_px,
                        "ink outlines (silhouettes and creases) this many pixels wide; 0: none")
-            ->check(number_in(0.0, 16.0))
+            ->check(number_in(0.0, kMaxOutlinePx))
             ->type_name("PX");
         sub.add_option("--crease", o->look.crease_deg, "normals further apart than this make a crease line")
             ->check(number_in(0.0, 180.0))

@@ -354,7 +354,7 @@ OutputParams read_output(const JsonField& f) {
         const JsonField v = st[key];
         return v.json().is_boolean() ? (v.boolean() ? if_true : 0.0) : v.number(0, hi);
       };
-      if (st.has("outline")) o.look.outline_px = strength("outline", kDefaultOutlinePx, 16);
+      if (st.has("outline")) o.look.outline_px = strength("outline", kDefaultOutlinePx, kMaxOutlinePx);
       if (st.has("crease_deg")) o.look.crease_deg = st["crease_deg"].number(0, 180);
       if (st.has("depth_cue")) o.look.depth_cue = strength("depth_cue", kDefaultDepthCue, 1);
       if (st.has("ground")) o.look.ground = strength("ground", kDefaultGround, 1);

@@ -278,7 +278,6 @@ class Renderer {
         alpha += transmitted * a * (o_.background ? 1 : 1 - f);
         transmitted *= 1 - a;
         tnear = double(rh.ray.tfar) + 1e-5 * scale_;
-        if (transmitted <= 0.004) break;
       }
       // What the ray meets beyond every surface: the ground's shadow, a black layer as dark as the
       // shadow (so over no background it is black of that opacity, as Blender's shadow catcher).
@@ -346,6 +345,9 @@ class Renderer {
     void add(const Vec2& q) {
       for (int i = 0; i < 2; ++i) lo[i] = std::min(lo[i], q[i]), hi[i] = std::max(hi[i], q[i]);
     }
+    void widen(double by) {
+      for (int i = 0; i < 2; ++i) lo[i] -= by, hi[i] += by;
+    }
     bool contains(const Vec2& q) const {
       return q.x() >= lo[0] && q.x() <= hi[0] && q.y() >= lo[1] && q.y() <= hi[1];
     }
@@ -360,6 +362,9 @@ class Renderer {
   void ground_areas(const Vec3& lo, const Vec3& hi) {
     ground_axes_ = tangents(up_);
     const double margin = 0.01 * scale_;
+    auto corner = [&](int c) {
+      return Vec3(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z());
+    };
     for (std::size_t k = 0; k < lights_.size() && k < shadow_areas_.size(); ++k) {
       const CameraLight& l = lights_[k];
       if (!l.shadows || up_.dot(l.direction) <= 0) continue;
@@ -370,20 +375,14 @@ class Renderer {
         const Vec3 d =
             j == 8 ? l.direction : (l.direction + rim * (std::cos(phi) * t + std::sin(phi) * b)).normalized();
         for (int c = 0; c < 8; ++c) {
-          const Vec3 corner(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z());
-          const double height = corner.dot(up_) - ground_height_;
-          shadow_areas_[k].add(on_ground(corner - d * (height / std::max(d.dot(up_), 1e-6))));
+          const double height = corner(c).dot(up_) - ground_height_;
+          shadow_areas_[k].add(on_ground(corner(c) - d * (height / std::max(d.dot(up_), 1e-6))));
         }
       }
-      shadow_areas_[k].lo[0] -= margin, shadow_areas_[k].lo[1] -= margin;
-      shadow_areas_[k].hi[0] += margin, shadow_areas_[k].hi[1] += margin;
+      shadow_areas_[k].widen(margin);
     }
-    for (int c = 0; c < 8; ++c)
-      occlusion_area_.add(
-          on_ground(Vec3(c & 1 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(), c & 4 ? hi.z() : lo.z())));
-    const double reach = 0.08 * scale_ + margin;
-    occlusion_area_.lo[0] -= reach, occlusion_area_.lo[1] -= reach;
-    occlusion_area_.hi[0] += reach, occlusion_area_.hi[1] += reach;
+    for (int c = 0; c < 8; ++c) occlusion_area_.add(on_ground(corner(c)));
+    occlusion_area_.widen(0.08 * scale_ + margin);  // the occlusion rays' reach
   }
 
   /// The ground's darkness at `p`: the share of the shadow-casting lights' light on the ground that
@@ -413,10 +412,11 @@ class Renderer {
   }
 
   /// What an outline probe meets: a surface of part `id` (-1: nothing) at distance `t` along the
-  /// unit ray, its shading normal toward the eye, and |cos| of the angle between the two.
+  /// unit ray and view depth `depth`, its shading normal toward the eye, and |cos| of the angle
+  /// between the two.
   struct Probe {
     int id = -1;
-    float t = 0, cos = 1;
+    float t = 0, depth = 0, cos = 1;
     Eigen::Vector3f n = Eigen::Vector3f::Zero();
   };
   /// A probe through the first surface and through the first opaque one, with what each weighs in
@@ -438,6 +438,7 @@ class Renderer {
       Probe p;
       p.id = int(rh.hit.geomID);
       p.t = rh.ray.tfar;
+      p.depth = float(double(rh.ray.tfar) * dir.dot(forward_));
       Vec3 n = shading_normal(part, rh);
       if (n.dot(dir) > 0) n = -n;
       p.n = n.cast<float>();
@@ -522,7 +523,7 @@ class Renderer {
                 const int e = edge(a, b, probe_angle);
                 if (!e) continue;
                 const float w = front ? probes[i].front_weight : probes[i].opaque_weight;
-                const auto strength = float(w * (1 - fade(double(a.t) * ray_depth(gx, gy, k, size))));
+                const auto strength = float(w * (1 - fade(a.depth)));
                 float& mark = marks[i][std::size_t(e - 1)];
                 mark = std::max(mark, strength);
               }
@@ -553,11 +554,6 @@ class Renderer {
       });
     }
     return coverage;
-  }
-
-  /// View depth per unit distance along the ray through probe (gx, gy).
-  double ray_depth(int gx, int gy, int k, const ImageSize& size) const {
-    return a_.camera.ray_direction({(gx + 0.5) / k, (gy + 0.5) / k}, size).normalized().dot(forward_);
   }
 
   /// The shading normal of a hit: interpolated from the vertices' normals, or the triangle's.
@@ -697,8 +693,9 @@ RgbaImage render_still(const Assembly& assembly, const StillOptions& options, St
   if (options.spp < 1 || options.spp > 4096)
     throw InputError("", "spp", "samples per pixel in [1, 4096] expected");
   const Look& look = options.look;
-  if (!(look.outline_px >= 0 && look.outline_px <= 16))
-    throw InputError("", "outline", "a line width in [0, 16] pixels expected");
+  if (!(look.outline_px >= 0 && look.outline_px <= kMaxOutlinePx))
+    throw InputError("", "outline",
+                     "a line width in [0, " + std::to_string(int(kMaxOutlinePx)) + "] pixels expected");
   if (!(look.crease_deg >= 0 && look.crease_deg <= 180))
     throw InputError("", "crease_deg", "an angle in [0, 180] degrees expected");
   if (!(look.depth_cue >= 0 && look.depth_cue <= 1))

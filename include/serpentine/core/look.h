@@ -6,6 +6,9 @@
 
 namespace serpentine {
 
+/// The widest outline, in pixels, that the scene, `render --outline` and the renderer accept.
+constexpr double kMaxOutlinePx = 16;
+
 /// The looks of a still; the scene's `output.still` block sets them (docs/scene.md).
 struct Look {
   /// Ink lines of this width in pixels along silhouettes (where a surface meets the background,
