@@ -405,7 +405,7 @@ PYBIND11_MODULE(_serpentine, m) {
       "skeleton",
       [](const std::optional<Doubles>& vertices, const std::optional<Ints>& faces, const std::string& method,
          int levels, std::optional<std::string> volume, const std::vector<std::string>& labels,
-         std::optional<std::string> label_table) {
+         std::optional<std::string> label_table, const std::optional<Doubles>& ends) {
         if (volume.has_value() == (vertices.has_value() || faces.has_value()))
           throw InputError("python", "volume",
                            "a mesh (vertices and faces) or a volume with its labels expected");
@@ -414,10 +414,15 @@ PYBIND11_MODULE(_serpentine, m) {
           if (!faces) throw InputError("python", "faces", "the mesh's faces expected");
           mesh = mesh_from(*vertices, *faces);
         }
+        SkeletonOptions o;
+        if (ends) {
+          const std::vector<Vec3> two = points_from(*ends, "ends");
+          if (two.size() != 2) throw InputError("python", "ends", "two points, an array (2, 3), expected");
+          o.ends = std::pair{two[0], two[1]};
+        }
         StructureSkeleton k;
         {
           py::gil_scoped_release released;
-          SkeletonOptions o;
           o.method = method == "auto" ? SkeletonMethod::automatic
                                       : parse_skeleton_method(method, "python", "method");
           o.levels = levels;
@@ -449,7 +454,17 @@ PYBIND11_MODULE(_serpentine, m) {
         d["warnings"] = k.warnings;
         d["spur_length"] = k.spur_length;
         d["branches"] = k.path.branches;
+        d["branch_nodes"] = k.path.branch_nodes;
         d["loops"] = k.path.loops;
+        d["reason"] = k.reason;
+        py::list ends_out;
+        for (const PathEnd& e : k.ends) {
+          py::dict end;
+          end["kind"] = path_end_name(e.kind);
+          end["point"] = points_array({e.point});
+          ends_out.append(end);
+        }
+        d["ends"] = ends_out;
         if (k.flow) {
           d["graph_nodes"] = points_array(k.flow->graph.nodes);
           d["graph_edges"] = k.flow->graph.edges;
@@ -463,7 +478,7 @@ PYBIND11_MODULE(_serpentine, m) {
       },
       py::arg("vertices") = py::none(), py::arg("faces") = py::none(), py::arg("method") = "auto",
       py::arg("levels") = 3, py::arg("volume") = py::none(), py::arg("labels") = std::vector<std::string>{},
-      py::arg("label_table") = py::none());
+      py::arg("label_table") = py::none(), py::arg("ends") = py::none());
 
   m.def(
       "deform",

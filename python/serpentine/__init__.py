@@ -111,7 +111,8 @@ def mesh_volume(path, labels=(), iso=None, label_table=None, level=0):
     )
 
 
-def skeleton(vertices=None, faces=None, method="auto", levels=3, volume=None, labels=(), label_table=None):
+def skeleton(vertices=None, faces=None, method="auto", levels=3, volume=None, labels=(), label_table=None,
+             ends=None):
     """The curve skeleton of a structure (docs/skeletons.md), as `serpentine skeleton` finds it.
 
     Either a closed triangle mesh, vertices (n, 3) and faces (m, 3) vertex indices (CGAL's mean
@@ -119,13 +120,17 @@ def skeleton(vertices=None, faces=None, method="auto", levels=3, volume=None, la
     mask thinned and their surface's flow, both run and compared. method: "auto" (the thinning for
     a volume, the flow for a mesh), "thinning" or "mcf". Returns a dict: path (the branchless path,
     ends extended, (k, 3)); curve (the smoothed curve, 201 points); method (the one used); warnings
-    (branches, loops, repairs, disagreement); branches, loops; spur_length; graph_nodes and
-    graph_edges (the flow's graph); for a volume, agreement_voxels (the two skeletons' Hausdorff
-    distance) and thinning_nodes.
+    (branches, loops, repairs, disagreement); branches (side branches), branch_nodes (junctions),
+    loops; spur_length; reason (why that method); ends (each end's kind, "rounded", "flat", "open",
+    "tip" or "inner", and point (1, 3)); graph_nodes and graph_edges (the flow's graph); for a
+    volume, agreement_voxels (the two skeletons' Hausdorff distance) and thinning_nodes. ends, (2, 3)
+    world points (like VMTK's seed points): the skeleton between the graph nodes nearest them instead
+    of the longest path.
     """
     return _core.skeleton(vertices, faces, str(method), int(levels),
                           None if volume is None else _os.fspath(volume), [str(x) for x in labels],
-                          None if label_table is None else _os.fspath(label_table))
+                          None if label_table is None else _os.fspath(label_table),
+                          ends)
 
 
 def deform(vertices, faces, skeleton, curve, start=0.0, end=1.0, scale=1.0, preserve_volume=False, roll_deg=0.0,

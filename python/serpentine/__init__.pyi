@@ -59,6 +59,7 @@ def skeleton(
     volume: Optional[Union[str, PathLike]] = ...,
     labels: Iterable[Union[int, str]] = ...,
     label_table: Optional[Union[str, PathLike]] = ...,
+    ends: Optional[npt.ArrayLike] = ...,
 ) -> dict[str, Any]: ...
 def deform(
     vertices: npt.ArrayLike,

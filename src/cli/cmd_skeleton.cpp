@@ -15,7 +15,7 @@ namespace serpentine::cli {
 namespace {
 
 struct SkeletonOptionsCli {
-  std::string input, out, labels, label_file, label_table, use;
+  std::string input, out, labels, label_file, label_table, use, from, to;
   double max_disagreement = 2.0, time_limit = 120;
   int levels = 3, spp = 16;
   McfParams mcf;  ///< 0: CGAL's default
@@ -28,6 +28,14 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
   if (!o.use.empty()) options.method = parse_skeleton_method(o.use, "command line", "--use");
   if (mesh_input && options.method == SkeletonMethod::thinning)
     throw InputError("command line", "--use", "mcf expected for a mesh (thinning needs a volume)");
+  if (o.from.empty() != o.to.empty())
+    throw InputError("command line", o.from.empty() ? "--from" : "--to",
+                     "both ends expected (--from X,Y,Z --to X,Y,Z)");
+  if (!o.from.empty()) {
+    options.ends = std::pair{parse_vec3(o.from, "--from"), parse_vec3(o.to, "--to")};
+    if (!((options.ends->second - options.ends->first).norm() > 0))
+      throw InputError("command line", "--to", "a point other than --from expected");
+  }
   options.levels = o.levels;
   options.max_disagreement_voxels = o.max_disagreement;
   options.mcf = o.mcf;
@@ -84,11 +92,13 @@ CommandSpec skeleton_command() {
         sub.footer(
             "INPUT is a volume (with --labels: NRRD, NIfTI, MetaImage, DICOM directory, INR, VDB, raw) or "
             "a mesh (.obj, .ply, .off, .stl, .gltf, .glb). The structure's mesh is checked and repaired "
-            "(duplicate points, degenerate faces, holes of up to 32 edges, the largest component kept) and "
-            "skeletonized by CGAL's mean curvature flow; a volume's mask is also thinned (Lee, Kashyap & "
-            "Chu 1994). Each skeleton's longest path, spurs pruned and ends extended to the end's "
-            "inscribed ball, is compared with the other (Hausdorff and mean distance, in voxels), and the "
-            "one used is smoothed by cubic B-spline reverse subdivision. The flow's parameters are --mcf-*, "
+            "(duplicate points, degenerate faces, the largest component kept, open boundaries capped and "
+            "taken as ends) and skeletonized by CGAL's mean curvature flow; a volume's mask is also thinned "
+            "(Lee, Kashyap & Chu 1994). Each skeleton's longest path (or the one between --from and --to), "
+            "spurs pruned and ends moved to the centre of a rounded end's cap, a flat end's face or an open "
+            "end's boundary, is compared with the other (Hausdorff and mean distance, in voxels); the more "
+            "medial one is used unless --use says, and smoothed by cubic B-spline reverse subdivision. The "
+            "flow's parameters are --mcf-*, "
             "CGAL's defaults when left out. Writes DIR/skeleton_mcf.obj and "
             "DIR/skeleton_thinning.obj (the skeleton graphs as OBJ lines, world coordinates), "
             "DIR/skeleton.obj (the smoothed curve), DIR/skeleton.glb and DIR/skeleton.png (the lines over "
@@ -101,9 +111,15 @@ CommandSpec skeleton_command() {
             ->type_name("FILE");
         sub.add_option("--label-table", o->label_table, "label names (ITK-SNAP or Slicer table)")
             ->type_name("FILE");
-        sub.add_option("--use", o->use,
-                       "the skeleton the curve comes from: thinning (default for volumes) or mcf")
+        sub.add_option(
+               "--use", o->use,
+               "the skeleton the curve comes from: thinning or mcf (default: the more medial of the two, "
+               "measured; the flow for a mesh)")
             ->type_name("WHICH");
+        sub.add_option("--from", o->from,
+                       "the skeleton's first end: the graph node nearest this point, X,Y,Z (world units)")
+            ->type_name("X,Y,Z");
+        sub.add_option("--to", o->to, "the skeleton's last end, X,Y,Z (with --from)")->type_name("X,Y,Z");
         sub.add_option("--levels", o->levels, "levels of reverse subdivision")
             ->capture_default_str()
             ->type_name("N");

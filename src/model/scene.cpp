@@ -33,9 +33,9 @@ const std::map<std::string, std::set<std::string>>& blocks() {
       {"tube", {"segments", "on_overlap"}},
       {"output", {"gltf", "glb", "obj", "still", "up"}},
       {"output.still", {"spp", "width", "frame", "outline", "crease_deg", "depth_cue", "ground"}},
-      {"structure",
-       {"volume", "mesh", "units", "axis", "node", "scale", "label_file", "label_table", "labels", "range",
-        "iso", "box", "box_units", "level", "voxel_size", "smoothing", "adaptivity", "color", "opacity"}},
+      {"structure", {"volume",     "mesh",        "units",     "axis",       "ends",  "node",   "scale",
+                     "label_file", "label_table", "labels",    "range",      "iso",   "box",    "box_units",
+                     "level",      "voxel_size",  "smoothing", "adaptivity", "color", "opacity"}},
       {"cross_section", {"image", "pixel_size", "voxel_size", "roll_deg", "adaptivity"}},
       {"deform",
        {"attach", "reverse", "preserve_volume", "roll_deg", "skeleton", "levels", "strip_labels", "fit",
@@ -221,6 +221,13 @@ VolumeSurfaceParams read_volume_surface(const JsonField& f, const std::string& b
     f["axis"].array(2, 2);
     v.axis = std::make_pair(f["axis"][0].vec3(), f["axis"][1].vec3());
     if (!((v.axis->second - v.axis->first).norm() > 0)) f["axis"].fail("two different points expected");
+  }
+  if (f.has("ends")) {
+    if (block != "structure") f["ends"].fail("only used for the structure");
+    if (f.has("axis")) f["ends"].fail("not used with axis (a straight skeleton has its ends)");
+    f["ends"].array(2, 2);
+    v.ends = std::make_pair(f["ends"][0].vec3(), f["ends"][1].vec3());
+    if (!((v.ends->second - v.ends->first).norm() > 0)) f["ends"].fail("two different points expected");
   }
   if (!v.mesh.empty()) {
     if (f.has("voxel_size")) v.voxel_size = f["voxel_size"].number(0, 1e6);

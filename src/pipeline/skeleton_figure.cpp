@@ -58,7 +58,20 @@ nlohmann::json skeleton_report(const SkeletonFigure& f, double seconds) {
   nlohmann::json report;
   report["input"] = f.input;
   report["used"] = skeleton_method_name(k.used);
+  report["reason"] = k.reason;
   report["branches"] = k.path.branches;
+  report["branch_nodes"] = k.path.branch_nodes;
+  nlohmann::json ends = nlohmann::json::array();
+  for (const PathEnd& e : k.ends)
+    ends.push_back({{"kind", path_end_name(e.kind)}, {"point", vec3(e.point)}, {"radius", e.radius}});
+  report["ends"] = ends;
+  auto medial = [&](const std::optional<Medialness>& m) -> nlohmann::json {
+    if (!m) return nullptr;
+    return {{"off_centre_mean_voxels", m->off_centre_mean / k.voxel},
+            {"off_centre_max_voxels", m->off_centre_max / k.voxel},
+            {"radius_spread", m->radius_spread}};
+  };
+  report["medialness"] = {{"mcf", medial(k.flow_medialness)}, {"thinning", medial(k.thin_medialness)}};
   report["loops"] = k.path.loops;
   report["components"] = k.path.components;
   report["spur_length"] = k.spur_length;
@@ -67,6 +80,9 @@ nlohmann::json skeleton_report(const SkeletonFigure& f, double seconds) {
   if (k.agreement)
     report["agreement"] = {{"hausdorff_voxels", k.agreement->hausdorff / k.voxel},
                            {"mean_voxels", k.agreement->mean / k.voxel}};
+  nlohmann::json open_ends = nlohmann::json::array();
+  for (const OpenEnd& o : mcf.repair.open_ends)
+    open_ends.push_back({{"centre", vec3(o.centre)}, {"radius", o.radius}, {"edges", o.edges}});
   report["mcf"] = {{"iterations", mcf.iterations},
                    {"converged", mcf.converged},
                    {"nodes", mcf.graph.nodes.size()},
@@ -81,11 +97,13 @@ nlohmann::json skeleton_report(const SkeletonFigure& f, double seconds) {
                     {{"merged_vertices", mcf.repair.merged_vertices},
                      {"removed_faces", mcf.repair.removed_faces},
                      {"filled_holes", mcf.repair.filled_holes},
+                     {"open_ends", open_ends},
                      {"dropped_components", mcf.repair.dropped_components},
                      {"warnings", mcf.repair.warnings}}}};
   if (k.thinned)
     report["thinning"] = {{"voxels", k.thinned->nodes.size()},
                           {"branches", k.thin_path->branches},
+                          {"branch_nodes", k.thin_path->branch_nodes},
                           {"loops", k.thin_path->loops}};
   double length = 0;
   for (std::size_t i = 1; i < f.samples.size(); ++i) length += (f.samples[i] - f.samples[i - 1]).norm();

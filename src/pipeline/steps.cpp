@@ -232,6 +232,7 @@ StructureSource prepare_structure(const VolumeSurfaceParams& p, const DeformPara
   options.method = deform.skeleton == SkeletonChoice::thinning ? SkeletonMethod::thinning
                    : deform.skeleton == SkeletonChoice::mcf    ? SkeletonMethod::mcf
                                                                : SkeletonMethod::automatic;
+  options.ends = p.ends;
   if (!p.mesh.empty()) {
     out.is_mesh = true;
     Assembly asset = read_scene_mesh(p.mesh, p.mesh_mm_per_unit);

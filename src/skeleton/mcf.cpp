@@ -25,16 +25,75 @@
 namespace serpentine {
 namespace {
 
-using Kernel = CGAL::Simple_cartesian<double>;
+// CGAL's Simple_cartesian<double>, as a type of our own, so that the flow's edge order below may
+// be given for the meshes made of it.
+struct Kernel : CGAL::Type_equality_wrapper<CGAL::Cartesian_base_no_ref_count<double, Kernel>, Kernel> {};
 using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
 using Skeletonization = CGAL::Mean_curvature_flow_skeletonization<Mesh>;
+using FlowMesh = Skeletonization::Meso_skeleton;
+using FlowEdge = boost::graph_traits<FlowMesh>::edge_descriptor;
 namespace PMP = CGAL::Polygon_mesh_processing;
+
+// An edge's place in the flow's collapse order: the smaller index of its two halfedges. The flow
+// renumbers its halfedges as it goes, and mcf_skeleton numbers them before every step.
+std::size_t edge_key(const FlowEdge& e) {
+  const auto h = e.halfedge();
+  return std::min(h->id(), h->opposite()->id());
+}
+
+}  // namespace
+}  // namespace serpentine
+
+// CGAL's flow collapses short edges in the order of a std::set of edges, and its edges compare by
+// the address of a halfedge on the heap: the skeleton changed from run to run with the allocator's
+// state (docs/skeletons.md, "Determinism"). Compared by index, the order is the mesh's own.
+template <>
+struct std::less<serpentine::FlowEdge> {
+  bool operator()(const serpentine::FlowEdge& a, const serpentine::FlowEdge& b) const {
+    return serpentine::edge_key(a) < serpentine::edge_key(b);
+  }
+};
+
+namespace serpentine {
+namespace {
+
+// Numbers the flow mesh's halfedges in list order, as the flow's own steps do where they need it,
+// so that no two share an index when edges are next collapsed (the ones a split made have none).
+void number_halfedges(const Skeletonization& mcs) {
+  auto& mesh = const_cast<FlowMesh&>(mcs.meso_skeleton());
+  std::size_t i = 0;
+  for (auto h = mesh.halfedges_begin(); h != mesh.halfedges_end(); ++h) h->id() = i++;
+}
+
+// A boundary loop's centre (by edge length), Newell's normal of its polygon and its size.
+OpenEnd open_end(const Mesh& mesh, Mesh::Halfedge_index border) {
+  OpenEnd o;
+  std::vector<Vec3> loop;
+  for (const auto h : CGAL::halfedges_around_face(border, mesh)) {
+    const Point& p = mesh.point(mesh.target(h));
+    loop.emplace_back(p.x(), p.y(), p.z());
+  }
+  double length = 0;
+  Vec3 newell = Vec3::Zero();
+  for (std::size_t i = 0; i < loop.size(); ++i) {
+    const Vec3& a = loop[i];
+    const Vec3& b = loop[(i + 1) % loop.size()];
+    const double l = (b - a).norm();
+    o.centre += 0.5 * l * (a + b), length += l;
+    newell += a.cross(b);
+  }
+  o.centre /= std::max(length, 1e-300);
+  o.normal = newell.normalized();
+  for (const Vec3& p : loop) o.radius += (p - o.centre).norm() / double(loop.size());
+  o.edges = loop.size();
+  return o;
+}
 
 }  // namespace
 
 McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const std::string& source,
-                       int max_hole_edges) {
+                       double max_cap_share) {
   McfResult result;
   MeshRepair& repair = result.repair;
   // A soup first: merge duplicate points, drop degenerate and duplicate faces, orient.
@@ -64,26 +123,35 @@ McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const
     repair.dropped_components = components_before - 1;
     repair.warnings.push_back(fmt::format("kept the largest of {} connected components", components_before));
   }
-  // Small holes are filled; larger ones are refused.
+  // Every boundary loop is capped by a refined, faired patch, and kept as an open end; caps that
+  // outweigh what they close (an open sheet, a trough) are refused.
   std::vector<Mesh::Halfedge_index> borders;
   PMP::extract_boundary_cycles(mesh, std::back_inserter(borders));
+  const double area_before = borders.empty() ? 0 : PMP::area(mesh);
+  double capped = 0;
   for (const auto h : borders) {
-    std::size_t edges = 0;
-    for (auto c : CGAL::halfedges_around_face(h, mesh)) (void)c, ++edges;
-    if (int(edges) > max_hole_edges)
-      throw InputError(
-          source, "mesh",
-          fmt::format("a closed mesh expected: it has a hole of {} edges (at most {} are filled)", edges,
-                      max_hole_edges));
+    const OpenEnd end = open_end(mesh, h);
     std::vector<Mesh::Face_index> patch;
-    PMP::triangulate_hole(mesh, h, std::back_inserter(patch));
+    std::vector<Mesh::Vertex_index> added;
+    PMP::triangulate_refine_and_fair_hole(mesh, h, std::back_inserter(patch), std::back_inserter(added));
+    for (const auto f : patch) capped += PMP::face_area(f, mesh);
+    repair.open_ends.push_back(end);
     ++repair.filled_holes;
   }
+  if (capped > max_cap_share * area_before)
+    throw InputError(source, "mesh",
+                     fmt::format("a closed mesh, or a tube open at its ends, expected: capping its {} "
+                                 "open boundaries takes {:.0f}% of its area (set structure.axis)",
+                                 borders.size(), 100 * capped / area_before));
+  if (!borders.empty())
+    repair.warnings.push_back(fmt::format("capped {} open boundar{} (taken as the structure's ends)",
+                                          borders.size(), borders.size() == 1 ? "y" : "ies"));
   std::vector<Mesh::Halfedge_index> non_manifold;
   PMP::non_manifold_vertices(mesh, std::back_inserter(non_manifold));
   if (!non_manifold.empty())
     throw InputError(source, "mesh",
-                     fmt::format("a 2-manifold mesh expected: {} vertices are shared by separate sheets",
+                     fmt::format("a 2-manifold mesh expected: {} vertices are shared by separate sheets "
+                                 "(set structure.axis)",
                                  non_manifold.size()));
   if (!CGAL::is_closed(mesh) || !CGAL::is_triangle_mesh(mesh) || mesh.number_of_faces() < 4)
     throw InputError(source, "mesh", "a closed triangle mesh expected after repair");
@@ -143,6 +211,7 @@ McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const
   const auto start = std::chrono::steady_clock::now();
   double last_area = 0;
   for (result.iterations = 0; result.iterations < used.max_iterations;) {
+    number_halfedges(mcs);
     mcs.contract();
     ++result.iterations;
     const double area = PMP::area(mcs.meso_skeleton());

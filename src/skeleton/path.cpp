@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/geometry.h"
 #include "serpentine/skeleton/skeleton.h"
 
 namespace serpentine {
@@ -54,84 +55,15 @@ struct Tree {
   }
 };
 
-}  // namespace
-
-SkeletonPath main_path(const SkeletonGraph& graph, double spur_length) {
-  SkeletonPath out;
+// The graph's loops (edges off the tree closing a cycle longer than a spur) and its branches (the
+// pruned tree), into `out`; which nodes the pruning left.
+std::pair<std::vector<std::pair<int, int>>, std::vector<char>> loops_and_pruning(
+    const SkeletonGraph& graph, const Tree& tree, const std::vector<std::pair<int, int>>& off_tree, int root,
+    const std::vector<int>& f0, double spur_length, SkeletonPath& out) {
   const std::size_t n = graph.nodes.size();
-  if (n == 0) {
-    out.components = 0;
-    return out;
-  }
-  // The largest component.
-  UnionFind all(n);
-  for (const auto& [a, b] : graph.edges) all.unite(a, b);
-  std::vector<int> size(n, 0);
-  for (std::size_t v = 0; v < n; ++v) ++size[std::size_t(all.find(int(v)))];
-  out.components = std::size_t(std::count_if(size.begin(), size.end(), [](int s) { return s > 0; }));
-  const int root = int(std::max_element(size.begin(), size.end()) - size.begin());
-  // Its shortest-edge spanning tree (Kruskal): of a voxel staircase's triangles it keeps the face
-  // steps; a loop is cut where the tree leaves it.
-  std::vector<std::pair<int, int>> edges;
-  for (const auto& e : graph.edges)
-    if (all.find(e.first) == root && e.first != e.second) edges.push_back(e);
-  auto length = [&](const std::pair<int, int>& e) {
-    return (graph.nodes[std::size_t(e.first)] - graph.nodes[std::size_t(e.second)]).norm();
-  };
-  std::sort(edges.begin(), edges.end(), [&](const auto& a, const auto& b) { return length(a) < length(b); });
-  UnionFind tree_sets(n);
-  Tree tree;
-  tree.adjacent.resize(n);
-  std::vector<std::pair<int, int>> off_tree;
-  for (const auto& e : edges) {
-    if (tree_sets.unite(e.first, e.second)) {
-      tree.adjacent[std::size_t(e.first)].emplace_back(e.second, length(e));
-      tree.adjacent[std::size_t(e.second)].emplace_back(e.first, length(e));
-    } else {
-      off_tree.push_back(e);
-    }
-  }
-  // The longest path: the farthest node from any node, then the farthest from that one.
-  const auto [d0, f0] = tree.distances({root});
-  auto farthest = [&](const std::vector<double>& d) {
-    int best = root;
-    for (std::size_t v = 0; v < n; ++v)
-      if (std::isfinite(d[v]) && d[v] > d[std::size_t(best)]) best = int(v);
-    return best;
-  };
-  const int a = farthest(d0);
-  const auto [da, fa] = tree.distances({a});
-  const int b = farthest(da);
-  std::vector<int> path;
-  for (int v = b; v >= 0; v = fa[std::size_t(v)]) path.push_back(v);
-  std::reverse(path.begin(), path.end());  // a to b
-  for (int v : path) out.points.push_back(graph.nodes[std::size_t(v)]);
-
-  // Branches: leaves of the tree hanging more than a spur's length off the main path.
-  const auto [hang, hang_from] = tree.distances(path);
-  for (std::size_t v = 0; v < n; ++v)
-    if (tree.adjacent[v].size() == 1 && hang[v] > 0 && std::isfinite(hang[v]) && hang[v] >= spur_length)
-      ++out.branches;
-  // Each node's attachment, and how far its subtree reaches: outward from the path breadth first
-  // (a node after its predecessor), then back.
-  out.hang = hang;
-  out.attachment.assign(n, -1);
-  std::vector<int> outward;
-  for (int v : path) out.attachment[std::size_t(v)] = v, outward.push_back(v);
-  for (std::size_t i = 0; i < outward.size(); ++i)
-    for (const auto& [v, w] : tree.adjacent[std::size_t(outward[i])])
-      if (out.attachment[std::size_t(v)] < 0) {
-        out.attachment[std::size_t(v)] = out.attachment[std::size_t(outward[i])];
-        outward.push_back(v);
-      }
-  std::vector<double> reach(hang);
-  for (auto it = outward.rbegin(); it != outward.rend(); ++it) {
-    const int up = hang_from[std::size_t(*it)];
-    if (up >= 0) reach[std::size_t(up)] = std::max(reach[std::size_t(up)], reach[std::size_t(*it)]);
-  }
-  out.in_branch.assign(n, 0);
-  for (int v : outward)
-    out.in_branch[std::size_t(v)] = hang[std::size_t(v)] > 0 && reach[std::size_t(v)] >= spur_length;
+  std::vector<char> in_component(n, 0);
+  in_component[std::size_t(root)] = 1;
+  for (std::size_t v = 0; v < n; ++v) in_component[v] = f0[v] >= 0 || int(v) == root;
   // Loops: edges off the tree closing a cycle longer than a spur; those whose ends lie within a
   // spur's length of a loop already counted close the same loop.
   std::vector<int> depth_parent = f0;
@@ -160,31 +92,276 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length) {
     if (!known) loops.emplace_back(u, v);
   }
   out.loops = int(loops.size());
+  // Branches: the tree with its loops closed again (an edge for each loop counted) and its spurs pruned (leaf
+  // chains shorter than a spur, shortest first, again until none is left); its junctions and its leaves
+  // beyond two.
+  std::vector<std::vector<std::pair<int, double>>> pruning = tree.adjacent;
+  for (const auto& [u, v] : loops) {
+    const double w = (graph.nodes[std::size_t(u)] - graph.nodes[std::size_t(v)]).norm();
+    pruning[std::size_t(u)].emplace_back(v, w), pruning[std::size_t(v)].emplace_back(u, w);
+  }
+  std::vector<int> degree(n, 0);
+  for (std::size_t v = 0; v < n; ++v)
+    if (in_component[v]) degree[v] = int(pruning[v].size());
+  for (bool pruned = true; pruned;) {
+    pruned = false;
+    struct Chain {
+      double length;
+      std::vector<int> nodes;  // leaf first
+      int junction;
+    };
+    std::vector<Chain> chains;
+    for (std::size_t leaf = 0; leaf < n; ++leaf) {
+      if (degree[leaf] != 1) continue;
+      Chain c{0, {int(leaf)}, -1};
+      for (int from = -1, at = int(leaf);;) {
+        int next = -1;
+        for (const auto& [v, w] : pruning[std::size_t(at)])
+          if (v != from && degree[std::size_t(v)] > 0) next = v, c.length += w;
+        if (next < 0) break;  // the whole tree is one chain
+        if (degree[std::size_t(next)] >= 3) {
+          c.junction = next;
+          break;
+        }
+        c.nodes.push_back(next);
+        from = at, at = next;
+      }
+      if (c.junction >= 0 && c.length < spur_length) chains.push_back(std::move(c));
+    }
+    std::stable_sort(chains.begin(), chains.end(),
+                     [](const Chain& x, const Chain& y) { return x.length < y.length; });
+    for (const Chain& c : chains) {
+      if (degree[std::size_t(c.junction)] < 3) continue;  // an earlier spur of this round took it
+      for (int v : c.nodes) degree[std::size_t(v)] = 0;
+      --degree[std::size_t(c.junction)];
+      pruned = true;
+    }
+  }
+  int leaves = 0;
+  std::vector<char> live(n, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    leaves += degree[v] == 1;
+    out.branch_nodes += degree[v] >= 3;
+    live[v] = degree[v] > 0;
+  }
+  out.branches = std::max(0, leaves - 2);
+  return {loops, live};
+}
+
+}  // namespace
+
+SkeletonPath main_path(const SkeletonGraph& graph, double spur_length,
+                       const std::optional<std::pair<Vec3, Vec3>>& ends) {
+  SkeletonPath out;
+  const std::size_t n = graph.nodes.size();
+  if (n == 0) {
+    out.components = 0;
+    return out;
+  }
+  // The largest component.
+  UnionFind all(n);
+  for (const auto& [a, b] : graph.edges) all.unite(a, b);
+  std::vector<int> size(n, 0);
+  for (std::size_t v = 0; v < n; ++v) ++size[std::size_t(all.find(int(v)))];
+  out.components = std::size_t(std::count_if(size.begin(), size.end(), [](int s) { return s > 0; }));
+  const int root = int(std::max_element(size.begin(), size.end()) - size.begin());
+  // Its shortest-edge spanning tree (Kruskal): of a voxel staircase's triangles it keeps the face
+  // steps; a loop is cut where the tree leaves it.
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& e : graph.edges)
+    if (all.find(e.first) == root && e.first != e.second) edges.push_back(e);
+  auto length = [&](const std::pair<int, int>& e) {
+    return (graph.nodes[std::size_t(e.first)] - graph.nodes[std::size_t(e.second)]).norm();
+  };
+  std::stable_sort(edges.begin(), edges.end(),
+                   [&](const auto& a, const auto& b) { return length(a) < length(b); });
+  UnionFind tree_sets(n);
+  Tree tree;
+  tree.adjacent.resize(n);
+  std::vector<std::pair<int, int>> off_tree;
+  for (const auto& e : edges) {
+    if (tree_sets.unite(e.first, e.second)) {
+      tree.adjacent[std::size_t(e.first)].emplace_back(e.second, length(e));
+      tree.adjacent[std::size_t(e.second)].emplace_back(e.first, length(e));
+    } else {
+      off_tree.push_back(e);
+    }
+  }
+  const auto [d0, f0] = tree.distances({root});
+  auto nearest = [&](const Vec3& q) {
+    int best = root;
+    for (std::size_t v = 0; v < n; ++v)
+      if (std::isfinite(d0[v]) &&
+          (graph.nodes[v] - q).squaredNorm() < (graph.nodes[std::size_t(best)] - q).squaredNorm())
+        best = int(v);
+    return best;
+  };
+  // Loops and branches first: the main path runs between the pruned tree's leaves, so that a fork
+  // a skeleton grows into a rounded or flat end (a thinning's spur to a flat face's rim) is not
+  // where it ends.
+  const auto [loops, live] = loops_and_pruning(graph, tree, off_tree, root, f0, spur_length, out);
+  Tree pruned;
+  pruned.adjacent.resize(n);
+  for (std::size_t v = 0; v < n; ++v)
+    if (live[v])
+      for (const auto& [u, w] : tree.adjacent[v])
+        if (live[std::size_t(u)]) pruned.adjacent[v].emplace_back(u, w);
+  const bool any_live = std::any_of(live.begin(), live.end(), [](char c) { return c != 0; });
+  const Tree& searched = any_live ? pruned : tree;
+  const int start = any_live ? int(std::find(live.begin(), live.end(), 1) - live.begin()) : root;
+  // The longest path: the farthest node from any node, then the farthest from that one.
+  const std::vector<double> ds = searched.distances({start}).first;
+  auto farthest_from = [&](const std::vector<double>& d, int from) {
+    int best = from;
+    for (std::size_t v = 0; v < n; ++v)
+      if (std::isfinite(d[v]) && d[v] > d[std::size_t(best)]) best = int(v);
+    return best;
+  };
+  const int a = ends ? nearest(ends->first) : farthest_from(ds, start);
+  const auto [da, fa] = tree.distances({a});
+  const int b = ends ? nearest(ends->second) : farthest_from(searched.distances({a}).first, a);
+  std::vector<int> path;
+  for (int v = b; v >= 0; v = fa[std::size_t(v)]) path.push_back(v);
+  std::reverse(path.begin(), path.end());  // a to b
+  for (int v : path) out.points.push_back(graph.nodes[std::size_t(v)]);
+
+  const auto [hang, hang_from] = tree.distances(path);
+  // An end chosen by the user is at a tip when a leaf lies within a spur of it.
+  for (int end = 0; end < 2 && ends; ++end) {
+    const auto [d, from] = tree.distances({end == 0 ? a : b});
+    bool tip = false;
+    for (std::size_t v = 0; v < n; ++v) tip = tip || (tree.adjacent[v].size() == 1 && d[v] <= spur_length);
+    out.at_tip[std::size_t(end)] = tip;
+  }
+  // Each node's attachment, and how far its subtree reaches: outward from the path breadth first
+  // (a node after its predecessor), then back.
+  out.hang = hang;
+  out.attachment.assign(n, -1);
+  std::vector<int> outward;
+  for (int v : path) out.attachment[std::size_t(v)] = v, outward.push_back(v);
+  for (std::size_t i = 0; i < outward.size(); ++i)
+    for (const auto& [v, w] : tree.adjacent[std::size_t(outward[i])])
+      if (out.attachment[std::size_t(v)] < 0) {
+        out.attachment[std::size_t(v)] = out.attachment[std::size_t(outward[i])];
+        outward.push_back(v);
+      }
+  std::vector<double> reach(hang);
+  for (auto it = outward.rbegin(); it != outward.rend(); ++it) {
+    const int up = hang_from[std::size_t(*it)];
+    if (up >= 0) reach[std::size_t(up)] = std::max(reach[std::size_t(up)], reach[std::size_t(*it)]);
+  }
+  out.in_branch.assign(n, 0);
+  for (int v : outward)
+    out.in_branch[std::size_t(v)] = hang[std::size_t(v)] > 0 && reach[std::size_t(v)] >= spur_length;
   return out;
 }
 
-void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
-  if (path.size() < 2 || mesh.triangles.empty()) return;
+const char* path_end_name(PathEnd::Kind kind) {
+  switch (kind) {
+    case PathEnd::Kind::rounded:
+      return "rounded";
+    case PathEnd::Kind::flat:
+      return "flat";
+    case PathEnd::Kind::open:
+      return "open";
+    case PathEnd::Kind::tip:
+      return "tip";
+    case PathEnd::Kind::inner:
+      return "inner";
+  }
+  return "tip";
+}
+
+namespace {
+
+// The sphere through points by algebraic least squares (|v|^2 = 2 c.v + k, k = R^2 - |c|^2).
+std::optional<std::pair<Vec3, double>> fit_sphere(const std::vector<Vec3>& points) {
+  Eigen::MatrixXd a(Eigen::Index(points.size()), 4);
+  Eigen::VectorXd b(Eigen::Index(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    a.row(Eigen::Index(i)) << 2 * points[i].x(), 2 * points[i].y(), 2 * points[i].z(), 1;
+    b(Eigen::Index(i)) = points[i].squaredNorm();
+  }
+  const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
+  const Vec3 c = x.head<3>();
+  const double r2 = x(3) + c.squaredNorm();
+  if (!(r2 > 0) || !c.allFinite()) return std::nullopt;
+  return std::pair{c, std::sqrt(r2)};
+}
+
+// Points past the plane through `c` across `dir` go; `c` becomes the end.
+void end_at(std::vector<Vec3>& path, const Vec3& c, const Vec3& dir) {
+  while (path.size() > 2 && (path.front() - c).dot(dir) > -1e-9) path.erase(path.begin());
+  path.insert(path.begin(), c);
+}
+
+}  // namespace
+
+std::array<PathEnd, 2> extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh,
+                                        const std::vector<OpenEnd>& open_ends, std::array<bool, 2> at_tip) {
+  std::array<PathEnd, 2> result;
+  if (path.empty()) return result;
+  result[0].point = path.front(), result[1].point = path.back();
+  if (path.size() < 2 || mesh.triangles.empty()) return result;
   const SurfaceQuery surface(mesh);
   auto surface_distances = [&](const Vec3& p, const Vec3& dir) {
     return std::pair{surface.distance(p), surface.ahead(p, dir)};
   };
+  // The structure's typical radius along the path: the median of 15 samples.
+  std::vector<double> samples;
+  for (const Vec3& p : resample_polyline(path, 15)) samples.push_back(surface.distance(p));
+  std::nth_element(samples.begin(), samples.begin() + 7, samples.end());
+  const double typical = samples[7];
   for (int end = 0; end < 2; ++end) {
     if (end == 1) std::reverse(path.begin(), path.end());
-    // Trim the end to the first point whose inscribed ball does not reach the end: the forks a
-    // skeleton grows into a rounded end lie inside it. Then the tangent over one radius more.
-    double run = 0, radius = 0;
-    std::size_t cut = 0;
-    for (; cut + 2 < path.size(); ++cut) {
-      radius = surface.distance(path[cut]);
-      if (run >= radius) break;
-      run += (path[cut + 1] - path[cut]).norm();
+    PathEnd& out = result[std::size_t(end)];
+    out.radius = surface.distance(path.front());
+    if (!at_tip[std::size_t(end)]) {
+      out.kind = PathEnd::Kind::inner;
+      continue;
     }
+    // Trim the end back to where the structure is about as thick as it is nearby (three quarters
+    // of the thickest within four radii): the forks a skeleton grows into a rounded end, the
+    // curve a thinning bends to a flat end's rim, and a spur to the side wall all run where the
+    // surface closes in, and an axis ends within a quarter radius of the cap's centre.
+    double run = 0, thickest = 0;
+    std::vector<double> radii;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      radii.push_back(surface.distance(path[i]));
+      if (i > 0) run += (path[i] - path[i - 1]).norm();
+      thickest = std::max(thickest, radii.back());
+      if (run > 4 * std::max(thickest, typical)) break;
+    }
+    std::size_t cut = 0;
+    while (cut + 2 < path.size() && cut < radii.size() && radii[cut] < 0.75 * thickest) ++cut;
     path.erase(path.begin(), path.begin() + std::ptrdiff_t(cut));
+    const double radius = cut < radii.size() ? radii[cut] : surface.distance(path.front());
+    out.radius = radius;
+    // The end's tangent: the principal direction of the path over 1.5 radii from the end (a
+    // staircase of voxels tilts a two-point tangent), pointing out.
     std::size_t back = 1;
-    for (run = 0; back + 1 < path.size() && run < radius; ++back) run += (path[back] - path[back - 1]).norm();
-    const Vec3 dir = (path.front() - path[back]).normalized();
-    if (!dir.allFinite()) continue;
+    for (run = 0; back + 1 < path.size() && run < 1.5 * radius; ++back)
+      run += (path[back] - path[back - 1]).norm();
+    Vec3 mean = Vec3::Zero();
+    for (std::size_t i = 0; i <= back; ++i) mean += path[i] / double(back + 1);
+    Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i <= back; ++i) spread += (path[i] - mean) * (path[i] - mean).transpose();
+    Vec3 dir = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(spread).eigenvectors().col(2);
+    if (dir.dot(path.front() - path[back]) < 0) dir = -dir;
+    if (!dir.allFinite() || !((path.front() - path[back]).norm() > 0)) continue;
+    // An open boundary loop ahead, within two of its radii: the end is its centre.
+    const OpenEnd* open = nullptr;
+    for (const OpenEnd& o : open_ends) {
+      const double d = (o.centre - path.front()).norm();
+      if (d < 2 * o.radius + radius && (!open || d < (open->centre - path.front()).norm())) open = &o;
+    }
+    if (open) {
+      const Vec3 outward = open->normal.dot(dir) >= 0 ? open->normal : Vec3(-open->normal);
+      end_at(path, open->centre, outward);
+      out.kind = PathEnd::Kind::open;
+      out.point = path.front();
+      continue;
+    }
     // Steps of a tenth of the radius while the surface ahead is farther than the surface around by
     // more than the staircase of a voxelized surface can fake (0.15 radius). Past a rounded end's
     // centre the two are equal, so the end stops within that of the centre.
@@ -196,34 +373,95 @@ void extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh) {
       path.insert(path.begin(), next);
       std::tie(side, ahead) = surface_distances(next, dir);
     }
+    // Flat or rounded: the surface ahead within 0.8 of the radius of the axis, fitted by a plane
+    // and by a sphere; a flat end, whose plane fits better, ends at its face's centre (the end
+    // projected onto the plane, so that a tilted tangent does not move it across the face).
+    std::vector<Vec3> face;
+    for (const Vec3& v : mesh.positions) {
+      const Vec3 d = v - path.front();
+      if (d.dot(dir) > 0 && d.norm() < 2.5 * radius && (d - d.dot(dir) * dir).norm() < 0.8 * radius)
+        face.push_back(v);
+    }
+    if (face.size() >= 8) {
+      Vec3 centroid = Vec3::Zero();
+      for (const Vec3& v : face) centroid += v / double(face.size());
+      Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+      for (const Vec3& v : face) scatter += (v - centroid) * (v - centroid).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+      const Vec3 normal = eig.eigenvectors().col(0);
+      double plane_error = 0, sphere_error = std::numeric_limits<double>::infinity();
+      for (const Vec3& v : face) plane_error += std::abs((v - centroid).dot(normal)) / double(face.size());
+      // A sphere of about the radius (a plane is a sphere too, of a radius without end).
+      if (const auto sphere = fit_sphere(face);
+          sphere && sphere->second > 0.5 * radius && sphere->second < 1.5 * radius) {
+        sphere_error = 0;
+        for (const Vec3& v : face)
+          sphere_error += std::abs((v - sphere->first).norm() - sphere->second) / double(face.size());
+      }
+      if (plane_error < sphere_error && std::abs(normal.dot(dir)) > 0.7) {
+        // The face's centre: the centroid of the surface on its plane within 1.5 radii (the disc
+        // and its rim, whole even when the end lies off the axis).
+        Vec3 centre = Vec3::Zero();
+        int count = 0;
+        for (const Vec3& v : mesh.positions) {
+          const Vec3 d = v - centroid;
+          if (std::abs(d.dot(normal)) < 0.15 * radius && (d - d.dot(normal) * normal).norm() < 1.5 * radius)
+            centre += v, ++count;
+        }
+        centre = count > 0 ? Vec3(centre / count) : centroid;
+        end_at(path, centre, dir);
+        out.kind = PathEnd::Kind::flat;
+        out.point = path.front();
+        continue;
+      }
+    }
     // A rounded end is a cap of a sphere centred where the medial axis ends: fit one to the surface
-    // ahead of the end (vertices past its plane, within 2.5 radii) and end there. A flat or ragged
-    // end fits no sphere of about the radius, and keeps the extension's end.
+    // ahead of the end (vertices past its plane, within 2.5 radii) and end there. A ragged end fits
+    // no sphere of about the radius, and keeps the extension's end.
     for (int iteration = 0; iteration < 3; ++iteration) {
       const Vec3 e = path.front();
       std::vector<Vec3> cap;
       for (const Vec3& v : mesh.positions)
         if ((v - e).dot(dir) > 0 && (v - e).norm() < 2.5 * radius) cap.push_back(v);
       if (cap.size() < 12) break;
-      Eigen::MatrixXd a(Eigen::Index(cap.size()), 4);
-      Eigen::VectorXd b(Eigen::Index(cap.size()));
-      for (std::size_t i = 0; i < cap.size(); ++i) {  // |v|^2 = 2 c.v + k, k = R^2 - |c|^2
-        a.row(Eigen::Index(i)) << 2 * cap[i].x(), 2 * cap[i].y(), 2 * cap[i].z(), 1;
-        b(Eigen::Index(i)) = cap[i].squaredNorm();
-      }
-      const Eigen::Vector4d x = a.colPivHouseholderQr().solve(b);
-      const Vec3 c = x.head<3>();
-      const double r2 = x(3) + c.squaredNorm();
-      if (!(r2 > 0) || !c.allFinite()) break;
-      const double r = std::sqrt(r2);
+      const auto sphere = fit_sphere(cap);
+      if (!sphere) break;
+      const auto [c, r] = *sphere;
       if (r > 1.5 * radius || r < 0.5 * radius || (c - e).norm() > radius) break;
-      // Points past the centre's plane go; the centre is the new end.
-      while (path.size() > 2 && (path.front() - c).dot(dir) > 0) path.erase(path.begin());
-      path.insert(path.begin(), c);
+      end_at(path, c, dir);
+      out.kind = PathEnd::Kind::rounded;
       if ((c - e).norm() < 0.01 * radius) break;
     }
+    out.point = path.front();
   }
   std::reverse(path.begin(), path.end());  // back to the original direction
+  return result;
+}
+
+Medialness medialness(const std::vector<Vec3>& path, const SurfaceQuery& surface, double voxel) {
+  Medialness m;
+  if (path.size() < 2 || surface.empty()) return m;
+  double length = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  std::vector<double> radii;
+  double sum = 0;
+  for (const Vec3& p : resample_polyline(path, std::max(2, int(std::ceil(length / voxel)) + 1))) {
+    const Vec3 q = surface.closest(p);
+    const double r = (p - q).norm();
+    if (r < 0.5 * voxel) continue;
+    const double away = surface.ahead(p, (p - q) / r);
+    const double off = std::isfinite(away) ? std::max(0.0, 0.5 * (away - r)) : r;
+    sum += off, m.off_centre_max = std::max(m.off_centre_max, off);
+    radii.push_back(r);
+  }
+  if (radii.empty()) return m;
+  m.off_centre_mean = sum / double(radii.size());
+  double mean = 0, var = 0;
+  for (double r : radii) mean += r / double(radii.size());
+  for (double r : radii) var += (r - mean) * (r - mean) / double(radii.size());
+  std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
+  m.radius_spread = std::sqrt(var) / radii[radii.size() / 2];
+  return m;
 }
 
 Eigen::MatrixXd subdivision_matrix(int coarse) {
@@ -284,6 +522,7 @@ NurbsCurve smooth_skeleton(const std::vector<Vec3>& path, double sample_spacing,
     points.clear();
     for (Eigen::Index i = 0; i < c.rows(); ++i) points.emplace_back(c(i, 0), c(i, 1), c(i, 2));
   }
+  points.front() = path.front(), points.back() = path.back();
   return clamped_bspline(points);
 }
 
@@ -371,23 +610,44 @@ StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mas
       sum += (surface.positions[std::size_t(t[0])] - surface.positions[std::size_t(t[1])]).norm();
     out.voxel = surface.triangles.empty() ? 1 : sum / double(surface.triangles.size());
   }
-  const SkeletonGraph& used = out.used == SkeletonMethod::thinning ? *out.thinned : out.flow->graph;
-  const std::vector<Vec3> longest = main_path(used, 0).points;
+  const SkeletonGraph& first = out.used == SkeletonMethod::thinning ? *out.thinned : out.flow->graph;
+  const std::vector<Vec3> longest = main_path(first, 0, options.ends).points;
   if (longest.size() < 2) throw InputError(source, "skeleton", "a skeleton longer than one point expected");
   std::vector<double> radii;
   const SurfaceQuery query(surface);
   for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(query.distance(p));
   std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
   out.spur_length = std::max(3 * out.voxel, 2 * radii[radii.size() / 2]);
+  const std::vector<OpenEnd> open_ends = out.flow ? out.flow->repair.open_ends : std::vector<OpenEnd>{};
+  std::array<PathEnd, 2> flow_ends{}, thin_ends{};
   if (out.flow) {
-    out.flow_path = main_path(out.flow->graph, out.spur_length);
-    extend_path_ends(out.flow_path->points, surface);
+    out.flow_path = main_path(out.flow->graph, out.spur_length, options.ends);
+    flow_ends = extend_path_ends(out.flow_path->points, surface, open_ends, out.flow_path->at_tip);
+    out.flow_medialness = medialness(out.flow_path->points, query, out.voxel);
   }
   if (out.thinned) {
-    out.thin_path = main_path(*out.thinned, out.spur_length);
-    extend_path_ends(out.thin_path->points, surface);
+    out.thin_path = main_path(*out.thinned, out.spur_length, options.ends);
+    thin_ends = extend_path_ends(out.thin_path->points, surface, open_ends, out.thin_path->at_tip);
+    out.thin_medialness = medialness(out.thin_path->points, query, out.voxel);
+  }
+  // The choice, when both ran and none was asked for: the one nearer the inscribed balls' centres
+  // (docs/skeletons.md, "The choice"); within a tenth of a voxel, the thinning.
+  if (options.method != SkeletonMethod::automatic) {
+    out.reason = "asked for";
+  } else if (out.flow_path && out.thin_path) {
+    const double flow_off = out.flow_medialness->off_centre_mean / out.voxel;
+    const double thin_off = out.thin_medialness->off_centre_mean / out.voxel;
+    out.used = flow_off + 0.1 < thin_off ? SkeletonMethod::mcf : SkeletonMethod::thinning;
+    out.reason = fmt::format("{}: off the medial axis by {:.2f} voxels on average against the {}'s {:.2f}",
+                             out.used == SkeletonMethod::mcf ? "more medial" : "as medial or more",
+                             out.used == SkeletonMethod::mcf ? flow_off : thin_off,
+                             out.used == SkeletonMethod::mcf ? "thinning" : "flow",
+                             out.used == SkeletonMethod::mcf ? thin_off : flow_off);
+  } else {
+    out.reason = mask ? "the thinning of the mask (the flow did not run)" : "a mesh alone: the flow";
   }
   out.path = out.used == SkeletonMethod::thinning ? *out.thin_path : *out.flow_path;
+  out.ends = out.used == SkeletonMethod::thinning ? thin_ends : flow_ends;
   if (out.path.points.size() < 2)
     throw InputError(source, "skeleton", "a skeleton longer than one point expected");
   out.curve = smooth_skeleton(out.path.points, out.voxel, options.levels);
@@ -396,12 +656,14 @@ StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mas
     const double h = out.agreement->hausdorff / out.voxel;
     if (h > options.max_disagreement_voxels)
       out.warnings.push_back(
-          fmt::format("the two skeletons disagree by {:.1f} voxels (Hausdorff; more than {}); using {}", h,
-                      options.max_disagreement_voxels, skeleton_method_name(out.used)));
+          fmt::format("the two skeletons disagree by {:.1f} voxels (Hausdorff; more than {}); using {} ({})",
+                      h, options.max_disagreement_voxels, skeleton_method_name(out.used), out.reason));
   }
   if (out.path.branches > 0)
-    out.warnings.push_back(fmt::format("the structure is branched ({} side branches); the main path is used",
-                                       out.path.branches));
+    out.warnings.push_back(
+        fmt::format("the structure is branched ({} side branch{} at {} junction{}); the main path is used",
+                    out.path.branches, out.path.branches == 1 ? "" : "es", out.path.branch_nodes,
+                    out.path.branch_nodes == 1 ? "" : "s"));
   if (out.path.loops > 0)
     out.warnings.push_back(
         fmt::format("the skeleton has {} loops; cut where the tree leaves them", out.path.loops));

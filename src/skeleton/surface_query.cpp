@@ -52,6 +52,12 @@ double SurfaceQuery::distance(const Vec3& p) const {
   return std::sqrt(impl_->tree.squared_distance(point(p)));
 }
 
+Vec3 SurfaceQuery::closest(const Vec3& p) const {
+  if (empty()) return p;
+  const Point q = impl_->tree.closest_point(point(p));
+  return {q.x(), q.y(), q.z()};
+}
+
 double SurfaceQuery::ahead(const Vec3& p, const Vec3& direction) const {
   if (empty()) return std::numeric_limits<double>::infinity();
   const Kernel::Ray_3 ray(point(p), Kernel::Vector_3(direction.x(), direction.y(), direction.z()));

@@ -18,7 +18,7 @@ target_link_libraries(bench_sculpt PRIVATE serpentine_sculpt benchmark::benchmar
 serpentine_target_defaults(bench_sculpt)
 
 add_executable(bench_skeleton bench_skeleton.cpp)
-target_link_libraries(bench_skeleton PRIVATE serpentine_skeleton serpentine_volume benchmark::benchmark)
+target_link_libraries(bench_skeleton PRIVATE serpentine_skeleton serpentine_volume serpentine_io CGAL::CGAL CGAL::Eigen3_support benchmark::benchmark)
 serpentine_target_defaults(bench_skeleton)
 
 add_executable(bench_deform bench_deform.cpp)

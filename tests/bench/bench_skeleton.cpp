@@ -1,8 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The skeleton stage: Lee-Kashyap-Chu thinning of a tube in a 256^3 mask, with scikit-image's
 // skeletonize_3d (Debian python3-skimage) timed on the same voxels in the same run; and CGAL's mean
-// curvature flow on tube meshes of about 10k, 30k and 100k faces.
+// curvature flow on tube meshes of about 10k, 30k and 100k faces, and on CGAL's own meshes with
+// CGAL's example program's call (extract_mean_curvature_flow_skeleton on a Polyhedron_3, as
+// simple_mcfskel_example does) as the peer in the same run.
 #include <benchmark/benchmark.h>
+
+#include <CGAL/Mean_curvature_flow_skeletonization.h>
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/extract_mean_curvature_flow_skeleton.h>
 
 #include <chrono>
 #include <cmath>
@@ -11,6 +18,7 @@
 #include <fstream>
 #include <string>
 
+#include "serpentine/exporters/mesh_read.h"
 #include "serpentine/skeleton/skeleton.h"
 #include "serpentine/volume/level_set.h"
 
@@ -109,6 +117,54 @@ void BM_MeanCurvatureFlow(benchmark::State& state) {
   state.counters["iterations"] = iterations;
 }
 BENCHMARK(BM_MeanCurvatureFlow)->Arg(53)->Arg(84)->Arg(150)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// CGAL's meshes (libcgal-dev's data.tar.gz, extracted once). Arg 0: the mesh; arg 1: 0 for
+// mcf_skeleton (repair, deterministic order, time limit), 1 for CGAL's example program's call.
+const char* const kCgalMeshes[] = {"hand", "cactus", "femur", "elephant"};
+
+std::filesystem::path cgal_mesh(const char* name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "serpentine_bench_cgal";
+  const std::filesystem::path file = dir / "data/meshes" / (std::string(name) + ".off");
+  if (!std::filesystem::exists(file)) {
+    std::filesystem::create_directories(dir);
+    const std::string cmd = "tar -xzf /usr/share/doc/libcgal-dev/data.tar.gz -C " + dir.string() +
+                            " data/meshes/" + name + ".off";
+    if (std::system(cmd.c_str()) != 0) return {};
+  }
+  return file;
+}
+
+void BM_FlowOnCgalMeshes(benchmark::State& state) {
+  const std::filesystem::path file = cgal_mesh(kCgalMeshes[state.range(0)]);
+  if (file.empty()) {
+    state.SkipWithError("libcgal-dev's data.tar.gz is missing");
+    return;
+  }
+  state.SetLabel(std::string(kCgalMeshes[state.range(0)]) +
+                 (state.range(1) == 0 ? " ours" : " CGAL's example"));
+  std::size_t nodes = 0;
+  if (state.range(1) == 0) {
+    const TriangleMesh mesh = read_mesh_soup(file);
+    for (auto _ : state) nodes = mcf_skeleton(mesh, {}, "bench").graph.nodes.size();
+  } else {
+    using Kernel = CGAL::Simple_cartesian<double>;
+    using Polyhedron = CGAL::Polyhedron_3<Kernel>;
+    using Skeleton = CGAL::Mean_curvature_flow_skeletonization<Polyhedron>::Skeleton;
+    Polyhedron mesh;
+    std::ifstream in(file);
+    in >> mesh;
+    for (auto _ : state) {
+      Skeleton skeleton;
+      CGAL::extract_mean_curvature_flow_skeleton(mesh, skeleton);
+      nodes = boost::num_vertices(skeleton);
+    }
+  }
+  state.counters["nodes"] = double(nodes);
+}
+BENCHMARK(BM_FlowOnCgalMeshes)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 

@@ -573,8 +573,18 @@ TEST_F(Cli, SkeletonOfTheVesselSample) {
                         "skeleton.png", "report.json"})
     EXPECT_TRUE(fs::exists(dir_ / f)) << f;
   const auto report = nlohmann::json::parse(slurp(dir_ / "report.json"));
-  EXPECT_EQ(report["used"], "thinning");
+  // The choice is a measurement: the one used is the more medial (the thinning within a tenth of
+  // a voxel), and the report says so. On this vessel the flow is (0.10 voxels off against 0.38).
+  const auto& medial = report["medialness"];
+  const std::string used = report["used"], other = used == "mcf" ? "thinning" : "mcf";
+  EXPECT_LE(medial[used]["off_centre_mean_voxels"].get<double>(),
+            medial[other]["off_centre_mean_voxels"].get<double>() + 0.1);
+  EXPECT_FALSE(report["reason"].get<std::string>().empty());
+  ASSERT_EQ(report["ends"].size(), 2u);
+  for (const auto& e : report["ends"])
+    EXPECT_EQ(e["kind"], "rounded") << "the vessel's ends are capsule caps";
   EXPECT_EQ(report["branches"], 0);
+  EXPECT_EQ(report["branch_nodes"], 0);
   EXPECT_EQ(report["loops"], 0);
   EXPECT_LT(report["agreement"]["hausdorff_voxels"].get<double>(), 2.5);
   EXPECT_LT(report["agreement"]["mean_voxels"].get<double>(), 1.0);
@@ -597,6 +607,15 @@ TEST_F(Cli, SkeletonOfTheVesselSample) {
   EXPECT_EQ(broken.code, 2);
   EXPECT_NE(broken.err.find("broken.off"), std::string::npos) << broken.err;
   EXPECT_EQ(std::count(broken.err.begin(), broken.err.end(), '\n'), 1) << broken.err;
+  // Chosen ends: both or neither, three finite numbers each.
+  const Result half = run("-q skeleton " + labels + " --labels 2 --from 1,2,3 -o " + (dir_ / "w").string());
+  EXPECT_EQ(half.code, 2);
+  EXPECT_NE(half.err.find("--to"), std::string::npos) << half.err;
+  const Result nan =
+      run("-q skeleton " + labels + " --labels 2 --from 1,2,nan --to 1,2,3 -o " + (dir_ / "w").string());
+  EXPECT_EQ(nan.code, 2);
+  EXPECT_NE(nan.err.find("--from"), std::string::npos) << nan.err;
+  EXPECT_FALSE(fs::exists(dir_ / "w"));
 }
 
 // The bent-vessel deformation sample, its file paths made absolute (to be written elsewhere).

@@ -433,12 +433,19 @@ def test_a_label_volume_reads_with_its_labels():
 def test_a_volumes_skeleton_runs_both_methods_like_the_command_line(tmp_path):
     volume = os.path.join(SAMPLES, "volumes", "vessel_labels.nrrd")
     k = serpentine.skeleton(volume=volume, labels=[2])
-    assert k["method"] == "thinning"
     assert k["agreement_voxels"] < 2
+    assert [e["kind"] for e in k["ends"]] == ["rounded", "rounded"]
     cli = run_cli("-q", "skeleton", volume, "--labels", "2", "--spp", "1", "-o", str(tmp_path))
     assert cli.returncode == 0, cli.stderr
     report = json.loads((tmp_path / "report.json").read_text())
     assert report["used"] == k["method"]
+    assert report["reason"] == k["reason"]
+    # Chosen ends: the same skeleton between two points near its ends, as the command line's.
+    ends = [e["point"][0] for e in k["ends"]]
+    chosen = serpentine.skeleton(volume=volume, labels=[2], ends=ends)
+    assert np.abs(chosen["path"][[0, -1]] - np.array(ends)).max() < 0.5
+    with pytest.raises(serpentine.InputError, match="ends"):
+        serpentine.skeleton(volume=volume, labels=[2], ends=[[0, 0, 0]])
     with pytest.raises(serpentine.InputError, match="a mesh \\(vertices and faces\\) or a volume"):
         serpentine.skeleton()
     with pytest.raises(serpentine.InputError, match="labels"):

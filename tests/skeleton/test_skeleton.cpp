@@ -105,7 +105,9 @@ TEST(Skeleton, BothSkeletonsOfATubeLieOnItsCentreline) {
       const double radius = radius_voxels * spacing;
       const std::vector<Vec3> truth = helix(spacing * 1.5);
       const Volume mask = voxelize(truth, radius, spacing);
-      const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask));
+      LevelSetOptions unsmoothed;  // as in SkeletonEnds: the smoothing shrinks the thinnest tubes
+      unsmoothed.smoothing = 0;
+      const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask, unsmoothed));
       SkeletonPath thin = main_path(thin_mask(mask), 2 * radius);
       extend_path_ends(thin.points, mesh);
       EXPECT_EQ(thin.branches, 0);
@@ -128,6 +130,171 @@ TEST(Skeleton, BothSkeletonsOfATubeLieOnItsCentreline) {
         sampled.push_back(smooth.point(smooth.u_min() + (smooth.u_max() - smooth.u_min()) * i / 100));
       expect_on_centreline(sampled, truth, radius, spacing, "smoothed thinning");
     }
+}
+
+// A straight structure between `a` and `b` on a grid of `spacing`: a capsule (every point within
+// `radius` of the segment; its medial axis ends at a and b, the caps' centres) or a flat-ended
+// cylinder (its curve skeleton's ends are the centres of its two faces, a and b).
+Volume straight_structure(const Vec3& a, const Vec3& b, double radius, const Vec3& spacing, bool capsule) {
+  const Vec3 lo = a.cwiseMin(b) - Vec3::Constant(radius + 3 * spacing.maxCoeff());
+  const Vec3 hi = a.cwiseMax(b) + Vec3::Constant(radius + 3 * spacing.maxCoeff());
+  VolumeGeometry g;
+  g.spacing = spacing;
+  g.origin = lo;
+  for (int k = 0; k < 3; ++k) g.dims[k] = int(std::ceil((hi[k] - lo[k]) / spacing[k])) + 1;
+  const Vec3 axis = (b - a).normalized();
+  const double length = (b - a).norm();
+  return mask_of(g, [&](const Vec3& p) {
+    const double t = (p - a).dot(axis);
+    if (capsule) return distance_to(p, {a, b}) <= radius;
+    return t >= 0 && t <= length && (p - a - t * axis).norm() <= radius;
+  });
+}
+
+// Both ends of a path against the two true ends, in either order: the larger miss.
+double end_error(const std::vector<Vec3>& path, const Vec3& a, const Vec3& b) {
+  const double forward = std::max((path.front() - a).norm(), (path.back() - b).norm());
+  const double backward = std::max((path.front() - b).norm(), (path.back() - a).norm());
+  return std::min(forward, backward);
+}
+
+// The skeletons end where the structure ends (issue: exact ends): a rounded end at its cap's
+// centre, a flat end at its face's centre, within a voxel, for the thinning, the flow and the
+// smoothed curve, at radii of 2.5 to 8 voxels, in three orientations, on isotropic and
+// anisotropic voxels.
+TEST(SkeletonEnds, CapsulesAndFlatCylindersEndAtTheirTrueEnds) {
+  const std::vector<Vec3> directions{Vec3(1, 0, 0), Vec3(1, 1, 0).normalized(), Vec3(1, 2, 3).normalized()};
+  int case_number = 0;
+  for (const bool capsule : {true, false})
+    for (const double radius_voxels : {2.5, 4.0, 6.0, 8.0})
+      for (const Vec3& direction : directions) {
+        const bool anisotropic = case_number++ % 2 == 1;
+        const Vec3 spacing = anisotropic ? Vec3(0.8, 0.8, 1.2) : Vec3(1, 1, 1);
+        const double voxel = spacing.minCoeff(), radius = radius_voxels * voxel;
+        const Vec3 a(0, 0, 0), b = a + (6 * radius + 12 * voxel) * direction;
+        const Volume mask = straight_structure(a, b, radius, spacing, capsule);
+        // The mask's own surface: one pass of the level set's Gaussian smoothing shrinks a tube
+        // 2.5 voxels in radius to half a voxel (docs/skeletons.md, "Tests").
+        LevelSetOptions unsmoothed;
+        unsmoothed.smoothing = 0;
+        const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask, unsmoothed));
+        SkeletonOptions options;
+        options.cross_check = true;
+        const StructureSkeleton k = structure_skeleton(mesh, &mask, voxel, "straight", options);
+        const auto what = [&] {
+          return testing::Message() << (capsule ? "capsule" : "flat-ended cylinder") << ", radius "
+                                    << radius_voxels << " voxels, direction " << direction.transpose()
+                                    << (anisotropic ? ", anisotropic" : "");
+        };
+        const std::vector<Vec3> curve{k.curve.point(k.curve.u_min()), k.curve.point(k.curve.u_max())};
+        const double flow = end_error(k.flow_path->points, a, b) / voxel;
+        const double thin = end_error(k.thin_path->points, a, b) / voxel;
+        const double smooth = end_error(curve, a, b) / voxel;
+        // Measured worst (docs/skeletons.md, "Tests"): the flow 0.50 voxels, 1.91 on the thinnest
+        // flat end (its rim rounds off the face); the thinning 1.12 where it is used, 3.5 where the
+        // flow is chosen instead (a spur along an anisotropic mask's resampled wall).
+        const bool thinnest_flat = !capsule && radius_voxels < 3;
+        EXPECT_LT(flow, thinnest_flat ? 2.0 : 1.0) << "flow: " << what();
+        EXPECT_LT(smooth, thinnest_flat ? 2.25 : 1.25) << "smoothed: " << what();
+        EXPECT_LT(thin, k.used == SkeletonMethod::thinning ? (thinnest_flat ? 2.25 : 1.25) : 4.0)
+            << "thinning: " << what();
+        if (radius_voxels >= 4) {
+          for (const PathEnd& e : k.ends)
+            EXPECT_EQ(path_end_name(e.kind), std::string(capsule ? "rounded" : "flat")) << what();
+        }
+        EXPECT_EQ(k.path.branches, 0) << what();
+      }
+}
+
+// A cylinder's side, open at both ends: `around` segments, `along` rings from z = 0 to `length`.
+TriangleMesh open_tube(double radius, double length, int around, int along) {
+  TriangleMesh m;
+  for (int j = 0; j <= along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double t = 2 * 3.14159265358979 * i / around;
+      m.positions.emplace_back(radius * std::cos(t), radius * std::sin(t), length * j / along);
+    }
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const int a = j * around + i, b = j * around + (i + 1) % around;
+      m.triangles.push_back({a, b, b + around});
+      m.triangles.push_back({a, b + around, a + around});
+    }
+  return m;
+}
+
+// Open surfaces (issue: a vessel exported open at its inlets and outlets): each boundary loop is
+// capped for the flow and its centre becomes the skeleton's end.
+TEST(SkeletonEnds, OpenTubesEndAtTheirOpeningsCentres) {
+  const TriangleMesh tube = open_tube(5, 40, 40, 40);
+  const StructureSkeleton k = structure_skeleton(tube, nullptr, 0, "open tube");
+  ASSERT_EQ(k.flow->repair.open_ends.size(), 2u);
+  for (const OpenEnd& o : k.flow->repair.open_ends) {
+    EXPECT_NEAR(o.radius, 5, 1e-9);
+    EXPECT_NEAR(std::abs(o.normal.z()), 1, 1e-9);
+  }
+  EXPECT_LT(end_error(k.path.points, Vec3(0, 0, 0), Vec3(0, 0, 40)), 0.5 * k.voxel);
+  for (const PathEnd& e : k.ends) EXPECT_STREQ(path_end_name(e.kind), "open");
+  EXPECT_EQ(k.path.branches, 0);
+
+  // An open Y: a Y of tubes with its three arms cut open short of their tips.
+  const Vec3 centre(20, 20, 10);
+  const std::vector<Vec3> tips{Vec3(20, 2, 10), Vec3(36, 30, 10), Vec3(4, 30, 10)};
+  const Volume y = mask_of(unit_grid({40, 40, 20}), [&](const Vec3& q) {
+    return std::any_of(tips.begin(), tips.end(), [&](const Vec3& t) {
+      return distance_to(q, {centre, t}) <= 3.5;
+    });
+  });
+  LevelSetOptions unsmoothed;
+  unsmoothed.smoothing = 0;
+  const TriangleMesh closed = mesh_level_set(level_set_from_mask(y, unsmoothed));
+  std::vector<Vec3> openings;
+  for (const Vec3& t : tips)
+    openings.push_back(centre + ((t - centre).norm() - 5) * (t - centre).normalized());
+  TriangleMesh open;
+  open.positions = closed.positions;
+  for (const auto& tri : closed.triangles) {
+    const Vec3 c = (closed.positions[std::size_t(tri[0])] + closed.positions[std::size_t(tri[1])] +
+                    closed.positions[std::size_t(tri[2])]) /
+                   3;
+    bool cut = false;
+    for (std::size_t i = 0; i < tips.size(); ++i)
+      cut = cut || (c - openings[i]).dot((tips[i] - centre).normalized()) > 0;
+    if (!cut) open.triangles.push_back(tri);
+  }
+  const StructureSkeleton ky = structure_skeleton(open, nullptr, 0, "open Y");
+  EXPECT_EQ(ky.flow->repair.open_ends.size(), 3u);
+  EXPECT_EQ(ky.path.branches, 1);
+  EXPECT_EQ(ky.path.branch_nodes, 1);
+  for (const PathEnd& e : ky.ends) {
+    EXPECT_STREQ(path_end_name(e.kind), "open");
+    double nearest = 1e300;
+    for (const Vec3& o : openings) nearest = std::min(nearest, (e.point - o).norm());
+    EXPECT_LT(nearest, 1.0) << "an end at an opening's centre";
+  }
+}
+
+// End points chosen by the user (structure.ends, skeleton --from --to): on CGAL's elephant, from
+// the tip of the trunk to the tip of the tail, not the longest path (trunk to a hind foot).
+TEST(SkeletonEnds, ChosenEndsOnTheElephant) {
+  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+  ASSERT_TRUE(fs::exists(archive));
+  const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_elephant";
+  fs::create_directories(dir);
+  ASSERT_EQ(
+      std::system(
+          ("tar -xzf " + archive.string() + " -C " + dir.string() + " data/meshes/elephant.off").c_str()),
+      0);
+  const TriangleMesh mesh = read_mesh_soup(dir / "data/meshes/elephant.off");
+  fs::remove_all(dir);
+  const Vec3 trunk(0.19, 0.47, 0.10), tail(0.30, -0.29, -0.25);
+  const StructureSkeleton longest = structure_skeleton(mesh, nullptr, 0, "elephant.off");
+  SkeletonOptions options;
+  options.ends = std::pair{trunk, tail};
+  const StructureSkeleton chosen = structure_skeleton(mesh, nullptr, 0, "elephant.off", options);
+  EXPECT_LT(end_error(chosen.path.points, trunk, tail), 0.05);
+  EXPECT_GT(end_error(longest.path.points, trunk, tail), 0.2) << "the longest path ends at a foot";
+  for (const Vec3& p : chosen.path.points) EXPECT_GT(p.y(), -0.34) << "down no leg";
 }
 
 // The deformation's frames along the skeleton curve are the curve stage's rotation-minimizing
@@ -208,6 +375,7 @@ TEST(Thinning, TorusKeepsItsLoopAndAYIsBranched) {
   });
   const SkeletonPath py = main_path(thin_mask(y), 6);
   EXPECT_EQ(py.branches, 1) << "a Y: the main path through two arms, the third a branch";
+  EXPECT_EQ(py.branch_nodes, 1) << "one junction";
   EXPECT_EQ(py.loops, 0);
 }
 
@@ -367,6 +535,42 @@ TEST(Skeleton, CgalDemoMeshes) {
     } else {
       EXPECT_GT(p.branches, 0) << name << " has limbs";
     }
+  }
+  fs::remove_all(dir);
+}
+
+// The branch rule on CGAL's meshes against CGAL's own example program (simple_mcfskel_example on
+// the same files, its graph pruned by the same rule and spur length; docs/skeletons.md,
+// "Branches"): hand 0 junctions, cactus 2, femur 1 (in two of three runs; the example is not
+// deterministic), elephant 11 junctions and 7 ends in the example's graph, 10 and 7 here. The flow
+// is deterministic: a second run gives the same graph.
+TEST(Skeleton, BranchesOfCgalMeshesAsCgalsExampleCountsThem) {
+  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+  ASSERT_TRUE(fs::exists(archive));
+  const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_branches";
+  fs::create_directories(dir);
+  const std::string cmd =
+      "tar -xzf " + archive.string() + " -C " + dir.string() +
+      " data/meshes/hand.off data/meshes/cactus.off data/meshes/femur.off data/meshes/elephant.off";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  struct Expected {
+    const char* name;
+    int branches, branch_nodes, loops;
+  };
+  for (const Expected& e : {Expected{"hand", 0, 0, 0}, Expected{"cactus", 2, 2, 0},
+                            Expected{"femur", 1, 1, 0}, Expected{"elephant", 5, 10, 3}}) {
+    const TriangleMesh mesh = read_mesh_soup(dir / "data/meshes" / (std::string(e.name) + ".off"));
+    const StructureSkeleton k = structure_skeleton(mesh, nullptr, 0, e.name);
+    EXPECT_EQ(k.path.branches, e.branches) << e.name;
+    EXPECT_EQ(k.path.branch_nodes, e.branch_nodes) << e.name;
+    EXPECT_EQ(k.path.loops, e.loops) << e.name;
+    const bool warned = std::any_of(k.warnings.begin(), k.warnings.end(), [](const std::string& w) {
+      return w.find("branched") != std::string::npos;
+    });
+    EXPECT_EQ(warned, e.branches > 0) << e.name;
+    const StructureSkeleton again = structure_skeleton(mesh, nullptr, 0, e.name);
+    EXPECT_EQ(again.flow->graph.nodes, k.flow->graph.nodes) << e.name << ": the flow is deterministic";
+    EXPECT_EQ(again.flow->graph.edges, k.flow->graph.edges) << e.name;
   }
   fs::remove_all(dir);
 }

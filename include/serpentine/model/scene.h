@@ -96,6 +96,8 @@ struct VolumeSurfaceParams {
   /// 25.4); 0: the format's own (glTF is metres by its specification; OBJ, PLY, OFF, STL millimetres)
   double mesh_mm_per_unit = 0;
   std::optional<std::pair<Vec3, Vec3>> axis;  ///< structure: a straight skeleton from, to (world)
+  /// structure: the skeleton between the nodes nearest these two points (world; docs/skeletons.md)
+  std::optional<std::pair<Vec3, Vec3>> ends;
   /// structure: the glTF node (or OBJ object or group) to lay along the curve, with what is under
   /// it; the asset's other parts stay in place as context. Empty: the whole asset.
   std::string node;
