@@ -10,12 +10,14 @@
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/remesh.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
 #include <CGAL/Simple_cartesian.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "serpentine/core/error.h"
@@ -155,6 +157,27 @@ McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const
                                  non_manifold.size()));
   if (!CGAL::is_closed(mesh) || !CGAL::is_triangle_mesh(mesh) || mesh.number_of_faces() < 4)
     throw InputError(source, "mesh", "a closed triangle mesh expected after repair");
+  // A mesh that passes through itself: a few crossings (CGAL's cow has 101 pairs of faces in
+  // 5,804) are warned of; more than 5% of the faces is a broken mesh, refused.
+  {
+    std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> crossing;
+    PMP::self_intersections(mesh, std::back_inserter(crossing));
+    std::vector<Mesh::Face_index> faces_crossing;
+    for (const auto& [f, g] : crossing) faces_crossing.push_back(f), faces_crossing.push_back(g);
+    std::sort(faces_crossing.begin(), faces_crossing.end());
+    faces_crossing.erase(std::unique(faces_crossing.begin(), faces_crossing.end()), faces_crossing.end());
+    const double share =
+        double(faces_crossing.size()) / double(std::max<std::size_t>(1, mesh.number_of_faces()));
+    if (share > 0.05)
+      throw InputError(source, "mesh",
+                       fmt::format("a mesh that does not pass through itself expected: {:.0f}% of its faces "
+                                   "cross others (set structure.axis)",
+                                   100 * share));
+    if (!crossing.empty())
+      repair.warnings.push_back(fmt::format(
+          "the mesh passes through itself at {} pairs of faces; its skeleton may cut across there",
+          crossing.size()));
+  }
   if (!PMP::is_outward_oriented(mesh)) PMP::reverse_face_orientations(mesh);
   // The flow needs triangles small against the shape: a coarse mesh (a CAD pipe of two rings of
   // vertices, edges a tenth of its diagonal long) is remeshed isotropically to edges of 1/60 of its

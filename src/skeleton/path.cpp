@@ -400,15 +400,28 @@ std::array<PathEnd, 2> extend_path_ends(std::vector<Vec3>& path, const TriangleM
       }
       if (plane_error < sphere_error && std::abs(normal.dot(dir)) > 0.7) {
         // The face's centre: the centroid of the surface on its plane within 1.5 radii (the disc
-        // and its rim, whole even when the end lies off the axis).
-        Vec3 centre = Vec3::Zero();
-        int count = 0;
-        for (const Vec3& v : mesh.positions) {
-          const Vec3 d = v - centroid;
-          if (std::abs(d.dot(normal)) < 0.15 * radius && (d - d.dot(normal) * normal).norm() < 1.5 * radius)
-            centre += v, ++count;
+        // and its rim, whole even when the end lies off the axis), and the plane fitted again to
+        // the disc around it, three times: a tilted tangent first takes some wall for face.
+        Vec3 centre = centroid, axis = normal;
+        for (int round = 0; round < 3; ++round) {
+          std::vector<Vec3> disc;
+          for (const Vec3& v : mesh.positions) {
+            const Vec3 d = v - centre;
+            if (std::abs(d.dot(axis)) < 0.15 * radius && (d - d.dot(axis) * axis).norm() < 1.5 * radius)
+              disc.push_back(v);
+          }
+          if (disc.size() < 8) break;
+          Vec3 mid = Vec3::Zero();
+          for (const Vec3& v : disc) mid += v / double(disc.size());
+          Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+          for (const Vec3& v : disc)
+            if (((v - mid) - (v - mid).dot(axis) * axis).norm() < 0.8 * radius)
+              cov += (v - mid) * (v - mid).transpose();
+          const Vec3 refit = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+          centre = mid;
+          if (refit.allFinite() && std::abs(refit.dot(axis)) > 0.9)
+            axis = refit.dot(axis) > 0 ? refit : Vec3(-refit);
         }
-        centre = count > 0 ? Vec3(centre / count) : centroid;
         end_at(path, centre, dir);
         out.kind = PathEnd::Kind::flat;
         out.point = path.front();
@@ -631,18 +644,18 @@ StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mas
     out.thin_medialness = medialness(out.thin_path->points, query, out.voxel);
   }
   // The choice, when both ran and none was asked for: the one nearer the inscribed balls' centres
-  // (docs/skeletons.md, "The choice"); within a tenth of a voxel, the thinning.
+  // (docs/skeletons.md, "The choice"); within a tenth of a voxel, the flow, whose ends came nearer
+  // the truth on the shapes tested.
   if (options.method != SkeletonMethod::automatic) {
     out.reason = "asked for";
   } else if (out.flow_path && out.thin_path) {
     const double flow_off = out.flow_medialness->off_centre_mean / out.voxel;
     const double thin_off = out.thin_medialness->off_centre_mean / out.voxel;
-    out.used = flow_off + 0.1 < thin_off ? SkeletonMethod::mcf : SkeletonMethod::thinning;
+    const bool thin = thin_off + 0.1 < flow_off;
+    out.used = thin ? SkeletonMethod::thinning : SkeletonMethod::mcf;
     out.reason = fmt::format("{}: off the medial axis by {:.2f} voxels on average against the {}'s {:.2f}",
-                             out.used == SkeletonMethod::mcf ? "more medial" : "as medial or more",
-                             out.used == SkeletonMethod::mcf ? flow_off : thin_off,
-                             out.used == SkeletonMethod::mcf ? "thinning" : "flow",
-                             out.used == SkeletonMethod::mcf ? thin_off : flow_off);
+                             thin ? "more medial" : "as medial or more", thin ? thin_off : flow_off,
+                             thin ? "flow" : "thinning", thin ? flow_off : thin_off);
   } else {
     out.reason = mask ? "the thinning of the mask (the flow did not run)" : "a mesh alone: the flow";
   }

@@ -104,8 +104,19 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   LevelSet out = level_set_from_field(*field, h, options.half_width);
   out.set_name("structure");
   if (options.smoothing > 0) {
-    openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(*out.impl().grid);
+    // Constrained smoothing (docs/volumes.md, "Smoothing"): the Gaussian passes, with the distance
+    // kept within half a voxel of the unsmoothed one, so the surface stays inside the voxels'
+    // staircase. Unconstrained, one pass shrank a tube 2.5 voxels in radius to half a voxel.
+    openvdb::FloatGrid& grid = *out.impl().grid;
+    const openvdb::FloatGrid::Ptr raw = grid.deepCopy();
+    openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(grid);
     for (int pass = 0; pass < options.smoothing; ++pass) filter.gaussian(1);
+    const float tolerance = 0.5f * static_cast<float>(h);
+    const auto accessor = raw->getConstAccessor();
+    for (auto it = grid.beginValueOn(); it; ++it) {
+      const float unsmoothed = accessor.getValue(it.getCoord());
+      it.setValue(std::clamp(*it, unsmoothed - tolerance, unsmoothed + tolerance));
+    }
   }
   return out;
 }

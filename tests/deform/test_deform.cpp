@@ -393,8 +393,10 @@ TEST(MeshDeform, AThickMeshOnATightBendCutsThroughItselfAndAThinOneDoesNot) {
   const TriangleMesh tube = capsule({8, 8, 4}, {8, 8, 56}, 4, {16, 16, 61}).mesh;
   std::vector<Vec3> arc;
   for (int i = 0; i <= 24; ++i) {
-    const double a = 1.8 * M_PI * i / 24;
-    arc.emplace_back(6 * std::sin(a), 0, 6 - 6 * std::cos(a));  // nearly a full turn of radius 6
+    // Most of a turn of radius 6 (1.7 pi): the thin tube's two ends stay 5.4 apart, more than
+    // its radius of 2 twice.
+    const double a = 1.7 * M_PI * i / 24;
+    arc.emplace_back(6 * std::sin(a), 0, 6 - 6 * std::cos(a));
   }
   auto run = [&](double scale) {
     SweepOptions o;

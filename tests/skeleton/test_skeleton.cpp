@@ -105,9 +105,7 @@ TEST(Skeleton, BothSkeletonsOfATubeLieOnItsCentreline) {
       const double radius = radius_voxels * spacing;
       const std::vector<Vec3> truth = helix(spacing * 1.5);
       const Volume mask = voxelize(truth, radius, spacing);
-      LevelSetOptions unsmoothed;  // as in SkeletonEnds: the smoothing shrinks the thinnest tubes
-      unsmoothed.smoothing = 0;
-      const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask, unsmoothed));
+      const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask));
       SkeletonPath thin = main_path(thin_mask(mask), 2 * radius);
       extend_path_ends(thin.points, mesh);
       EXPECT_EQ(thin.branches, 0);
@@ -173,11 +171,7 @@ TEST(SkeletonEnds, CapsulesAndFlatCylindersEndAtTheirTrueEnds) {
         const double voxel = spacing.minCoeff(), radius = radius_voxels * voxel;
         const Vec3 a(0, 0, 0), b = a + (6 * radius + 12 * voxel) * direction;
         const Volume mask = straight_structure(a, b, radius, spacing, capsule);
-        // The mask's own surface: one pass of the level set's Gaussian smoothing shrinks a tube
-        // 2.5 voxels in radius to half a voxel (docs/skeletons.md, "Tests").
-        LevelSetOptions unsmoothed;
-        unsmoothed.smoothing = 0;
-        const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask, unsmoothed));
+        const TriangleMesh mesh = mesh_level_set(level_set_from_mask(mask));
         SkeletonOptions options;
         options.cross_check = true;
         const StructureSkeleton k = structure_skeleton(mesh, &mask, voxel, "straight", options);
@@ -190,14 +184,21 @@ TEST(SkeletonEnds, CapsulesAndFlatCylindersEndAtTheirTrueEnds) {
         const double flow = end_error(k.flow_path->points, a, b) / voxel;
         const double thin = end_error(k.thin_path->points, a, b) / voxel;
         const double smooth = end_error(curve, a, b) / voxel;
-        // Measured worst (docs/skeletons.md, "Tests"): the flow 0.50 voxels, 1.91 on the thinnest
-        // flat end (its rim rounds off the face); the thinning 1.12 where it is used, 3.5 where the
-        // flow is chosen instead (a spur along an anisotropic mask's resampled wall).
+        // Measured worst (docs/skeletons.md, "Tests"): capsules, the flow 0.26 voxels, the
+        // smoothed curve 0.92, the thinning 0.92 on isotropic voxels and 3.00 on anisotropic ones
+        // (a spur along the resampled wall; the flow is chosen there); flat ends from 4 voxels up,
+        // the flow 0.93 and the thinning 1.28; the thinnest flat ends (2.5 voxels, the rim rounds
+        // off most of the face) 2.01 and 3.00.
         const bool thinnest_flat = !capsule && radius_voxels < 3;
-        EXPECT_LT(flow, thinnest_flat ? 2.0 : 1.0) << "flow: " << what();
-        EXPECT_LT(smooth, thinnest_flat ? 2.25 : 1.25) << "smoothed: " << what();
-        EXPECT_LT(thin, k.used == SkeletonMethod::thinning ? (thinnest_flat ? 2.25 : 1.25) : 4.0)
-            << "thinning: " << what();
+        if (capsule) {
+          EXPECT_LT(flow, 1.0) << "flow: " << what();
+          EXPECT_LT(smooth, 1.0) << "smoothed: " << what();
+          EXPECT_LT(thin, anisotropic ? 3.1 : 1.0) << "thinning: " << what();
+        } else {
+          EXPECT_LT(flow, thinnest_flat ? 2.1 : 1.0) << "flow: " << what();
+          EXPECT_LT(smooth, thinnest_flat ? 3.1 : 1.5) << "smoothed: " << what();
+          EXPECT_LT(thin, thinnest_flat ? 3.1 : 1.5) << "thinning: " << what();
+        }
         if (radius_voxels >= 4) {
           for (const PathEnd& e : k.ends)
             EXPECT_EQ(path_end_name(e.kind), std::string(capsule ? "rounded" : "flat")) << what();
@@ -506,6 +507,54 @@ TEST(MeshRepair, SoupsAreMergedSmallComponentsDroppedAndOpenMeshesRefused) {
   TriangleMesh bad = tube;
   bad.positions[0].x() = std::nan("");
   EXPECT_THROW(mcf_skeleton(bad, {}, "nan.obj"), InputError);
+}
+
+// A closed tube around a circle of radius 20 that runs on past a full turn by `overlap` radians:
+// its last stretch passes through its first.
+TriangleMesh looped_tube(double overlap) {
+  TriangleMesh m;
+  const int around = 16, along = 200;
+  for (int j = 0; j <= along; ++j) {
+    const double t = (2 * 3.14159265358979 + overlap) * j / along;
+    const Vec3 c(20 * std::cos(t), 20 * std::sin(t), 0), radial(std::cos(t), std::sin(t), 0);
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * 3.14159265358979 * i / around;
+      m.positions.push_back(c + 3 * (std::cos(a) * radial + std::sin(a) * Vec3(0, 0, 1)));
+    }
+  }
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const int a = j * around + i, b = j * around + (i + 1) % around;
+      m.triangles.push_back({a, b + around, b});
+      m.triangles.push_back({a, a + around, b + around});
+    }
+  for (const int ring : {0, along}) {  // fans closing the ends
+    const int centre = int(m.positions.size());
+    Vec3 c = Vec3::Zero();
+    for (int i = 0; i < around; ++i) c += m.positions[std::size_t(ring * around + i)] / around;
+    m.positions.push_back(c);
+    for (int i = 0; i < around; ++i) {
+      const int a = ring * around + i, b = ring * around + (i + 1) % around;
+      m.triangles.push_back(ring == 0 ? std::array<int, 3>{centre, a, b} : std::array<int, 3>{centre, b, a});
+    }
+  }
+  return m;
+}
+
+// A mesh that passes through itself much is broken and refused with the hint; a few crossings
+// are warned of.
+TEST(MeshRepair, SelfIntersectingMeshesAreRefusedOrWarned) {
+  try {
+    mcf_skeleton(looped_tube(1.0), {}, "looped.obj");
+    ADD_FAILURE() << "a tube running through itself was skeletonized";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("looped.obj"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pass through itself"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("structure.axis"), std::string::npos) << e.what();
+  }
+  const McfResult open_circle = mcf_skeleton(looped_tube(-0.5), {}, "arc.obj");
+  for (const std::string& w : open_circle.repair.warnings)
+    EXPECT_EQ(w.find("passes through itself"), std::string::npos) << w;
 }
 
 // CGAL's own demo meshes (libcgal-demo): skeletonized without crashing, a graph spanning the shape.

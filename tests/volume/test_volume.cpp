@@ -113,7 +113,7 @@ TEST(LevelSet, IntensityIsoSurfaceOfABallField) {
 // Smoothing restricted to where the sculpt cut: a cube with a ball cut out of it (the removed
 // voxels, a staircase). Near the cut one extra pass brings the surface's normals closer to the
 // ball's, against the aliasing of thesis Figure 5.6, without moving it off the ball; away from the
-// cut only the narrow band's renormalization moves the surface, by hundredths of a voxel (smoothing
+// cut only the narrow band's renormalization moves the surface, by a tenth of a voxel (smoothing
 // everywhere would round the cube's edges by a voxel and more).
 TEST(LevelSet, SmoothingNearTheRemovedRegionOnlyChangesTheCut) {
   const int n = 48;
@@ -162,7 +162,10 @@ TEST(LevelSet, SmoothingNearTheRemovedRegionOnlyChangesTheCut) {
   for (const Vec3& p : before.positions)
     if ((p - c).norm() > r + 6) moved = std::max(moved, std::abs(smoothed.distance(p))), ++far;
   EXPECT_GT(far, 1000);
-  EXPECT_LT(moved, 0.05) << "smoothing leaked away from the cut";
+  // Only the second filter's renormalization moves it there: 0.12 voxels at most, at the cube's
+  // edges, which the constrained smoothing keeps sharper than the Gaussian alone did
+  // (docs/volumes.md, "Smoothing is constrained"; 0.03 before it).
+  EXPECT_LT(moved, 0.15) << "smoothing leaked away from the cut";
 }
 
 // A hollow ball (a shell around an enclosed cavity, as the skull is around the brain) keeps its
