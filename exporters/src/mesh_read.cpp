@@ -22,6 +22,9 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -129,10 +132,42 @@ Material mtl_material(const tinyobj::material_t& t, const std::filesystem::path&
   return m;
 }
 
+/// The numbers of an OBJ's v, vt and vn records, each a whole finite number, or an InputError
+/// naming the line. tinyobjloader reads "nan", "inf" and "1e400" as 0 without a word: a silently
+/// wrong vertex (issue: never a silent wrong answer).
+void check_obj_numbers(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
+    const bool record = line.size() > 2 && line[0] == 'v' &&
+                        (line[1] == ' ' || line[1] == '\t' ||
+                         ((line[1] == 't' || line[1] == 'n') && (line[2] == ' ' || line[2] == '\t')));
+    if (!record) continue;
+    const char* at = line.c_str() + (line[1] == ' ' || line[1] == '\t' ? 1 : 2);
+    while (true) {
+      while (*at == ' ' || *at == '\t' || *at == '\r') ++at;
+      if (*at == '\0' || *at == '#') break;
+      char* end = nullptr;
+      const double x = std::strtod(at, &end);  // 1e400 overflows to infinity; 1e-400 is 0
+      const bool whole =
+          end != at && (*end == '\0' || *end == ' ' || *end == '\t' || *end == '\r' || *end == '#');
+      if (!whole || !std::isfinite(x)) {
+        const char* stop = at;
+        while (*stop && *stop != ' ' && *stop != '\t' && *stop != '\r') ++stop;
+        throw InputError(path.string(), "vertices",
+                         fmt::format("line {}: finite numbers expected, got '{}'", number,
+                                     std::string(at, std::min<std::size_t>(40, std::size_t(stop - at)))));
+      }
+      at = end;
+    }
+  }
+}
+
 /// An OBJ by tinyobjloader: a part per object or group and material, its corners' (v, vt, vn)
 /// triples as vertices (seams stay seams), vertex colours when the file has them.
 Assembly read_obj(const std::filesystem::path& path) {
   const std::string source = path.string();
+  check_obj_numbers(path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = true;
   config.vertex_color = true;

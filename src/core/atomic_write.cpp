@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -97,6 +98,16 @@ InputKind check_input_file(const fs::path& path, bool allow_directory) {
     default:
       throw InputError(source, "file", "a regular file expected");
   }
+}
+
+fs::path detached_file(const fs::path& header, const std::string& name, const std::string& field) {
+  const fs::path dir = fs::weakly_canonical(fs::absolute(header).parent_path());
+  const fs::path file = fs::weakly_canonical(dir / name);
+  const auto mismatch = std::mismatch(dir.begin(), dir.end(), file.begin(), file.end());
+  if (name.empty() || fs::path(name).is_absolute() || mismatch.first != dir.end())
+    throw InputError(header.string(), field,
+                     "a data file beside the header or in a folder below it expected, got '" + name + "'");
+  return file;
 }
 
 std::string read_file(const fs::path& path) {

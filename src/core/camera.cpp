@@ -12,14 +12,22 @@ Vec3 Camera::right() const { return forward().cross(up).normalized(); }
 Vec3 Camera::true_up() const { return right().cross(forward()); }
 
 Vec3 Camera::ray_direction(const Vec2& px, const ImageSize& image) const {
-  const double half_h = std::tan(deg_to_rad(fov_deg) / 2);
-  const double aspect = double(image.width) / double(image.height);
-  const double sx = (2.0 * px.x() / image.width - 1.0) * half_h * aspect;
-  const double sy = (1.0 - 2.0 * px.y() / image.height) * half_h;
-  // The basis once (right() and true_up() would each find forward() again): a ray per sample.
-  const Vec3 f = forward();
-  const Vec3 r = f.cross(up).normalized();
-  return f + sx * r + sy * r.cross(f);
+  return CameraRays(*this, image).direction(px);
+}
+
+CameraRays::CameraRays(const Camera& camera, const ImageSize& image)
+    : forward_(camera.forward()),
+      right_(forward_.cross(camera.up).normalized()),
+      up_(right_.cross(forward_)),
+      half_h_(std::tan(deg_to_rad(camera.fov_deg) / 2)),
+      aspect_(double(image.width) / double(image.height)),
+      width_(image.width),
+      height_(image.height) {}
+
+Vec3 CameraRays::direction(const Vec2& px) const {
+  const double sx = (2.0 * px.x() / width_ - 1.0) * half_h_ * aspect_;
+  const double sy = (1.0 - 2.0 * px.y() / height_) * half_h_;
+  return forward_ + sx * right_ + sy * up_;
 }
 
 Vec2 Camera::project(const Vec3& p, const ImageSize& image) const {

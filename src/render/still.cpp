@@ -14,6 +14,7 @@
 #include <cmath>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -170,6 +171,7 @@ class Renderer {
     scale_ = (hi - lo).norm();
     lights_ = camera_lights(a.camera);
     forward_ = a.camera.forward();
+    true_up_ = a.camera.true_up();
     // The ground lies across the scene's up (a table under a camera looking down at it), not the
     // camera's own true up; the scene reader makes sure up is not along the view.
     up_ = a.camera.up.normalized();
@@ -214,6 +216,7 @@ class Renderer {
     std::atomic<int> rows_done{0};
     std::mutex progress_mutex;
     const ImageSize size{w, h};
+    camera_rays_.emplace(a_.camera, size);
     if (o_.look.outline_px > 0) {
       const Activity shown("outlines");
       ink_ = ink(size, rays);
@@ -252,7 +255,7 @@ class Renderer {
     for (int s = 0; s < o_.spp; ++s) {
       // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
       const double jx = (s % n + rng.uniform()) / n, jy = ((s / n) % n + rng.uniform()) / n;
-      const Vec3 dir = a_.camera.ray_direction({x + jx, y + jy}, size).normalized();
+      const Vec3 dir = camera_rays_->direction({x + jx, y + jy}).normalized();
       auto sample = [&](std::size_t k) {
         return o_.stratified ? stratified(s, n, steps[k], shift[k], rng) : Vec2(rng.uniform(), rng.uniform());
       };
@@ -427,8 +430,8 @@ class Renderer {
   };
   static constexpr int kInkGrid = 2;  // outline probes per pixel, across and down
 
-  Probes probe(const Vec2& px, const ImageSize& size, std::uint64_t& rays) const {
-    const Vec3 dir = a_.camera.ray_direction(px, size).normalized();
+  Probes probe(const Vec2& px, std::uint64_t& rays) const {
+    const Vec3 dir = camera_rays_->direction(px).normalized();
     Probes g;
     double tnear = 0, transmitted = 1;
     for (int layer = 0; layer < kMaxLayers; ++layer) {
@@ -503,7 +506,7 @@ class Renderer {
         std::uint64_t local = 0;
         for (int gy = r.begin(); gy != r.end(); ++gy)
           for (int gx = 0; gx < gw; ++gx)
-            probes[index(gx, gy)] = probe({(gx + 0.5) / k, (gy + 0.5) / k}, size, local);
+            probes[index(gx, gy)] = probe({(gx + 0.5) / k, (gy + 0.5) / k}, local);
         rays += local;
       });
       // Each probe against its four neighbours, front layer and opaque layer: an edge marks the
@@ -588,7 +591,7 @@ class Renderer {
       ao = 1 -
            o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, ss.occlusion), 0.08 * scale_, rays);
     // Ambient from a sky above and a darker ground below the camera's up, occluded.
-    const double sky = 0.5 + 0.5 * n.dot(a_.camera.true_up());
+    const double sky = 0.5 + 0.5 * n.dot(true_up_);
     Vec3 c = (0.18 + 0.14 * sky) * ao * albedo;
     // Metals keep part of the diffuse term: with no environment to reflect they would go flat.
     const double diffuse = 1 - 0.6 * m.metallic;
@@ -672,14 +675,16 @@ class Renderer {
   std::array<int, 5> steps_{};  ///< the occlusion's and each light's step through the strata
   std::size_t triangles_ = 0;
   double scale_ = 1;
-  Vec3 forward_;                       ///< the camera's
-  Vec3 up_;                            ///< the scene's up, unit: the ground's normal
-  double near_ = 0, far_ = 0;          ///< the assembly's view depths, for the depth cue
-  double ground_height_ = 0;           ///< the ground's, along up_
-  std::pair<Vec3, Vec3> ground_axes_;  ///< across the ground, for its areas
-  std::array<Area, 4> shadow_areas_;   ///< per light: where the assembly's shadow can fall
-  Area occlusion_area_;                ///< where the ground's occlusion rays can meet the assembly
-  std::vector<float> ink_;             ///< the outline's coverage per pixel (empty: no outline)
+  Vec3 forward_;                           ///< the camera's
+  Vec3 true_up_;                           ///< the camera's
+  std::optional<CameraRays> camera_rays_;  ///< for the image being rendered
+  Vec3 up_;                                ///< the scene's up, unit: the ground's normal
+  double near_ = 0, far_ = 0;              ///< the assembly's view depths, for the depth cue
+  double ground_height_ = 0;               ///< the ground's, along up_
+  std::pair<Vec3, Vec3> ground_axes_;      ///< across the ground, for its areas
+  std::array<Area, 4> shadow_areas_;       ///< per light: where the assembly's shadow can fall
+  Area occlusion_area_;                    ///< where the ground's occlusion rays can meet the assembly
+  std::vector<float> ink_;                 ///< the outline's coverage per pixel (empty: no outline)
 };
 
 }  // namespace

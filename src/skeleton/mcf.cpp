@@ -1,5 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Mean curvature flow skeletons (CGAL), and the mesh checks and repairs the flow needs.
+//
+// GCC 12 with the sanitizers warns of a maybe-uninitialized boost::optional inside CGAL's
+// Side_of_triangle_mesh, which the flow instantiates for this file's own kernel type; a false
+// positive (CGAL returns an empty optional), silenced for this file.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <CGAL/Mean_curvature_flow_skeletonization.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
 
 #include "readers.h"
 #include "serpentine/core/atomic_write.h"
@@ -162,6 +163,49 @@ void quiet_libraries() {
   (void)once;
 }
 
+// A detached header's data files (NRRD "data file:", MetaImage "ElementDataFile ="), each checked
+// before ITK follows it: a regular file beside the header or in a folder below it. A header that
+// names "../../etc/passwd" or an absolute path was read as voxels, with exit code 0.
+void check_detached_data(const std::filesystem::path& header) {
+  namespace fs = std::filesystem;
+  const bool nrrd = has_suffix(header, ".nhdr") || has_suffix(header, ".nrrd");
+  const bool meta = has_suffix(header, ".mhd") || has_suffix(header, ".mha");
+  if (!nrrd && !meta) return;
+  std::ifstream in(header, std::ios::binary);
+  std::vector<std::string> names;
+  bool list = false, meta_done = false;
+  for (std::string line; !meta_done && std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (list) {  // NRRD "data file: LIST": one file a line to the end
+      if (!line.empty()) names.push_back(line);
+      continue;
+    }
+    std::string value;
+    if (nrrd && (line.rfind("data file:", 0) == 0 || line.rfind("datafile:", 0) == 0))
+      value = line.substr(line.find(':') + 1);
+    else if (meta && line.rfind("ElementDataFile", 0) == 0 && line.find('=') != std::string::npos)
+      value = line.substr(line.find('=') + 1), meta_done = true;  // MetaImage's last header line
+    else if (nrrd && line.empty())
+      break;  // the end of a NRRD header
+    else
+      continue;
+    value.erase(0, value.find_first_not_of(" \t"));
+    const std::string first = value.substr(0, value.find_first_of(" \t"));
+    if (first == "LIST") {
+      list = true;
+    } else if (first == "LOCAL" && meta) {
+      return;  // the data follows the header in the same file
+    } else if (!first.empty()) {
+      names.push_back(first);
+    }
+    if (meta_done && first == "LIST") meta_done = false;  // MetaImage LIST: files to the end
+  }
+  for (const std::string& name : names) {
+    const fs::path file = detached_file(header, name, "data file");
+    if (name.find('%') == std::string::npos) check_input_file(file);
+  }
+}
+
 }  // namespace
 
 std::string itk_version() { return std::string("ITK ") + itk::Version::GetITKVersion(); }
@@ -172,6 +216,7 @@ Volume read_itk(const std::filesystem::path& path) {
   auto io = io_for(path);
   if (!io) throw InputError(source, "format", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
   check_input_file(path);
+  check_detached_data(path);
   try {
     if (!io->CanReadFile(source.c_str()))
       throw InputError(source, "header", std::string("not a readable ") + io->GetNameOfClass() + " file");

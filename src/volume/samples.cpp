@@ -2,6 +2,7 @@
 #include "serpentine/volume/samples.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -21,14 +22,16 @@ Volume blank(std::array<int, 3> dims, Vec3 spacing, ScalarType type) {
   return v;
 }
 
-// Fills labels[voxel] = label(world position) for every voxel.
+// Fills labels[voxel] = label(world position) for every voxel, slices in parallel (`label` is a
+// pure function of the position, so the result does not depend on the threads).
 template <class F>
 void paint(Volume& v, F&& label) {
   const auto& d = v.geometry.dims;
-  for (int k = 0; k < d[2]; ++k)
+  tbb::parallel_for(0, d[2], [&](int k) {
     for (int j = 0; j < d[1]; ++j)
       for (int i = 0; i < d[0]; ++i)
         v.values[v.index(i, j, k)] = static_cast<float>(label(v.geometry.index_to_world(Vec3(i, j, k))));
+  });
 }
 
 // The vessel's centreline: an S-bend rising through the block, parameter t in [0, 1].
@@ -37,12 +40,18 @@ Vec3 vessel_point(double t, const Vec3& extent) {
               extent.y() * (0.5 + 0.22 * std::sin(kPi * t)), extent.z() * (0.08 + 0.84 * t));
 }
 
-double distance_to_vessel(const Vec3& p, const Vec3& extent) {
-  double best = 1e30;
+// Whether `p` lies within `radius` of one of the centreline's 401 samples. The centreline rises
+// steadily in z, so only the samples within `radius` of p's height are looked at (the same answer
+// as all of them: 82 s at 256^3 became about a second).
+bool near_vessel(const Vec3& p, const Vec3& extent, double radius) {
   constexpr int kSteps = 400;
-  for (int s = 0; s <= kSteps; ++s)
-    best = std::min(best, (p - vessel_point(double(s) / kSteps, extent)).norm());
-  return best;
+  const double t0 = ((p.z() - radius) / extent.z() - 0.08) / 0.84,
+               t1 = ((p.z() + radius) / extent.z() - 0.08) / 0.84;
+  const int s0 = std::max(0, int(std::floor(t0 * kSteps)) - 1),
+            s1 = std::min(kSteps, int(std::ceil(t1 * kSteps)) + 1);
+  for (int s = s0; s <= s1; ++s)
+    if ((p - vessel_point(double(s) / kSteps, extent)).norm() <= radius) return true;
+  return false;
 }
 
 }  // namespace
@@ -87,7 +96,7 @@ SampleVolume make_sample(const std::string& name, int size) {
     paint(s.labels, [&](const Vec3& p) {
       const bool tissue = (p.array() >= margin).all() && (p.array() <= extent.array() - margin).all();
       if (!tissue) return 0;
-      return distance_to_vessel(p, extent) <= 3.0 ? 2 : 1;
+      return near_vessel(p, extent, 3.0) ? 2 : 1;
     });
     for (std::size_t i = 0; i < intensity.values.size(); ++i) {
       const float label = s.labels.values[i];

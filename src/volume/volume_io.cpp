@@ -27,7 +27,7 @@ Volume read_raw(const std::filesystem::path& path) {
   const std::string source = header_path.string();
   const RawHeader h = parse_raw_header(read_file(header_path), source);
   std::filesystem::path data = h.data_file.empty() ? std::filesystem::path(header_path).replace_extension("")
-                                                   : header_path.parent_path() / h.data_file;
+                                                   : detached_file(header_path, h.data_file, "data");
   if (path.extension() != ".json") data = path;
   return decode_raw(h, read_file(data), data.string());
 }

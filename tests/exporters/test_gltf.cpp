@@ -10,12 +10,15 @@
 
 #include "serpentine/core/error.h"
 #include "serpentine/exporters/gltf.h"
+#include "serpentine/exporters/mesh_read.h"
 #include "serpentine/exporters/obj.h"
 #include "serpentine/exporters/png.h"
 #include "serpentine/model/assembly.h"
 
 namespace serpentine {
 namespace {
+
+namespace fs = std::filesystem;
 
 Assembly demo_like() {
   const Scene s = parse_scene(
@@ -149,6 +152,29 @@ TEST(Obj, PartsBecomeObjectsWithTheirCounts) {
   EXPECT_NE(f.obj.find("mtllib m.mtl"), std::string::npos);
   EXPECT_NE(f.mtl.find("newmtl jacket"), std::string::npos);
   EXPECT_NE(f.mtl.find("Pm 1.0000"), std::string::npos);
+}
+
+// tinyobjloader reads "nan", "inf" and 1e400 as 0 without a word: the OBJ reader refuses them
+// first, naming the line (issue: never a silent wrong answer).
+TEST(Obj, NumbersThatAreNotFiniteAreRefusedWithTheirLine) {
+  const fs::path dir = fs::temp_directory_path() / "serpentine_obj_numbers";
+  fs::create_directories(dir);
+  for (const std::string bad : {"nan", "inf", "1e400", "1.0.0", "0x"}) {
+    const fs::path file = dir / "bad.obj";
+    std::ofstream(file) << "# a tetrahedron\nv 0 0 0\nv 1 0 0\nv 0 1 " << bad
+                        << "\nv 0 0 1\nf 1 2 3\nf 1 3 4\n";
+    try {
+      read_mesh_asset(file);
+      ADD_FAILURE() << bad << " was read";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("line 4: finite numbers expected, got '" + bad + "'"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  std::ofstream(dir / "good.obj") << "v 0 0 0 # a comment\r\nv 1e-400 0 0\nv 0 1 0\t\nvt 0.5 0.5\nf 1 2 3\n";
+  EXPECT_EQ(read_mesh_asset(dir / "good.obj").parts.at(0).mesh.triangles.size(), 1u);
+  fs::remove_all(dir);
 }
 
 TEST(Png, RoundTrip) {

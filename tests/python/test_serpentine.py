@@ -229,14 +229,6 @@ def figures(report):
 
 
 EVERY_SAMPLE = sorted(os.path.splitext(f)[0] for f in os.listdir(SAMPLES) if f.endswith(".json"))
-# Samples whose figures differ from run to run of the program itself, and why: for them only the
-# parts (names and counts) are compared.
-VARYING = {
-    name: "the skeleton of a remeshed mesh by CGAL's flow varies with the threads' timing (issue 19)"
-    for name in ("mesh_elephant", "mesh_femur", "mesh_spider_leg")
-}
-
-
 @pytest.mark.parametrize("sample", EVERY_SAMPLE)
 def test_build_gives_the_figures_of_run(tmp_path, sample):
     """Every sample: build() gives the figures `serpentine run` writes, or fails with its message."""
@@ -250,9 +242,8 @@ def test_build_gives_the_figures_of_run(tmp_path, sample):
         return
     want = json.loads((tmp_path / "cli" / "report.json").read_text())
     ill = serpentine.build(scene)
-    if sample in VARYING:
-        assert ill.report["counts"]["parts"] == want["counts"]["parts"], VARYING[sample]
-        return
+    # Every sample, the remeshed meshes too: CGAL's flow is deterministic (docs/skeletons.md,
+    # "Determinism"), where the elephant's, the femur's and the spider's leg's figures once varied.
     assert ill.name == sample
     assert figures(ill.report) == figures(want)
     if sample == "demo_coax":  # and the files it writes are run's, with the same report

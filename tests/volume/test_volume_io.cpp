@@ -234,8 +234,28 @@ TEST(VolumeIo, BadMedicalFilesAreOneLineInputErrors) {
   EXPECT_NE(read_error(scratch("missing.nrrd")).find("does not exist"), std::string::npos);
   write_bytes(scratch("volume.xyz"), "?");
   EXPECT_NE(read_error(scratch("volume.xyz")).find("format"), std::string::npos);
+  // Detached data must lie beside the header or below it: a header naming ../ or an absolute path
+  // (/etc/passwd was read as voxels) is refused before anything is read; a subfolder is fine.
+  for (const std::string& name : {std::string("../escape.raw"), std::string("/etc/passwd")}) {
+    write_bytes(
+        scratch("escape.nhdr"),
+        "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\ndata file: " + name + "\n\n");
+    const std::string m = read_error(scratch("escape.nhdr"));
+    EXPECT_NE(m.find("data file: a data file beside the header"), std::string::npos) << m;
+  }
+  write_bytes(scratch("escape.mhd"),
+              "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+              "ElementDataFile = ../../etc/passwd\n");
+  EXPECT_NE(read_error(scratch("escape.mhd")).find("beside the header"), std::string::npos);
+  fs::create_directories(scratch("below"));
+  write_bytes(scratch("below/cube.raw"), std::string(64, '\1'));
+  write_bytes(
+      scratch("below.nhdr"),
+      "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\ndata file: below/cube.raw\n\n");
+  EXPECT_EQ(read_volume(scratch("below.nhdr")).values[63], 1.0f);
   // Every message is one line that starts with the file.
-  for (const std::string f : {"cut.nrrd", "huge.nhdr", "long.nrrd", "text.nii"}) {
+  for (const std::string f :
+       {"cut.nrrd", "huge.nhdr", "long.nrrd", "text.nii", "escape.nhdr", "escape.mhd"}) {
     const std::string m = read_error(scratch(f));
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
     EXPECT_EQ(m.rfind(scratch(f).string(), 0), 0u) << m;

@@ -47,6 +47,13 @@ enum class InputKind {
 /// @throw InputError (`<path>: file: ...`) naming what the path is and what was expected
 InputKind check_input_file(const std::filesystem::path& path, bool allow_directory = false);
 
+/// The file a header names for its data (a NRRD or MetaImage detached header, a raw volume's
+/// sidecar): `name` relative to the header's folder, and there or in a folder below it, never an
+/// absolute path or one that climbs out (a header naming "../../etc/passwd" was read as voxels).
+/// @throw InputError (`<header>: <field>: ...`)
+std::filesystem::path detached_file(const std::filesystem::path& header, const std::string& name,
+                                    const std::string& field);
+
 /// Reads a whole regular file (check_input_file first, then exactly its size).
 /// @throw InputError (`<path>: file: ...`) when it is not a readable regular file
 std::string read_file(const std::filesystem::path& path);

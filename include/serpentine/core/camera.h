@@ -41,6 +41,20 @@ struct Camera {
   double view_depth(const Vec3& p) const { return (p - position).dot(forward()); }
 };
 
+/// A camera's rays for one image size: its basis and field of view computed once, since a still
+/// casts millions of rays (recomputing them for every sample was a third of a still's time).
+class CameraRays {
+ public:
+  CameraRays(const Camera& camera, const ImageSize& image);
+  /// Camera::ray_direction(px, image), to the last bit.
+  Vec3 direction(const Vec2& px) const;
+  const Vec3& true_up() const { return up_; }
+
+ private:
+  Vec3 forward_, right_, up_;
+  double half_h_, aspect_, width_, height_;
+};
+
 /// A directional light of the rig that travels with the camera (docs/architecture.md, "Lights").
 struct CameraLight {
   const char* name;
