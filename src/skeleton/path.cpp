@@ -57,12 +57,11 @@ struct Tree {
 
 // The graph's loops (edges off the tree closing a cycle longer than a spur) and its branches (the
 // pruned tree), into `out`; which nodes the pruning left.
-std::pair<std::vector<std::pair<int, int>>, std::vector<char>> loops_and_pruning(
-    const SkeletonGraph& graph, const Tree& tree, const std::vector<std::pair<int, int>>& off_tree, int root,
-    const std::vector<int>& f0, double spur_length, SkeletonPath& out) {
+std::vector<char> loops_and_pruning(const SkeletonGraph& graph, const Tree& tree,
+                                    const std::vector<std::pair<int, int>>& off_tree, int root,
+                                    const std::vector<int>& f0, double spur_length, SkeletonPath& out) {
   const std::size_t n = graph.nodes.size();
   std::vector<char> in_component(n, 0);
-  in_component[std::size_t(root)] = 1;
   for (std::size_t v = 0; v < n; ++v) in_component[v] = f0[v] >= 0 || int(v) == root;
   // Loops: edges off the tree closing a cycle longer than a spur; those whose ends lie within a
   // spur's length of a loop already counted close the same loop.
@@ -145,7 +144,7 @@ std::pair<std::vector<std::pair<int, int>>, std::vector<char>> loops_and_pruning
     live[v] = degree[v] > 0;
   }
   out.branches = std::max(0, leaves - 2);
-  return {loops, live};
+  return live;
 }
 
 }  // namespace
@@ -199,7 +198,7 @@ SkeletonPath main_path(const SkeletonGraph& graph, double spur_length,
   // Loops and branches first: the main path runs between the pruned tree's leaves, so that a fork
   // a skeleton grows into a rounded or flat end (a thinning's spur to a flat face's rim) is not
   // where it ends.
-  const auto [loops, live] = loops_and_pruning(graph, tree, off_tree, root, f0, spur_length, out);
+  const std::vector<char> live = loops_and_pruning(graph, tree, off_tree, root, f0, spur_length, out);
   Tree pruned;
   pruned.adjacent.resize(n);
   for (std::size_t v = 0; v < n; ++v)
@@ -272,6 +271,13 @@ const char* path_end_name(PathEnd::Kind kind) {
   return "tip";
 }
 
+double median_radius(const std::vector<Vec3>& path, const SurfaceQuery& surface) {
+  std::vector<double> radii;
+  for (const Vec3& p : resample_polyline(path, 15)) radii.push_back(surface.distance(p));
+  std::nth_element(radii.begin(), radii.begin() + 7, radii.end());
+  return radii[7];
+}
+
 namespace {
 
 // The sphere through points by algebraic least squares (|v|^2 = 2 c.v + k, k = R^2 - |c|^2).
@@ -299,19 +305,20 @@ void end_at(std::vector<Vec3>& path, const Vec3& c, const Vec3& dir) {
 
 std::array<PathEnd, 2> extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh,
                                         const std::vector<OpenEnd>& open_ends, std::array<bool, 2> at_tip) {
+  return extend_path_ends(path, mesh, SurfaceQuery(mesh), open_ends, at_tip);
+}
+
+std::array<PathEnd, 2> extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh,
+                                        const SurfaceQuery& surface, const std::vector<OpenEnd>& open_ends,
+                                        std::array<bool, 2> at_tip) {
   std::array<PathEnd, 2> result;
   if (path.empty()) return result;
   result[0].point = path.front(), result[1].point = path.back();
-  if (path.size() < 2 || mesh.triangles.empty()) return result;
-  const SurfaceQuery surface(mesh);
+  if (path.size() < 2 || surface.empty()) return result;
   auto surface_distances = [&](const Vec3& p, const Vec3& dir) {
     return std::pair{surface.distance(p), surface.ahead(p, dir)};
   };
-  // The structure's typical radius along the path: the median of 15 samples.
-  std::vector<double> samples;
-  for (const Vec3& p : resample_polyline(path, 15)) samples.push_back(surface.distance(p));
-  std::nth_element(samples.begin(), samples.begin() + 7, samples.end());
-  const double typical = samples[7];
+  const double typical = median_radius(path, surface);
   for (int end = 0; end < 2; ++end) {
     if (end == 1) std::reverse(path.begin(), path.end());
     PathEnd& out = result[std::size_t(end)];
@@ -626,21 +633,18 @@ StructureSkeleton structure_skeleton(const TriangleMesh& mesh, const Volume* mas
   const SkeletonGraph& first = out.used == SkeletonMethod::thinning ? *out.thinned : out.flow->graph;
   const std::vector<Vec3> longest = main_path(first, 0, options.ends).points;
   if (longest.size() < 2) throw InputError(source, "skeleton", "a skeleton longer than one point expected");
-  std::vector<double> radii;
   const SurfaceQuery query(surface);
-  for (const Vec3& p : resample_polyline(longest, 15)) radii.push_back(query.distance(p));
-  std::nth_element(radii.begin(), radii.begin() + long(radii.size() / 2), radii.end());
-  out.spur_length = std::max(3 * out.voxel, 2 * radii[radii.size() / 2]);
+  out.spur_length = std::max(3 * out.voxel, 2 * median_radius(longest, query));
   const std::vector<OpenEnd> open_ends = out.flow ? out.flow->repair.open_ends : std::vector<OpenEnd>{};
   std::array<PathEnd, 2> flow_ends{}, thin_ends{};
   if (out.flow) {
     out.flow_path = main_path(out.flow->graph, out.spur_length, options.ends);
-    flow_ends = extend_path_ends(out.flow_path->points, surface, open_ends, out.flow_path->at_tip);
+    flow_ends = extend_path_ends(out.flow_path->points, surface, query, open_ends, out.flow_path->at_tip);
     out.flow_medialness = medialness(out.flow_path->points, query, out.voxel);
   }
   if (out.thinned) {
     out.thin_path = main_path(*out.thinned, out.spur_length, options.ends);
-    thin_ends = extend_path_ends(out.thin_path->points, surface, open_ends, out.thin_path->at_tip);
+    thin_ends = extend_path_ends(out.thin_path->points, surface, query, open_ends, out.thin_path->at_tip);
     out.thin_medialness = medialness(out.thin_path->points, query, out.voxel);
   }
   // The choice, when both ran and none was asked for: the one nearer the inscribed balls' centres

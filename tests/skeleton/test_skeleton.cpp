@@ -10,6 +10,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <random>
+#include <stdexcept>
+
+#include <unistd.h>
 
 #include "serpentine/core/error.h"
 #include "serpentine/curve/arc_length.h"
@@ -40,6 +43,22 @@ double distance_to(const Vec3& q, const std::vector<Vec3>& line) {
     best = std::min(best, (q - line[i] - t * d).norm());
   }
   return best;
+}
+
+// CGAL's meshes (libcgal-dev's data.tar.gz) by name, read as the skeleton command reads them.
+std::vector<TriangleMesh> cgal_meshes(const std::vector<std::string>& names) {
+  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+  if (!fs::exists(archive))
+    throw std::runtime_error("libcgal-dev's data.tar.gz is missing (bash cmake/setup.sh)");
+  const fs::path dir = fs::temp_directory_path() / ("serpentine_cgal_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::string cmd = "tar -xzf " + archive.string() + " -C " + dir.string();
+  for (const std::string& n : names) cmd += " data/meshes/" + n + ".off";
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error("cannot extract " + cmd);
+  std::vector<TriangleMesh> out;
+  for (const std::string& n : names) out.push_back(read_mesh_soup(dir / "data/meshes" / (n + ".off")));
+  fs::remove_all(dir);
+  return out;
 }
 
 // A 0/1 mask on `grid`: 1 where `inside` holds at the voxel's world position.
@@ -278,16 +297,7 @@ TEST(SkeletonEnds, OpenTubesEndAtTheirOpeningsCentres) {
 // End points chosen by the user (structure.ends, skeleton --from --to): on CGAL's elephant, from
 // the tip of the trunk to the tip of the tail, not the longest path (trunk to a hind foot).
 TEST(SkeletonEnds, ChosenEndsOnTheElephant) {
-  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
-  ASSERT_TRUE(fs::exists(archive));
-  const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_elephant";
-  fs::create_directories(dir);
-  ASSERT_EQ(
-      std::system(
-          ("tar -xzf " + archive.string() + " -C " + dir.string() + " data/meshes/elephant.off").c_str()),
-      0);
-  const TriangleMesh mesh = read_mesh_soup(dir / "data/meshes/elephant.off");
-  fs::remove_all(dir);
+  const TriangleMesh mesh = cgal_meshes({"elephant"}).at(0);
   const Vec3 trunk(0.19, 0.47, 0.10), tail(0.30, -0.29, -0.25);
   const StructureSkeleton longest = structure_skeleton(mesh, nullptr, 0, "elephant.off");
   SkeletonOptions options;
@@ -559,15 +569,11 @@ TEST(MeshRepair, SelfIntersectingMeshesAreRefusedOrWarned) {
 
 // CGAL's own demo meshes (libcgal-demo): skeletonized without crashing, a graph spanning the shape.
 TEST(Skeleton, CgalDemoMeshes) {
-  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
-  ASSERT_TRUE(fs::exists(archive)) << "libcgal-demo is missing (bash cmake/setup.sh installs it)";
-  const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_meshes";
-  fs::create_directories(dir);
-  const std::string cmd = "tar -xzf " + archive.string() + " -C " + dir.string() +
-                          " data/meshes/elephant.off data/meshes/cactus.off data/meshes/pipe.off";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  for (const char* name : {"elephant", "cactus", "pipe"}) {
-    const TriangleMesh mesh = read_mesh_soup(dir / "data/meshes" / (std::string(name) + ".off"));
+  const std::vector<std::string> names{"elephant", "cactus", "pipe"};
+  const std::vector<TriangleMesh> meshes = cgal_meshes(names);
+  for (std::size_t m = 0; m < names.size(); ++m) {
+    const std::string& name = names[m];
+    const TriangleMesh& mesh = meshes[m];
     const McfResult r = mcf_skeleton(mesh, {}, name);
     Vec3 lo = mesh.positions[0], hi = lo;
     for (const Vec3& p : mesh.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
@@ -579,13 +585,12 @@ TEST(Skeleton, CgalDemoMeshes) {
     for (const Vec3& q : r.graph.nodes) {
       EXPECT_TRUE((q.array() >= lo.array() - 1e-6).all() && (q.array() <= hi.array() + 1e-6).all()) << name;
     }
-    if (std::string(name) == "pipe") {
+    if (name == "pipe") {
       EXPECT_EQ(p.loops, 1) << "the pipe is a hollow tube: its skeleton is a ring around the bore";
     } else {
       EXPECT_GT(p.branches, 0) << name << " has limbs";
     }
   }
-  fs::remove_all(dir);
 }
 
 // The branch rule on CGAL's meshes against CGAL's own example program (simple_mcfskel_example on
@@ -594,21 +599,16 @@ TEST(Skeleton, CgalDemoMeshes) {
 // deterministic), elephant 11 junctions and 7 ends in the example's graph, 10 and 7 here. The flow
 // is deterministic: a second run gives the same graph.
 TEST(Skeleton, BranchesOfCgalMeshesAsCgalsExampleCountsThem) {
-  const fs::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
-  ASSERT_TRUE(fs::exists(archive));
-  const fs::path dir = fs::temp_directory_path() / "serpentine_cgal_branches";
-  fs::create_directories(dir);
-  const std::string cmd =
-      "tar -xzf " + archive.string() + " -C " + dir.string() +
-      " data/meshes/hand.off data/meshes/cactus.off data/meshes/femur.off data/meshes/elephant.off";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::vector<TriangleMesh> meshes = cgal_meshes({"hand", "cactus", "femur", "elephant"});
   struct Expected {
     const char* name;
     int branches, branch_nodes, loops;
   };
-  for (const Expected& e : {Expected{"hand", 0, 0, 0}, Expected{"cactus", 2, 2, 0},
-                            Expected{"femur", 1, 1, 0}, Expected{"elephant", 5, 10, 3}}) {
-    const TriangleMesh mesh = read_mesh_soup(dir / "data/meshes" / (std::string(e.name) + ".off"));
+  const Expected expected[] = {
+      {"hand", 0, 0, 0}, {"cactus", 2, 2, 0}, {"femur", 1, 1, 0}, {"elephant", 5, 10, 3}};
+  for (std::size_t i = 0; i < meshes.size(); ++i) {
+    const Expected& e = expected[i];
+    const TriangleMesh& mesh = meshes[i];
     const StructureSkeleton k = structure_skeleton(mesh, nullptr, 0, e.name);
     EXPECT_EQ(k.path.branches, e.branches) << e.name;
     EXPECT_EQ(k.path.branch_nodes, e.branch_nodes) << e.name;
@@ -621,7 +621,6 @@ TEST(Skeleton, BranchesOfCgalMeshesAsCgalsExampleCountsThem) {
     EXPECT_EQ(again.flow->graph.nodes, k.flow->graph.nodes) << e.name << ": the flow is deterministic";
     EXPECT_EQ(again.flow->graph.edges, k.flow->graph.edges) << e.name;
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -192,6 +192,15 @@ class SurfaceQuery {
 
 Medialness medialness(const std::vector<Vec3>& path, const SurfaceQuery& surface, double voxel);
 
+/// extend_path_ends with the surface's distance queries already built (`surface` of `mesh`).
+std::array<PathEnd, 2> extend_path_ends(std::vector<Vec3>& path, const TriangleMesh& mesh,
+                                        const SurfaceQuery& surface, const std::vector<OpenEnd>& open_ends,
+                                        std::array<bool, 2> at_tip);
+
+/// The median of the inscribed radii at 15 points equally spaced along a path: the structure's
+/// typical radius there (the spur length is twice it).
+double median_radius(const std::vector<Vec3>& path, const SurfaceQuery& surface);
+
 /// Cubic B-spline subdivision of an open polygon with its end points kept: m points to 2m - 1,
 /// vertex points (1, 6, 1)/8, edge points (1, 1)/2. As a matrix P, (2m - 1) × m.
 Eigen::MatrixXd subdivision_matrix(int coarse);
