@@ -43,7 +43,7 @@ asan)
 fuzz)
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSERPENTINE_FUZZ=ON \
     -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF >/dev/null
-  harnesses=(raw_header label_table inr_header)
+  harnesses=(raw_header label_table inr_header scene gltf mesh_obj mesh_off mesh_ply mesh_stl)
   cmake --build build-fuzz -j "$jobs" --target "${harnesses[@]/#/fuzz_}"
   for h in "${harnesses[@]}"; do
     corpus="build-fuzz/corpus/$h"

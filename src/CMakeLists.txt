@@ -3,7 +3,8 @@
 
 # core: types, errors, logging, progress, atomic output. Eigen, spdlog only.
 add_library(serpentine_core
-  core/error.cpp core/camera.cpp core/log.cpp core/progress.cpp core/atomic_write.cpp core/mesh.cpp)
+  core/error.cpp core/camera.cpp core/log.cpp core/progress.cpp core/atomic_write.cpp core/mesh.cpp
+  core/memory.cpp)
 target_include_directories(serpentine_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt)

@@ -17,6 +17,7 @@ serpentine_test(test_curve LABEL unit
   SOURCES curve/test_path.cpp curve/test_path_scale.cpp curve/reference_path_solver.cpp curve/test_nurbs.cpp
           curve/test_depth_frames.cpp curve/test_snaking_curve.cpp curve/test_cap_facing.cpp
   LIBS serpentine_curve)
+serpentine_test(test_core LABEL unit SOURCES core/test_atomic_write.cpp LIBS serpentine_core)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
   LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json)
@@ -40,17 +41,30 @@ add_dependencies(test_cli serpentine)
 # Fuzz harnesses for every parser that reads bytes itself. With SERPENTINE_FUZZ (clang) they are
 # libFuzzer programs (bash cmake/bootstrap.sh fuzz); otherwise replay_main.cpp runs each seed of
 # tests/fuzz/corpus and thousands of deterministic mutations of it, as a unit test.
-foreach(harness raw_header label_table inr_header)
+# serpentine_fuzz(NAME SOURCE LIBS... [EXT .obj]): one harness, its corpus tests/fuzz/corpus/NAME.
+function(serpentine_fuzz harness source)
+  cmake_parse_arguments(F "" "EXT" "LIBS" ${ARGN})
   if(SERPENTINE_FUZZ)
-    add_executable(fuzz_${harness} fuzz/fuzz_${harness}.cpp)
+    add_executable(fuzz_${harness} fuzz/${source})
     target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
   else()
-    add_executable(fuzz_${harness} fuzz/fuzz_${harness}.cpp fuzz/replay_main.cpp)
+    add_executable(fuzz_${harness} fuzz/${source} fuzz/replay_main.cpp)
     add_test(NAME fuzz_${harness}_replay COMMAND fuzz_${harness} "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${harness}" 3000)
     set_tests_properties(fuzz_${harness}_replay PROPERTIES LABELS unit TIMEOUT 300)
   endif()
-  target_link_libraries(fuzz_${harness} PRIVATE serpentine_volume_formats)
+  if(F_EXT)
+    target_compile_definitions(fuzz_${harness} PRIVATE SERPENTINE_FUZZ_EXT="${F_EXT}")
+  endif()
+  target_link_libraries(fuzz_${harness} PRIVATE ${F_LIBS})
   serpentine_target_defaults(fuzz_${harness})
+endfunction()
+foreach(harness raw_header label_table inr_header)
+  serpentine_fuzz(${harness} fuzz_${harness}.cpp LIBS serpentine_volume_formats)
+endforeach()
+serpentine_fuzz(scene fuzz_scene.cpp LIBS serpentine_model)
+serpentine_fuzz(gltf fuzz_gltf.cpp LIBS serpentine_io)
+foreach(format obj off ply stl)
+  serpentine_fuzz(mesh_${format} fuzz_mesh.cpp LIBS serpentine_io EXT .${format})
 endforeach()
 
 if(SERPENTINE_BENCHMARKS)

@@ -31,6 +31,7 @@
 #include <tuple>
 
 #include "asset_read.h"
+#include "mesh_check.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
@@ -245,6 +246,7 @@ Assembly read_obj(const std::filesystem::path& path) {
 /// PLY, OFF or STL by OpenMesh: one part named after the file, with its UVs and vertex colours.
 Assembly read_openmesh(const std::filesystem::path& path) {
   const std::string source = path.string();
+  const std::size_t triangles = check_openmesh_input(path);
   OMesh m;
   m.request_vertex_texcoords2D();
   m.request_vertex_colors();
@@ -255,6 +257,10 @@ Assembly read_openmesh(const std::filesystem::path& path) {
     ok = OpenMesh::IO::read_mesh(m, source, options);
   }
   if (!ok) throw InputError(source, "file", "a readable mesh expected (OpenMesh's reader failed)");
+  if (m.n_faces() < triangles)  // the indices were checked: these are faces OpenMesh cannot hold
+    logger().warn("{}: {} of {} triangles dropped by OpenMesh (edges shared by more than two faces, or "
+             "repeated corners)",
+             source, triangles - m.n_faces(), triangles);
   const bool uvs = options.check(OpenMesh::IO::Options::VertexTexCoord);
   const bool colors = options.check(OpenMesh::IO::Options::VertexColor);
   Part part;

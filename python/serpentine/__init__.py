@@ -60,7 +60,8 @@ def solve_path(rows, cols, start, end, exclude=(), time_limit=None, box=None):
     """The minimum-turn Hamiltonian path through a rows x cols grid (docs/paths.md).
 
     start, end: (row, col) nodes; exclude: (row, col) nodes the path leaves out; time_limit: seconds
-    for the exact search (None: none; past it, the best path found and a proven lower bound);
+    for the search (None: the default 60 s; past it, or past 80% of the free memory, the best path
+    found and a proven lower bound);
     box: (x0, y0, x1, y1) the grid spans, in pixels (default: square cells, (0, 0, cols, rows)).
 
     Returns a dict: nodes, an (n, 2) int32 array of (row, col) in path order; total_turn_deg;

@@ -18,7 +18,7 @@ struct PathOptionsCli {
   std::string grid, start, end, box;
   std::vector<std::string> exclude;
   bool json = false;
-  double time_limit = 0;
+  double time_limit = 60;
 };
 
 /// The path drawn as the grid with each node's position in the order ('x' for excluded nodes).
@@ -89,7 +89,8 @@ CommandSpec path_command() {
             "relaxation "
             "of the same program (path plus cycles) bounds the optimum from below and a beam search finds a "
             "path; when they meet the path is proven optimal, otherwise the full exact search decides. Past "
-            "--time-limit it answers with the best path found and the proven lower bound. Rows and columns "
+            "--time-limit (default 60 s) or 80% of the free memory it answers with the best path found and the "
+            "proven lower bound. Rows and columns "
             "count from 0 at the top left. Prints the node order as a grid, or with --json one object "
             "{\"nodes\": [[r,c],...], \"total_turn_deg\": X, \"optimal\": true, \"lower_bound_deg\": L, "
             "\"method\": M, \"states\": N}. An infeasible request exits with code 2 and says why.");
@@ -103,7 +104,7 @@ CommandSpec path_command() {
             ->type_name("X0,Y0,X1,Y1");
         sub.add_option(
                "--time-limit", o->time_limit,
-               "seconds the exact search may take; past it, the best path found and a proven lower bound "
+               "seconds the search may take; past it, the best path found and a proven lower bound "
                "(0: no limit)")
             ->check(number_in(0.0, 1e6))
             ->type_name("SECONDS");

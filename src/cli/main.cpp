@@ -5,7 +5,9 @@
 #include <iostream>
 
 #include "command.h"
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
+#include "serpentine/core/memory.h"
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
 #include "serpentine/exporters/curve_files.h"
@@ -75,8 +77,16 @@ int main(int argc, char** argv) {
     std::cerr << app.help();
     return fail("command line: a command expected (see above)", kBadInput);
   }
+  exit_on_interrupt();
   try {
     action();
+  } catch (const std::bad_alloc&) {
+    // Big allocations are checked against memory_available() first (require_memory); this is the
+    // rest: the input asked for more than the machine has.
+    const std::string task = last_task();
+    return fail("not enough memory" + (task.empty() ? std::string() : " for " + task) + " (" +
+                    format_bytes(double(memory_available())) + " available)",
+                kBadInput);
   } catch (const InputError& e) {
     return fail(e.what(), kBadInput);
   } catch (const IoError& e) {

@@ -16,6 +16,13 @@ std::atomic<bool> g_line_drawn{false};  // a progress line is on stderr, not yet
 std::mutex g_line_mutex;                // one writer of the progress line at a time
 std::mutex g_listener_mutex;
 ProgressListener g_listener;
+std::mutex g_task_mutex;
+std::string g_last_task;
+
+void note_task(const std::string& task) {
+  const std::lock_guard<std::mutex> lock(g_task_mutex);
+  g_last_task = task;
+}
 
 /// Tells the listener, if any. @throw Cancelled when it says to stop
 void tell(const std::string& task, std::size_t done, std::size_t total) {
@@ -34,6 +41,11 @@ ProgressListener set_progress_listener(ProgressListener listener) {
   return listener;
 }
 
+std::string last_task() {
+  const std::lock_guard<std::mutex> lock(g_task_mutex);
+  return g_last_task;
+}
+
 void clear_progress_line() {
   if (!g_line_drawn.exchange(false)) return;
   const std::lock_guard<std::mutex> lock(g_line_mutex);
@@ -42,7 +54,9 @@ void clear_progress_line() {
 }
 
 Progress::Progress(std::string task, std::size_t total)
-    : task_(std::move(task)), total_(total ? total : 1), last_(std::chrono::steady_clock::now()) {}
+    : task_(std::move(task)), total_(total ? total : 1), last_(std::chrono::steady_clock::now()) {
+  note_task(task_);
+}
 
 Progress::~Progress() { finish(); }
 
@@ -78,6 +92,7 @@ struct Activity::Ticker {
 };
 
 Activity::Activity(std::string task) {
+  note_task(task);
   tell(task, 0, 0);
   if (!Progress::enabled()) return;
   ticker_ = std::make_unique<Ticker>();

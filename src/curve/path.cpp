@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/memory.h"
 #include "serpentine/core/progress.h"
 #include "serpentine/curve/path.h"
 
@@ -149,6 +150,29 @@ enum class Mode { exact, beam };
 
 struct TimeLimitReached {};
 struct StateLimitReached {};
+
+/// What bounds a phase (docs/paths.md, "Limits"): a deadline, and a memory budget that the phase
+/// turns into a state limit with its own bytes per state. Past either, the phase throws and the
+/// solver falls back to the anytime answer.
+struct Limits {
+  std::chrono::steady_clock::time_point deadline{};
+  bool timed = false;
+  double memory_bytes = std::numeric_limits<double>::infinity();
+
+  void check_time() const {
+    if (timed && std::chrono::steady_clock::now() > deadline) throw TimeLimitReached{};
+  }
+  void check_memory(double bytes) const {
+    if (bytes > memory_bytes) throw StateLimitReached{};
+  }
+};
+
+// Bytes a state costs, measured from the tables' layouts: the relaxation keeps every layer (a
+// sealed bucket of 8 bytes at a load of 1/2 to 1/4, so up to 32 bytes a state) and moves each live
+// state through 16-byte lists; the exact search keeps 5 bytes a state for the way back and about
+// 64 a live state (key, cost, parent, move and the hash table).
+constexpr double kRelaxationKeptBytes = 32, kRelaxationLiveBytes = 64;
+constexpr double kExactKeptBytes = 5, kExactLiveBytes = 64;
 
 /// What one run of the program found.
 struct Outcome {
@@ -427,7 +451,7 @@ void both(bool parallel, F&& f) {
 /// prunes the exact search.
 class Relaxation {
  public:
-  Relaxation(const Grid& g, int s, int t, std::size_t max_states, Progress* progress)
+  Relaxation(const Grid& g, int s, int t, std::size_t max_states, const Limits& limits, Progress* progress)
       : n_nodes_(g.size()), n_slots_(3 * g.cols + 2) {
     Grid r = g;
     for (int id = 0; id < g.size(); ++id) {
@@ -478,6 +502,8 @@ class Relaxation {
       if (size > max_states) throw StateLimitReached{};
       states_ += size;
       peak_ = std::max(peak_, size);
+      limits.check_memory(double(states_) * kRelaxationKeptBytes + double(size) * kRelaxationLiveBytes);
+      limits.check_time();
       std::swap(live, next);
       done = v + 1;
       if (progress) progress->update(std::size_t(done));
@@ -542,16 +568,14 @@ class Relaxation {
 class FrontierDP {
  public:
   FrontierDP(const Grid& g, const Transitions& moves, int s, int t, Mode mode, std::size_t beam_width,
-             std::size_t max_states, std::chrono::steady_clock::time_point deadline, bool has_deadline,
-             Progress* progress)
+             std::size_t max_states, const Limits& limits, Progress* progress)
       : g_(g),
         s_(s),
         t_(t),
         mode_(mode),
         beam_width_(beam_width),
         max_states_(max_states),
-        deadline_(deadline),
-        has_deadline_(has_deadline),
+        limits_(limits),
         progress_(progress),
         moves_(moves),
         W_(g.cols),
@@ -590,6 +614,7 @@ class FrontierDP {
       }
       out.states += next.size();
       out.peak = std::max(out.peak, next.size());
+      limits_.check_memory(double(out.states) * kExactKeptBytes + double(next.size()) * kExactLiveBytes);
       back_parents_.push_back(std::move(next.parents));
       back_outs_.push_back(std::move(next.outs));
       live = std::move(next);
@@ -655,8 +680,7 @@ class FrontierDP {
     const bool deg0 = moves_.degree(v) == 0;
     Slots a{}, base{}, b{};
     for (std::uint32_t i = begin; i < end; ++i) {
-      if (has_deadline_ && (i & 4095) == 0 && std::chrono::steady_clock::now() > deadline_)
-        throw TimeLimitReached{};
+      if ((i & 4095) == 0) limits_.check_time();
       const Key& key = prev.keys[i];
       if (key.done() && !deg0) continue;
       const std::uint32_t occ = decode(key, n_, a);
@@ -757,8 +781,7 @@ class FrontierDP {
   int s_, t_;
   Mode mode_;
   std::size_t beam_width_, max_states_;
-  std::chrono::steady_clock::time_point deadline_;
-  bool has_deadline_;
+  Limits limits_;
   Progress* progress_;
   const Transitions& moves_;
   int W_, n_;
@@ -833,10 +856,19 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
     return cells;
   };
   const Transitions moves(g, si, ti);  // shared by the beams and the exact search
+  // The limits (docs/paths.md, "Limits"): the relaxation may take half the time, the exact search
+  // the rest; the memory budget bounds both. The beams are bounded by their width.
   const auto start = std::chrono::steady_clock::now();
   const bool limited = options.time_limit_s > 0;
-  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                    std::chrono::duration<double>(limited ? options.time_limit_s : 0));
+  auto after = [&](double seconds) {
+    return start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+  };
+  Limits exact_limits, relaxation_limits, beam_limits;
+  exact_limits.timed = relaxation_limits.timed = limited;
+  exact_limits.deadline = after(limited ? options.time_limit_s : 0);
+  relaxation_limits.deadline = after(limited ? options.time_limit_s / 2 : 0);
+  exact_limits.memory_bytes = relaxation_limits.memory_bytes =
+      options.memory_budget_bytes > 0 ? double(options.memory_budget_bytes) : 0.8 * double(memory_available());
   const std::size_t unlimited = std::numeric_limits<std::size_t>::max();
   // Bounds: the relaxation's optimum is below every Hamiltonian path (and if the relaxation has no
   // solution, no path exists); a path from a beam is above the optimum. When they meet, that path
@@ -847,7 +879,7 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // One beam of `width` states per node; its path, if cheaper, becomes `into`, and its states are counted.
   std::unique_ptr<Relaxation> relaxation;
   auto run_beam = [&](std::size_t width, Outcome& into, std::size_t& states, std::size_t& peak) {
-    FrontierDP beam(g, moves, si, ti, Mode::beam, width, unlimited, deadline, false, nullptr);
+    FrontierDP beam(g, moves, si, ti, Mode::beam, width, unlimited, beam_limits, nullptr);
     if (relaxation) beam.use_cost_to_go(relaxation.get());
     const Outcome o = beam.run();
     states += o.states;
@@ -866,14 +898,16 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   };
   // The bounds: the relaxation (on both cores), then the beam guided by its cost-to-go.
   if (options.bounds_first) {
-    try {  // the certificate is not bounded by the caller's time limit, only by the state limit
-      relaxation = std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node, progress);
+    try {
+      relaxation = std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node, relaxation_limits, progress);
       result.states += relaxation->states();
       result.peak_states = relaxation->peak();
       if (!relaxation->feasible()) throw no_path(s, t);
       lower = relaxation->bound();
       have_lower = true;
     } catch (const StateLimitReached&) {
+      relaxation.reset();  // no bound: the beam goes unguided and the exact search unpruned by it
+    } catch (const TimeLimitReached&) {
       relaxation.reset();
     }
     run_beam(options.beam_width, best, result.states, result.peak_states);
@@ -882,8 +916,8 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // The exact program, within the time and state limits, pruned by the best path and the
   // relaxation's cost-to-go.
   try {
-    FrontierDP exact(g, moves, si, ti, Mode::exact, 0, options.max_states_per_node, deadline, limited,
-                     progress);
+    if (!options.exact_search) throw TimeLimitReached{};
+    FrontierDP exact(g, moves, si, ti, Mode::exact, 0, options.max_states_per_node, exact_limits, progress);
     if (best.found) exact.prune_above(best.cost);
     if (relaxation) exact.use_cost_to_go(relaxation.get());
     exact.use_two_threads();

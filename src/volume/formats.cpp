@@ -13,6 +13,7 @@
 
 #include "readers.h"
 #include "serpentine/core/error.h"
+#include "serpentine/core/memory.h"
 #include "serpentine/core/json_field.h"
 #include "serpentine/volume/formats.h"
 
@@ -94,7 +95,7 @@ void check_geometry(const VolumeGeometry& g, ScalarType type, const std::string&
   const double bytes = voxels * (sizeof(float) + scalar_size(type));
   if (bytes > 1e18)
     throw InputError(source, "dims", fmt::format("a volume of {:.3g} voxels is too large", voxels));
-  check_allocation(static_cast<std::size_t>(bytes), source, "dims");
+  require_memory(bytes, "the volume", source, "dims");
 }
 
 InrHeader parse_inr_header(const std::string& bytes, const std::string& source) {

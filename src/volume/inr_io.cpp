@@ -10,22 +10,39 @@
 
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "readers.h"
 #include "serpentine/core/error.h"
 
 namespace serpentine::detail {
 
+std::string read_start(const std::filesystem::path& path, std::size_t n) {
+  gzFile file = gzopen(path.c_str(), "rb");  // gzread reads plain files too
+  if (!file) throw InputError(path.string(), "file", "cannot be read");
+  std::string head(n, '\0');
+  const int got = gzread(file, head.data(), static_cast<unsigned>(n));
+  gzclose(file);
+  head.resize(got > 0 ? static_cast<std::size_t>(got) : 0);
+  return head;
+}
+
+double stream_size(const std::filesystem::path& path, double limit) {
+  gzFile file = gzopen(path.c_str(), "rb");
+  if (!file) throw InputError(path.string(), "file", "cannot be read");
+  std::vector<char> chunk(1 << 20);
+  double total = 0;
+  int got = 0;
+  while (total < limit && (got = gzread(file, chunk.data(), static_cast<unsigned>(chunk.size()))) > 0) total += got;
+  gzclose(file);
+  return total;
+}
+
 Volume read_inr(const std::filesystem::path& path) {
   const std::string source = path.string();
-  // The header is at most a few 256-byte blocks; gzread reads plain files too.
-  gzFile file = gzopen(source.c_str(), "rb");
-  if (!file) throw InputError(source, "file", "cannot be read");
-  std::string head(4096, '\0');
-  const int got = gzread(file, head.data(), static_cast<unsigned>(head.size()));
-  gzclose(file);
-  if (got <= 0) throw InputError(source, "header", "empty or unreadable");
-  head.resize(static_cast<std::size_t>(got));
+  // The header is at most a few 256-byte blocks.
+  const std::string head = read_start(path, 4096);
+  if (head.empty()) throw InputError(source, "header", "empty or unreadable");
   const InrHeader header = parse_inr_header(head, source);
 
   std::unique_ptr<_image, void (*)(_image*)> image(nullptr, ::_freeImage);

@@ -15,6 +15,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 
 #include "readers.h"
@@ -34,7 +37,7 @@ itk::ImageIOBase::Pointer io_for(const std::filesystem::path& path) {
 }
 
 // ITK writes files, not memory: its writers write into a private directory, removed on every path
-// out, and the bytes are read back.
+// out, and the bytes are read back. An interrupt waits until the directory is gone.
 class ScratchDir {
  public:
   explicit ScratchDir(const void* owner)
@@ -51,6 +54,7 @@ class ScratchDir {
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  const NoInterrupt no_interrupt_;  // first: it ends after the destructor has removed the directory
   std::filesystem::path path_;
 };
 
@@ -163,48 +167,206 @@ void quiet_libraries() {
   (void)once;
 }
 
-// A detached header's data files (NRRD "data file:", MetaImage "ElementDataFile ="), each checked
-// before ITK follows it: a regular file beside the header or in a folder below it. A header that
-// names "../../etc/passwd" or an absolute path was read as voxels, with exit code 0.
-void check_detached_data(const std::filesystem::path& header) {
-  namespace fs = std::filesystem;
+// Where a NRRD or MetaImage header keeps its data: in the header's own file after byte `offset`, or
+// in detached files, raw or compressed. Read from the header by us, before ITK follows it.
+struct DataLayout {
+  std::vector<std::filesystem::path> files;  ///< detached data files (empty: in the header's file)
+  double offset = 0;                         ///< where attached data starts
+  bool compressed = false;                   ///< gzip or bzip2 (NRRD), CompressedData (MetaImage)
+  bool raw = true;                           ///< stored as bytes (not NRRD ascii or hex)
+};
+
+// The data files are checked as they are found: a regular file beside the header or in a folder
+// below it. A header that names "../../etc/passwd" or an absolute path was read as voxels, with exit
+// code 0.
+DataLayout data_layout(const std::filesystem::path& header) {
+  DataLayout layout;
   const bool nrrd = has_suffix(header, ".nhdr") || has_suffix(header, ".nrrd");
   const bool meta = has_suffix(header, ".mhd") || has_suffix(header, ".mha");
-  if (!nrrd && !meta) return;
+  if (!nrrd && !meta) {
+    layout.raw = false;  // NIfTI: its own header says (NiftiHeader)
+    return layout;
+  }
   std::ifstream in(header, std::ios::binary);
   std::vector<std::string> names;
-  bool list = false, meta_done = false;
-  for (std::string line; !meta_done && std::getline(in, line);) {
+  bool list = false, done = false, patterned = false;
+  for (std::string line; !done && std::getline(in, line);) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (list) {  // NRRD "data file: LIST": one file a line to the end
       if (!line.empty()) names.push_back(line);
       continue;
     }
+    auto value_after = [&](char sep) {
+      std::string value = line.substr(line.find(sep) + 1);
+      value.erase(0, value.find_first_not_of(" \t"));
+      while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.pop_back();
+      return value;
+    };
+    if (nrrd && line.rfind("encoding:", 0) == 0) {
+      const std::string e = value_after(':');
+      layout.compressed = e == "gzip" || e == "gz" || e == "bzip2" || e == "bz2";
+      layout.raw = e == "raw" || layout.compressed;
+      continue;
+    }
+    auto key_is = [&](const char* key) {  // MetaImage "Key = value", the key whole
+      const auto eq = line.find('=');
+      if (eq == std::string::npos) return false;
+      std::string k = line.substr(0, eq);
+      while (!k.empty() && (k.back() == ' ' || k.back() == '\t')) k.pop_back();
+      return k == key;
+    };
+    if (meta && key_is("CompressedData")) {
+      const std::string v = value_after('=');
+      layout.compressed = v == "True" || v == "true" || v == "1";
+      continue;
+    }
     std::string value;
     if (nrrd && (line.rfind("data file:", 0) == 0 || line.rfind("datafile:", 0) == 0))
-      value = line.substr(line.find(':') + 1);
-    else if (meta && line.rfind("ElementDataFile", 0) == 0 && line.find('=') != std::string::npos)
-      value = line.substr(line.find('=') + 1), meta_done = true;  // MetaImage's last header line
+      value = value_after(':');
+    else if (meta && key_is("ElementDataFile"))
+      value = value_after('='), done = true;  // MetaImage's last header line
     else if (nrrd && line.empty())
-      break;  // the end of a NRRD header
+      done = true;  // the end of a NRRD header
     else
       continue;
-    value.erase(0, value.find_first_not_of(" \t"));
     const std::string first = value.substr(0, value.find_first_of(" \t"));
     if (first == "LIST") {
-      list = true;
+      list = true, done = false;
     } else if (first == "LOCAL" && meta) {
-      return;  // the data follows the header in the same file
+      names.clear();
     } else if (!first.empty()) {
       names.push_back(first);
+      patterned = patterned || first.find('%') != std::string::npos || value.find(' ') != std::string::npos;
     }
-    if (meta_done && first == "LIST") meta_done = false;  // MetaImage LIST: files to the end
   }
+  if (done && names.empty()) layout.offset = double(in.tellg());  // attached data follows the header
   for (const std::string& name : names) {
-    const fs::path file = detached_file(header, name, "data file");
-    if (name.find('%') == std::string::npos) check_input_file(file);
+    const std::filesystem::path file = detached_file(header, name, "data file");
+    if (!patterned) {
+      check_input_file(file);
+      layout.files.push_back(file);
+    }
   }
+  if (patterned) layout.files.clear(), layout.raw = false;  // a file pattern: ITK resolves and checks it
+  return layout;
 }
+
+// Data at least as long as the header says, checked before anything is allocated: a 100-byte NRRD
+// claiming 1500×1500×1000 floats allocated 8.4 GiB before saying "truncated", and truncated NIfTI
+// data read as zeros. Compressed data is bounded by deflate's largest ratio (1032:1), or counted
+// when it is a whole gzip file.
+void check_data_length(const std::filesystem::path& path, const DataLayout& layout, double needed,
+                       const std::string& source) {
+  namespace fs = std::filesystem;
+  if (!layout.raw || needed <= 0) return;
+  double have = 0;
+  std::string where = "the file";
+  if (layout.files.empty()) {
+    have = double(fs::file_size(path)) - layout.offset;
+  } else {
+    for (const auto& f : layout.files) have += double(fs::file_size(f));
+    where = layout.files.size() == 1 ? layout.files.front().filename().string() : "its data files";
+  }
+  if (layout.compressed) {
+    if (needed > 1032.0 * std::max(have, 0.0) + 4096)
+      throw InputError(source, "data",
+                       fmt::format("{} bytes of compressed data cannot hold the {:.0f} bytes the header describes",
+                                   std::max(have, 0.0), needed));
+    return;
+  }
+  if (have < needed)
+    throw InputError(source, "data",
+                     fmt::format("truncated: the header describes {:.0f} bytes of voxels, {} holds {:.0f}", needed,
+                                 where, std::max(have, 0.0)));
+}
+
+// NIfTI-1 and NIfTI-2 headers, checked before ITK reads them: ITK hands a NaN in the sform or the
+// quaternion to VNL, which calls abort(), and reads data that is not there as zeros. The fields are
+// at the offsets of nifti1.h and nifti2.h; either byte order.
+class NiftiHeader {
+ public:
+  NiftiHeader(const std::filesystem::path& path, const std::string& source) : source_(source) {
+    bytes_ = read_start(path, 540);
+    if (bytes_.size() >= 4) {
+      const std::int32_t size = get<std::int32_t>(0);
+      if (size == 348 || size == 540) {
+        v2_ = size == 540;
+      } else {
+        swap_ = true;
+        const std::int32_t swapped = get<std::int32_t>(0);
+        if (swapped != 348 && swapped != 540) return;  // not NIfTI: ITK says so
+        v2_ = swapped == 540;
+      }
+      valid_ = bytes_.size() >= (v2_ ? 540u : 348u);
+      if (!valid_) throw InputError(source_, "header", "a complete NIfTI header expected (the file is shorter)");
+    }
+  }
+
+  // Finite spacing, quaternion, offsets and sform; a rotation quaternion; an invertible sform; a
+  // data offset inside the file. Returns the offset and the data's size in bytes.
+  std::pair<double, double> check() const {
+    if (!valid_) return {0, 0};
+    const int ndim = int(v2_ ? get<std::int64_t>(16) : get<std::int16_t>(40));
+    if (ndim < 1 || ndim > 7) throw InputError(source_, "dim[0]", fmt::format("1 to 7 dimensions expected, got {}", ndim));
+    double voxels = 1;
+    for (int i = 1; i <= ndim; ++i) {
+      const double d = v2_ ? double(get<std::int64_t>(16 + 8 * i)) : double(get<std::int16_t>(40 + 2 * i));
+      if (d < 1) throw InputError(source_, fmt::format("dim[{}]", i), fmt::format("at least 1 voxel expected, got {}", d));
+      voxels *= d;
+    }
+    const int bitpix = v2_ ? get<std::int16_t>(14) : get<std::int16_t>(72);
+    for (int i = 1; i <= std::min(ndim, 3); ++i)
+      finite(real(v2_ ? 104 + 8 * i : 76 + 4 * i), fmt::format("pixdim[{}]", i));
+    const int qform = v2_ ? get<std::int32_t>(344) : get<std::int16_t>(252);
+    const int sform = v2_ ? get<std::int32_t>(348) : get<std::int16_t>(254);
+    if (qform > 0) {
+      double norm = 0;
+      for (int i = 0; i < 3; ++i) {
+        const double q = finite(real(v2_ ? 352 + 8 * i : 256 + 4 * i), "quatern_" + std::string(1, char('b' + i)));
+        norm += q * q;
+      }
+      if (norm > 1 + 1e-6)
+        throw InputError(source_, "quatern_b", fmt::format("a rotation quaternion (b²+c²+d² ≤ 1) expected, got {:.6g}", norm));
+      for (int i = 0; i < 3; ++i)
+        finite(real(v2_ ? 376 + 8 * i : 268 + 4 * i), "qoffset_" + std::string(1, char('x' + i)));
+    }
+    if (sform > 0) {
+      Eigen::Matrix3d m;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) {
+          const double x = finite(real(v2_ ? 400 + 32 * r + 8 * c : 280 + 16 * r + 4 * c),
+                                  fmt::format("srow_{}[{}]", char('x' + r), c));
+          if (c < 3) m(r, c) = x;
+        }
+      if (!(std::abs(m.determinant()) > 1e-12))
+        throw InputError(source_, "srow_x", "an invertible sform (srow_x, srow_y, srow_z) expected");
+    }
+    const double offset = v2_ ? double(get<std::int64_t>(168)) : finite(real(108), "vox_offset");
+    if (offset < (v2_ ? 540 : 348))
+      throw InputError(source_, "vox_offset", fmt::format("an offset past the header expected, got {}", offset));
+    return {offset, voxels * std::max(bitpix, 8) / 8};
+  }
+
+ private:
+  template <typename T>
+  T get(std::size_t at) const {
+    T v;
+    std::memcpy(&v, bytes_.data() + at, sizeof v);
+    if (swap_) {
+      auto* b = reinterpret_cast<unsigned char*>(&v);
+      std::reverse(b, b + sizeof v);
+    }
+    return v;
+  }
+  double real(std::size_t at) const { return v2_ ? get<double>(at) : double(get<float>(at)); }
+  double finite(double x, const std::string& field) const {
+    if (!std::isfinite(x)) throw InputError(source_, field, fmt::format("a finite number expected, got {}", x));
+    return x;
+  }
+
+  std::string source_, bytes_;
+  bool valid_ = false, v2_ = false, swap_ = false;
+};
 
 }  // namespace
 
@@ -216,7 +378,17 @@ Volume read_itk(const std::filesystem::path& path) {
   auto io = io_for(path);
   if (!io) throw InputError(source, "format", "a .nrrd, .nhdr, .nii, .nii.gz, .mha or .mhd file expected");
   check_input_file(path);
-  check_detached_data(path);
+  const DataLayout layout = data_layout(path);
+  std::pair<double, double> nifti{0, 0};  // data offset and size, when NIfTI
+  if (has_suffix(path, ".nii") || has_suffix(path, ".nii.gz")) {
+    nifti = NiftiHeader(path, source).check();
+    const double end = nifti.first + nifti.second;
+    if (nifti.second > 0 && stream_size(path, end) < end)
+      throw InputError(source, "data",
+                       fmt::format("truncated: the header describes {:.0f} bytes of voxels from byte {:.0f}, the "
+                                   "file ends before",
+                                   nifti.second, nifti.first));
+  }
   try {
     if (!io->CanReadFile(source.c_str()))
       throw InputError(source, "header", std::string("not a readable ") + io->GetNameOfClass() + " file");
@@ -227,6 +399,7 @@ Volume read_itk(const std::filesystem::path& path) {
       throw InputError(source, "header", itk_reason(e));
     }
     auto [geometry, type] = header_of(*io, source);
+    check_data_length(path, layout, double(geometry.voxel_count()) * double(scalar_size(type)), source);
     itk::ImageIORegion region(io->GetNumberOfDimensions());
     for (unsigned a = 0; a < io->GetNumberOfDimensions(); ++a) {
       region.SetIndex(a, 0);

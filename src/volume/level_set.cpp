@@ -25,6 +25,7 @@
 #include <sstream>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/memory.h"
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/openvdb_support.h"
 
@@ -83,8 +84,8 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   // One voxel of margin, so a structure touching the region's border is closed there.
   const openvdb::CoordBBox bbox(openvdb::Coord(r.first[0] - 1, r.first[1] - 1, r.first[2] - 1),
                                 openvdb::Coord(r.second[0] + 1, r.second[1] + 1, r.second[2] + 1));
-  check_allocation(bbox.volume() * sizeof(float) * 3, "volume",
-                   "level set (lower the resolution: level, or a box)");
+  require_memory(double(bbox.volume()) * sizeof(float) * 3, "the level set's grid", "volume",
+                 "level (lower the resolution, or give a box)");
   openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(bbox, background);
   tbb::parallel_for(bbox.min().z(), bbox.max().z() + 1, [&](int k) {
     for (int j = bbox.min().y(); j <= bbox.max().y(); ++j)

@@ -28,6 +28,14 @@ std::vector<std::pair<std::filesystem::path, std::string>> encode_dicom_series(
     const Volume& volume, const std::filesystem::path& dir);
 std::string encode_vdb_volume(const Volume& volume, const std::string& name);
 
+/// The first `n` bytes of a file, gzip-compressed or not (fewer when it is shorter).
+/// @throw InputError (`<path>: file: cannot be read`)
+std::string read_start(const std::filesystem::path& path, std::size_t n);
+
+/// The bytes a file holds once decompressed (gzip, or none), counted up to `limit`: whether
+/// compressed data is as long as its header says, without allocating it.
+double stream_size(const std::filesystem::path& path, double limit);
+
 /// Bytes per voxel of a stored type.
 std::size_t scalar_size(ScalarType type);
 

@@ -6,7 +6,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 
 #include "serpentine/core/error.h"
@@ -100,26 +99,6 @@ std::map<int, std::size_t> label_histogram(const Volume& labels) {
 bool integer_valued(const Volume& volume) {
   return std::all_of(volume.values.begin(), volume.values.end(),
                      [](float v) { return v == std::nearbyint(v) && std::abs(v) < 16777216.0f; });
-}
-
-std::size_t available_memory_bytes() {
-  std::ifstream meminfo("/proc/meminfo");
-  std::string key;
-  std::size_t kib = 0;
-  while (meminfo >> key >> kib) {
-    if (key == "MemAvailable:") return kib * 1024;
-    meminfo.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-  }
-  return std::size_t{8} << 30;  // no /proc: assume a modest machine
-}
-
-void check_allocation(std::size_t bytes, const std::string& source, const std::string& field) {
-  const std::size_t available = available_memory_bytes();
-  if (bytes > available / 10 * 8)
-    throw InputError(
-        source, field,
-        fmt::format("would need {:.1f} GiB of memory, more than the {:.1f} GiB available",
-                    static_cast<double>(bytes) / (1u << 30), static_cast<double>(available) / (1u << 30)));
 }
 
 }  // namespace serpentine

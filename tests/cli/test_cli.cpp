@@ -2,12 +2,16 @@
 // End-to-end runs of the serpentine program: outputs, exit codes, one-line errors, nothing
 // half-written, and docs/cli.md in step with the command registry.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "brute_force_path.h"
 #include "serpentine/curve/path.h"
@@ -121,8 +126,12 @@ TEST_F(Cli, PathJsonIsTheProvenOptimum) {
 }
 
 TEST_F(Cli, PathUnderATimeLimitGivesAPathAndAProvenBound) {
-  // 7x7 between the top corners: the relaxation proves 1080 degrees, the optimum is 1170.
+  // 7x7 between the top corners: the relaxation proves 1080 degrees, the optimum is 1170. With 10 ms
+  // neither the relaxation (about 0.2 s) nor the exact search finishes: the beam's path, unproven,
+  // with the bound 0 (docs/paths.md, "Limits").
+  const auto started = std::chrono::steady_clock::now();
   const Result r = run("path --grid 7x7 --start 0,0 --end 0,6 --time-limit 0.01 --json");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 5.0);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   std::vector<serpentine::Cell> nodes;
@@ -132,7 +141,7 @@ TEST_F(Cli, PathUnderATimeLimitGivesAPathAndAProvenBound) {
   EXPECT_NEAR(j.at("total_turn_deg").get<double>(), serpentine::rad_to_deg(serpentine::total_turn(g, nodes)),
               1e-9);
   EXPECT_FALSE(j.at("optimal").get<bool>());
-  EXPECT_NEAR(j.at("lower_bound_deg").get<double>(), 1080, 1e-9);
+  EXPECT_EQ(j.at("lower_bound_deg").get<double>(), 0.0);
   EXPECT_GE(j.at("total_turn_deg").get<double>(), 1170 - 1e-9);
   EXPECT_EQ(j.at("method"), "beam+relaxation");
   EXPECT_EQ(run("path --grid 7x7 --start 0,0 --end 0,6 --time-limit -1").code, 2);
@@ -207,6 +216,118 @@ TEST_F(Cli, UnwritableOutputFailsWithoutLeavingTemporaries) {
                        (blocker / "sub").string());
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+// Every file under `dir` with its bytes: what must be unchanged after a failed or interrupted run.
+std::map<std::string, std::string> listing(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  if (!fs::exists(dir)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out[fs::relative(e.path(), dir).string()] = e.is_directory() ? "<dir>" : slurp(e.path());
+  return out;
+}
+
+// Starts the program with `args` (stdout and stderr to /dev/null, TMPDIR set), returns its pid.
+pid_t start(const std::vector<std::string>& args, const fs::path& tmpdir) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv("TMPDIR", tmpdir.c_str(), 1);
+    const int null = open("/dev/null", O_WRONLY);
+    dup2(null, 1), dup2(null, 2);
+    std::vector<char*> argv{const_cast<char*>(SERPENTINE_BIN)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(SERPENTINE_BIN, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int exit_code(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+bool temporaries_in(const fs::path& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(".tmp-") != std::string::npos ||
+        e.path().filename().string().find(".old-") != std::string::npos)
+      return true;
+  return false;
+}
+
+// SIGINT and SIGTERM halfway through the image sweep sample (about half a minute of work): exit
+// 130 and 143, nothing in -o, no temporary beside it, no scratch left under TMPDIR.
+TEST_F(Cli, AnInterruptHalfwayLeavesNothingBehind) {
+  const fs::path out = dir_ / "out", scratch = dir_ / "scratch";
+  fs::create_directories(scratch);
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const pid_t pid = start({"-q", "run", std::string(SERPENTINE_SAMPLES_DIR) + "/coax_image_sweep.json", "-o",
+                             out.string()},
+                            scratch);
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, WNOHANG), 0) << "the run ended before it could be interrupted";
+    kill(pid, sig);
+    EXPECT_EQ(exit_code(pid), 128 + sig);
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_TRUE(fs::is_empty(scratch));
+    EXPECT_FALSE(temporaries_in(dir_));
+  }
+}
+
+// Interrupts at any moment of a short run, the final renames included: the directory holds either
+// the earlier set or the whole new one, never a mixture or a temporary.
+TEST_F(Cli, AnInterruptAtAnyMomentLeavesOneWholeSet) {
+  const fs::path out = dir_ / "out", scratch = dir_ / "scratch";
+  fs::create_directories(scratch);
+  const std::string small = std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7a_grid_3x3.json";
+  const std::string other = std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7b_grid_3x5.json";
+  ASSERT_EQ(exit_code(start({"-q", "curve", small, "-o", out.string()}, scratch)), 0);
+  const auto first = listing(out);
+  ASSERT_EQ(exit_code(start({"-q", "curve", other, "-o", out.string()}, scratch)), 0);
+  const auto second = listing(out);
+  ASSERT_FALSE(first == second);
+  int interrupted = 0, finished = 0;
+  for (int i = 0; i < 24; ++i) {
+    const bool to_first = i % 2 == 0;
+    const auto before = listing(out);
+    const pid_t pid = start({"-q", "curve", to_first ? small : other, "-o", out.string()}, scratch);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10 + 15 * i));
+    kill(pid, SIGINT);
+    const int code = exit_code(pid);
+    if (code == 130 || code == -SIGINT) {  // the latter: before main() installed its handler
+      ++interrupted;
+      EXPECT_TRUE(listing(out) == before) << "attempt " << i << ": interrupted, the directory changed";
+    } else {
+      ++finished;
+      EXPECT_EQ(code, 0);
+      EXPECT_TRUE(listing(out) == (to_first ? first : second)) << "attempt " << i << ": not the whole new set";
+    }
+    EXPECT_FALSE(temporaries_in(dir_)) << "attempt " << i;
+  }
+  EXPECT_GT(interrupted, 0);
+  EXPECT_GT(finished, 0);
+}
+
+// A full disk, as a file-size limit (ulimit -f 100: 100 KiB a file): the demo's larger files cannot
+// be written; one line, a non-zero exit, and the earlier demo in the directory byte for byte.
+TEST_F(Cli, AFullDiskLeavesTheTargetUnchanged) {
+  const fs::path out = dir_ / "demo";
+  ASSERT_EQ(run("-q demo -o " + out.string()).code, 0);
+  for (const auto& e : fs::directory_iterator(out))  // earlier files unlike the new ones
+    std::ofstream(e.path()) << "earlier " << e.path().filename().string();
+  const auto before = listing(out);
+  const std::string cmd = "bash -c 'ulimit -f 100; exec " + std::string(SERPENTINE_BIN) + " -q demo -o " +
+                          out.string() + "' 2>" + (dir_ / "err.txt").string();
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << status;
+  const std::string err = slurp(dir_ / "err.txt");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("disk full or file too large"), std::string::npos) << err;
+  EXPECT_TRUE(listing(out) == before) << "the earlier demo was changed";
+  EXPECT_FALSE(temporaries_in(dir_));
 }
 
 TEST_F(Cli, DemoWritesTheWholeIllustrationDeterministically) {

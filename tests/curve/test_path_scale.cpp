@@ -122,7 +122,7 @@ TEST(PathScale, RelaxationBoundsBruteForceFromBelowOnSmallGrids) {
 
 TEST(PathScale, RelaxationIsThePathPlusCyclesOptimum) {
   // The bound is exactly the least turning of a path plus disjoint cycles, found by enumeration.
-  // With no time at all for the exact search, the answer's bound is the relaxation's.
+  // Without the exact search, the answer's bound is the relaxation's.
   int loose = 0;
   for (const auto& [rows, cols] : {std::pair{3, 3}, std::pair{3, 4}, std::pair{5, 2}}) {
     Grid g = make_grid({0, 0, 100.0 * cols, 70.0 * rows}, rows, cols);
@@ -132,7 +132,7 @@ TEST(PathScale, RelaxationIsThePathPlusCyclesOptimum) {
         const double truth = test::brute_force_path_plus_cycles(g, g.cell(s), g.cell(t));
         EXPECT_LE(truth, paths[std::size_t(t)] + 1e-9);
         PathOptions o;
-        o.time_limit_s = 1e-9;
+        o.exact_search = false;
         if (std::isinf(truth)) {
           EXPECT_THROW(min_turn_path(g, g.cell(s), g.cell(t), o), InfeasibleError);
           continue;

@@ -2,7 +2,9 @@
 #pragma once
 /// @file
 /// Atomic output: every file of a command is written to a temporary name beside its target and
-/// renamed into place only when all of them were written, so a failure leaves nothing half-written.
+/// renamed into place only when all of them were written, and the set is rolled back when any
+/// rename fails, so a failure leaves the target as it was. Interrupts wait for a commit to finish
+/// (docs/architecture.md, "Output").
 
 #include <filesystem>
 #include <string>
@@ -21,8 +23,13 @@ class OutputSet {
  public:
   /// Queues `contents` (bytes) for `path`.
   void add(std::filesystem::path path, std::string contents);
-  /// Writes every queued file to `<path>.tmp-<pid>`, then renames each into place; once.
-  /// @throw IoError naming the file that could not be written; no temporary is left behind.
+  /// Writes every queued file to `<path>.tmp-<pid>`, then renames each into place (an earlier file
+  /// of the same name moved aside to `<path>.old-<pid>` and removed at the end); once. Directories
+  /// are created as needed and each is locked (flock) while the set is committed, so two commands
+  /// writing into one directory take turns. An interrupt (exit_on_interrupt) waits until the set
+  /// is in place or rolled back.
+  /// @throw IoError naming the file that failed; the files, earlier files and directories are then
+  /// as they were before the call, and no temporary is left behind.
   void commit();
   /// The paths queued, in order (after commit(): the paths written).
   std::vector<std::filesystem::path> paths() const;
@@ -30,6 +37,24 @@ class OutputSet {
  private:
   std::vector<std::pair<std::filesystem::path, std::string>> files_;
   bool committed_ = false;  ///< the contents are gone, the paths kept
+};
+
+/// Makes SIGINT and SIGTERM end the program at once with exit code 130 or 143 and one line on
+/// stderr, except inside a NoInterrupt section, whose end the exit waits for. Nothing a command
+/// writes is on disk before its OutputSet commits, so an interrupt leaves nothing behind. Also
+/// ignores SIGXFSZ, so a file-size limit fails a write (rolled back) instead of killing the
+/// process. For programs (the command line); a library user keeps its own handlers.
+void exit_on_interrupt();
+
+/// A section an interrupt must not cut short (an output set being committed, a scratch directory
+/// that exists): while any is alive, on any thread, an interrupt is held, and the program exits
+/// when the last one ends.
+class NoInterrupt {
+ public:
+  NoInterrupt();
+  ~NoInterrupt();
+  NoInterrupt(const NoInterrupt&) = delete;
+  NoInterrupt& operator=(const NoInterrupt&) = delete;
 };
 
 /// Writes one file atomically (an OutputSet of one).

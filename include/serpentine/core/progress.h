@@ -76,6 +76,10 @@ using ProgressListener = std::function<bool(const std::string& task, std::size_t
 /// Sets the process's one listener (an empty function: none); returns the one it replaces.
 ProgressListener set_progress_listener(ProgressListener listener);
 
+/// The task of the Progress or Activity started last (empty before any): what the program names
+/// when work fails without saying what it was doing (not enough memory).
+std::string last_task();
+
 /// Clears a progress line if one is drawn, so a log message starts at the line's beginning (the
 /// logger's sink calls it; the line is redrawn at its next update).
 void clear_progress_line();

@@ -16,10 +16,14 @@ class Progress;
 
 /// Limits of the solver.
 struct PathOptions {
-  /// Seconds the exact search may take; 0 for no limit. When it runs out (or the state limit is
-  /// reached), the solver gives the anytime answer: the best path a beam search finds and a proven
-  /// lower bound from a relaxation (see min_turn_path).
-  double time_limit_s = 0;
+  /// Seconds the search may take; 0 for no limit. The relaxation may take half of it and the exact
+  /// search the rest. When it runs out (or the state limit or memory budget is reached), the solver
+  /// gives the anytime answer: the best path a beam search finds and a proven lower bound from the
+  /// relaxation, when it finished (see min_turn_path).
+  double time_limit_s = 60;
+  /// Bytes the relaxation and the exact search may hold; 0 for 80% of what the machine has free
+  /// (memory_available). Past it, as past the time limit, the anytime answer.
+  std::size_t memory_budget_bytes = 0;
   /// Largest number of frontier states kept for one node by the exact search.
   std::size_t max_states_per_node = 50'000'000;
   /// States per node the beam keeps, ranked by their cost plus the relaxation's cost-to-go
@@ -27,6 +31,9 @@ struct PathOptions {
   std::size_t beam_width = 2'000;
   /// Try the bounds (relaxation and beam) before the exact search; false forces the exact search.
   bool bounds_first = true;
+  /// Run the full exact search when the bounds do not meet; false gives the anytime answer at once
+  /// (the beam's path and the relaxation's bound).
+  bool exact_search = true;
 };
 
 /// A solved path.

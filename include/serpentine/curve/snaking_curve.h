@@ -45,7 +45,7 @@ struct CurveParams {
   double turn_weight_135 = 0.75;  ///< weight of control points where the path turns by 135°
   std::vector<NodeWeight> weights;
   std::optional<Vec3> start_tangent, end_tangent;  ///< forced tangents, world directions
-  double time_limit_s = 0;  ///< seconds for the exact path search (0: none); past it, the best path found
+  double time_limit_s = 60;  ///< seconds for the path search (0: none); past it, the best path found
   /// The first node's world position (default: its pixel lifted to its depth).
   std::optional<Vec3> start_point;
   // Caps that face the eye (docs/curve.md, "Caps that face the eye").

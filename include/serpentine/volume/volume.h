@@ -82,13 +82,6 @@ std::map<int, std::size_t> label_histogram(const Volume& labels);
 /// Whether every value is an integer: label volumes are; intensity volumes usually are not.
 bool integer_valued(const Volume& volume);
 
-/// Memory this machine can give a new allocation (MemAvailable), in bytes.
-std::size_t available_memory_bytes();
-
-/// Throws InputError(`source`, field, ...) when allocating `bytes` would exceed what the machine
-/// has, before anything is allocated.
-void check_allocation(std::size_t bytes, const std::string& source, const std::string& field);
-
 /// Whether `path`'s file name ends with `suffix` (".nii.gz"), ignoring case: how every reader and
 /// writer picks a format.
 bool has_suffix(const std::filesystem::path& path, const char* suffix);
