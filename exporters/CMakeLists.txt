@@ -3,7 +3,7 @@
 # tinygltf and OpenMesh stay inside this target. Volume files have their own readers in the volume
 # stage (ITK, CGAL ImageIO, OpenVDB).
 add_library(serpentine_io
-  src/mesh_read.cpp src/mesh_check.cpp src/gltf_read.cpp src/png.cpp
+  src/mesh_read.cpp src/mesh_check.cpp src/gltf_read.cpp src/gltf_check.cpp src/png.cpp
   src/curve_json.cpp src/curve_obj.cpp src/path_svg.cpp src/gltf_write.cpp src/obj_write.cpp
   src/library_version.cpp)
 target_include_directories(serpentine_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

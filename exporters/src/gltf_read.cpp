@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "asset_read.h"
+#include "gltf_check.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/exporters/gltf.h"
@@ -39,6 +41,12 @@ std::vector<double> read_accessor(const tinygltf::Model& m, int index, int width
   if (index < 0 || std::size_t(index) >= m.accessors.size())
     throw InputError(file, "glTF", "an accessor index is out of range");
   const tinygltf::Accessor& a = m.accessors[std::size_t(index)];
+  // The type the attribute needs (POSITION: VEC3), as the validator's ACCESSOR_INVALID_TYPE: a
+  // SCALAR or MAT4 read as VEC3 was taken three numbers at a time.
+  if (tinygltf::GetNumComponentsInType(std::uint32_t(a.type)) != width || a.type == TINYGLTF_TYPE_MAT2)
+    throw InputError(file, fmt::format("glTF /accessors/{}/type", index),
+                     fmt::format("{} components a value expected, got {}", width,
+                                 tinygltf::GetNumComponentsInType(std::uint32_t(a.type))));
   if (a.bufferView < 0 || std::size_t(a.bufferView) >= m.bufferViews.size())
     throw InputError(file, "glTF", "sparse or view-less accessors are not supported");
   const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
@@ -183,6 +191,17 @@ void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, c
                     const std::string& file) {
   const auto pos_it = prim.attributes.find("POSITION");
   if (pos_it == prim.attributes.end()) return;
+  if (pos_it->second >= 0 && std::size_t(pos_it->second) < m.accessors.size() &&
+      m.accessors[std::size_t(pos_it->second)].componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+    throw InputError(file, fmt::format("glTF /accessors/{}/componentType", pos_it->second),
+                     "POSITION as floats (5126) expected");
+  if (prim.indices >= 0 && std::size_t(prim.indices) < m.accessors.size()) {
+    const int c = m.accessors[std::size_t(prim.indices)].componentType;
+    if (c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        c != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      throw InputError(file, fmt::format("glTF /accessors/{}/componentType", prim.indices),
+                       "indices as unsigned bytes, shorts or ints (5121, 5123, 5125) expected");
+  }
   const std::vector<double> pos = read_accessor(m, pos_it->second, 3, file);
   auto point = [&](std::size_t i) {
     return Vec3((world * Eigen::Vector4d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1)).head<3>());
@@ -249,16 +268,35 @@ void read_primitive(const tinygltf::Model& m, const tinygltf::Primitive& prim, c
   out.parts.push_back(std::move(part));
 }
 
-/// The node's camera as the assembly's, when it is a perspective camera (else false).
-bool read_camera(const tinygltf::Model& m, const tinygltf::Node& node, const Mat4& world, Assembly& out) {
+/// The node's camera as the assembly's, when it is a perspective camera (else false). A camera
+/// Embree cannot trace from (a position of 1e308 tripped its ray assertion) or an image shape that
+/// cannot be allocated (an aspect ratio of 4473925) is refused.
+bool read_camera(const tinygltf::Model& m, const tinygltf::Node& node, const Mat4& world, Assembly& out,
+                 const std::string& file) {
   const tinygltf::Camera& c = m.cameras.at(std::size_t(node.camera));
   if (c.type != "perspective") return false;
+  const std::string field = fmt::format("cameras[{}]", node.camera);
+  if (!world.allFinite() || world.block<3, 1>(0, 3).cwiseAbs().maxCoeff() > 1e12)
+    throw InputError(file, field, "a camera placed at finite coordinates within 1e12 expected");
+  if (!(std::abs(world.topLeftCorner<3, 3>().determinant()) > 1e-12))
+    throw InputError(file, fmt::format("glTF /nodes of cameras[{}]", node.camera),
+                     "a camera node whose transform can be inverted expected (no zero scale)");
+  if (!(c.perspective.yfov > 0 && c.perspective.yfov < 3.14))
+    throw InputError(file, field + ".perspective.yfov",
+                     fmt::format("a vertical field of view in (0, pi) radians expected, got {}", c.perspective.yfov));
+  // The image is 960 pixels high and as wide as the aspect ratio makes it; the still refuses more
+  // than 16384 pixels a side.
+  if (c.perspective.aspectRatio != 0 &&
+      !(c.perspective.aspectRatio >= 1.0 / 16384 && c.perspective.aspectRatio <= 16384))
+    throw InputError(file, field + ".perspective.aspectRatio",
+                     fmt::format("an aspect ratio from 1/16384 to 16384 expected, got {}", c.perspective.aspectRatio));
   out.camera.position = world.block<3, 1>(0, 3);
   out.camera.look_at = out.camera.position - world.block<3, 1>(0, 2).normalized();
   out.camera.up = world.block<3, 1>(0, 1).normalized();
   out.camera.fov_deg = rad_to_deg(c.perspective.yfov);
   out.image.height = 960;
-  out.image.width = c.perspective.aspectRatio > 0 ? int(std::lround(960 * c.perspective.aspectRatio)) : 1280;
+  out.image.width =
+      c.perspective.aspectRatio > 0 ? std::max(1, int(std::lround(960 * c.perspective.aspectRatio))) : 1280;
   return true;
 }
 
@@ -270,8 +308,32 @@ Assembly read_gltf(const std::filesystem::path& path) {
 
 Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, const std::string& base) {
   const std::filesystem::path path(source);
+  check_gltf_document(bytes, source);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_encoded, nullptr);
+  // Buffers and images in files of their own are read as every input is (read_file: a regular file,
+  // never a FIFO or a device), and the first refusal is the error the user sees.
+  std::optional<InputError> refused;
+  // FileExists as a status, not tinygltf's fopen, which waits forever on a FIFO.
+  tinygltf::FsCallbacks fs{[](const std::string& p, void*) {
+                             std::error_code ec;
+                             return std::filesystem::exists(p, ec);
+                           },
+                           [](const std::string& p, void*) { return p; },
+                           [](std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+                             try {
+                               const std::string data = read_file(file);
+                               out->assign(data.begin(), data.end());
+                               return true;
+                             } catch (const InputError& e) {
+                               auto* first = static_cast<std::optional<InputError>*>(user);
+                               if (!*first) *first = e;
+                               if (err) *err += e.what();
+                               return false;
+                             }
+                           },
+                           &tinygltf::WriteWholeFile, &refused};
+  loader.SetFsCallbacks(fs);
   tinygltf::Model m;
   std::string err, warn;
   const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
@@ -280,6 +342,7 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
           ? loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                         unsigned(bytes.size()), base)
           : loader.LoadASCIIFromString(&m, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
+  if (refused) throw *refused;  // "<file>: file: ..." of the buffer or image named inside
   if (!ok) {
     std::string first = err.empty() ? "cannot be loaded" : err.substr(0, err.find('\n'));
     throw InputError(path.string(), "glTF", first);
@@ -291,6 +354,9 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
   // Walk the default scene's node tree with world transforms.
   const int scene = m.defaultScene >= 0 ? m.defaultScene : 0;
   if (m.scenes.empty()) throw InputError(path.string(), "glTF", "the file has no scene");
+  if (std::size_t(scene) >= m.scenes.size())
+    throw InputError(path.string(), "glTF /scene",
+                     fmt::format("a scene index below {} expected, got {}", m.scenes.size(), scene));
   for (std::size_t i = 0; i < m.images.size(); ++i) out.textures.push_back(read_texture(m.images[i], int(i)));
   struct Visit {
     int node;
@@ -313,7 +379,15 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
           path.string(), "glTF",
           fmt::format("node {} is reached twice (a cycle, or a node with two parents)", visit.node));
     const tinygltf::Node& node = m.nodes[std::size_t(visit.node)];
+    if (node.rotation.size() == 4 &&
+        std::abs(std::hypot(std::hypot(node.rotation[0], node.rotation[1]), std::hypot(node.rotation[2], node.rotation[3])) -
+                 1) > 1e-3)
+      throw InputError(path.string(), fmt::format("glTF /nodes/{}/rotation", visit.node),
+                       "a unit quaternion expected");
     const Mat4 world = visit.parent * local_transform(node);
+    if (!world.allFinite() || world.cwiseAbs().maxCoeff() > 1e12)
+      throw InputError(path.string(), fmt::format("glTF /nodes/{}", visit.node),
+                       "a transform of finite numbers within 1e12 expected");
     std::vector<std::string> here = visit.path;
     here.push_back(node.name.empty() ? "node_" + std::to_string(visit.node) : node.name);
     if (node.mesh >= 0) {
@@ -324,8 +398,14 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
       for (const auto& prim : mesh.primitives)
         read_primitive(m, prim, unique_part_name(part_name, names), here, world, out, path.string());
     }
-    if (node.camera >= 0 && !have_camera && std::size_t(node.camera) < m.cameras.size())
-      have_camera = read_camera(m, node, world, out);
+    if (node.camera >= 0 && std::size_t(node.camera) >= m.cameras.size())
+      throw InputError(path.string(), fmt::format("glTF /nodes/{}/camera", visit.node),
+                       fmt::format("a camera index below {} expected, got {}", m.cameras.size(), node.camera));
+    if (visit.path.size() >= 1000)
+      throw InputError(path.string(), fmt::format("glTF /nodes/{}", visit.node),
+                       "a node tree at most 1000 levels deep expected");
+    if (node.camera >= 0 && !have_camera)
+      have_camera = read_camera(m, node, world, out, path.string());
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
       stack.push_back({*it, world, here});
   }

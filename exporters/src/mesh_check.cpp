@@ -326,7 +326,29 @@ double check_off(const std::string& bytes, const std::string& source) {
 double check_stl(const std::string& bytes, const std::string& source) {
   const bool ascii = bytes.compare(0, 5, "solid") == 0 && bytes.find("facet", 0) != std::string::npos &&
                      bytes.find("facet") < 1024;
-  if (ascii) return 0;
+  if (ascii) {
+    // OpenMesh drops a facet with a NaN, an infinity or 1e400 in it, and reads a truncated file's
+    // first facets without a word: every vertex line's numbers finite, and the solid ended.
+    std::istringstream lines(bytes);
+    std::string line;
+    double facets = 0;
+    for (std::size_t number = 1; std::getline(lines, line); ++number) {
+      std::istringstream words(line);
+      std::string word;
+      words >> word;
+      if (word == "facet") ++facets;
+      if (word != "vertex") continue;
+      for (int k = 0; k < 3; ++k) {
+        std::string x;
+        char* end = nullptr;
+        if (!(words >> x) || (std::strtod(x.c_str(), &end), *end != '\0') || !std::isfinite(std::strtod(x.c_str(), nullptr)))
+          throw InputError(source, "vertices", fmt::format("line {}: three finite coordinates expected", number));
+      }
+    }
+    if (bytes.find("endsolid") == std::string::npos)
+      throw InputError(source, "file", "an ASCII STL ending in 'endsolid' expected (the file is cut short)");
+    return facets;
+  }
   if (bytes.size() < 84) throw InputError(source, "header", "an STL file expected (84 bytes or more, or 'solid ...')");
   std::uint32_t n = 0;
   std::memcpy(&n, bytes.data() + 80, 4);

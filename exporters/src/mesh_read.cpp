@@ -139,7 +139,28 @@ Material mtl_material(const tinyobj::material_t& t, const std::filesystem::path&
 void check_obj_numbers(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
+  long long vertices = 0;
   for (std::size_t number = 1; std::getline(in, line); ++number) {
+    if (line.size() > 2 && line[0] == 'f' && (line[1] == ' ' || line[1] == '\t')) {
+      // A face: at least three corners, each vertex index a whole number naming a vertex defined
+      // before it (1-based, or negative counting back). tinyobjloader wrapped 99999999999 around.
+      std::istringstream corners(line.substr(2));
+      int count = 0;
+      for (std::string corner; corners >> corner; ++count) {
+        if (corner[0] == '#') break;
+        const std::string first = corner.substr(0, corner.find('/'));
+        char* end = nullptr;
+        const long long i = std::strtoll(first.c_str(), &end, 10);
+        if (first.empty() || *end != '\0' || i == 0 || i > vertices || -i > vertices)
+          throw InputError(path.string(), "faces",
+                           fmt::format("line {}: a vertex index from 1 to {} (or -1 to -{}) expected, got '{}'",
+                                       number, vertices, vertices, first.substr(0, 40)));
+      }
+      if (count < 3)
+        throw InputError(path.string(), "faces", fmt::format("line {}: a face of at least 3 corners expected", number));
+      continue;
+    }
+    if (line.size() > 1 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) ++vertices;
     const bool record = line.size() > 2 && line[0] == 'v' &&
                         (line[1] == ' ' || line[1] == '\t' ||
                          ((line[1] == 't' || line[1] == 'n') && (line[2] == ' ' || line[2] == '\t')));
@@ -167,6 +188,21 @@ void check_obj_numbers(const std::filesystem::path& path) {
 /// An OBJ by tinyobjloader: a part per object or group and material, its corners' (v, vt, vn)
 /// triples as vertices (seams stay seams), vertex colours when the file has them.
 Assembly read_obj(const std::filesystem::path& path) {
+  // The material libraries are read as every input is: a regular file, never a FIFO or a device
+  // (tinyobjloader would wait on one). A missing one is tinyobjloader's warning.
+  {
+    std::ifstream in(path, std::ios::binary);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("mtllib", 0) != 0 || line.size() < 8 || (line[6] != ' ' && line[6] != '\t')) continue;
+      std::istringstream names(line.substr(7));
+      for (std::string name; names >> name;) {
+        const std::filesystem::path lib = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name)
+                                                                                     : path.parent_path() / name;
+        std::error_code ec;
+        if (std::filesystem::exists(lib, ec) || std::filesystem::is_symlink(lib, ec)) check_input_file(lib);
+      }
+    }
+  }
   const std::string source = path.string();
   check_obj_numbers(path);
   tinyobj::ObjReaderConfig config;
@@ -318,6 +354,12 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
     out.positions = std::move(m.positions);
     out.triangles = std::move(m.triangles);
   } else {
+    // The checks of read_mesh_asset's readers: CGAL's readers take NaN, wrapped indices and faces
+    // of two corners as they come.
+    if (has_suffix(path, ".obj"))
+      check_obj_numbers(path);
+    else
+      check_openmesh_input(path);
     std::vector<Point> points;
     std::vector<std::vector<std::size_t>> polygons;
     bool ok = false;
@@ -326,8 +368,12 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
       ok = CGAL::IO::read_polygon_soup(source, points, polygons);
     }
     if (!ok) throw InputError(source, "file", "a readable mesh expected (the reader failed)");
-    for (const Point& p : points) out.positions.emplace_back(p.x(), p.y(), p.z());
+    for (const Point& p : points) {
+      out.positions.emplace_back(p.x(), p.y(), p.z());
+      if (!out.positions.back().allFinite()) throw InputError(source, "vertices", "finite coordinates expected");
+    }
     for (const auto& poly : polygons) {
+      if (poly.size() < 3) throw InputError(source, "faces", "faces of at least 3 corners expected");
       for (std::size_t v : poly)
         if (v >= points.size())
           throw InputError(source, "faces", "vertex indices within the vertex list expected");

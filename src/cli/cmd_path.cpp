@@ -35,6 +35,9 @@ std::string draw_order(const Grid& g, const std::vector<Cell>& nodes) {
 
 void run_path(const PathOptionsCli& o) {
   const auto [rows, cols] = parse_grid_size(o.grid, "--grid");
+  if (double(rows) * cols > 65536)  // the narrow side is at most 9: 9 x 7281 is already far past any use
+    throw InputError("command line", "--grid",
+                     fmt::format("at most 65536 nodes expected, got {}x{}", rows, cols));
   const Box2 box = o.box.empty() ? Box2{0, 0, 100.0 * cols, 100.0 * rows} : parse_box(o.box, "--box");
   Grid grid = make_grid(box, rows, cols);
   std::vector<Cell> excluded;

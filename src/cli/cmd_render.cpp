@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // serpentine render: the Embree still of a glTF file.
+#include <map>
 #include <memory>
 
 #include "command.h"
@@ -8,6 +9,7 @@
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
 #include "serpentine/exporters/gltf.h"
+#include "serpentine/exporters/mesh_read.h"
 #include "serpentine/exporters/png.h"
 #include "serpentine/render/still.h"
 
@@ -35,7 +37,7 @@ std::optional<Color> parse_background(const std::string& text) {
 void run_render(const RenderOptionsCli& o) {
   if (std::filesystem::path(o.out).extension() != ".png")
     throw InputError("command line", "--output", "a file ending in .png expected, got '" + o.out + "'");
-  Assembly a = read_gltf(o.input);
+  Assembly a = read_mesh_asset(o.input);
   if (!o.eye.empty()) a.camera.position = parse_vec3(o.eye, "--eye");
   if (!o.look_at.empty()) a.camera.look_at = parse_vec3(o.look_at, "--look-at");
   if (o.fov > 0) a.camera.fov_deg = o.fov;
@@ -57,7 +59,13 @@ void run_render(const RenderOptionsCli& o) {
   try {
     img = render_still(a, so, &stats, &progress);
   } catch (const InputError& e) {
-    throw InputError("command line", "--" + e.field(), e.expected());
+    // The still's fields are this command's options; anything else came from the file.
+    static const std::map<std::string, std::string> options{
+        {"size", "--width/--height"}, {"spp", "--spp"},           {"outline", "--outline"},
+        {"crease_deg", "--crease"},   {"depth_cue", "--depth-cue"}, {"ground", "--ground"}};
+    const auto option = options.find(e.field());
+    if (option == options.end()) throw e.source().empty() ? e.with_source(o.input) : e;
+    throw InputError("command line", option->second, e.expected());
   }
   write_file_atomically(o.out, encode_png(img));
   logger().info("{}x{} at {} spp, {} triangles: {:.2f} s, {:.1f} Mrays/s; wrote {}", img.width, img.height,
@@ -68,17 +76,20 @@ void run_render(const RenderOptionsCli& o) {
 
 CommandSpec render_command() {
   return {
-      "render", "the Embree still of a glTF or GLB file", [](CLI::App& sub) {
+      "render", "the Embree still of a glTF, GLB or other mesh file", [](CLI::App& sub) {
         auto o = std::make_shared<RenderOptionsCli>();
         sub.footer(
             "Reads FILE back (what a user opens is what is rendered) and ray-traces it with Embree 3 from "
             "the "
-            "file's first camera (or, with none, from +Z framing the model): base colours from the "
+            "file's first camera (or, with none or for formats without cameras, from +Z framing the model): "
+            "base colours from the "
             "materials, "
             "a key, fill and rim light fixed to the camera (key and fill cast shadows), ambient occlusion, "
             "stratified anti-aliasing. Multi-threaded and deterministic: the same seed gives the same "
             "bytes.");
-        sub.add_option("FILE", o->input, "a .gltf or .glb file")->required()->type_name("FILE");
+        sub.add_option("FILE", o->input, "a mesh file: .gltf, .glb, .obj, .ply, .off or .stl")
+            ->required()
+            ->type_name("FILE");
         sub.add_option("-o,--output", o->out, "the PNG to write")
             ->check(non_empty_path())
             ->required()

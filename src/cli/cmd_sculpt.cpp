@@ -81,6 +81,7 @@ CommandSpec sculpt_command() {
             ->required()
             ->type_name("DIR");
         sub.add_option("--spp", o->spp, "samples per pixel of the stills")
+            ->check(CLI::Range(1, 4096))
             ->capture_default_str()
             ->type_name("N");
         return [o] { run_sculpt_command(*o); };

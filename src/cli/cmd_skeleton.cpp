@@ -41,14 +41,6 @@ void run_skeleton_command(const SkeletonOptionsCli& o) {
   options.mcf = o.mcf;
   options.mcf.time_limit_s = o.time_limit;
   if (o.not_medial) options.mcf.medially_centered = false;
-  for (const auto& [value, name] : {std::pair{options.mcf.max_triangle_angle_deg, "--mcf-max-angle"},
-                                    {options.mcf.min_edge_length, "--mcf-min-edge"},
-                                    {options.mcf.area_variation_factor, "--mcf-area-factor"},
-                                    {options.mcf.quality_speed_tradeoff, "--mcf-quality"},
-                                    {options.mcf.medially_centered_speed_tradeoff, "--mcf-medial-speed"}})
-    if (!(value >= 0)) throw InputError("command line", name, "a number >= 0 expected (0: CGAL's default)");
-  if (options.mcf.max_iterations < 0)
-    throw InputError("command line", "--mcf-iterations", "an integer >= 0 expected");
   TriangleMesh mesh;
   std::optional<Volume> mask;
   double voxel = 0;  // a mesh: the flow's mean edge length
@@ -121,10 +113,12 @@ CommandSpec skeleton_command() {
             ->type_name("X,Y,Z");
         sub.add_option("--to", o->to, "the skeleton's last end, X,Y,Z (with --from)")->type_name("X,Y,Z");
         sub.add_option("--levels", o->levels, "levels of reverse subdivision")
+            ->check(CLI::Range(0, 8))
             ->capture_default_str()
             ->type_name("N");
         sub.add_option("--max-disagreement", o->max_disagreement,
                        "warn above this Hausdorff distance, voxels")
+            ->check(number_in(0, 1e6))
             ->capture_default_str()
             ->type_name("VOXELS");
         sub.add_option("--time-limit", o->time_limit, "stop the flow after this long, seconds")
@@ -133,24 +127,31 @@ CommandSpec skeleton_command() {
             ->type_name("S");
         sub.add_option("--mcf-max-angle", o->mcf.max_triangle_angle_deg,
                        "flow: largest triangle angle before a face is split, degrees (0: CGAL's 110)")
+            ->check(number_in(0, 180.0))
             ->type_name("DEG");
         sub.add_option("--mcf-min-edge", o->mcf.min_edge_length,
                        "flow: shortest edge before it is collapsed (0: CGAL's 0.002 of the diagonal)")
+            ->check(number_in(0, 1e12))
             ->type_name("LEN");
         sub.add_option("--mcf-iterations", o->mcf.max_iterations,
                        "flow: most contraction steps (0: CGAL's 500)")
+            ->check(CLI::Range(0, 100000))
             ->type_name("N");
         sub.add_option("--mcf-area-factor", o->mcf.area_variation_factor,
                        "flow: converged when the area changes less than this fraction (0: CGAL's 0.0001)")
+            ->check(number_in(0, 1.0))
             ->type_name("F");
         sub.add_option("--mcf-quality", o->mcf.quality_speed_tradeoff,
                        "flow: mesh quality against speed weight (0: CGAL's 0.1)")
+            ->check(number_in(0, 1e6))
             ->type_name("W");
         sub.add_option("--mcf-medial-speed", o->mcf.medially_centered_speed_tradeoff,
                        "flow: medial centring against speed weight (0: CGAL's 0.2)")
+            ->check(number_in(0, 1e6))
             ->type_name("W");
         sub.add_flag("--mcf-not-medial", o->not_medial, "flow: do not pull the skeleton to the medial axis");
         sub.add_option("--spp", o->spp, "samples per pixel of the still")
+            ->check(CLI::Range(1, 4096))
             ->capture_default_str()
             ->type_name("N");
         sub.add_option("-o,--output", o->out, "output directory")

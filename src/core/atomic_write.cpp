@@ -230,8 +230,16 @@ InputKind check_input_file(const fs::path& path, bool allow_directory) {
 }
 
 fs::path detached_file(const fs::path& header, const std::string& name, const std::string& field) {
-  const fs::path dir = fs::weakly_canonical(fs::absolute(header).parent_path());
-  const fs::path file = fs::weakly_canonical(dir / name);
+  fs::path dir, file;
+  try {
+    dir = fs::weakly_canonical(fs::absolute(header).parent_path());
+    file = fs::weakly_canonical(dir / name);
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(header.string(), field,
+                     "a data file expected, got '" + name + "': " +
+                         (e.code() == std::errc::too_many_symbolic_link_levels ? "a loop of symbolic links"
+                                                                              : e.code().message()));
+  }
   const auto mismatch = std::mismatch(dir.begin(), dir.end(), file.begin(), file.end());
   if (name.empty() || fs::path(name).is_absolute() || mismatch.first != dir.end())
     throw InputError(header.string(), field,

@@ -289,9 +289,10 @@ void place_sections(const std::vector<double>& ends, const std::vector<Turn>& tu
   }
 }
 
-/// The polygon position (node index, fractional between nodes) whose curve point lies at arc-length
-/// fraction `f`, interpolated between the nodes' and the turns' centres' Greville points.
-double position_at(const SnakingCurve& sc, const std::vector<Turn>& turns, double f) {
+/// The polygon positions (node index, fractional between nodes) at the nodes' and the turns'
+/// centres' Greville points, by arc-length fraction: built once a round, not once a turn (with 32
+/// sections the per-turn arc-length tables made a tube take 39 s).
+std::vector<std::pair<double, double>> known_positions(const SnakingCurve& sc, const std::vector<Turn>& turns) {
   const ArcLength arc(sc.nurbs);
   std::vector<std::pair<double, double>> known;  // (fraction, position)
   for (std::size_t m = 0; m < sc.control_node.size(); ++m)
@@ -300,6 +301,11 @@ double position_at(const SnakingCurve& sc, const std::vector<Turn>& turns, doubl
   for (const Turn& t : turns)
     if (!t.at_end) known.push_back({centre_s(sc, arc, t) / arc.total(), t.tau});
   std::sort(known.begin(), known.end());
+  return known;
+}
+
+/// The polygon position whose curve point lies at arc-length fraction `f`, interpolated in `known`.
+double position_at(const std::vector<std::pair<double, double>>& known, double f) {
   if (f <= known.front().first) return known.front().second;
   for (std::size_t i = 1; i < known.size(); ++i)
     if (f <= known[i].first) {
@@ -367,8 +373,9 @@ double place_turns(const CurveParams& p, const Camera& camera, const ImageSize& 
     worst = worst_shift(sc, turns, ends);
     if (worst < 1e-3) break;
     std::vector<double> wanted;
+    const auto known = known_positions(sc, turns);
     for (const Turn& t : turns)
-      if (!t.at_end) wanted.push_back(position_at(sc, turns, ends[t.section]));
+      if (!t.at_end) wanted.push_back(position_at(known, ends[t.section]));
     std::size_t j = 0;
     for (Turn& t : turns)
       if (!t.at_end) t.tau = wanted[j++];
@@ -449,11 +456,12 @@ void turn_caps(const CurveParams& p, const Camera& camera, const ImageSize& imag
   };
   auto half0 = [&](const Turn& t) { return std::max(2 * radius(t), 0.15 * length / double(n - 1)); };
   std::vector<Turn> turns;
+  const auto nodes_only = known_positions(sc, {});
   for (std::size_t k = 0; k < ends.size(); ++k) {
     if (k + 1 == ends.size() && p.end_tangent) continue;  // the scene's end tangent wins
     Turn t;
     t.section = k, t.angle = angle, t.at_end = k + 1 == ends.size();
-    if (!t.at_end) t.tau = position_at(sc, {}, ends[k]);
+    if (!t.at_end) t.tau = position_at(nodes_only, ends[k]);
     turns.push_back(t);
   }
   const double total = base.front() - base.back();

@@ -421,7 +421,7 @@ Scene parse_scene(const std::string& text, const std::string& source) {
           root["layers"][i]["name"].fail("a name not used by another layer expected");
     }
   if (root.has("sections"))
-    for (std::size_t i = 0, n = root["sections"].array(1, 256); i < n; ++i) {
+    for (std::size_t i = 0, n = root["sections"].array(1, 64); i < n; ++i) {
       scene.sections.push_back(read_section(root["sections"][i], !scene.layers.empty()));
       const auto& strip = scene.sections.back().strip;
       if (strip && !scene.layers.empty() && *strip >= int(scene.layers.size()))

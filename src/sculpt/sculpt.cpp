@@ -12,6 +12,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/openvdb_support.h"
 
@@ -108,6 +109,7 @@ void SculptGrid::load_vdb(const std::filesystem::path& path) {
   const std::string source = path.string();
   openvdb::GridBase::Ptr base;
   try {
+    check_input_file(path);  // openvdb::io::File would wait on a FIFO
     openvdb::io::File file(source);
     file.open(false);
     if (file.hasGrid("sculpt")) base = file.readGrid("sculpt");

@@ -82,11 +82,14 @@ std::string from_float(const float* first, std::size_t count, ScalarType type) {
 void check_geometry(const VolumeGeometry& g, ScalarType type, const std::string& source) {
   for (int a = 0; a < 3; ++a) {
     if (g.dims[a] < 1) throw InputError(source, fmt::format("dims[{}]", a), "at least 1 voxel expected");
-    if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
+    // Bounded as well as finite: an origin or a spacing of 1e308 passed here and stopped OpenVDB
+    // ("Non-zero scale values required") with an internal error.
+    if (!(g.spacing[a] > 0) || !(g.spacing[a] <= 1e6))
       throw InputError(source, fmt::format("spacing[{}]", a),
-                       fmt::format("a positive voxel size expected, got {}", g.spacing[a]));
-    if (!std::isfinite(g.origin[a]))
-      throw InputError(source, fmt::format("origin[{}]", a), "a finite number expected");
+                       fmt::format("a positive voxel size up to 1e6 expected, got {}", g.spacing[a]));
+    if (!(std::abs(g.origin[a]) <= 1e12))
+      throw InputError(source, fmt::format("origin[{}]", a),
+                       fmt::format("a finite number within 1e12 expected, got {}", g.origin[a]));
   }
   if (!g.direction.allFinite() || std::abs(g.direction.determinant()) < 1e-6)
     throw InputError(source, "direction", "an invertible 3×3 direction matrix expected");

@@ -11,14 +11,19 @@
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
 #include <itkVersion.h>
+#include <zlib.h>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <cstdio>
 #include <fstream>
+#include <optional>
+#include <sstream>
 
 #include "readers.h"
 #include "serpentine/core/atomic_write.h"
@@ -115,8 +120,8 @@ IOComponent component_of(ScalarType type) {
 // The one-line reason an ITK exception gives, without its file/line preamble.
 std::string itk_reason(const itk::ExceptionObject& e) {
   std::string text = e.GetDescription();
-  // "itk::ERROR: NrrdImageIO(0x55e8...): " says nothing a user needs.
-  if (text.rfind("itk::ERROR: ", 0) == 0) {
+  // "itk::ERROR: NrrdImageIO(0x55e8...): " (or "ITK ERROR: ...") says nothing a user needs.
+  if (text.rfind("itk::ERROR: ", 0) == 0 || text.rfind("ITK ERROR: ", 0) == 0) {
     const auto end = text.find("): ");
     if (end != std::string::npos) text = text.substr(end + 3);
   }
@@ -155,6 +160,29 @@ std::pair<VolumeGeometry, ScalarType> header_of(itk::ImageIOBase& io, const std:
   return {g, type};
 }
 
+// MetaIO, NIfTI's C library and GDCM print their own complaints straight to stderr ("Uncompress
+// failed", "DimSize required and not defined.", GDCM's reader errors); while ITK reads, the
+// process's stderr goes to /dev/null, so the user sees our one line. (Our own log lines are not
+// written meanwhile: ITK's calls are not interleaved with them.)
+class QuietStderr {
+ public:
+  QuietStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null >= 0) ::dup2(null, 2), ::close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) ::dup2(saved_, 2), ::close(saved_);
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
 // ITK and GDCM print warnings on stderr (missing optional DICOM tags, "No Series were found"); the
 // user gets our one-line errors instead.
 void quiet_libraries() {
@@ -173,8 +201,78 @@ struct DataLayout {
   std::vector<std::filesystem::path> files;  ///< detached data files (empty: in the header's file)
   double offset = 0;                         ///< where attached data starts
   bool compressed = false;                   ///< gzip or bzip2 (NRRD), CompressedData (MetaImage)
+  bool bzip2 = false;                        ///< NRRD's bzip2 encoding (not counted)
+  double compressed_size = -1;               ///< MetaImage's CompressedDataSize, when given
   bool raw = true;                           ///< stored as bytes (not NRRD ascii or hex)
 };
+
+// The geometry lines of a NRRD or MetaImage header, read by us before ITK: ITK turns a NaN spacing
+// into 1 without a word, and its MetaImage reader looped on an NDims of 2000000000 or -1. Every
+// number finite and within 1e12 (NRRD's "none" and "nan" spacing placeholders aside), NDims and
+// dimension 1 to 4.
+void check_header_numbers(const std::string& line, bool nrrd, const std::string& source) {
+  static const char* const nrrd_keys[] = {"space directions", "spacings", "space origin", "sizes", "dimension",
+                                          "thicknesses", "axis mins", "axis maxs"};
+  static const char* const meta_keys[] = {"NDims", "DimSize", "ElementSpacing", "ElementSize", "Offset",
+                                          "Origin", "Position", "TransformMatrix", "Rotation", "Orientation"};
+  const char sep = nrrd ? ':' : '=';
+  const auto at = line.find(sep);
+  if (at == std::string::npos) return;
+  std::string key = line.substr(0, at);
+  while (!key.empty() && (key.back() == ' ' || key.back() == '\t')) key.pop_back();
+  bool known = false;
+  for (const char* k : nrrd ? std::vector<const char*>(std::begin(nrrd_keys), std::end(nrrd_keys))
+                            : std::vector<const char*>(std::begin(meta_keys), std::end(meta_keys)))
+    known = known || key == k;
+  if (!known) return;
+  std::string value = line.substr(at + 1);
+  for (char& c : value)
+    if (c == '(' || c == ')' || c == ',') c = ' ';
+  std::istringstream words(value);
+  int count = 0;
+  for (std::string word; words >> word; ++count) {
+    if (nrrd && (word == "none" || (word == "nan" && key != "spacings" && key != "space directions"))) continue;
+    char* end = nullptr;
+    const double x = std::strtod(word.c_str(), &end);
+    if (*end != '\0' || !std::isfinite(x) || std::abs(x) > 1e12)
+      throw InputError(source, key, fmt::format("finite numbers within 1e12 expected, got '{}'", word.substr(0, 40)));
+    if ((key == "NDims" || key == "dimension") && !(x >= 1 && x <= 4))
+      throw InputError(source, key, fmt::format("1 to 4 dimensions expected, got {}", word));
+    if ((key == "DimSize" || key == "sizes") && !(x >= 1 && x == std::floor(x)))
+      throw InputError(source, key, fmt::format("whole sizes of at least 1 expected, got {}", word));
+  }
+  if (count == 0) throw InputError(source, key, "numbers expected");
+}
+
+// The bytes a zlib or gzip stream at `offset` of `file` inflates to, counted up to `limit`, or -1
+// when it is corrupt: ITK's MetaImage reader printed "Uncompress failed" and went on with zeros.
+double inflated_size(const std::filesystem::path& file, double offset, double limit) {
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(std::streamoff(offset));
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 32) != Z_OK) return -1;  // 15 + 32: zlib or gzip, told by the header
+  std::vector<unsigned char> input(1 << 16), output(1 << 18);
+  double total = 0;
+  int status = Z_OK;
+  while (status != Z_STREAM_END && total < limit) {
+    if (z.avail_in == 0) {
+      in.read(reinterpret_cast<char*>(input.data()), std::streamsize(input.size()));
+      z.avail_in = unsigned(in.gcount());
+      z.next_in = input.data();
+      if (z.avail_in == 0) break;  // the file ends before the stream
+    }
+    z.avail_out = unsigned(output.size());
+    z.next_out = output.data();
+    status = inflate(&z, Z_NO_FLUSH);
+    if (status != Z_OK && status != Z_STREAM_END && status != Z_BUF_ERROR) {
+      inflateEnd(&z);
+      return -1;
+    }
+    total += double(output.size() - z.avail_out);
+  }
+  inflateEnd(&z);
+  return total;
+}
 
 // The data files are checked as they are found: a regular file beside the header or in a folder
 // below it. A header that names "../../etc/passwd" or an absolute path was read as voxels, with exit
@@ -202,9 +300,11 @@ DataLayout data_layout(const std::filesystem::path& header) {
       while (!value.empty() && (value.back() == ' ' || value.back() == '\t')) value.pop_back();
       return value;
     };
+    check_header_numbers(line, nrrd, header.string());
     if (nrrd && line.rfind("encoding:", 0) == 0) {
       const std::string e = value_after(':');
       layout.compressed = e == "gzip" || e == "gz" || e == "bzip2" || e == "bz2";
+      layout.bzip2 = e == "bzip2" || e == "bz2";
       layout.raw = e == "raw" || layout.compressed;
       continue;
     }
@@ -215,6 +315,10 @@ DataLayout data_layout(const std::filesystem::path& header) {
       while (!k.empty() && (k.back() == ' ' || k.back() == '\t')) k.pop_back();
       return k == key;
     };
+    if (meta && key_is("CompressedDataSize")) {
+      layout.compressed_size = std::strtod(value_after('=').c_str(), nullptr);
+      continue;
+    }
     if (meta && key_is("CompressedData")) {
       const std::string v = value_after('=');
       layout.compressed = v == "True" || v == "true" || v == "1";
@@ -268,10 +372,24 @@ void check_data_length(const std::filesystem::path& path, const DataLayout& layo
     where = layout.files.size() == 1 ? layout.files.front().filename().string() : "its data files";
   }
   if (layout.compressed) {
+    if (layout.compressed_size >= 0 && layout.compressed_size != have)
+      throw InputError(source, "CompressedDataSize",
+                       fmt::format("the compressed data's size, {:.0f} bytes, expected, got {:.0f}", have,
+                                   layout.compressed_size));
     if (needed > 1032.0 * std::max(have, 0.0) + 4096)
       throw InputError(source, "data",
                        fmt::format("{} bytes of compressed data cannot hold the {:.0f} bytes the header describes",
                                    std::max(have, 0.0), needed));
+    if (layout.files.size() <= 1 && !layout.bzip2) {  // one zlib or gzip stream: inflated to count it
+      const double got = layout.files.empty() ? inflated_size(path, layout.offset, needed)
+                                              : inflated_size(layout.files.front(), 0, needed);
+      if (got < 0) throw InputError(source, "data", "corrupt compressed data (zlib could not inflate it)");
+      if (got < needed)
+        throw InputError(source, "data",
+                         fmt::format("truncated: the header describes {:.0f} bytes of voxels, the compressed data "
+                                     "holds {:.0f}",
+                                     needed, got));
+    }
     return;
   }
   if (have < needed)
@@ -315,8 +433,13 @@ class NiftiHeader {
       voxels *= d;
     }
     const int bitpix = v2_ ? get<std::int16_t>(14) : get<std::int16_t>(72);
-    for (int i = 1; i <= std::min(ndim, 3); ++i)
-      finite(real(v2_ ? 104 + 8 * i : 76 + 4 * i), fmt::format("pixdim[{}]", i));
+    for (int i = 1; i <= std::min(ndim, 3); ++i) {  // ITK took a zero spacing as 1
+      const double d = finite(real(v2_ ? 104 + 8 * i : 76 + 4 * i), fmt::format("pixdim[{}]", i));
+      if (!(std::abs(d) > 0 && std::abs(d) <= 1e6))
+        throw InputError(source_, fmt::format("pixdim[{}]", i), fmt::format("a voxel size in (0, 1e6] expected, got {}", d));
+    }
+    finite(real(v2_ ? 176 : 112), "scl_slope");
+    finite(real(v2_ ? 184 : 116), "scl_inter");
     const int qform = v2_ ? get<std::int32_t>(344) : get<std::int16_t>(252);
     const int sform = v2_ ? get<std::int32_t>(348) : get<std::int16_t>(254);
     if (qform > 0) {
@@ -359,8 +482,9 @@ class NiftiHeader {
     return v;
   }
   double real(std::size_t at) const { return v2_ ? get<double>(at) : double(get<float>(at)); }
-  double finite(double x, const std::string& field) const {
-    if (!std::isfinite(x)) throw InputError(source_, field, fmt::format("a finite number expected, got {}", x));
+  double finite(double x, const std::string& field) const {  // within 1e12: ITK hung on 3e38
+    if (!std::isfinite(x) || std::abs(x) > 1e12)
+      throw InputError(source_, field, fmt::format("a finite number within 1e12 expected, got {}", x));
     return x;
   }
 
@@ -394,6 +518,7 @@ Volume read_itk(const std::filesystem::path& path) {
       throw InputError(source, "header", std::string("not a readable ") + io->GetNameOfClass() + " file");
     io->SetFileName(source);
     try {
+      const QuietStderr quiet;
       io->ReadImageInformation();
     } catch (const itk::ExceptionObject& e) {
       throw InputError(source, "header", itk_reason(e));
@@ -407,7 +532,10 @@ Volume read_itk(const std::filesystem::path& path) {
     }
     io->SetIORegion(region);
     std::vector<char> buffer(geometry.voxel_count() * scalar_size(type));
-    io->Read(buffer.data());
+    {
+      const QuietStderr quiet;
+      io->Read(buffer.data());
+    }
     Volume v;
     v.geometry = geometry;
     v.type = type;
@@ -421,11 +549,27 @@ Volume read_itk(const std::filesystem::path& path) {
 Volume read_dicom_series(const std::filesystem::path& dir) {
   quiet_libraries();
   const std::string source = dir.string();
+  // Every file is a DICOM file (the "DICM" preamble at byte 128) before GDCM scans them: GDCM
+  // asserted (abort) on files that are not (`volume info /etc`).
+  std::size_t slices = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().filename().string().rfind('.', 0) == 0) continue;  // hidden files
+    check_input_file(entry.path(), true);
+    if (entry.is_directory()) continue;
+    const std::string head = read_start(entry.path(), 132);
+    if (head.size() < 132 || head.compare(128, 4, "DICM") != 0)
+      throw InputError(entry.path().string(), "file",
+                       "a DICOM file expected (no \"DICM\" at byte 128); a series directory holds its slices only");
+    ++slices;
+  }
+  if (slices == 0) throw InputError(source, "directory", "a directory holding a DICOM series expected");
   try {
     auto names = itk::GDCMSeriesFileNames::New();
     names->SetUseSeriesDetails(true);
+    std::optional<QuietStderr> quiet(std::in_place);
     names->SetDirectory(source);
     const auto& uids = names->GetSeriesUIDs();
+    quiet.reset();
     if (uids.empty()) throw InputError(source, "directory", "a directory holding a DICOM series expected");
     if (uids.size() > 1)
       throw InputError(

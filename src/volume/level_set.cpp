@@ -122,9 +122,52 @@ LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetO
   return out;
 }
 
+namespace {
+
+// A narrow band's needs, checked before OpenVDB allocates it (docs/architecture.md, "Errors"): its
+// voxels are about the surface's area over h², times the band's width (both sides), and the
+// conversion holds a float and an index grid beside them (about 12 bytes a voxel with the trees).
+// The grid's coordinates are 32-bit: the surface's extent must span fewer than 10^7 voxels. A voxel
+// size of 0.0001 mm ran OpenVDB out of memory (an abort in a worker thread) or into "Non-zero scale
+// values required".
+void require_band(const std::vector<openvdb::Vec3s>& world_points, const std::vector<openvdb::Vec4I>& quads,
+                  double h, double half_width) {
+  if (world_points.empty()) return;
+  double area = 0;
+  openvdb::Vec3s lo = world_points.front(), hi = lo;
+  for (const auto& p : world_points) lo = openvdb::math::minComponent(lo, p), hi = openvdb::math::maxComponent(hi, p);
+  for (const auto& q : quads) {
+    const auto& a = world_points[q[0]];
+    area += 0.5 * double(((world_points[q[1]] - a).cross(world_points[q[2]] - a)).length());
+    if (q[3] != openvdb::util::INVALID_IDX)
+      area += 0.5 * double(((world_points[q[2]] - a).cross(world_points[q[3]] - a)).length());
+  }
+  const double extent = double((hi - lo).length());
+  if (!(extent / h < 1e7))
+    throw InputError("volume", "voxel_size",
+                     fmt::format("a voxel size above {:.3g} expected for a structure {:.4g} across (OpenVDB's "
+                                 "grids span at most 10^7 voxels), got {:.3g}",
+                                 extent / 1e7, extent, h));
+  const double voxels = area / (h * h) * 2 * half_width;
+  require_memory(voxels * 12, fmt::format("the level set's narrow band at voxel size {:.3g}", h), "volume",
+                 "voxel_size");
+}
+
+// OpenVDB's transform for cubic voxels of size h; OpenVDB refuses scales it cannot invert (a voxel
+// of 1e-5 mm: "Non-zero scale values required"), which is the user's voxel size, not a bug.
+openvdb::math::Transform::Ptr voxel_transform(double h) {
+  try {
+    return openvdb::math::Transform::createLinearTransform(h);
+  } catch (const openvdb::ArithmeticError&) {
+    throw InputError("volume", "voxel_size", fmt::format("a voxel size OpenVDB can scale to expected, got {:.3g}", h));
+  }
+}
+
+}  // namespace
+
 LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double half_width) {
   ensure_openvdb();
-  auto xform = openvdb::math::Transform::createLinearTransform(h);
+  auto xform = voxel_transform(h);
   const float width = static_cast<float>(half_width);
   // The zero crossing of the field as a mesh, then its distance on cubic voxels, as OpenVDB's
   // levelSetRebuild does, but unsigned: mesh-to-volume tells inside from outside by sweeping in
@@ -135,9 +178,10 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(field, points, triangles, quads, 0.0);
-  for (auto& p : points) p = xform->worldToIndex(p);
   quads.reserve(quads.size() + triangles.size());
   for (const auto& t : triangles) quads.emplace_back(t[0], t[1], t[2], openvdb::util::INVALID_IDX);
+  require_band(points, quads, h, half_width);
+  for (auto& p : points) p = xform->worldToIndex(p);
   openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec4I> mesh(points, quads);
   auto impl = std::make_unique<LevelSet::Impl>();
   impl->grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(mesh, *xform, width, width,
@@ -160,7 +204,12 @@ LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const 
                              double half_width) {
   ensure_openvdb();
   if (!(voxel_size > 0)) throw InputError(source, "voxel_size", "a voxel size > 0 expected");
-  auto xform = openvdb::math::Transform::createLinearTransform(voxel_size);
+  openvdb::math::Transform::Ptr xform;
+  try {
+    xform = voxel_transform(voxel_size);
+  } catch (const InputError& e) {
+    throw e.with_source(source);
+  }
   std::vector<openvdb::Vec3s> points;
   points.reserve(mesh.positions.size());
   for (const Vec3& p : mesh.positions)
@@ -168,6 +217,15 @@ LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const 
   std::vector<openvdb::Vec3I> triangles;
   triangles.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
+  {
+    std::vector<openvdb::Vec4I> quads;
+    for (const auto& t : triangles) quads.emplace_back(t[0], t[1], t[2], openvdb::util::INVALID_IDX);
+    try {
+      require_band(points, quads, voxel_size, half_width);
+    } catch (const InputError& e) {
+      throw e.with_source(source);
+    }
+  }
   auto impl = std::make_unique<LevelSet::Impl>();
   impl->grid =
       openvdb::tools::meshToLevelSet<openvdb::FloatGrid>(*xform, points, triangles, float(half_width));

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "readers.h"
+#include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/openvdb_support.h"
@@ -27,6 +28,7 @@ openvdb::FloatGrid::Ptr first_float_grid(const std::filesystem::path& path) {
   ensure_openvdb();
   const std::string source = path.string();
   try {
+    check_input_file(path);  // openvdb::io::File would wait on a FIFO
     openvdb::io::File file(source);
     file.open(false);
     openvdb::GridPtrVecPtr grids = file.getGrids();
