@@ -2,7 +2,8 @@
 # The newcomer's entry point (README): installs what is missing, builds, then
 #   demo  runs the main job on a built-in sample and leaves its files in out/demo/
 #   test  runs the whole test suite (ctest)
-#   asan  builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit tests
+#   asan  builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit tests, the
+#         command-line tests and the hostile-input corpus (tests/hostile) on the sanitized program
 #   fuzz  builds the libFuzzer harnesses with clang and runs each for FUZZ_SECONDS (default 30)
 # Build trees: build/ (release with debug info) and build-asan/. ccache is used when present.
 set -euo pipefail
@@ -38,7 +39,8 @@ test)
 asan)
   configure_and_build build-asan -DSERPENTINE_SANITIZE=ON -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF -DSERPENTINE_PYTHON=OFF
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-    ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$jobs" -L unit
+    ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$jobs" -L 'unit|cli' \
+    -E '^(gltf_validator|assimp_import|blender_render)$' 
   ;;
 fuzz)
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSERPENTINE_FUZZ=ON \

@@ -66,6 +66,22 @@ class Check {
         for (const auto& [name, index] : attributes->items())
           if (!is_uint(index)) fail(here + "/attributes/" + name, "an accessor index expected");
         for (const char* key : {"indices", "material", "mode"}) uint(p, key, here);
+        // Triangles come in threes (the validator's MESH_PRIMITIVE_INVALID... counts).
+        const auto mode = p.value("mode", std::uint64_t(4));
+        const Json* accessors = member(j, "accessors");
+        auto count_of = [&](const Json& index) -> std::uint64_t {
+          if (!accessors || !accessors->is_array() || !is_uint(index) ||
+              index.get<std::uint64_t>() >= accessors->size())
+            return 0;
+          const Json& a = (*accessors)[index.get<std::size_t>()];
+          const Json* count = a.is_object() ? member(a, "count") : nullptr;
+          return count && is_uint(*count) ? count->get<std::uint64_t>() : 0;  // its own check follows
+        };
+        const std::uint64_t corners = p.contains("indices")              ? count_of(p["indices"])
+                                      : attributes->contains("POSITION") ? count_of((*attributes)["POSITION"])
+                                                                         : 0;
+        if (mode == 4 && corners % 3 != 0)
+          fail(here, fmt::format("triangles as a multiple of 3 corners expected, got {}", corners));
       }
     });
     each(j, "accessors", [&](const Json& a, const std::string& at) {
@@ -78,17 +94,20 @@ class Check {
         fail(at + "/componentType", "one of 5120, 5121, 5122, 5123, 5125, 5126 expected");
       const auto type = string(a, "type", at);
       static const std::set<std::string> types{"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"};
-      if (!type || !types.count(*type)) fail(at + "/type", "SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4 expected");
+      if (!type || !types.count(*type))
+        fail(at + "/type", "SCALAR, VEC2, VEC3, VEC4, MAT2, MAT3 or MAT4 expected");
       boolean(a, "normalized", at);
       numbers(a, "min", at, 0);
       numbers(a, "max", at, 0);
-      if (a.contains("sparse")) fail(at + "/sparse", "sparse accessors are not supported; a plain accessor expected");
+      if (a.contains("sparse"))
+        fail(at + "/sparse", "sparse accessors are not supported; a plain accessor expected");
     });
     each(j, "bufferViews", [&](const Json& v, const std::string& at) {
       for (const char* key : {"buffer", "byteOffset", "target"}) uint(v, key, at);
       const auto length = uint(v, "byteLength", at);
       if (!length || *length < 1) fail(at + "/byteLength", "a length of at least 1 expected");
-      if (const auto stride = uint(v, "byteStride", at); stride && (*stride < 4 || *stride > 252 || *stride % 4))
+      if (const auto stride = uint(v, "byteStride", at);
+          stride && (*stride < 4 || *stride > 252 || *stride % 4))
         fail(at + "/byteStride", "a stride from 4 to 252, a multiple of 4, expected");
     });
     each(j, "buffers", [&](const Json& b, const std::string& at) {
@@ -96,6 +115,22 @@ class Check {
       if (!length || *length < 1) fail(at + "/byteLength", "a length of at least 1 expected");
       string(b, "uri", at);
     });
+    // A view within its buffer's declared length (BUFFER_VIEW_TOO_LONG).
+    if (const Json* views = member(j, "bufferViews"); views && views->is_array())
+      for (std::size_t i = 0; i < views->size(); ++i) {
+        const Json& v = (*views)[i];
+        const Json* buffers = member(j, "buffers");
+        const auto b = v.value("buffer", std::uint64_t(0));
+        if (!buffers || !buffers->is_array() || b >= buffers->size())
+          fail(fmt::format("/bufferViews/{}/buffer", i), "a buffer index expected");
+        const double end =
+            double(v.value("byteOffset", std::uint64_t(0))) + double(v.value("byteLength", std::uint64_t(0)));
+        const double length = double((*buffers)[b].value("byteLength", std::uint64_t(0)));
+        if (end > length)
+          fail(fmt::format("/bufferViews/{}", i),
+               fmt::format("a view within its buffer's {:.0f} bytes expected, it ends at {:.0f}", length,
+                           end));
+      }
     each(j, "materials", [&](const Json& m, const std::string& at) {
       if (const Json* pbr = object(m, "pbrMetallicRoughness", at)) {
         const std::string here = at + "/pbrMetallicRoughness";
@@ -105,7 +140,8 @@ class Check {
         texture_info(*pbr, "baseColorTexture", here);
         texture_info(*pbr, "metallicRoughnessTexture", here);
       }
-      for (const char* key : {"normalTexture", "occlusionTexture", "emissiveTexture"}) texture_info(m, key, at);
+      for (const char* key : {"normalTexture", "occlusionTexture", "emissiveTexture"})
+        texture_info(m, key, at);
       if (const Json* t = object(m, "normalTexture", at)) number(*t, "scale", at + "/normalTexture");
       if (const Json* t = object(m, "occlusionTexture", at)) number(*t, "strength", at + "/occlusionTexture");
       numbers(m, "emissiveFactor", at, 3);
@@ -167,7 +203,14 @@ class Check {
   // What every glTF object may carry: a name string, extensions object.
   void common(const Json& j, const std::string& at) {
     string(j, "name", at);
-    object(j, "extensions", at);
+    extensions(j, at);
+  }
+  // Every extension's value is an object (the validator's TYPE_MISMATCH on "KHR_...": "text").
+  void extensions(const Json& j, const std::string& at) {
+    if (const Json* e = object(j, "extensions", at))
+      for (const auto& [name, value] : e->items())
+        if (!value.is_object())
+          fail(at + "/extensions/" + name, fmt::format("an object expected, got {}", value.type_name()));
   }
 
   const Json* member(const Json& j, const char* key) const {
@@ -193,7 +236,9 @@ class Check {
   std::optional<std::uint64_t> uint(const Json& j, const char* key, const std::string& at) {
     const Json* v = member(j, key);
     if (!v) return std::nullopt;
-    if (!is_uint(*v)) fail(at + "/" + key, fmt::format("a whole number of 0 or more expected, got {}", v->dump().substr(0, 40)));
+    if (!is_uint(*v))
+      fail(at + "/" + key,
+           fmt::format("a whole number of 0 or more expected, got {}", v->dump().substr(0, 40)));
     return v->get<std::uint64_t>();
   }
   void number(const Json& j, const char* key, const std::string& at) {
@@ -202,7 +247,8 @@ class Check {
   }
   void boolean(const Json& j, const char* key, const std::string& at) {
     const Json* v = member(j, key);
-    if (v && !v->is_boolean()) fail(at + "/" + key, fmt::format("true or false expected, got {}", v->type_name()));
+    if (v && !v->is_boolean())
+      fail(at + "/" + key, fmt::format("true or false expected, got {}", v->type_name()));
   }
   void uints(const Json& j, const char* key, const std::string& at) {
     if (const Json* list = array(j, key, at))
@@ -213,7 +259,8 @@ class Check {
   void numbers(const Json& j, const char* key, const std::string& at, std::size_t size) {
     const Json* list = array(j, key, at);
     if (!list) return;
-    if (size && list->size() != size) fail(at + "/" + key, fmt::format("{} numbers expected, got {}", size, list->size()));
+    if (size && list->size() != size)
+      fail(at + "/" + key, fmt::format("{} numbers expected, got {}", size, list->size()));
     for (std::size_t i = 0; i < list->size(); ++i)
       if (!(*list)[i].is_number()) fail(fmt::format("{}/{}/{}", at, key, i), "a number expected");
   }
@@ -223,6 +270,7 @@ class Check {
     const std::string here = at + "/" + key;
     if (!uint(*t, "index", here)) fail(here + "/index", "a texture index expected");
     uint(*t, "texCoord", here);
+    extensions(*t, here);
   }
 
   std::string source_;
@@ -239,7 +287,8 @@ std::string json_text(const std::string& bytes, const std::string& source) {
   if (bytes.size() < 20) throw InputError(source, "glb", "a 12-byte header and a JSON chunk expected");
   if (u32(4) != 2) throw InputError(source, "glb", fmt::format("version 2 expected, got {}", u32(4)));
   if (u32(8) != bytes.size())
-    throw InputError(source, "glb", fmt::format("a length of {} bytes (the file's) expected, got {}", bytes.size(), u32(8)));
+    throw InputError(source, "glb",
+                     fmt::format("a length of {} bytes (the file's) expected, got {}", bytes.size(), u32(8)));
   const std::uint32_t length = u32(12);
   if (u32(16) != 0x4E4F534Au || std::uint64_t(length) + 20 > bytes.size())
     throw InputError(source, "glb", "a JSON chunk within the file expected first");
@@ -256,8 +305,10 @@ void check_gltf_document(const std::string& bytes, const std::string& source) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (in_string) {
-      if (c == '\\') ++i;
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
     } else if (c == '"') {
       in_string = true;
     } else if (c == '{' || c == '[') {

@@ -3,10 +3,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <optional>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -282,14 +282,16 @@ bool read_camera(const tinygltf::Model& m, const tinygltf::Node& node, const Mat
     throw InputError(file, fmt::format("glTF /nodes of cameras[{}]", node.camera),
                      "a camera node whose transform can be inverted expected (no zero scale)");
   if (!(c.perspective.yfov > 0 && c.perspective.yfov < 3.14))
-    throw InputError(file, field + ".perspective.yfov",
-                     fmt::format("a vertical field of view in (0, pi) radians expected, got {}", c.perspective.yfov));
+    throw InputError(
+        file, field + ".perspective.yfov",
+        fmt::format("a vertical field of view in (0, pi) radians expected, got {}", c.perspective.yfov));
   // The image is 960 pixels high and as wide as the aspect ratio makes it; the still refuses more
   // than 16384 pixels a side.
   if (c.perspective.aspectRatio != 0 &&
       !(c.perspective.aspectRatio >= 1.0 / 16384 && c.perspective.aspectRatio <= 16384))
-    throw InputError(file, field + ".perspective.aspectRatio",
-                     fmt::format("an aspect ratio from 1/16384 to 16384 expected, got {}", c.perspective.aspectRatio));
+    throw InputError(
+        file, field + ".perspective.aspectRatio",
+        fmt::format("an aspect ratio from 1/16384 to 16384 expected, got {}", c.perspective.aspectRatio));
   out.camera.position = world.block<3, 1>(0, 3);
   out.camera.look_at = out.camera.position - world.block<3, 1>(0, 2).normalized();
   out.camera.up = world.block<3, 1>(0, 1).normalized();
@@ -315,24 +317,25 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
   // never a FIFO or a device), and the first refusal is the error the user sees.
   std::optional<InputError> refused;
   // FileExists as a status, not tinygltf's fopen, which waits forever on a FIFO.
-  tinygltf::FsCallbacks fs{[](const std::string& p, void*) {
-                             std::error_code ec;
-                             return std::filesystem::exists(p, ec);
-                           },
-                           [](const std::string& p, void*) { return p; },
-                           [](std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
-                             try {
-                               const std::string data = read_file(file);
-                               out->assign(data.begin(), data.end());
-                               return true;
-                             } catch (const InputError& e) {
-                               auto* first = static_cast<std::optional<InputError>*>(user);
-                               if (!*first) *first = e;
-                               if (err) *err += e.what();
-                               return false;
-                             }
-                           },
-                           &tinygltf::WriteWholeFile, &refused};
+  tinygltf::FsCallbacks fs{
+      [](const std::string& p, void*) {
+        std::error_code ec;
+        return std::filesystem::exists(p, ec);
+      },
+      [](const std::string& p, void*) { return p; },
+      [](std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+        try {
+          const std::string data = read_file(file);
+          out->assign(data.begin(), data.end());
+          return true;
+        } catch (const InputError& e) {
+          auto* first = static_cast<std::optional<InputError>*>(user);
+          if (!*first) *first = e;
+          if (err) *err += e.what();
+          return false;
+        }
+      },
+      &tinygltf::WriteWholeFile, &refused};
   loader.SetFsCallbacks(fs);
   tinygltf::Model m;
   std::string err, warn;
@@ -379,9 +382,9 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
           path.string(), "glTF",
           fmt::format("node {} is reached twice (a cycle, or a node with two parents)", visit.node));
     const tinygltf::Node& node = m.nodes[std::size_t(visit.node)];
-    if (node.rotation.size() == 4 &&
-        std::abs(std::hypot(std::hypot(node.rotation[0], node.rotation[1]), std::hypot(node.rotation[2], node.rotation[3])) -
-                 1) > 1e-3)
+    if (node.rotation.size() == 4 && std::abs(std::hypot(std::hypot(node.rotation[0], node.rotation[1]),
+                                                         std::hypot(node.rotation[2], node.rotation[3])) -
+                                              1) > 1e-3)
       throw InputError(path.string(), fmt::format("glTF /nodes/{}/rotation", visit.node),
                        "a unit quaternion expected");
     const Mat4 world = visit.parent * local_transform(node);
@@ -399,13 +402,13 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
         read_primitive(m, prim, unique_part_name(part_name, names), here, world, out, path.string());
     }
     if (node.camera >= 0 && std::size_t(node.camera) >= m.cameras.size())
-      throw InputError(path.string(), fmt::format("glTF /nodes/{}/camera", visit.node),
-                       fmt::format("a camera index below {} expected, got {}", m.cameras.size(), node.camera));
+      throw InputError(
+          path.string(), fmt::format("glTF /nodes/{}/camera", visit.node),
+          fmt::format("a camera index below {} expected, got {}", m.cameras.size(), node.camera));
     if (visit.path.size() >= 1000)
       throw InputError(path.string(), fmt::format("glTF /nodes/{}", visit.node),
                        "a node tree at most 1000 levels deep expected");
-    if (node.camera >= 0 && !have_camera)
-      have_camera = read_camera(m, node, world, out, path.string());
+    if (node.camera >= 0 && !have_camera) have_camera = read_camera(m, node, world, out, path.string());
     for (auto it = node.children.rbegin(); it != node.children.rend(); ++it)
       stack.push_back({*it, world, here});
   }

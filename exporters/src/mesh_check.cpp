@@ -48,7 +48,8 @@ int ply_type_size(const std::string& t) {
 }
 
 bool is_face_index_list(const PlyElement& e, const PlyProperty& p) {
-  return e.name == "face" && !p.count_type.empty() && (p.name == "vertex_indices" || p.name == "vertex_index");
+  return e.name == "face" && !p.count_type.empty() &&
+         (p.name == "vertex_indices" || p.name == "vertex_index");
 }
 
 // Reads one binary value of PLY type `t` as a double.
@@ -142,7 +143,8 @@ class PlyCheck {
         words >> e.name >> count;
         char* stop = nullptr;
         e.count = std::strtod(count.c_str(), &stop);
-        if (count.empty() || *stop != '\0' || !(e.count >= 0) || e.count > kMaxCount || e.count != std::floor(e.count))
+        if (count.empty() || *stop != '\0' || !(e.count >= 0) || e.count > kMaxCount ||
+            e.count != std::floor(e.count))
           fail("element " + e.name, fmt::format("a whole count from 0 to 2^31-1 expected, got '{}'", count));
         elements_.push_back(e);
       } else if (word == "property") {
@@ -153,8 +155,8 @@ class PlyCheck {
           p.count_type = p.type;
           words >> p.count_type >> p.type;
           p.count_size = ply_type_size(p.count_type);
-          if (!p.count_size || p.count_type == "float" || p.count_type == "double" || p.count_type == "float32" ||
-              p.count_type == "float64")
+          if (!p.count_size || p.count_type == "float" || p.count_type == "double" ||
+              p.count_type == "float32" || p.count_type == "float64")
             fail("property", "a list count of an integer type expected, got '" + p.count_type + "'");
         }
         words >> p.name;
@@ -170,14 +172,15 @@ class PlyCheck {
 
   void check_index(double index, double face) const {
     if (!(index >= 0 && index < vertices_))
-      fail("faces", fmt::format("face {}: vertex indices from 0 to {} expected, got {}", face, vertices_ - 1, index));
+      fail("faces",
+           fmt::format("face {}: vertex indices from 0 to {} expected, got {}", face, vertices_ - 1, index));
   }
 
   void check_list_count(double n, const PlyElement& e, const PlyProperty& p, double row) const {
     // A face needs 3 corners; nothing reasonable has more than a million.
     if (!(n >= 0) || n > 1e6 || (is_face_index_list(e, p) && n < 3))
-      fail(e.name + "." + p.name,
-           fmt::format("row {}: a list of {} to 1000000 items expected, got {}", row, is_face_index_list(e, p) ? 3 : 0, n));
+      fail(e.name + "." + p.name, fmt::format("row {}: a list of {} to 1000000 items expected, got {}", row,
+                                              is_face_index_list(e, p) ? 3 : 0, n));
   }
 
   void binary() {
@@ -190,11 +193,12 @@ class PlyCheck {
     for (const auto& e : elements_) {
       // The smallest a row can be: every scalar and every list's count.
       std::size_t row_min = 0;
-      for (const auto& p : e.properties) row_min += p.count_type.empty() ? std::size_t(p.size) : std::size_t(p.count_size);
+      for (const auto& p : e.properties)
+        row_min += p.count_type.empty() ? std::size_t(p.size) : std::size_t(p.count_size);
       if (e.count * double(row_min) > double(size - std::min(at, size)))
         fail("element " + e.name,
-             fmt::format("{} rows of at least {} bytes expected, the file has {} bytes left", e.count, row_min,
-                         size - std::min(at, size)));
+             fmt::format("{} rows of at least {} bytes expected, the file has {} bytes left", e.count,
+                         row_min, size - std::min(at, size)));
       for (double row = 0; row < e.count; ++row)
         for (const auto& p : e.properties) {
           if (p.count_type.empty()) {
@@ -234,11 +238,13 @@ class PlyCheck {
           }
           for (double k = 0; k < n; ++k) {
             std::string word;
-            if (!(words >> word)) fail(e.name, fmt::format("row {}: fewer numbers than the header's properties", row));
+            if (!(words >> word))
+              fail(e.name, fmt::format("row {}: fewer numbers than the header's properties", row));
             char* stop = nullptr;
             const double x = std::strtod(word.c_str(), &stop);
             if (*stop != '\0' || !std::isfinite(x))
-              fail(e.name + "." + p.name, fmt::format("row {}: a finite number expected, got '{}'", row, word.substr(0, 40)));
+              fail(e.name + "." + p.name,
+                   fmt::format("row {}: a finite number expected, got '{}'", row, word.substr(0, 40)));
             if (is_face_index_list(e, p)) check_index(x, row);
           }
         }
@@ -259,7 +265,9 @@ class PlyCheck {
 // OFF: "OFF" (or COFF, NOFF, STOFF, ...), the counts, the vertices, the faces "k i0 ... ik-1".
 double check_off(const std::string& bytes, const std::string& source) {
   std::istringstream in(bytes);
-  auto fail = [&](const std::string& field, const std::string& what) { throw InputError(source, field, what); };
+  auto fail = [&](const std::string& field, const std::string& what) {
+    throw InputError(source, field, what);
+  };
   std::string word;
   auto next = [&]() -> bool {  // the next word, comments skipped
     while (in >> word) {
@@ -271,7 +279,8 @@ double check_off(const std::string& bytes, const std::string& source) {
   };
   if (!next() || word.size() < 3 || word.compare(word.size() - 3, 3, "OFF") != 0)
     fail("header", "an OFF file expected (first word OFF)");
-  if (word.find('n') != std::string::npos && word != "OFF") return 0;  // nOFF: any dimension; OpenMesh decides
+  if (word.find('n') != std::string::npos && word != "OFF")
+    return 0;  // nOFF: any dimension; OpenMesh decides
   const bool binary = next() && word == "BINARY";
   if (binary) return 0;  // binary OFF: OpenMesh's own checks (rare in the wild)
   double counts[3] = {0, 0, 0};
@@ -284,7 +293,8 @@ double check_off(const std::string& bytes, const std::string& source) {
   }
   // Every vertex takes at least three numbers and separators.
   if (counts[0] * 6 + counts[1] * 8 > double(bytes.size()))
-    fail("header", fmt::format("{} vertices and {} faces cannot fit in {} bytes", counts[0], counts[1], bytes.size()));
+    fail("header",
+         fmt::format("{} vertices and {} faces cannot fit in {} bytes", counts[0], counts[1], bytes.size()));
   std::string line;
   std::getline(in, line);  // the rest of the counts line
   auto data_line = [&](const char* what, double count, double row) {
@@ -301,7 +311,8 @@ double check_off(const std::string& bytes, const std::string& source) {
     for (int k = 0; k < 3; ++k) {
       std::string x;
       char* stop = nullptr;
-      if (!(words >> x) || (std::strtod(x.c_str(), &stop), *stop != '\0') || !std::isfinite(std::strtod(x.c_str(), nullptr)))
+      if (!(words >> x) || (std::strtod(x.c_str(), &stop), *stop != '\0') ||
+          !std::isfinite(std::strtod(x.c_str(), nullptr)))
         fail("vertices", fmt::format("vertex {:.0f}: three finite coordinates expected", v));
     }
   }
@@ -315,7 +326,8 @@ double check_off(const std::string& bytes, const std::string& source) {
     for (double k = 0; k < n; ++k) {
       double index = -1;
       if (!(words >> index) || !(index >= 0 && index < counts[0]) || index != std::floor(index))
-        fail("faces", fmt::format("face {:.0f}: {:.0f} vertex indices from 0 to {:.0f} expected", f, n, counts[0] - 1));
+        fail("faces", fmt::format("face {:.0f}: {:.0f} vertex indices from 0 to {:.0f} expected", f, n,
+                                  counts[0] - 1));
     }
   }
   return triangles;
@@ -341,21 +353,32 @@ double check_stl(const std::string& bytes, const std::string& source) {
       for (int k = 0; k < 3; ++k) {
         std::string x;
         char* end = nullptr;
-        if (!(words >> x) || (std::strtod(x.c_str(), &end), *end != '\0') || !std::isfinite(std::strtod(x.c_str(), nullptr)))
-          throw InputError(source, "vertices", fmt::format("line {}: three finite coordinates expected", number));
+        if (!(words >> x) || (std::strtod(x.c_str(), &end), *end != '\0') ||
+            !std::isfinite(std::strtod(x.c_str(), nullptr)))
+          throw InputError(source, "vertices",
+                           fmt::format("line {}: three finite coordinates expected", number));
       }
     }
     if (bytes.find("endsolid") == std::string::npos)
       throw InputError(source, "file", "an ASCII STL ending in 'endsolid' expected (the file is cut short)");
     return facets;
   }
-  if (bytes.size() < 84) throw InputError(source, "header", "an STL file expected (84 bytes or more, or 'solid ...')");
+  if (bytes.size() < 84)
+    throw InputError(source, "header", "an STL file expected (84 bytes or more, or 'solid ...')");
   std::uint32_t n = 0;
   std::memcpy(&n, bytes.data() + 80, 4);
   const double want = 84.0 + 50.0 * n;
   if (double(bytes.size()) != want)
     throw InputError(source, "triangles",
                      fmt::format("{} triangles need {:.0f} bytes, the file has {}", n, want, bytes.size()));
+  for (std::uint32_t t = 0; t < n; ++t)  // a normal, three corners, two bytes: the corners finite
+    for (int k = 3; k < 12; ++k) {
+      float x = 0;
+      std::memcpy(&x, bytes.data() + 84 + 50 * std::size_t(t) + 4 * std::size_t(k), 4);
+      if (!std::isfinite(x))
+        throw InputError(source, "vertices",
+                         fmt::format("triangle {}: finite coordinates expected, got {}", t, x));
+    }
   return n;
 }
 

@@ -152,12 +152,14 @@ void check_obj_numbers(const std::filesystem::path& path) {
         char* end = nullptr;
         const long long i = std::strtoll(first.c_str(), &end, 10);
         if (first.empty() || *end != '\0' || i == 0 || i > vertices || -i > vertices)
-          throw InputError(path.string(), "faces",
-                           fmt::format("line {}: a vertex index from 1 to {} (or -1 to -{}) expected, got '{}'",
-                                       number, vertices, vertices, first.substr(0, 40)));
+          throw InputError(
+              path.string(), "faces",
+              fmt::format("line {}: a vertex index from 1 to {} (or -1 to -{}) expected, got '{}'", number,
+                          vertices, vertices, first.substr(0, 40)));
       }
       if (count < 3)
-        throw InputError(path.string(), "faces", fmt::format("line {}: a face of at least 3 corners expected", number));
+        throw InputError(path.string(), "faces",
+                         fmt::format("line {}: a face of at least 3 corners expected", number));
       continue;
     }
     if (line.size() > 1 && line[0] == 'v' && (line[1] == ' ' || line[1] == '\t')) ++vertices;
@@ -196,8 +198,9 @@ Assembly read_obj(const std::filesystem::path& path) {
       if (line.rfind("mtllib", 0) != 0 || line.size() < 8 || (line[6] != ' ' && line[6] != '\t')) continue;
       std::istringstream names(line.substr(7));
       for (std::string name; names >> name;) {
-        const std::filesystem::path lib = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name)
-                                                                                     : path.parent_path() / name;
+        const std::filesystem::path lib = std::filesystem::path(name).is_absolute()
+                                              ? std::filesystem::path(name)
+                                              : path.parent_path() / name;
         std::error_code ec;
         if (std::filesystem::exists(lib, ec) || std::filesystem::is_symlink(lib, ec)) check_input_file(lib);
       }
@@ -294,9 +297,10 @@ Assembly read_openmesh(const std::filesystem::path& path) {
   }
   if (!ok) throw InputError(source, "file", "a readable mesh expected (OpenMesh's reader failed)");
   if (m.n_faces() < triangles)  // the indices were checked: these are faces OpenMesh cannot hold
-    logger().warn("{}: {} of {} triangles dropped by OpenMesh (edges shared by more than two faces, or "
-             "repeated corners)",
-             source, triangles - m.n_faces(), triangles);
+    logger().warn(
+        "{}: {} of {} triangles dropped by OpenMesh (edges shared by more than two faces, or "
+        "repeated corners)",
+        source, triangles - m.n_faces(), triangles);
   const bool uvs = options.check(OpenMesh::IO::Options::VertexTexCoord);
   const bool colors = options.check(OpenMesh::IO::Options::VertexColor);
   Part part;
@@ -370,7 +374,8 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
     if (!ok) throw InputError(source, "file", "a readable mesh expected (the reader failed)");
     for (const Point& p : points) {
       out.positions.emplace_back(p.x(), p.y(), p.z());
-      if (!out.positions.back().allFinite()) throw InputError(source, "vertices", "finite coordinates expected");
+      if (!out.positions.back().allFinite())
+        throw InputError(source, "vertices", "finite coordinates expected");
     }
     for (const auto& poly : polygons) {
       if (poly.size() < 3) throw InputError(source, "faces", "faces of at least 3 corners expected");

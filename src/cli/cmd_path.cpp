@@ -92,7 +92,8 @@ CommandSpec path_command() {
             "relaxation "
             "of the same program (path plus cycles) bounds the optimum from below and a beam search finds a "
             "path; when they meet the path is proven optimal, otherwise the full exact search decides. Past "
-            "--time-limit (default 60 s) or 80% of the free memory it answers with the best path found and the "
+            "--time-limit (default 60 s) or 80% of the free memory it answers with the best path found and "
+            "the "
             "proven lower bound. Rows and columns "
             "count from 0 at the top left. Prints the node order as a grid, or with --json one object "
             "{\"nodes\": [[r,c],...], \"total_turn_deg\": X, \"optimal\": true, \"lower_bound_deg\": L, "
@@ -105,10 +106,9 @@ CommandSpec path_command() {
                        "bounding area X0,Y0,X1,Y1 in pixels; turning angles use the real node positions of "
                        "non-square cells (default: 100-pixel square cells)")
             ->type_name("X0,Y0,X1,Y1");
-        sub.add_option(
-               "--time-limit", o->time_limit,
-               "seconds the search may take; past it, the best path found and a proven lower bound "
-               "(0: no limit)")
+        sub.add_option("--time-limit", o->time_limit,
+                       "seconds the search may take; past it, the best path found and a proven lower bound "
+                       "(0: no limit)")
             ->check(number_in(0.0, 1e6))
             ->type_name("SECONDS");
         sub.add_flag("--json", o->json, "print one JSON object instead of the drawing");

@@ -61,8 +61,9 @@ void run_render(const RenderOptionsCli& o) {
   } catch (const InputError& e) {
     // The still's fields are this command's options; anything else came from the file.
     static const std::map<std::string, std::string> options{
-        {"size", "--width/--height"}, {"spp", "--spp"},           {"outline", "--outline"},
-        {"crease_deg", "--crease"},   {"depth_cue", "--depth-cue"}, {"ground", "--ground"}};
+        {"size", "--width/--height"}, {"spp", "--spp"},
+        {"outline", "--outline"},     {"crease_deg", "--crease"},
+        {"depth_cue", "--depth-cue"}, {"ground", "--ground"}};
     const auto option = options.find(e.field());
     if (option == options.end()) throw e.source().empty() ? e.with_source(o.input) : e;
     throw InputError("command line", option->second, e.expected());

@@ -66,7 +66,13 @@ void run_scene(const Scene& scene, const std::filesystem::path& dir, const std::
   BuildOptions options;
   options.deform_only = deform_only;
   const Illustration ill = build_illustration(scene, options, &progress);
-  OutputSet files = illustration_files(ill, dir, base);
+  OutputSet files;
+  try {
+    files = illustration_files(ill, dir, base);
+  } catch (const InputError& e) {  // the still's size: the scene's, or --width's
+    if (!e.source().empty()) throw;
+    throw e.with_source(scene.source);
+  }
   files.commit();
   for (const auto& p : files.paths()) logger().info("wrote {}", p.string());
 }

@@ -238,7 +238,7 @@ fs::path detached_file(const fs::path& header, const std::string& name, const st
     throw InputError(header.string(), field,
                      "a data file expected, got '" + name + "': " +
                          (e.code() == std::errc::too_many_symbolic_link_levels ? "a loop of symbolic links"
-                                                                              : e.code().message()));
+                                                                               : e.code().message()));
   }
   const auto mismatch = std::mismatch(dir.begin(), dir.end(), file.begin(), file.end());
   if (name.empty() || fs::path(name).is_absolute() || mismatch.first != dir.end())

@@ -35,8 +35,10 @@ double proc_field(const char* file, const std::string& name) {
 std::uint64_t memory_available() {
   double available = proc_field("/proc/meminfo", "MemAvailable");
   const double swap = proc_field("/proc/meminfo", "SwapFree");
-  if (available < 0) available = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
-  else if (swap > 0) available += swap;
+  if (available < 0)
+    available = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  else if (swap > 0)
+    available += swap;
   rlimit limit{};
   if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
     const double mapped = std::max(0.0, proc_field("/proc/self/status", "VmSize"));
@@ -53,7 +55,8 @@ std::string format_bytes(double bytes) {
   return fmt::format("{:.3g} {}", v, units[u]);
 }
 
-void require_memory(double bytes, const std::string& what, const std::string& source, const std::string& field) {
+void require_memory(double bytes, const std::string& what, const std::string& source,
+                    const std::string& field) {
   const double available = double(memory_available());
   if (!(bytes <= 0.8 * available))  // NaN too; a fifth kept for the rest of the work
     throw InputError(source, field,

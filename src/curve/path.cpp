@@ -861,14 +861,16 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   const auto start = std::chrono::steady_clock::now();
   const bool limited = options.time_limit_s > 0;
   auto after = [&](double seconds) {
-    return start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+    return start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(seconds));
   };
   Limits exact_limits, relaxation_limits, beam_limits;
   exact_limits.timed = relaxation_limits.timed = limited;
   exact_limits.deadline = after(limited ? options.time_limit_s : 0);
   relaxation_limits.deadline = after(limited ? options.time_limit_s / 2 : 0);
-  exact_limits.memory_bytes = relaxation_limits.memory_bytes =
-      options.memory_budget_bytes > 0 ? double(options.memory_budget_bytes) : 0.8 * double(memory_available());
+  exact_limits.memory_bytes = relaxation_limits.memory_bytes = options.memory_budget_bytes > 0
+                                                                   ? double(options.memory_budget_bytes)
+                                                                   : 0.8 * double(memory_available());
   const std::size_t unlimited = std::numeric_limits<std::size_t>::max();
   // Bounds: the relaxation's optimum is below every Hamiltonian path (and if the relaxation has no
   // solution, no path exists); a path from a beam is above the optimum. When they meet, that path
@@ -899,7 +901,8 @@ PathResult min_turn_path(const Grid& grid, Cell s, Cell t, const PathOptions& op
   // The bounds: the relaxation (on both cores), then the beam guided by its cost-to-go.
   if (options.bounds_first) {
     try {
-      relaxation = std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node, relaxation_limits, progress);
+      relaxation =
+          std::make_unique<Relaxation>(g, si, ti, options.max_states_per_node, relaxation_limits, progress);
       result.states += relaxation->states();
       result.peak_states = relaxation->peak();
       if (!relaxation->feasible()) throw no_path(s, t);

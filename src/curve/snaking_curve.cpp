@@ -292,7 +292,8 @@ void place_sections(const std::vector<double>& ends, const std::vector<Turn>& tu
 /// The polygon positions (node index, fractional between nodes) at the nodes' and the turns'
 /// centres' Greville points, by arc-length fraction: built once a round, not once a turn (with 32
 /// sections the per-turn arc-length tables made a tube take 39 s).
-std::vector<std::pair<double, double>> known_positions(const SnakingCurve& sc, const std::vector<Turn>& turns) {
+std::vector<std::pair<double, double>> known_positions(const SnakingCurve& sc,
+                                                       const std::vector<Turn>& turns) {
   const ArcLength arc(sc.nurbs);
   std::vector<std::pair<double, double>> known;  // (fraction, position)
   for (std::size_t m = 0; m < sc.control_node.size(); ++m)

@@ -111,11 +111,12 @@ std::vector<Ring> section_rings(const TubeSection& t, const std::optional<Vec3>&
   // without end and need more rings than memory holds: refused, at a million fine steps.
   const double h = std::min(r0 / 8, (t.s1 - s_begin) / 64);
   if (!((t.s1 - s_begin) / h <= 1e6))
-    throw InputError("", "sections",
-                     fmt::format("a section {:.4g} units long and {:.4g} in radius needs more than a million steps; "
-                                 "a section at most 125000 radii long expected (a smaller curve.box or depth, or a "
-                                 "wider section)",
-                                 t.s1 - s_begin, r0));
+    throw InputError(
+        "", "sections",
+        fmt::format("a section {:.4g} units long and {:.4g} in radius needs more than a million steps; "
+                    "a section at most 125000 radii long expected (a smaller curve.box or depth, or a "
+                    "wider section)",
+                    t.s1 - s_begin, r0));
   const double max_turn = deg_to_rad(o.max_turn_deg);
   std::vector<Ring> rings{make(s_begin)};
   for (double s = s_begin + h; s < t.s1 - 0.5 * h; s += h) {

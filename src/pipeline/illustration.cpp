@@ -304,8 +304,16 @@ OutputSet illustration_files(const Illustration& ill, const std::filesystem::pat
   shown.reset();
   if (o.still) {
     ImageSize image = ill.assembly.image;
-    if (o.width > 0)  // the scene's aspect
-      image = {o.width, std::max(1, int(std::lround(double(o.width) * image.height / image.width)))};
+    if (o.width > 0) {  // the scene's aspect
+      const double height = double(o.width) * image.height / image.width;
+      if (!(height <= 16384))
+        throw InputError(
+            "", "output.still.width (or --width)",
+            fmt::format("a still at most 16384 pixels high expected: the image's {}x{} makes a still "
+                        "{} wide {:.0f} high",
+                        image.width, image.height, o.width, height));
+      image = {o.width, std::max(1, int(std::lround(height)))};
+    }
     Progress progress("render", std::size_t(image.height));
     RenderFigures figures;
     const RgbaImage img =

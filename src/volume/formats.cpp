@@ -13,8 +13,8 @@
 
 #include "readers.h"
 #include "serpentine/core/error.h"
-#include "serpentine/core/memory.h"
 #include "serpentine/core/json_field.h"
+#include "serpentine/core/memory.h"
 #include "serpentine/volume/formats.h"
 
 namespace serpentine {

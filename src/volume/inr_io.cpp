@@ -33,7 +33,8 @@ double stream_size(const std::filesystem::path& path, double limit) {
   std::vector<char> chunk(1 << 20);
   double total = 0;
   int got = 0;
-  while (total < limit && (got = gzread(file, chunk.data(), static_cast<unsigned>(chunk.size()))) > 0) total += got;
+  while (total < limit && (got = gzread(file, chunk.data(), static_cast<unsigned>(chunk.size()))) > 0)
+    total += got;
   gzclose(file);
   return total;
 }

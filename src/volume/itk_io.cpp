@@ -19,8 +19,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <sstream>
@@ -28,6 +28,7 @@
 #include "readers.h"
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
+#include "serpentine/core/memory.h"
 
 namespace serpentine::detail {
 namespace {
@@ -211,10 +212,11 @@ struct DataLayout {
 // number finite and within 1e12 (NRRD's "none" and "nan" spacing placeholders aside), NDims and
 // dimension 1 to 4.
 void check_header_numbers(const std::string& line, bool nrrd, const std::string& source) {
-  static const char* const nrrd_keys[] = {"space directions", "spacings", "space origin", "sizes", "dimension",
-                                          "thicknesses", "axis mins", "axis maxs"};
-  static const char* const meta_keys[] = {"NDims", "DimSize", "ElementSpacing", "ElementSize", "Offset",
-                                          "Origin", "Position", "TransformMatrix", "Rotation", "Orientation"};
+  static const char* const nrrd_keys[] = {"space directions", "spacings",    "space origin", "sizes",
+                                          "dimension",        "thicknesses", "axis mins",    "axis maxs"};
+  static const char* const meta_keys[] = {"NDims",    "DimSize",    "ElementSpacing", "ElementSize",
+                                          "Offset",   "Origin",     "Position",       "TransformMatrix",
+                                          "Rotation", "Orientation"};
   const char sep = nrrd ? ':' : '=';
   const auto at = line.find(sep);
   if (at == std::string::npos) return;
@@ -231,11 +233,13 @@ void check_header_numbers(const std::string& line, bool nrrd, const std::string&
   std::istringstream words(value);
   int count = 0;
   for (std::string word; words >> word; ++count) {
-    if (nrrd && (word == "none" || (word == "nan" && key != "spacings" && key != "space directions"))) continue;
+    if (nrrd && (word == "none" || (word == "nan" && key != "spacings" && key != "space directions")))
+      continue;
     char* end = nullptr;
     const double x = std::strtod(word.c_str(), &end);
     if (*end != '\0' || !std::isfinite(x) || std::abs(x) > 1e12)
-      throw InputError(source, key, fmt::format("finite numbers within 1e12 expected, got '{}'", word.substr(0, 40)));
+      throw InputError(source, key,
+                       fmt::format("finite numbers within 1e12 expected, got '{}'", word.substr(0, 40)));
     if ((key == "NDims" || key == "dimension") && !(x >= 1 && x <= 4))
       throw InputError(source, key, fmt::format("1 to 4 dimensions expected, got {}", word));
     if ((key == "DimSize" || key == "sizes") && !(x >= 1 && x == std::floor(x)))
@@ -377,25 +381,27 @@ void check_data_length(const std::filesystem::path& path, const DataLayout& layo
                        fmt::format("the compressed data's size, {:.0f} bytes, expected, got {:.0f}", have,
                                    layout.compressed_size));
     if (needed > 1032.0 * std::max(have, 0.0) + 4096)
-      throw InputError(source, "data",
-                       fmt::format("{} bytes of compressed data cannot hold the {:.0f} bytes the header describes",
-                                   std::max(have, 0.0), needed));
+      throw InputError(
+          source, "data",
+          fmt::format("{} bytes of compressed data cannot hold the {:.0f} bytes the header describes",
+                      std::max(have, 0.0), needed));
     if (layout.files.size() <= 1 && !layout.bzip2) {  // one zlib or gzip stream: inflated to count it
       const double got = layout.files.empty() ? inflated_size(path, layout.offset, needed)
                                               : inflated_size(layout.files.front(), 0, needed);
       if (got < 0) throw InputError(source, "data", "corrupt compressed data (zlib could not inflate it)");
       if (got < needed)
-        throw InputError(source, "data",
-                         fmt::format("truncated: the header describes {:.0f} bytes of voxels, the compressed data "
-                                     "holds {:.0f}",
-                                     needed, got));
+        throw InputError(
+            source, "data",
+            fmt::format("truncated: the header describes {:.0f} bytes of voxels, the compressed data "
+                        "holds {:.0f}",
+                        needed, got));
     }
     return;
   }
   if (have < needed)
     throw InputError(source, "data",
-                     fmt::format("truncated: the header describes {:.0f} bytes of voxels, {} holds {:.0f}", needed,
-                                 where, std::max(have, 0.0)));
+                     fmt::format("truncated: the header describes {:.0f} bytes of voxels, {} holds {:.0f}",
+                                 needed, where, std::max(have, 0.0)));
 }
 
 // NIfTI-1 and NIfTI-2 headers, checked before ITK reads them: ITK hands a NaN in the sform or the
@@ -416,27 +422,37 @@ class NiftiHeader {
         v2_ = swapped == 540;
       }
       valid_ = bytes_.size() >= (v2_ ? 540u : 348u);
-      if (!valid_) throw InputError(source_, "header", "a complete NIfTI header expected (the file is shorter)");
+      if (!valid_)
+        throw InputError(source_, "header", "a complete NIfTI header expected (the file is shorter)");
     }
   }
+
+  /// 16 (float32), 64 (float64), ...: nifti1.h's datatype code; 0 when not NIfTI.
+  int datatype() const { return valid_ ? int(v2_ ? get<std::int16_t>(12) : get<std::int16_t>(70)) : 0; }
+  /// Whether the file's byte order is not this machine's.
+  bool swapped() const { return swap_; }
 
   // Finite spacing, quaternion, offsets and sform; a rotation quaternion; an invertible sform; a
   // data offset inside the file. Returns the offset and the data's size in bytes.
   std::pair<double, double> check() const {
     if (!valid_) return {0, 0};
     const int ndim = int(v2_ ? get<std::int64_t>(16) : get<std::int16_t>(40));
-    if (ndim < 1 || ndim > 7) throw InputError(source_, "dim[0]", fmt::format("1 to 7 dimensions expected, got {}", ndim));
+    if (ndim < 1 || ndim > 7)
+      throw InputError(source_, "dim[0]", fmt::format("1 to 7 dimensions expected, got {}", ndim));
     double voxels = 1;
     for (int i = 1; i <= ndim; ++i) {
       const double d = v2_ ? double(get<std::int64_t>(16 + 8 * i)) : double(get<std::int16_t>(40 + 2 * i));
-      if (d < 1) throw InputError(source_, fmt::format("dim[{}]", i), fmt::format("at least 1 voxel expected, got {}", d));
+      if (d < 1)
+        throw InputError(source_, fmt::format("dim[{}]", i),
+                         fmt::format("at least 1 voxel expected, got {}", d));
       voxels *= d;
     }
     const int bitpix = v2_ ? get<std::int16_t>(14) : get<std::int16_t>(72);
     for (int i = 1; i <= std::min(ndim, 3); ++i) {  // ITK took a zero spacing as 1
       const double d = finite(real(v2_ ? 104 + 8 * i : 76 + 4 * i), fmt::format("pixdim[{}]", i));
       if (!(std::abs(d) > 0 && std::abs(d) <= 1e6))
-        throw InputError(source_, fmt::format("pixdim[{}]", i), fmt::format("a voxel size in (0, 1e6] expected, got {}", d));
+        throw InputError(source_, fmt::format("pixdim[{}]", i),
+                         fmt::format("a voxel size in (0, 1e6] expected, got {}", d));
     }
     finite(real(v2_ ? 176 : 112), "scl_slope");
     finite(real(v2_ ? 184 : 116), "scl_inter");
@@ -445,11 +461,13 @@ class NiftiHeader {
     if (qform > 0) {
       double norm = 0;
       for (int i = 0; i < 3; ++i) {
-        const double q = finite(real(v2_ ? 352 + 8 * i : 256 + 4 * i), "quatern_" + std::string(1, char('b' + i)));
+        const double q =
+            finite(real(v2_ ? 352 + 8 * i : 256 + 4 * i), "quatern_" + std::string(1, char('b' + i)));
         norm += q * q;
       }
       if (norm > 1 + 1e-6)
-        throw InputError(source_, "quatern_b", fmt::format("a rotation quaternion (b²+c²+d² ≤ 1) expected, got {:.6g}", norm));
+        throw InputError(source_, "quatern_b",
+                         fmt::format("a rotation quaternion (b²+c²+d² ≤ 1) expected, got {:.6g}", norm));
       for (int i = 0; i < 3; ++i)
         finite(real(v2_ ? 376 + 8 * i : 268 + 4 * i), "qoffset_" + std::string(1, char('x' + i)));
     }
@@ -466,7 +484,8 @@ class NiftiHeader {
     }
     const double offset = v2_ ? double(get<std::int64_t>(168)) : finite(real(108), "vox_offset");
     if (offset < (v2_ ? 540 : 348))
-      throw InputError(source_, "vox_offset", fmt::format("an offset past the header expected, got {}", offset));
+      throw InputError(source_, "vox_offset",
+                       fmt::format("an offset past the header expected, got {}", offset));
     return {offset, voxels * std::max(bitpix, 8) / 8};
   }
 
@@ -508,10 +527,20 @@ Volume read_itk(const std::filesystem::path& path) {
     nifti = NiftiHeader(path, source).check();
     const double end = nifti.first + nifti.second;
     if (nifti.second > 0 && stream_size(path, end) < end)
-      throw InputError(source, "data",
-                       fmt::format("truncated: the header describes {:.0f} bytes of voxels from byte {:.0f}, the "
-                                   "file ends before",
-                                   nifti.second, nifti.first));
+      throw InputError(
+          source, "data",
+          fmt::format("truncated: the header describes {:.0f} bytes of voxels from byte {:.0f}, the "
+                      "file ends before",
+                      nifti.second, nifti.first));
+    // ITK reads a NaN in NIfTI float data as 0; the other formats' NaN is refused (to_float).
+    const NiftiHeader header(path, source);
+    const int datatype = header.datatype();
+    if ((datatype == 16 || datatype == 64) && nifti.second > 0 && !header.swapped()) {
+      require_memory(end, "the NIfTI data's check", source, "data");
+      const std::string all = read_start(path, std::size_t(end));
+      to_float(all.data() + std::size_t(nifti.first), datatype == 16 ? ScalarType::f32 : ScalarType::f64,
+               std::size_t(nifti.second) / (datatype == 16 ? 4 : 8), source);
+    }
   }
   try {
     if (!io->CanReadFile(source.c_str()))
@@ -558,8 +587,9 @@ Volume read_dicom_series(const std::filesystem::path& dir) {
     if (entry.is_directory()) continue;
     const std::string head = read_start(entry.path(), 132);
     if (head.size() < 132 || head.compare(128, 4, "DICM") != 0)
-      throw InputError(entry.path().string(), "file",
-                       "a DICOM file expected (no \"DICM\" at byte 128); a series directory holds its slices only");
+      throw InputError(
+          entry.path().string(), "file",
+          "a DICOM file expected (no \"DICM\" at byte 128); a series directory holds its slices only");
     ++slices;
   }
   if (slices == 0) throw InputError(source, "directory", "a directory holding a DICOM series expected");

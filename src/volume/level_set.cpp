@@ -135,7 +135,8 @@ void require_band(const std::vector<openvdb::Vec3s>& world_points, const std::ve
   if (world_points.empty()) return;
   double area = 0;
   openvdb::Vec3s lo = world_points.front(), hi = lo;
-  for (const auto& p : world_points) lo = openvdb::math::minComponent(lo, p), hi = openvdb::math::maxComponent(hi, p);
+  for (const auto& p : world_points)
+    lo = openvdb::math::minComponent(lo, p), hi = openvdb::math::maxComponent(hi, p);
   for (const auto& q : quads) {
     const auto& a = world_points[q[0]];
     area += 0.5 * double(((world_points[q[1]] - a).cross(world_points[q[2]] - a)).length());
@@ -144,10 +145,11 @@ void require_band(const std::vector<openvdb::Vec3s>& world_points, const std::ve
   }
   const double extent = double((hi - lo).length());
   if (!(extent / h < 1e7))
-    throw InputError("volume", "voxel_size",
-                     fmt::format("a voxel size above {:.3g} expected for a structure {:.4g} across (OpenVDB's "
-                                 "grids span at most 10^7 voxels), got {:.3g}",
-                                 extent / 1e7, extent, h));
+    throw InputError(
+        "volume", "voxel_size",
+        fmt::format("a voxel size above {:.3g} expected for a structure {:.4g} across (OpenVDB's "
+                    "grids span at most 10^7 voxels), got {:.3g}",
+                    extent / 1e7, extent, h));
   const double voxels = area / (h * h) * 2 * half_width;
   require_memory(voxels * 12, fmt::format("the level set's narrow band at voxel size {:.3g}", h), "volume",
                  "voxel_size");
@@ -159,7 +161,8 @@ openvdb::math::Transform::Ptr voxel_transform(double h) {
   try {
     return openvdb::math::Transform::createLinearTransform(h);
   } catch (const openvdb::ArithmeticError&) {
-    throw InputError("volume", "voxel_size", fmt::format("a voxel size OpenVDB can scale to expected, got {:.3g}", h));
+    throw InputError("volume", "voxel_size",
+                     fmt::format("a voxel size OpenVDB can scale to expected, got {:.3g}", h));
   }
 }
 

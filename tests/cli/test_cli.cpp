@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // End-to-end runs of the serpentine program: outputs, exit codes, one-line errors, nothing
 // half-written, and docs/cli.md in step with the command registry.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -263,9 +263,9 @@ TEST_F(Cli, AnInterruptHalfwayLeavesNothingBehind) {
   const fs::path out = dir_ / "out", scratch = dir_ / "scratch";
   fs::create_directories(scratch);
   for (const int sig : {SIGINT, SIGTERM}) {
-    const pid_t pid = start({"-q", "run", std::string(SERPENTINE_SAMPLES_DIR) + "/coax_image_sweep.json", "-o",
-                             out.string()},
-                            scratch);
+    const pid_t pid = start(
+        {"-q", "run", std::string(SERPENTINE_SAMPLES_DIR) + "/coax_image_sweep.json", "-o", out.string()},
+        scratch);
     std::this_thread::sleep_for(std::chrono::seconds(4));
     int status = 0;
     ASSERT_EQ(waitpid(pid, &status, WNOHANG), 0) << "the run ended before it could be interrupted";
@@ -303,7 +303,8 @@ TEST_F(Cli, AnInterruptAtAnyMomentLeavesOneWholeSet) {
     } else {
       ++finished;
       EXPECT_EQ(code, 0);
-      EXPECT_TRUE(listing(out) == (to_first ? first : second)) << "attempt " << i << ": not the whole new set";
+      EXPECT_TRUE(listing(out) == (to_first ? first : second))
+          << "attempt " << i << ": not the whole new set";
     }
     EXPECT_FALSE(temporaries_in(dir_)) << "attempt " << i;
   }

@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const std::string path = "/tmp/serpentine-fuzz-" + std::to_string(::getpid()) + SERPENTINE_FUZZ_EXT;
   static const struct Scratch {
     Scratch() { serpentine::logger().set_level(spdlog::level::off); }  // warnings are expected here
-    ~Scratch() { ::unlink(path.c_str()); }                              // gone when the fuzzer exits
+    ~Scratch() { ::unlink(path.c_str()); }                             // gone when the fuzzer exits
   } scratch;
   {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);

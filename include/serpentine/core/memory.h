@@ -18,7 +18,8 @@ std::uint64_t memory_available();
 /// Refuses work that needs more than 80% of memory_available() (a fifth is kept for the rest).
 /// @param bytes the estimated need (a double: estimates of absurd requests overflow 64 bits)
 /// @throw InputError (`<source>: <field>: not enough memory for <what>: needs N GiB, M GiB free`)
-void require_memory(double bytes, const std::string& what, const std::string& source, const std::string& field);
+void require_memory(double bytes, const std::string& what, const std::string& source,
+                    const std::string& field);
 
 /// "1.5 GiB", "320 MiB": a byte count for messages.
 std::string format_bytes(double bytes);
