@@ -79,7 +79,7 @@ add_test(NAME hostile_inputs
                  --corpus "${CMAKE_CURRENT_BINARY_DIR}/hostile-corpus" --samples "${PROJECT_SOURCE_DIR}/samples" --skip-slow)
 set_tests_properties(hostile_inputs PROPERTIES LABELS cli TIMEOUT 1500)
 if(SERPENTINE_SANITIZE)
-  set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "HOSTILE_NO_RLIMIT=1")
+  set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "HOSTILE_NO_RLIMIT=1;HOSTILE_TIME_SCALE=4")
 endif()
 
 # The Khronos glTF validator (npm gltf-validator, installed by cmake/setup.sh) on everything we write.

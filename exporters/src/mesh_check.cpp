@@ -39,6 +39,14 @@ struct PlyElement {
   std::vector<PlyProperty> properties;
 };
 
+// The whole of `word` as a number, NaN when it is not one (a NUL inside a word ended strtod's
+// reading as if the word had ended).
+double number_of(const std::string& word) {
+  char* stop = nullptr;
+  const double x = std::strtod(word.c_str(), &stop);
+  return !word.empty() && stop == word.c_str() + word.size() ? x : std::nan("");
+}
+
 int ply_type_size(const std::string& t) {
   if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
   if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
@@ -137,14 +145,14 @@ class PlyCheck {
         words >> format_;
         if (format_ != "ascii" && format_ != "binary_little_endian" && format_ != "binary_big_endian")
           fail("format", "ascii, binary_little_endian or binary_big_endian expected, got '" + format_ + "'");
+        if (rest[1] != "1.0")  // OpenMesh's header reader looped on anything else
+          fail("format", "version 1.0 expected, got '" + rest[1].substr(0, 40) + "'");
       } else if (word == "element") {
         PlyElement e;
         std::string count;
         words >> e.name >> count;
-        char* stop = nullptr;
-        e.count = std::strtod(count.c_str(), &stop);
-        if (count.empty() || *stop != '\0' || !(e.count >= 0) || e.count > kMaxCount ||
-            e.count != std::floor(e.count))
+        e.count = number_of(count);
+        if (!(e.count >= 0) || e.count > kMaxCount || e.count != std::floor(e.count))
           fail("element " + e.name, fmt::format("a whole count from 0 to 2^31-1 expected, got '{}'", count));
         elements_.push_back(e);
       } else if (word == "property") {
@@ -166,6 +174,14 @@ class PlyCheck {
       }
     }
     if (format_.empty()) fail("format", "a format line expected in the header");
+    // A vertex element with x, y and z: what OpenMesh reads (it looped on headers without one).
+    const auto vertex = std::find_if(elements_.begin(), elements_.end(),
+                                     [](const PlyElement& e) { return e.name == "vertex"; });
+    if (vertex == elements_.end()) fail("header", "an element vertex expected");
+    for (const char* axis : {"x", "y", "z"})
+      if (std::none_of(vertex->properties.begin(), vertex->properties.end(),
+                       [&](const PlyProperty& p) { return p.name == axis && p.count_type.empty(); }))
+        fail("element vertex", std::string("a scalar property ") + axis + " expected");
     for (const auto& e : elements_)
       if (e.name == "vertex") vertices_ = e.count;
   }
@@ -240,9 +256,8 @@ class PlyCheck {
             std::string word;
             if (!(words >> word))
               fail(e.name, fmt::format("row {}: fewer numbers than the header's properties", row));
-            char* stop = nullptr;
-            const double x = std::strtod(word.c_str(), &stop);
-            if (*stop != '\0' || !std::isfinite(x))
+            const double x = number_of(word);
+            if (!std::isfinite(x))
               fail(e.name + "." + p.name,
                    fmt::format("row {}: a finite number expected, got '{}'", row, word.substr(0, 40)));
             if (is_face_index_list(e, p)) check_index(x, row);
@@ -277,18 +292,22 @@ double check_off(const std::string& bytes, const std::string& source) {
     }
     return false;
   };
-  if (!next() || word.size() < 3 || word.compare(word.size() - 3, 3, "OFF") != 0)
-    fail("header", "an OFF file expected (first word OFF)");
-  if (word.find('n') != std::string::npos && word != "OFF")
-    return 0;  // nOFF: any dimension; OpenMesh decides
-  const bool binary = next() && word == "BINARY";
-  if (binary) return 0;  // binary OFF: OpenMesh's own checks (rare in the wild)
+  // [ST][C][N]OFF exactly (3D with texture coordinates, colours, normals); OpenMesh allocated 4.7 GB
+  // for a first word that merely ended in OFF.
+  const bool header = next() && [&] {
+    std::size_t at = 0;
+    if (word.compare(at, 2, "ST") == 0) at += 2;
+    if (word.compare(at, 1, "C") == 0) at += 1;
+    if (word.compare(at, 1, "N") == 0) at += 1;
+    return word.compare(at, std::string::npos, "OFF") == 0;
+  }();
+  if (!header) fail("header", "a 3D OFF file expected (first word OFF, COFF, NOFF, STOFF, ...)");
+  if (next() && word == "BINARY") fail("header", "an ASCII OFF expected (binary OFF is not read)");
   double counts[3] = {0, 0, 0};
   for (int i = 0; i < 3; ++i) {
     if (i > 0 && !next()) fail("header", "three counts expected (vertices faces edges)");
-    char* stop = nullptr;
-    counts[i] = std::strtod(word.c_str(), &stop);
-    if (*stop != '\0' || !(counts[i] >= 0) || counts[i] > kMaxCount || counts[i] != std::floor(counts[i]))
+    counts[i] = number_of(word);
+    if (!(counts[i] >= 0) || counts[i] > kMaxCount || counts[i] != std::floor(counts[i]))
       fail("header", fmt::format("a whole count from 0 to 2^31-1 expected, got '{}'", word.substr(0, 40)));
   }
   // Every vertex takes at least three numbers and separators.
@@ -310,9 +329,7 @@ double check_off(const std::string& bytes, const std::string& source) {
     std::istringstream words = data_line("vertices", counts[0], v);
     for (int k = 0; k < 3; ++k) {
       std::string x;
-      char* stop = nullptr;
-      if (!(words >> x) || (std::strtod(x.c_str(), &stop), *stop != '\0') ||
-          !std::isfinite(std::strtod(x.c_str(), nullptr)))
+      if (!(words >> x) || !std::isfinite(number_of(x)))
         fail("vertices", fmt::format("vertex {:.0f}: three finite coordinates expected", v));
     }
   }
@@ -352,9 +369,7 @@ double check_stl(const std::string& bytes, const std::string& source) {
       if (word != "vertex") continue;
       for (int k = 0; k < 3; ++k) {
         std::string x;
-        char* end = nullptr;
-        if (!(words >> x) || (std::strtod(x.c_str(), &end), *end != '\0') ||
-            !std::isfinite(std::strtod(x.c_str(), nullptr)))
+        if (!(words >> x) || !std::isfinite(number_of(x)))
           throw InputError(source, "vertices",
                            fmt::format("line {}: three finite coordinates expected", number));
       }

@@ -253,8 +253,10 @@ def build():
         if name in MISSING_DATA:  # naming the data file that is not there is as good
             expect = [name, MISSING_DATA[name]]
         case("volume/info/" + name, ["volume", "info", path], code=code, expect=expect)
+        # A valid volume of zeros (compressed_bomb.mha): read whole, then nothing in the range to mesh.
+        mesh_expect = "no voxel selected" if name == "compressed_bomb.mha" else expect
         case("volume/mesh/" + name, ["volume", "mesh", path, "--range", "0.5,1e6", "-o", "{o}/m.obj"], code=code,
-             expect=expect)
+             expect=mesh_expect)
     for name in ["origin_1e308.nrrd", "sform_nan.nii", "directions_1e308.nrrd", "offset_1e308.mha",
                  "qform_pixdim_zero.nii", "ok.nrrd"]:
         case("volume/skeleton/" + name, ["skeleton", "{c}/volumes/" + name, "--labels", "1", "-o", "{o}"],

@@ -147,6 +147,8 @@ def obj_problems(out):
     return problems
 
 
+TIME_SCALE = float(os.environ.get("HOSTILE_TIME_SCALE", "1"))
+
 def run_one(exe, case, paths, timeout, stdin_mode, rlimit):
     work = tempfile.mkdtemp(prefix="hostile-")
     out, cwd, tmp = (os.path.join(work, d) for d in ("out", "cwd", "tmp"))
@@ -245,7 +247,7 @@ def judge(case, r, max_rss_mb=4096):
             reasons.append(("accepted", "exit 0 on bad input"))
         else:
             reasons.append(("exit code", "exit %d, expected %s" % (code, "/".join(map(str, allowed)))))
-    if case["max_time"] and r["time"] > case["max_time"] and not r["killed"]:
+    if case["max_time"] and r["time"] > case["max_time"] * TIME_SCALE and not r["killed"]:
         reasons.append(("too slow", "took %.1f s, limit %.0f s" % (r["time"], case["max_time"])))
     failed = r["killed"] or code != 0
     if failed and not r["killed"] and code > 0:
@@ -369,7 +371,8 @@ def main():
         if c["needs"] == "assimp" and not have_assimp:
             skipped.append((c["name"], "assimp-testmodels not installed"))
             continue
-        timeout = c["timeout"] or args.timeout
+        # HOSTILE_TIME_SCALE stretches every limit (the sanitized build runs about three times slower).
+        timeout = (c["timeout"] or args.timeout) * TIME_SCALE
         tmp_before = temporaries(watch)
         stray_before = stray_outside()
         r = run_one(exe, c, paths, timeout, args.stdin, rlimit)
