@@ -286,7 +286,11 @@ TEST_F(Cli, AnInterruptAtAnyMomentLeavesOneWholeSet) {
   const std::string other = std::string(SERPENTINE_SAMPLES_DIR) + "/fig3_7b_grid_3x5.json";
   ASSERT_EQ(exit_code(start({"-q", "curve", small, "-o", out.string()}, scratch)), 0);
   const auto first = listing(out);
+  const auto begun = std::chrono::steady_clock::now();
   ASSERT_EQ(exit_code(start({"-q", "curve", other, "-o", out.string()}, scratch)), 0);
+  // The interrupts spread over 1.3 times a whole run's time (the sanitized build is slower).
+  const double run_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begun).count();
   const auto second = listing(out);
   ASSERT_FALSE(first == second);
   int interrupted = 0, finished = 0;
@@ -294,7 +298,7 @@ TEST_F(Cli, AnInterruptAtAnyMomentLeavesOneWholeSet) {
     const bool to_first = i % 2 == 0;
     const auto before = listing(out);
     const pid_t pid = start({"-q", "curve", to_first ? small : other, "-o", out.string()}, scratch);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10 + 15 * i));
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(5 + 1.3 * run_ms * i / 23));
     kill(pid, SIGINT);
     const int code = exit_code(pid);
     if (code == 130 || code == -SIGINT) {  // the latter: before main() installed its handler
