@@ -73,13 +73,15 @@ endif()
 
 # The hostile-input corpus (tests/hostile/README.md): crafted and assimp's broken files, special
 # files, bad options and output paths; one line, the right exit code and nothing written for each.
-# Under the sanitizers (SERPENTINE_SANITIZE) the address-space limit is off: ASan reserves terabytes.
+# Under the sanitizers (SERPENTINE_SANITIZE) the address-space limit is off (ASan reserves terabytes)
+# and one case in four runs (the whole corpus takes 11 minutes there; every case still runs in the
+# release build; tests/hostile/README.md shows how to run them all on the sanitized program).
 add_test(NAME hostile_inputs
          COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.py" --exe "$<TARGET_FILE:serpentine>"
                  --corpus "${CMAKE_CURRENT_BINARY_DIR}/hostile-corpus" --samples "${PROJECT_SOURCE_DIR}/samples" --skip-slow)
 set_tests_properties(hostile_inputs PROPERTIES LABELS cli TIMEOUT 1500)
 if(SERPENTINE_SANITIZE)
-  set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "HOSTILE_NO_RLIMIT=1;HOSTILE_TIME_SCALE=4")
+  set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "HOSTILE_NO_RLIMIT=1;HOSTILE_TIME_SCALE=4;HOSTILE_EVERY=4")
 endif()
 
 # The Khronos glTF validator (npm gltf-validator, installed by cmake/setup.sh) on everything we write.

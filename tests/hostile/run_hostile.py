@@ -321,6 +321,9 @@ def main():
     ap.add_argument("--exclude", action="append", default=[], help="skip cases whose name contains this")
     ap.add_argument("--timeout", type=float, default=30, help="seconds per case before SIGKILL (default 30)")
     ap.add_argument("--skip-slow", action="store_true", help="skip the cases marked slow")
+    ap.add_argument("--every", type=int, default=int(os.environ.get("HOSTILE_EVERY", "1")),
+                    help="run one case in N (the 1st, N+1st, ...; default 1, or HOSTILE_EVERY): the sanitized "
+                         "build's share of the corpus")
     ap.add_argument("--remake", action="store_true", help="remake the corpus even when it is there")
     ap.add_argument("--json-report", help="write every result to this JSON file")
     ap.add_argument("--list", action="store_true", help="list the cases and exit")
@@ -338,6 +341,7 @@ def main():
     selected = [c for c in all_cases
                 if (not args.filter or any(f in c["name"] for f in args.filter))
                 and not any(x in c["name"] for x in args.exclude)]
+    selected = selected[::max(1, args.every)]
     if args.list:
         for c in selected:
             print("%-70s %s%s" % (c["name"], " ".join(c["argv"]), "  [slow]" if c["slow"] else ""))
