@@ -7,6 +7,7 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mean_curvature_flow_skeletonization.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
@@ -167,9 +168,26 @@ McfResult mcf_skeleton(const TriangleMesh& input, const McfParams& params, const
   // A mesh that passes through itself: a few crossings (CGAL's cow has 101 pairs of faces in
   // 5,804) are warned of; more than 5% of the faces is a broken mesh, refused.
   {
-    std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> crossing;
-    PMP::self_intersections(mesh, std::back_inserter(crossing));
-    std::vector<Mesh::Face_index> faces_crossing;
+    // With exact predicates: this file's inexact kernel took adjacent coplanar faces (a mask's
+    // flat staircase meshed on its own voxels) for crossings, a third of a capsule's faces.
+    using Exact = CGAL::Exact_predicates_inexact_constructions_kernel;
+    using ExactMesh = CGAL::Surface_mesh<Exact::Point_3>;
+    ExactMesh exact;
+    std::vector<ExactMesh::Vertex_index> to_exact(mesh.number_of_vertices() +
+                                                  mesh.number_of_removed_vertices());
+    for (const auto v : mesh.vertices()) {
+      const Point& p = mesh.point(v);
+      to_exact[std::size_t(v)] = exact.add_vertex(Exact::Point_3(p.x(), p.y(), p.z()));
+    }
+    for (const auto f : mesh.faces()) {
+      std::vector<ExactMesh::Vertex_index> corners;
+      for (const auto v : CGAL::vertices_around_face(mesh.halfedge(f), mesh))
+        corners.push_back(to_exact[std::size_t(v)]);
+      exact.add_face(corners);
+    }
+    std::vector<std::pair<ExactMesh::Face_index, ExactMesh::Face_index>> crossing;
+    PMP::self_intersections(exact, std::back_inserter(crossing));
+    std::vector<ExactMesh::Face_index> faces_crossing;
     for (const auto& [f, g] : crossing) faces_crossing.push_back(f), faces_crossing.push_back(g);
     std::sort(faces_crossing.begin(), faces_crossing.end());
     faces_crossing.erase(std::unique(faces_crossing.begin(), faces_crossing.end()), faces_crossing.end());

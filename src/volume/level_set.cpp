@@ -2,27 +2,30 @@
 // OpenVDB level sets and their meshes (docs/volumes.md). Masks are in mask.cpp, .vdb files in
 // vdb_io.cpp, the resolution pyramid in pyramid.cpp.
 //
-// A level set is built without resampling the source: the scalar field iso - value is stored on
-// the volume's own voxels, in a grid whose affine transform is the volume's placement (anisotropic
-// spacing and direction cosines included); level_set_from_field meshes that field's zero crossing
-// (volumeToMesh), rasterizes the mesh back as an unsigned distance on an axis-aligned grid of cubic
-// voxels (meshToVolume) and takes each band voxel's sign from the field, so cavities stay.
+// A level set is built straight from the field iso - value (docs/volumes.md, "Level sets"): the
+// volume's voxels next to the crossing, in its own placement (anisotropic spacing and direction
+// cosines included), seed a band on an axis-aligned grid of cubic voxels; the band's voxels sample
+// the field trilinearly and OpenVDB's fast sweeping turns it into distance. Each voxel keeps the
+// field's sign, so cavities stay.
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/Dense.h>
+#include <openvdb/tools/FastSweeping.h>
+#include <openvdb/tools/Filter.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetFilter.h>
 #include <openvdb/tools/MeshToVolume.h>
 #include <openvdb/tools/Morphology.h>
+#include <openvdb/tools/Prune.h>
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 #include <openvdb/tree/LeafManager.h>
 #include <tbb/parallel_for.h>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
-#include <sstream>
+#include <functional>
+#include <limits>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/memory.h"
@@ -70,89 +73,36 @@ namespace {
 
 using Region = std::pair<std::array<int, 3>, std::array<int, 3>>;
 
-}  // namespace
-
-LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetOptions& options,
-                               std::optional<Region> region) {
-  ensure_openvdb();
-  const auto& g = volume.geometry;
-  const Region r = region.value_or(Region{{0, 0, 0}, {g.dims[0] - 1, g.dims[1] - 1, g.dims[2] - 1}});
-  const auto [lo, hi] = volume.range();
-  // Outside the grid counts as outside: a value below iso.
-  const double outside = std::min(lo, iso) - std::max(1.0, hi - lo);
-  const float background = static_cast<float>(iso - outside);
-  // One voxel of margin, so a structure touching the region's border is closed there.
-  const openvdb::CoordBBox bbox(openvdb::Coord(r.first[0] - 1, r.first[1] - 1, r.first[2] - 1),
-                                openvdb::Coord(r.second[0] + 1, r.second[1] + 1, r.second[2] + 1));
-  require_memory(double(bbox.volume()) * sizeof(float) * 3, "the level set's grid", "volume",
-                 "level (lower the resolution, or give a box)");
-  openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(bbox, background);
-  tbb::parallel_for(bbox.min().z(), bbox.max().z() + 1, [&](int k) {
-    for (int j = bbox.min().y(); j <= bbox.max().y(); ++j)
-      for (int i = bbox.min().x(); i <= bbox.max().x(); ++i) {
-        const bool in_grid = i >= 0 && j >= 0 && k >= 0 && i < g.dims[0] && j < g.dims[1] && k < g.dims[2];
-        const bool in_region = i >= r.first[0] && j >= r.first[1] && k >= r.first[2] && i <= r.second[0] &&
-                               j <= r.second[1] && k <= r.second[2];
-        const double v = in_grid && in_region ? volume.at(i, j, k) : outside;
-        dense.setValue(openvdb::Coord(i, j, k), static_cast<float>(iso - v));
-      }
-  });
-  auto field = openvdb::FloatGrid::create(background);
-  field->setTransform(openvdb_transform(g));
-  openvdb::tools::copyFromDense(dense, *field, 0.0f);
-
-  const double h = options.voxel_size > 0 ? options.voxel_size : g.spacing.minCoeff();
-  LevelSet out = level_set_from_field(*field, h, options.half_width);
-  out.set_name("structure");
-  if (options.smoothing > 0) {
-    // Constrained smoothing (docs/volumes.md, "Smoothing"): the Gaussian passes, with the distance
-    // kept within half a voxel of the unsmoothed one, so the surface stays inside the voxels'
-    // staircase. Unconstrained, one pass shrank a tube 2.5 voxels in radius to half a voxel.
-    openvdb::FloatGrid& grid = *out.impl().grid;
-    const openvdb::FloatGrid::Ptr raw = grid.deepCopy();
-    openvdb::tools::LevelSetFilter<openvdb::FloatGrid> filter(grid);
-    for (int pass = 0; pass < options.smoothing; ++pass) filter.gaussian(1);
-    const float tolerance = 0.5f * static_cast<float>(h);
-    const auto accessor = raw->getConstAccessor();
-    for (auto it = grid.beginValueOn(); it; ++it) {
-      const float unsmoothed = accessor.getValue(it.getCoord());
-      it.setValue(std::clamp(*it, unsmoothed - tolerance, unsmoothed + tolerance));
-    }
-  }
-  return out;
-}
-
-namespace {
-
 // A narrow band's needs, checked before OpenVDB allocates it (docs/architecture.md, "Errors"): its
-// voxels are about the surface's area over h², times the band's width (both sides), and the
-// conversion holds a float and an index grid beside them (about 12 bytes a voxel with the trees).
-// The grid's coordinates are 32-bit: the surface's extent must span fewer than 10^7 voxels. A voxel
-// size of 0.0001 mm ran OpenVDB out of memory (an abort in a worker thread) or into "Non-zero scale
-// values required".
-void require_band(const std::vector<openvdb::Vec3s>& world_points, const std::vector<openvdb::Vec4I>& quads,
-                  double h, double half_width) {
-  if (world_points.empty()) return;
-  double area = 0;
-  openvdb::Vec3s lo = world_points.front(), hi = lo;
-  for (const auto& p : world_points)
-    lo = openvdb::math::minComponent(lo, p), hi = openvdb::math::maxComponent(hi, p);
-  for (const auto& q : quads) {
-    const auto& a = world_points[q[0]];
-    area += 0.5 * double(((world_points[q[1]] - a).cross(world_points[q[2]] - a)).length());
-    if (q[3] != openvdb::util::INVALID_IDX)
-      area += 0.5 * double(((world_points[q[2]] - a).cross(world_points[q[3]] - a)).length());
-  }
-  const double extent = double((hi - lo).length());
+// voxels are about the crossing voxels times the band's thickness, and the conversion holds a
+// float grid, a mask and the sweeping's own copy beside them (about 16 bytes a voxel with the
+// trees). The grid's coordinates are 32-bit: the structure's extent must span fewer than 10^7
+// voxels. A voxel size of 0.0001 mm ran OpenVDB out of memory (an abort in a worker thread) or into
+// "Non-zero scale values required".
+void require_band(double crossings, double extent, double h, int reach) {
   if (!(extent / h < 1e7))
     throw InputError(
         "volume", "voxel_size",
         fmt::format("a voxel size above {:.3g} expected for a structure {:.4g} across (OpenVDB's "
                     "grids span at most 10^7 voxels), got {:.3g}",
                     extent / 1e7, extent, h));
-  const double voxels = area / (h * h) * 2 * half_width;
-  require_memory(voxels * 12, fmt::format("the level set's narrow band at voxel size {:.3g}", h), "volume",
+  const double voxels = crossings * (2.0 * reach + 1);
+  require_memory(voxels * 16, fmt::format("the level set's narrow band at voxel size {:.3g}", h), "volume",
                  "voxel_size");
+}
+
+// A mesh's band: about its area over h², times the band's width (both sides).
+void require_mesh_band(const std::vector<openvdb::Vec3s>& points,
+                       const std::vector<openvdb::Vec3I>& triangles, double h, double half_width) {
+  if (points.empty()) return;
+  double area = 0;
+  openvdb::Vec3s lo = points.front(), hi = lo;
+  for (const auto& p : points)
+    lo = openvdb::math::minComponent(lo, p), hi = openvdb::math::maxComponent(hi, p);
+  for (const auto& t : triangles)
+    area += 0.5 * double(((points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]])).length());
+  const int reach = int(std::ceil(half_width));
+  require_band(area / (h * h), double((hi - lo).length()), h, reach);
 }
 
 // OpenVDB's transform for cubic voxels of size h; OpenVDB refuses scales it cannot invert (a voxel
@@ -166,41 +116,233 @@ openvdb::math::Transform::Ptr voxel_transform(double h) {
   }
 }
 
+// A field's value at a world position: iso - value, negative inside. One per task.
+using Sample = std::function<float(const openvdb::Vec3d&)>;
+
+// The narrow band straight from the field (docs/volumes.md, "Level sets"): the cubic voxels within
+// `reach` voxels (L-infinity) of `seeds` take the field's value, OpenVDB's fast sweeping solves
+// the distance out from the voxels next to the zero crossing (their distance interpolated along
+// the axes, as in fast marching), the band is trimmed to `half_width` voxels and the tiles are
+// flood-filled. Every voxel keeps the field's sign, so enclosed cavities stay hollow.
+LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
+                        const std::function<Sample()>& make_sample,
+                        const openvdb::math::Transform::Ptr& xform, double half_width) {
+  const double h = xform->voxelSize()[0];
+  const float background = float(half_width * h);
+  auto field = openvdb::FloatGrid::create(background);
+  field->setTransform(xform);
+  field->setGridClass(openvdb::GRID_LEVEL_SET);
+  if (seeds.empty()) return LevelSet(std::make_unique<LevelSet::Impl>(LevelSet::Impl{field}));
+  {
+    openvdb::MaskGrid band;
+    auto acc = band.getAccessor();
+    for (const auto& c : seeds) acc.setValueOn(c);
+    openvdb::tools::dilateActiveValues(band.tree(), reach, openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                       openvdb::tools::IGNORE_TILES);
+    field->tree().topologyUnion(band.tree());
+  }
+  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(field->tree());
+  leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    const Sample f = make_sample();
+    for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(f(xform->indexToWorld(it.getCoord())));
+  });
+  // The voxels next to the crossing start from the axis crossings' distance (fast marching's
+  // start), which overestimates where the surface is oblique to the axes (0.27 voxel on a ball of
+  // 17); where the field is smooth its value over its gradient is the closer one, and the smaller
+  // of the two is kept (on a mask's 0/1 steps the gradient's is the larger).
+  openvdb::tools::FastSweeping<openvdb::FloatGrid> sweeping;
+  if (!sweeping.initSdf(*field, 0.0f, /*isInputSdf=*/true))
+    return LevelSet(std::make_unique<LevelSet::Impl>(LevelSet::Impl{openvdb::FloatGrid::create(background)}));
+  openvdb::FloatGrid::Ptr sdf = sweeping.sdfGrid();
+  openvdb::tree::LeafManager<openvdb::FloatTree> start(sdf->tree());
+  start.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    const auto f = field->getConstAccessor();
+    for (auto it = leaf.beginValueOn(); it; ++it) {
+      const float d = *it;
+      if (!(std::abs(d) < std::numeric_limits<float>::max()) || d == 0) continue;
+      const openvdb::Coord c = it.getCoord();
+      const openvdb::Vec3f g(f.getValue(c.offsetBy(1, 0, 0)) - f.getValue(c.offsetBy(-1, 0, 0)),
+                             f.getValue(c.offsetBy(0, 1, 0)) - f.getValue(c.offsetBy(0, -1, 0)),
+                             f.getValue(c.offsetBy(0, 0, 1)) - f.getValue(c.offsetBy(0, 0, -1)));
+      const float slope = 0.5f * g.length();
+      if (slope > 0) {
+        const float by_gradient = std::abs(f.getValue(c)) / slope * float(h);
+        if (by_gradient < std::abs(d)) it.setValue(std::copysign(by_gradient, d));
+      }
+    }
+  });
+  sweeping.sweep();
+  field.reset();
+  auto impl = std::make_unique<LevelSet::Impl>();
+  impl->grid = sdf;
+  impl->grid->setTransform(xform);
+  // The band: |distance| below half_width voxels. What the sweep did not reach (a seed's band with
+  // no crossing in it) keeps its field's sign at the background.
+  openvdb::tree::LeafManager<openvdb::FloatTree> band(impl->grid->tree());
+  band.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    for (openvdb::Index n = 0; n < leaf.SIZE; ++n)
+      if (const float d = leaf.getValue(n); leaf.isValueOn(n) && !(std::abs(d) < background))
+        leaf.setValueOff(n, d < 0 ? -background : background);
+  });
+  impl->grid->tree().root().setBackground(background, false);
+  openvdb::tools::signedFloodFill(impl->grid->tree());
+  openvdb::tools::pruneLevelSet(impl->grid->tree());
+  impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  return LevelSet(std::move(impl));
+}
+
+// The reach (L-infinity, in voxels of size h) that covers a band of half_width voxels around a
+// surface whose every point lies within `spread` world units of a seed's centre, the seeds rounded
+// to the nearest voxel. When the seeds are the level set's own voxels (`aligned`), every point of
+// the surface lies in a cell one of whose corners is a seed: within one voxel along each axis.
+int band_reach(double half_width, double spread, double h, bool aligned) {
+  return aligned ? int(std::ceil(half_width)) + 1 : int(std::ceil(half_width + spread / h + 0.5));
+}
+
 }  // namespace
+
+LevelSet level_set_from_volume(const Volume& volume, double iso, const LevelSetOptions& options,
+                               std::optional<Region> region) {
+  ensure_openvdb();
+  const auto& g = volume.geometry;
+  const Region r = region.value_or(Region{{0, 0, 0}, {g.dims[0] - 1, g.dims[1] - 1, g.dims[2] - 1}});
+  const auto [lo, hi] = volume.range();
+  // Outside the region counts as outside: a value below iso. One voxel of margin, so a structure
+  // touching the region's border is closed there.
+  const double outside = std::min(lo, iso) - std::max(1.0, hi - lo);
+  const std::array<int, 3> a{r.first[0] - 1, r.first[1] - 1, r.first[2] - 1};
+  const std::array<int, 3> b{r.second[0] + 1, r.second[1] + 1, r.second[2] + 1};
+  auto inside = [&](int i, int j, int k) {
+    return i >= r.first[0] && j >= r.first[1] && k >= r.first[2] && i <= r.second[0] && j <= r.second[1] &&
+           k <= r.second[2] && volume.at(i, j, k) >= iso;
+  };
+  const double h = options.voxel_size > 0 ? options.voxel_size : g.spacing.minCoeff();
+  // Cubic voxels in the volume's own placement (origin and direction cosines): on isotropic
+  // voxels of the default size they are the volume's voxels, so the band samples the values
+  // themselves. On a grid offset by half a voxel the samples are averages of eight, and the 0.5
+  // level of a thin tube's mask came out a quarter voxel thinner.
+  VolumeGeometry cubic = g;
+  cubic.spacing = Vec3::Constant(h);
+  openvdb::math::Transform::Ptr xform;
+  try {
+    voxel_transform(h);
+    xform = openvdb_transform(cubic);
+  } catch (const openvdb::ArithmeticError&) {
+    throw InputError("volume", "voxel_size",
+                     fmt::format("a voxel size OpenVDB can scale to expected, got {:.3g}", h));
+  }
+  // The crossing voxels: those with a face neighbour on the other side of iso. Every point of the
+  // trilinear field's iso-surface lies in a cell with a crossing edge, within a cell's diagonal of
+  // one of them.
+  const Eigen::Matrix3d to_world = g.index_to_world_matrix();
+  std::vector<std::vector<openvdb::Coord>> per_slab(std::size_t(b[2] - a[2] + 1));
+  tbb::parallel_for(a[2], b[2] + 1, [&](int k) {
+    auto& out = per_slab[std::size_t(k - a[2])];
+    for (int j = a[1]; j <= b[1]; ++j)
+      for (int i = a[0]; i <= b[0]; ++i) {
+        const bool in = inside(i, j, k);
+        if ((i > a[0] && inside(i - 1, j, k) != in) || (i < b[0] && inside(i + 1, j, k) != in) ||
+            (j > a[1] && inside(i, j - 1, k) != in) || (j < b[1] && inside(i, j + 1, k) != in) ||
+            (k > a[2] && inside(i, j, k - 1) != in) || (k < b[2] && inside(i, j, k + 1) != in)) {
+          const Vec3 w = g.origin + to_world * Vec3(i, j, k);
+          out.push_back(xform->worldToIndexCellCentered(openvdb::Vec3d(w.x(), w.y(), w.z())));
+        }
+      }
+  });
+  std::vector<openvdb::Coord> seeds;
+  for (auto& slab : per_slab) seeds.insert(seeds.end(), slab.begin(), slab.end()), slab = {};
+  const double spread = g.spacing.norm();
+  const bool aligned = (g.spacing - cubic.spacing).cwiseAbs().maxCoeff() <= 1e-9 * h;
+  const int reach = band_reach(options.half_width, spread, h, aligned);
+  require_band(double(seeds.size()) * std::pow(std::max(1.0, spread / h), 2.0),
+               (to_world * Vec3(b[0] - a[0], b[1] - a[1], b[2] - a[2])).norm(), h, reach);
+  const Eigen::Matrix3d to_index = to_world.inverse();
+  auto make_sample = [&]() -> Sample {
+    return [&](const openvdb::Vec3d& w) {
+      const Vec3 p = to_index * (Vec3(w.x(), w.y(), w.z()) - g.origin);
+      // Trilinear within the region's margin, `outside` beyond it.
+      const int i0 = int(std::floor(p.x())), j0 = int(std::floor(p.y())), k0 = int(std::floor(p.z()));
+      const double fx = p.x() - i0, fy = p.y() - j0, fz = p.z() - k0;
+      double v = 0;
+      for (int c = 0; c < 8; ++c) {
+        const int i = i0 + (c & 1), j = j0 + ((c >> 1) & 1), k = k0 + ((c >> 2) & 1);
+        const bool in_region = i >= r.first[0] && j >= r.first[1] && k >= r.first[2] && i <= r.second[0] &&
+                               j <= r.second[1] && k <= r.second[2];
+        const double weight =
+            (c & 1 ? fx : 1 - fx) * ((c >> 1) & 1 ? fy : 1 - fy) * ((c >> 2) & 1 ? fz : 1 - fz);
+        if (weight != 0) v += weight * (in_region ? volume.at(i, j, k) : outside);
+      }
+      return float(iso - v);
+    };
+  };
+  LevelSet out = band_level_set(seeds, reach, make_sample, xform, options.half_width);
+  out.set_name("structure");
+  if (options.smoothing > 0) {
+    // Constrained smoothing (docs/volumes.md, "Smoothing"): Gaussian passes over the band's
+    // distances, each kept within half a voxel of the unsmoothed one, so the surface stays inside
+    // the voxels' staircase. Unconstrained, one pass shrank a tube 2.5 voxels in radius to half a
+    // voxel.
+    openvdb::FloatGrid& grid = *out.impl().grid;
+    const openvdb::FloatGrid::Ptr raw = grid.deepCopy();
+    openvdb::tools::Filter<openvdb::FloatGrid> filter(grid);
+    filter.gaussian(1, options.smoothing);
+    const float tolerance = 0.5f * static_cast<float>(h);
+    openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid.tree());
+    leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+      const auto accessor = raw->getConstAccessor();
+      for (auto it = leaf.beginValueOn(); it; ++it) {
+        const float unsmoothed = accessor.getValue(it.getCoord());
+        it.setValue(std::clamp(*it, unsmoothed - tolerance, unsmoothed + tolerance));
+      }
+    });
+  }
+  return out;
+}
 
 LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double half_width) {
   ensure_openvdb();
-  auto xform = voxel_transform(h);
-  const float width = static_cast<float>(half_width);
-  // The zero crossing of the field as a mesh, then its distance on cubic voxels, as OpenVDB's
-  // levelSetRebuild does, but unsigned: mesh-to-volume tells inside from outside by sweeping in
-  // from the grid's exterior, so an enclosed cavity (the skull's around the brain, a hollow organ)
-  // would come out filled. The field knows the true side: each narrow-band voxel takes its sign
-  // from it, then the tiles are flood-filled from the band.
-  std::vector<openvdb::Vec3s> points;
-  std::vector<openvdb::Vec3I> triangles;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(field, points, triangles, quads, 0.0);
-  quads.reserve(quads.size() + triangles.size());
-  for (const auto& t : triangles) quads.emplace_back(t[0], t[1], t[2], openvdb::util::INVALID_IDX);
-  require_band(points, quads, h, half_width);
-  for (auto& p : points) p = xform->worldToIndex(p);
-  openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec4I> mesh(points, quads);
-  auto impl = std::make_unique<LevelSet::Impl>();
-  impl->grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(mesh, *xform, width, width,
-                                                                openvdb::tools::UNSIGNED_DISTANCE_FIELD);
-  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(impl->grid->tree());
-  leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
-    const auto accessor = field.getConstAccessor();
-    openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler> side(
-        accessor, field.transform());
-    for (auto it = leaf.beginValueOn(); it; ++it)
-      if (side.wsSample(impl->grid->indexToWorld(it.getCoord())) < 0) it.setValue(-*it);  // inside
+  const auto xform = voxel_transform(h);
+  // The crossing voxels of the field's active voxels (inactive ones hold the background's side).
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  std::vector<const Leaf*> leaves;
+  leaves.reserve(field.tree().leafCount());
+  for (auto it = field.tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
+  std::vector<std::vector<openvdb::Coord>> per_leaf(leaves.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const auto& range) {
+    const auto acc = field.getConstAccessor();
+    for (std::size_t n = range.begin(); n != range.end(); ++n)
+      for (auto it = leaves[n]->cbeginValueOn(); it; ++it) {
+        const openvdb::Coord c = it.getCoord();
+        const bool in = *it < 0;
+        bool crossing = false;
+        for (int axis = 0; axis < 3 && !crossing; ++axis)
+          for (int step : {-1, 1}) {
+            openvdb::Coord d = c;
+            d[axis] += step;
+            if ((acc.getValue(d) < 0) != in) crossing = true;
+          }
+        if (crossing)
+          per_leaf[n].push_back(xform->worldToIndexCellCentered(field.transform().indexToWorld(c)));
+      }
   });
-  openvdb::tools::signedFloodFill(impl->grid->tree());
-
-  impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
-  return LevelSet(std::move(impl));
+  std::vector<openvdb::Coord> seeds;
+  for (auto& leaf : per_leaf) seeds.insert(seeds.end(), leaf.begin(), leaf.end()), leaf = {};
+  const openvdb::Vec3d spacing = field.transform().voxelSize();
+  const double spread = spacing.length();
+  const int reach = band_reach(half_width, spread, h, false);
+  const openvdb::CoordBBox box = field.evalActiveVoxelBoundingBox();
+  require_band(
+      double(seeds.size()) * std::pow(std::max(1.0, spread / h), 2.0),
+      (field.transform().indexToWorld(box.max()) - field.transform().indexToWorld(box.min())).length(), h,
+      reach);
+  auto make_sample = [&]() -> Sample {
+    auto accessor = std::make_shared<openvdb::FloatGrid::ConstAccessor>(field.getConstAccessor());
+    auto sampler = std::make_shared<
+        openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>>(
+        *accessor, field.transform());
+    return [accessor, sampler](const openvdb::Vec3d& w) { return sampler->wsSample(w); };
+  };
+  return band_level_set(seeds, reach, make_sample, xform, half_width);
 }
 
 LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const std::string& source,
@@ -220,14 +362,10 @@ LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const 
   std::vector<openvdb::Vec3I> triangles;
   triangles.reserve(mesh.triangles.size());
   for (const auto& t : mesh.triangles) triangles.emplace_back(t[0], t[1], t[2]);
-  {
-    std::vector<openvdb::Vec4I> quads;
-    for (const auto& t : triangles) quads.emplace_back(t[0], t[1], t[2], openvdb::util::INVALID_IDX);
-    try {
-      require_band(points, quads, voxel_size, half_width);
-    } catch (const InputError& e) {
-      throw e.with_source(source);
-    }
+  try {
+    require_mesh_band(points, triangles, voxel_size, half_width);
+  } catch (const InputError& e) {
+    throw e.with_source(source);
   }
   auto impl = std::make_unique<LevelSet::Impl>();
   impl->grid =

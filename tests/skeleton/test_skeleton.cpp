@@ -206,17 +206,19 @@ TEST(SkeletonEnds, CapsulesAndFlatCylindersEndAtTheirTrueEnds) {
         // Measured worst (docs/skeletons.md, "Tests"): capsules, the flow 0.26 voxels, the
         // smoothed curve 0.92, the thinning 0.92 on isotropic voxels and 3.00 on anisotropic ones
         // (a spur along the resampled wall; the flow is chosen there); flat ends from 4 voxels up,
-        // the flow 0.93 and the thinning 1.28; the thinnest flat ends (2.5 voxels, the rim rounds
-        // off most of the face) 2.01 and 3.00.
+        // the flow 0.93 and the thinning 1.28 (3.17 on anisotropic voxels since the level set is
+        // built on the volume's own voxels: the smoothed face meshes differently there, and the
+        // curve, which takes the flow, stays within 1.5); the thinnest flat ends (2.5 voxels, the
+        // rim rounds off most of the face) 2.11 and 3.00.
         const bool thinnest_flat = !capsule && radius_voxels < 3;
         if (capsule) {
           EXPECT_LT(flow, 1.0) << "flow: " << what();
           EXPECT_LT(smooth, 1.0) << "smoothed: " << what();
           EXPECT_LT(thin, anisotropic ? 3.1 : 1.0) << "thinning: " << what();
         } else {
-          EXPECT_LT(flow, thinnest_flat ? 2.1 : 1.0) << "flow: " << what();
+          EXPECT_LT(flow, thinnest_flat ? 2.2 : 1.0) << "flow: " << what();
           EXPECT_LT(smooth, thinnest_flat ? 3.1 : 1.5) << "smoothed: " << what();
-          EXPECT_LT(thin, thinnest_flat ? 3.1 : 1.5) << "thinning: " << what();
+          EXPECT_LT(thin, thinnest_flat || anisotropic ? 3.2 : 1.5) << "thinning: " << what();
         }
         if (radius_voxels >= 4) {
           for (const PathEnd& e : k.ends)
@@ -506,8 +508,15 @@ TEST(MeshRepair, SoupsAreMergedSmallComponentsDroppedAndOpenMeshesRefused) {
   TriangleMesh holed = tube;
   holed.triangles.erase(holed.triangles.begin());
   EXPECT_EQ(mcf_skeleton(holed, {}, "holed.obj").repair.filled_holes, 1u);
+  // The tube's inner half along its whole length (the wall nearer the helix's axis): a trough.
   TriangleMesh open = tube;
-  open.triangles.resize(open.triangles.size() / 2);
+  open.triangles.clear();
+  for (const auto& t : tube.triangles) {
+    const Vec3 c = (tube.positions[std::size_t(t[0])] + tube.positions[std::size_t(t[1])] +
+                    tube.positions[std::size_t(t[2])]) /
+                   3;
+    if (std::hypot(c.x() - 10, c.y() - 10) < 6) open.triangles.push_back(t);
+  }
   try {
     mcf_skeleton(open, {}, "open.obj");
     ADD_FAILURE() << "an open mesh was skeletonized";

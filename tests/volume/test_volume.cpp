@@ -66,7 +66,7 @@ TEST(LevelSet, SphereOnAnisotropicRotatedVoxelsMeshesToTheSphere) {
   spec.labels = {1};
   const Volume mask = make_mask(nullptr, &read, spec, "sphere.nrrd");
   const LevelSet ls = level_set_from_mask(mask);
-  EXPECT_DOUBLE_EQ(ls.voxel_size(), 0.8);  // the smallest spacing
+  EXPECT_NEAR(ls.voxel_size(), 0.8, 1e-12);  // the smallest spacing
   const TriangleMesh mesh = mesh_level_set(ls);
   ASSERT_GT(mesh.triangles.size(), 1000u);
   const double voxel = sphere.labels.geometry.spacing.maxCoeff();
@@ -108,6 +108,47 @@ TEST(LevelSet, IntensityIsoSurfaceOfABallField) {
   for (const Vec3& p : mesh.positions) worst = std::max(worst, std::abs((p - c).norm() - 20.0));
   EXPECT_LT(worst, 0.1) << "a smooth field meshes to sub-voxel accuracy";
   EXPECT_TRUE(inspect_topology(mesh).watertight());
+}
+
+// The narrow band is a signed distance all across its half-width (3 voxels): the fast sweeping
+// from the crossing voxels against the analytic distance to the sphere, at random points on
+// shells inside and out, on cubic voxels and on anisotropic, rotated, offset ones (resampled).
+TEST(LevelSet, NarrowBandIsTheDistanceAcrossItsWidth) {
+  for (const bool anisotropic : {false, true}) {
+    SCOPED_TRACE(anisotropic ? "anisotropic, rotated voxels" : "cubic voxels");
+    Volume v;
+    v.geometry.dims = {56, 56, anisotropic ? 28 : 56};
+    v.geometry.spacing = anisotropic ? Vec3(1, 1.25, 2) : Vec3(1, 1, 1);
+    v.geometry.origin = anisotropic ? Vec3(-3.3, 2.7, -1.1) : Vec3(0, 0, 0);
+    if (anisotropic)
+      v.geometry.direction = Eigen::AngleAxisd(0.4, Vec3(1, -2, 1).normalized()).toRotationMatrix();
+    v.values.resize(v.geometry.voxel_count());
+    const Vec3 c = v.geometry.index_to_world(Vec3(27.3, 27.6, anisotropic ? 13.4 : 27.1));
+    const double radius = 17;
+    for (int k = 0; k < v.geometry.dims[2]; ++k)
+      for (int j = 0; j < 56; ++j)
+        for (int i = 0; i < 56; ++i)
+          v.values[v.index(i, j, k)] = float(100 - (v.geometry.index_to_world(Vec3(i, j, k)) - c).norm());
+    LevelSetOptions raw;
+    raw.smoothing = 0;
+    const LevelSet ls = level_set_from_volume(v, 100 - radius, raw);
+    const double h = ls.voxel_size();
+    EXPECT_NEAR(h, 1.0, 1e-12);
+    std::mt19937 rng(7);
+    std::normal_distribution<double> normal;
+    double worst = 0;
+    for (int n = 0; n < 2000; ++n) {
+      const Vec3 dir = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+      const double d = (n % 11 - 5) * 0.5 * h;  // -2.5 h to 2.5 h
+      worst = std::max(worst, std::abs(ls.distance(c + (radius + d) * dir) - d));
+    }
+    // The crossing is within 0.05 voxel of the sphere; fast sweeping's first-order scheme adds its
+    // error outward (0.14 voxel at 2.5 voxels here). Started from the axis crossings alone, the
+    // voxels next to the surface were 0.27 voxel off.
+    EXPECT_LT(worst, 0.2 * h) << "the band's distance is off the sphere's";
+    EXPECT_NEAR(ls.distance(c), -3 * h, 1e-6) << "the inside is the negative background";
+    EXPECT_NEAR(ls.distance(c + Vec3(radius + 8, 0, 0)), 3 * h, 1e-6);
+  }
 }
 
 // Smoothing restricted to where the sculpt cut: a cube with a ball cut out of it (the removed
@@ -334,7 +375,7 @@ TEST(Pyramid, CoarserLevelsMeshTheSameShape) {
     for (const Vec3& p : s.mesh.positions)
       worst = std::max(worst, std::abs((p - truth.centre).norm() - truth.radius));
     EXPECT_LT(worst, 1.6 * std::pow(2, level)) << "level " << level;
-    EXPECT_DOUBLE_EQ(s.level_set.voxel_size(), 0.8 * std::pow(2, level));
+    EXPECT_NEAR(s.level_set.voxel_size(), 0.8 * std::pow(2, level), 1e-12);
   }
 }
 

@@ -26,9 +26,10 @@ struct LevelSet::Impl {
 };
 
 /// The narrow-band level set of the zero crossing of `field` (any float grid, negative inside, on
-/// any transform), on cubic voxels of `voxel_size`: the crossing meshed, its unsigned distance
-/// rasterized, each band voxel signed by the field, the tiles flood-filled. Unlike OpenVDB's
-/// levelSetRebuild, enclosed cavities stay hollow.
+/// any transform), on cubic voxels of `voxel_size`: the band around the field's crossing voxels
+/// sampled from the field and swept into distance (OpenVDB's fast sweeping), the tiles
+/// flood-filled (docs/volumes.md, "Level sets"). Unlike OpenVDB's levelSetRebuild, enclosed
+/// cavities stay hollow.
 LevelSet level_set_from_field(const openvdb::FloatGrid& field, double voxel_size, double half_width);
 
 }  // namespace serpentine
