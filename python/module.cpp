@@ -2,6 +2,7 @@
 // The Python face of Serpentine (docs/python.md): the stages as functions on plain data, NumPy
 // arrays in and out, the GIL released while C++ works. The package serpentine/__init__.py wraps
 // these with its docstrings; this module is serpentine._serpentine.
+#include <fmt/format.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -32,6 +33,7 @@
 #include "serpentine/pipeline/steps.h"
 #include "serpentine/render/still.h"
 #include "serpentine/skeleton/skeleton.h"
+#include "serpentine/volume/level_set.h"
 #include "serpentine/volume/surface.h"
 #include "serpentine/volume/volume_io.h"
 
@@ -400,6 +402,46 @@ PYBIND11_MODULE(_serpentine, m) {
       },
       py::arg("path"), py::arg("labels") = std::vector<std::string>{}, py::arg("iso") = py::none(),
       py::arg("label_table") = py::none(), py::arg("level") = 0);
+
+  m.def(
+      "mesh_array",
+      [](py::array_t<float, py::array::c_style | py::array::forcecast> voxels, double iso,
+         const std::vector<double>& spacing, const std::vector<double>& origin, int smoothing) {
+        if (voxels.ndim() != 3)
+          throw InputError("python", "voxels",
+                           fmt::format("a 3-D array expected, got {} dimensions", voxels.ndim()));
+        for (int axis = 0; axis < 3; ++axis)
+          if (voxels.shape(axis) < 1 || voxels.shape(axis) > (1 << 16))
+            throw InputError("python", "voxels",
+                             fmt::format("1 to 65536 voxels along each axis expected, got {} along axis {}",
+                                         voxels.shape(axis), axis));
+        if (!std::isfinite(iso)) throw InputError("python", "iso", "a finite number expected");
+        if (spacing.size() != 3 || origin.size() != 3)
+          throw InputError("python", spacing.size() != 3 ? "spacing" : "origin", "three numbers expected");
+        for (double s : spacing)
+          if (!(s > 0 && s < 1e6)) throw InputError("python", "spacing", "spacings in (0, 1e6) expected");
+        for (double o : origin)
+          if (!(std::abs(o) < 1e12)) throw InputError("python", "origin", "finite coordinates expected");
+        if (smoothing < 0 || smoothing > 8) throw InputError("python", "smoothing", "0 to 8 passes expected");
+        Volume v;
+        // NumPy's order is (k, j, i), as read_volume gives it.
+        v.geometry.dims = {int(voxels.shape(2)), int(voxels.shape(1)), int(voxels.shape(0))};
+        v.geometry.spacing = Vec3(spacing[0], spacing[1], spacing[2]);
+        v.geometry.origin = Vec3(origin[0], origin[1], origin[2]);
+        v.values.assign(voxels.data(), voxels.data() + voxels.size());
+        TriangleMesh mesh;
+        {
+          py::gil_scoped_release released;
+          for (float x : v.values)
+            if (!std::isfinite(x)) throw InputError("python", "voxels", "finite values expected");
+          LevelSetOptions options;
+          options.smoothing = smoothing;
+          mesh = mesh_level_set(level_set_from_volume(v, iso, options));
+        }
+        return py::make_tuple(points_array(mesh.positions), triangles_array(mesh.triangles));
+      },
+      py::arg("voxels"), py::arg("iso") = 0.5, py::arg("spacing") = std::vector<double>{1, 1, 1},
+      py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("smoothing") = 1);
 
   m.def(
       "skeleton",

@@ -33,6 +33,7 @@ __all__ = [
     "snaking_curve",
     "read_volume",
     "mesh_volume",
+    "mesh_array",
     "skeleton",
     "deform",
     "build",
@@ -110,6 +111,16 @@ def mesh_volume(path, labels=(), iso=None, label_table=None, level=0):
         None if label_table is None else _os.fspath(label_table),
         int(level),
     )
+
+
+def mesh_array(voxels, iso=0.5, spacing=(1, 1, 1), origin=(0, 0, 0), smoothing=1):
+    """The surface of a NumPy volume, as scikit-image's marching_cubes takes it: voxels a 3-D array
+    in read_volume's (k, j, i) order, the iso-surface of its trilinear interpolation (0.5: a 0/1
+    mask's boundary), as a level set smoothed `smoothing` times (docs/volumes.md) and meshed.
+    spacing and origin are along i, j, k (x, y, z). Returns (vertices (n, 3) float64 in world
+    units, triangles (m, 3) int32), triangles counter-clockwise seen from outside."""
+    return _core.mesh_array(voxels, float(iso), [float(x) for x in spacing], [float(x) for x in origin],
+                            int(smoothing))
 
 
 def skeleton(vertices=None, faces=None, method="auto", levels=3, volume=None, labels=(), label_table=None,

@@ -51,6 +51,13 @@ def mesh_volume(
     label_table: Optional[Union[str, PathLike]] = ...,
     level: int = ...,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
+def mesh_array(
+    voxels: npt.ArrayLike,
+    iso: float = ...,
+    spacing: Iterable[float] = ...,
+    origin: Iterable[float] = ...,
+    smoothing: int = ...,
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]: ...
 def skeleton(
     vertices: Optional[npt.ArrayLike] = ...,
     faces: Optional[npt.ArrayLike] = ...,

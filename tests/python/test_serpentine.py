@@ -142,6 +142,64 @@ def test_a_sphere_volume_meshes_to_a_sphere(tmp_path):
     assert 4 / 3 * math.pi * 11.5**3 < volume < 4 / 3 * math.pi * 12.5**3
 
 
+def enclosed_volume(vertices, triangles):
+    """The signed volume by the divergence theorem: positive for a closed mesh facing outward."""
+    a, b, d = (vertices[triangles[:, k]] for k in range(3))
+    return np.einsum("ij,ij->i", a, np.cross(b, d)).sum() / 6
+
+
+def test_mesh_array_is_the_analytic_sphere_on_anisotropic_offset_voxels():
+    # A smooth field, 9 - |p - c| (iso 0), on voxels of 0.5 x 0.75 x 1.0 placed at an origin: the
+    # surface is the sphere of radius 9 about c in world coordinates, whatever the voxels.
+    spacing, origin = (0.5, 0.75, 1.0), (3.0, -2.0, 5.0)
+    shape = (26, 34, 50)  # (k, j, i): 25, 24.75 and 25 world units across
+    k, j, i = np.meshgrid(*(np.arange(n) for n in shape), indexing="ij")
+    world = np.stack([origin[0] + i * spacing[0], origin[1] + j * spacing[1], origin[2] + k * spacing[2]], -1)
+    c = np.array([15.5, 10.5, 17.0])
+    field = (9.0 - np.linalg.norm(world - c, axis=-1)).astype(np.float32)
+    vertices, triangles = serpentine.mesh_array(field, iso=0.0, spacing=spacing, origin=origin, smoothing=0)
+    r = np.linalg.norm(vertices - c, axis=1)
+    assert np.abs(r - 9.0).max() < 0.05
+    assert enclosed_volume(vertices, triangles) == pytest.approx(4 / 3 * math.pi * 9.0**3, rel=0.01)
+
+
+def test_mesh_array_keeps_a_cavity_as_marching_cubes_does():
+    # A hollow ball (radii 12 and 6): two surfaces, the cavity's facing in, so the enclosed volume is
+    # the shell's, as scikit-image's marching_cubes (the peer) finds it on the same mask (6282;
+    # ours 6259 unsmoothed). Smoothed, each surface stays within half a voxel of the mask's
+    # (docs/volumes.md, "Smoothing is constrained"; one pass measured 5948).
+    measure = pytest.importorskip("skimage.measure")
+    outer, c = ball(40, 12.0, (1, 1, 1))
+    inner, _ = ball(40, 6.0, (1, 1, 1))
+    shell = outer - inner
+    v, f, _, _ = measure.marching_cubes(shell, 0.5)
+    peer = abs(enclosed_volume(v[:, ::-1], f))
+    assert enclosed_volume(*serpentine.mesh_array(shell, smoothing=0)) == pytest.approx(peer, rel=0.01)
+    vertices, triangles = serpentine.mesh_array(shell)
+    ours = enclosed_volume(vertices, triangles)
+    assert 4 / 3 * math.pi * (11.5**3 - 6.5**3) < ours < 4 / 3 * math.pi * (12.5**3 - 5.5**3)
+    assert ours < 0.95 * enclosed_volume(*serpentine.mesh_array(outer))
+    r = np.linalg.norm(vertices - c, axis=1)
+    assert ((r > 4) & (r < 8)).any() and ((r > 10) & (r < 14)).any() and not ((r > 8) & (r < 10)).any()
+
+
+def test_mesh_array_checks_its_arguments():
+    with pytest.raises(serpentine.InputError, match="voxels: a 3-D array expected, got 2"):
+        serpentine.mesh_array(np.zeros((4, 4)))
+    with pytest.raises(serpentine.InputError, match="spacing: spacings in"):
+        serpentine.mesh_array(np.zeros((4, 4, 4)), spacing=(1, -1, 1))
+    with pytest.raises(serpentine.InputError, match="spacing: three numbers"):
+        serpentine.mesh_array(np.zeros((4, 4, 4)), spacing=(1, 1))
+    bad = np.zeros((4, 4, 4))
+    bad[1, 2, 3] = np.nan
+    with pytest.raises(serpentine.InputError, match="voxels: finite values"):
+        serpentine.mesh_array(bad)
+    with pytest.raises(serpentine.InputError, match="voxels: 1 to 65536"):
+        serpentine.mesh_array(np.zeros((0, 4, 4)))
+    empty_vertices, empty_triangles = serpentine.mesh_array(np.zeros((4, 4, 4)))
+    assert len(empty_vertices) == 0 and len(empty_triangles) == 0
+
+
 def closed_cylinder(radius, length, segments=48, rings=60):
     """A closed cylinder along z with its ends capped by fans: vertices and triangles."""
     v = []
