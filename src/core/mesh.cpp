@@ -5,8 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <array>
+#include <cstdint>
 #include <map>
-#include <tuple>
 
 namespace serpentine {
 
@@ -82,29 +83,51 @@ TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
 
 namespace {
 
-/// Welded vertex ids: positions are bucketed on a grid of `tol` and merged with their neighbours' buckets.
+/// Welded vertex ids: each position takes the id of the earliest position within `tol` before it,
+/// or the next new id. Positions are hashed on a grid of cells 2·tol wide, so the positions within
+/// `tol` of one lie in the 2 × 2 × 2 cells nearest it; each cell is a list threaded through `next`
+/// in one flat open-addressing table (a std::map of vectors was 42% of a million-vertex deformation).
 std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
-  std::map<std::tuple<long long, long long, long long>, std::vector<int>> buckets;
-  std::vector<int> id(p.size(), -1);
-  int next = 0;
-  auto key = [&](const Vec3& v) {
-    return std::make_tuple(std::llround(v.x() / tol), std::llround(v.y() / tol), std::llround(v.z() / tol));
+  using Cell = std::array<long long, 3>;
+  const double inv = 1 / (2 * tol);
+  auto coordinate = [inv](double x) { return std::isnan(x) ? 0.0 : std::clamp(x * inv, -4e18, 4e18); };
+  auto hash = [](const Cell& c) {
+    std::uint64_t h = 0x9e3779b97f4a7c15ull;
+    for (long long v : c) h = (h ^ std::uint64_t(v)) * 0xff51afd7ed558ccdull, h ^= h >> 32;
+    return h;
   };
+  struct Slot {
+    Cell cell;
+    int head = -1;  ///< the latest position in the cell; -1: an empty slot
+  };
+  std::size_t size = 16;
+  while (size < 2 * p.size()) size *= 2;
+  std::vector<Slot> table(size);
+  auto find = [&](const Cell& c) -> Slot& {  // the cell's slot, or the empty one where it goes
+    for (std::size_t i = hash(c) & (size - 1);; i = (i + 1) & (size - 1))
+      if (const Slot& t = table[i]; t.head < 0 || (t.cell[0] == c[0] && t.cell[1] == c[1] && t.cell[2] == c[2]))
+        return table[i];
+  };
+  std::vector<int> next(p.size(), -1), id(p.size(), -1);
+  int count = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const auto [kx, ky, kz] = key(p[i]);
-    for (long long dx = -1; dx <= 1 && id[i] < 0; ++dx)
-      for (long long dy = -1; dy <= 1 && id[i] < 0; ++dy)
-        for (long long dz = -1; dz <= 1 && id[i] < 0; ++dz) {
-          const auto it = buckets.find({kx + dx, ky + dy, kz + dz});
-          if (it == buckets.end()) continue;
-          for (int j : it->second)
-            if ((p[std::size_t(j)] - p[i]).norm() <= tol) {
-              id[i] = id[std::size_t(j)];
-              break;
-            }
-        }
-    if (id[i] < 0) id[i] = next++;
-    buckets[{kx, ky, kz}].push_back(int(i));
+    Cell lo{}, own{};
+    for (int a = 0; a < 3; ++a) {
+      const double x = coordinate(p[i][a]);
+      own[std::size_t(a)] = static_cast<long long>(std::floor(x));
+      lo[std::size_t(a)] = x - double(own[std::size_t(a)]) < 0.5 ? own[std::size_t(a)] - 1 : own[std::size_t(a)];
+    }
+    int earliest = -1;
+    for (int c = 0; c < 8; ++c) {
+      const Cell cell{lo[0] + (c & 1), lo[1] + ((c >> 1) & 1), lo[2] + ((c >> 2) & 1)};
+      for (int j = find(cell).head; j >= 0; j = next[std::size_t(j)])
+        if ((earliest < 0 || j < earliest) && (p[std::size_t(j)] - p[i]).norm() <= tol) earliest = j;
+    }
+    id[i] = earliest >= 0 ? id[std::size_t(earliest)] : count++;
+    Slot& slot = find(own);
+    slot.cell = own;
+    next[i] = slot.head;
+    slot.head = int(i);
   }
   return id;
 }

@@ -36,17 +36,31 @@ void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
   }
   const std::vector<int> id = weld_by_position(in);
   const bool had = in.normals.size() == in.positions.size();
-  std::map<int, std::vector<int>> at;
-  for (std::size_t v = 0; v < id.size(); ++v) at[id[v]].push_back(int(v));
+  // The vertices of each welded position, in order (ids are 0, 1, ... by first appearance):
+  // group g is members[first[g] .. first[g + 1]).
+  const std::size_t groups = id.empty() ? 0 : std::size_t(*std::max_element(id.begin(), id.end())) + 1;
+  std::vector<std::size_t> first(groups + 1, 0);
+  for (int g : id) ++first[std::size_t(g) + 1];
+  for (std::size_t g = 0; g < groups; ++g) first[g + 1] += first[g];
+  std::vector<int> members(id.size());
+  {
+    std::vector<std::size_t> fill(first.begin(), first.end() - 1);
+    for (std::size_t v = 0; v < id.size(); ++v) members[fill[std::size_t(id[v])]++] = int(v);
+  }
   out.normals.assign(out.positions.size(), Vec3(0, 0, 1));
-  for (const auto& [key, group] : at)
-    for (int v : group) {
-      Vec3 n = Vec3::Zero();
-      for (int w : group)
-        if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
-          n += face_sum[std::size_t(w)];
-      if (n.norm() > 0) out.normals[std::size_t(v)] = n.normalized();
-    }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, groups, 4096), [&](const auto& range) {
+    for (std::size_t g = range.begin(); g != range.end(); ++g)
+      for (std::size_t a = first[g]; a < first[g + 1]; ++a) {
+        const int v = members[a];
+        Vec3 n = Vec3::Zero();
+        for (std::size_t b = first[g]; b < first[g + 1]; ++b) {
+          const int w = members[b];
+          if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
+            n += face_sum[std::size_t(w)];
+        }
+        if (n.norm() > 0) out.normals[std::size_t(v)] = n.normalized();
+      }
+  });
 }
 
 /// An edge is torn when its ends lie this many times farther apart along the skeleton than in

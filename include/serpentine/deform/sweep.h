@@ -59,8 +59,8 @@ class SweepCurve {
   int bucket(const CellKey& c) const;
   FrameTable table_;                                 ///< the curve stage's frame table: at() is its lookup
   double cell_ = 1;                                  ///< the spatial hash's cell size
-  std::vector<std::pair<std::uint64_t, int>> keys_;  ///< sorted packed cells, with their bucket
   std::vector<std::vector<int>> buckets_;            ///< sample indices per occupied cell
+  std::vector<std::pair<std::uint64_t, int>> hash_;  ///< packed occupied cell -> bucket, open addressing
   CellKey lo_{}, hi_{};                              ///< bounds of the occupied cells
 };
 
