@@ -3,10 +3,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cmath>
-#include <limits>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 
 namespace serpentine {
@@ -105,7 +105,8 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   std::vector<Slot> table(size);
   auto find = [&](const Cell& c) -> Slot& {  // the cell's slot, or the empty one where it goes
     for (std::size_t i = hash(c) & (size - 1);; i = (i + 1) & (size - 1))
-      if (const Slot& t = table[i]; t.head < 0 || (t.cell[0] == c[0] && t.cell[1] == c[1] && t.cell[2] == c[2]))
+      if (const Slot& t = table[i];
+          t.head < 0 || (t.cell[0] == c[0] && t.cell[1] == c[1] && t.cell[2] == c[2]))
         return table[i];
   };
   std::vector<int> next(p.size(), -1), id(p.size(), -1);
@@ -115,7 +116,8 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
     for (int a = 0; a < 3; ++a) {
       const double x = coordinate(p[i][a]);
       own[std::size_t(a)] = static_cast<long long>(std::floor(x));
-      lo[std::size_t(a)] = x - double(own[std::size_t(a)]) < 0.5 ? own[std::size_t(a)] - 1 : own[std::size_t(a)];
+      lo[std::size_t(a)] =
+          x - double(own[std::size_t(a)]) < 0.5 ? own[std::size_t(a)] - 1 : own[std::size_t(a)];
     }
     int earliest = -1;
     for (int c = 0; c < 8; ++c) {
