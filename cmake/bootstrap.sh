@@ -5,13 +5,15 @@
 #   asan  builds with AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit tests, the
 #         command-line tests and the hostile-input corpus (tests/hostile) on the sanitized program
 #   fuzz  builds the libFuzzer harnesses with clang and runs each for FUZZ_SECONDS (default 30)
+#   bench runs the quick benchmarks with their peers in the same run and prints the ratios
+#         (docs/architecture.md, "Benchmarks"; a report, never a pass or fail on timings)
 # Build trees: build/ (release with debug info) and build-asan/. ccache is used when present.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 what="${1:-}"
-case "$what" in demo | test | asan | fuzz) ;; *)
-  echo "usage: bash cmake/bootstrap.sh demo|test|asan|fuzz" >&2
+case "$what" in demo | test | asan | fuzz | bench) ;; *)
+  echo "usage: bash cmake/bootstrap.sh demo|test|asan|fuzz|bench" >&2
   exit 2
   ;;
 esac
@@ -41,6 +43,21 @@ asan)
   ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$jobs" -L 'unit|cli' \
     -E '^(gltf_validator|assimp_import|blender_render)$' 
+  ;;
+bench)
+  configure_and_build build -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=ON
+  # Debian's Python: the peers (scikit-image, VTK) are its packages.
+  /usr/bin/python3 tests/bench/bench_mask_mesh.py --python-path build/python --exe build/src/cli/serpentine --sizes 256 --repeat 3
+  ./build/tests/bench/bench_skeleton --benchmark_filter='BM_FlowOnCgalMeshes/0/' --benchmark_format=json \
+    --benchmark_out=build/bench_flow.json --benchmark_out_format=json >/dev/null 2>&1
+  /usr/bin/python3 - build/bench_flow.json <<'PY'
+import json, sys
+runs = {r["name"].split("/")[2]: r["real_time"] for r in json.load(open(sys.argv[1]))["benchmarks"]}
+print("CGAL flow on the elephant: ours %.0f ms, CGAL's example call %.0f ms, ratio %.2fx the time"
+      % (runs["0"], runs["1"], runs["0"] / runs["1"]))
+PY
+  ./build/tests/bench/bench_deform --benchmark_filter='BM_VertexDeformMillion' 2>&1 | grep -v '^\*\*\*'
+  ./build/tests/bench/bench_tube_render --benchmark_filter='BM_Still/64|BM_BareEmbree/64' 2>&1 | grep -v '^\*\*\*'
   ;;
 fuzz)
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSERPENTINE_FUZZ=ON \

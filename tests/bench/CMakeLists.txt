@@ -5,7 +5,8 @@ target_link_libraries(bench_path PRIVATE serpentine_curve benchmark::benchmark)
 serpentine_target_defaults(bench_path)
 
 add_executable(bench_tube_render bench_tube_render.cpp)
-target_link_libraries(bench_tube_render PRIVATE serpentine_model serpentine_io serpentine_render benchmark::benchmark)
+target_link_libraries(bench_tube_render PRIVATE serpentine_model serpentine_io serpentine_render embree TBB::tbb
+                      benchmark::benchmark)
 target_compile_definitions(bench_tube_render PRIVATE SERPENTINE_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples")
 serpentine_target_defaults(bench_tube_render)
 

@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""Mask -> surface mesh against the peers a user would reach for, in one run (issue 20; the
+figures are in docs/volumes.md, "Measured").
+
+The masks are helix tubes (three turns, the tube's radius a twentieth of the side) at 256^3 and
+512^3, made with scipy's exact distance transform. Each tool runs in its own process on the same
+.npy file, so its peak memory (ru_maxrss, the mask's own bytes included) is its own:
+
+  serpentine   serpentine.mesh_array: the smoothed narrow-band level set and its mesh (smoothing 1),
+               and unsmoothed (smoothing 0)
+  skimage      skimage.measure.marching_cubes(mask, 0.5)
+  vtk          vtkFlyingEdges3D at 0.5 (python3-vtk9), when installed
+
+and, when libcgal-demo's data is installed, CGAL's liver CT (label 255) end to end, file to OBJ:
+`serpentine volume mesh` against VTK's MetaImage reader, vtkDiscreteFlyingEdges3D and OBJ writer
+(both read the same .mha).
+
+Usage: bench_mask_mesh.py --python-path BUILD/python [--exe BUILD/src/cli/serpentine]
+                          [--sizes 256 512] [--repeat 3]
+Prints one table row per tool and size (median seconds, triangles, peak MiB) and the ratios
+serpentine / peer; exits 0 (a benchmark, not a test).
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+
+RUN = r"""
+import json, sys, time
+import numpy as np
+tool, path, repeat = sys.argv[1], sys.argv[2], int(sys.argv[3])
+mask = np.load(path)
+times, triangles = [], 0
+for _ in range(repeat):
+    if tool.startswith("serpentine"):
+        import serpentine
+        t = time.perf_counter()
+        v, f = serpentine.mesh_array(mask, 0.5, smoothing=0 if tool.endswith("raw") else 1)
+        times.append(time.perf_counter() - t)
+        triangles = len(f)
+    elif tool == "skimage":
+        from skimage import measure
+        t = time.perf_counter()
+        v, f, _, _ = measure.marching_cubes(mask, 0.5)
+        times.append(time.perf_counter() - t)
+        triangles = len(f)
+    elif tool == "vtk":
+        import vtk
+        from vtk.util import numpy_support
+        t = time.perf_counter()
+        image = vtk.vtkImageData()
+        image.SetDimensions(mask.shape[2], mask.shape[1], mask.shape[0])
+        image.GetPointData().SetScalars(numpy_support.numpy_to_vtk(mask.ravel(), deep=False))
+        fe = vtk.vtkFlyingEdges3D()
+        fe.SetInputData(image)
+        fe.SetValue(0, 0.5)
+        fe.ComputeNormalsOff()
+        fe.Update()
+        times.append(time.perf_counter() - t)
+        triangles = fe.GetOutput().GetNumberOfCells()
+# VmHWM, not ru_maxrss: the latter keeps the parent's peak across fork and exec.
+hwm = [l for l in open("/proc/self/status") if l.startswith("VmHWM:")][0]
+print(json.dumps({"times": times, "triangles": triangles, "peak_mib": int(hwm.split()[1]) / 1024}))
+"""
+
+
+VTK_LIVER = r"""
+import sys, vtk
+reader = vtk.vtkMetaImageReader()
+reader.SetFileName(sys.argv[1])
+fe = vtk.vtkDiscreteFlyingEdges3D()
+fe.SetInputConnection(reader.GetOutputPort())
+fe.SetValue(0, 255)
+fe.ComputeNormalsOn()
+writer = vtk.vtkOBJWriter()
+writer.SetInputConnection(fe.GetOutputPort())
+writer.SetFileName(sys.argv[2])
+writer.Write()
+"""
+
+
+TO_MHA = r"""
+import sys
+import numpy as np
+import serpentine
+v = serpentine.read_volume(sys.argv[1])
+k, j, i = v["voxels"].shape
+with open(sys.argv[2], "wb") as f:
+    f.write(("ObjectType = Image\nNDims = 3\nDimSize = %d %d %d\nElementSpacing = %r %r %r\n"
+             "Offset = %r %r %r\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n"
+             % ((i, j, k) + tuple(v["spacing"]) + tuple(v["origin"]))).encode())
+    f.write(v["voxels"].astype(np.uint8).tobytes())
+"""
+
+
+def timed(argv, env=None):
+    """Wall seconds and peak resident MiB of one child process."""
+    import time
+    t = time.perf_counter()
+    p = subprocess.Popen(argv, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t
+    p.returncode = os.waitstatus_to_exitcode(status)
+    err = p.stderr.read().decode(errors="replace")
+    if p.returncode != 0:
+        raise RuntimeError("%s failed: %s" % (argv[0], err.strip().splitlines()[-1:]))
+    return wall, usage.ru_maxrss / 1024
+
+
+def liver(args, env, scratch):
+    """CGAL's liver, label 255, file to OBJ: serpentine's command against VTK's pipeline."""
+    tar = "/usr/share/doc/libcgal-dev/data.tar.gz"
+    if not os.path.exists(tar) or not args.exe:
+        print("liver: libcgal-demo's data or --exe missing; left out", file=sys.stderr)
+        return
+    inr = os.path.join(scratch, "liver.inr.gz")
+    with open(inr, "wb") as f:
+        subprocess.run(["tar", "-xzf", tar, "-O", "data/images/liver.inr.gz"], stdout=f, check=True)
+    mha = os.path.join(scratch, "liver.mha")
+    # In a child of its own: this process stays small, and a child's peak memory counts the
+    # parent's at fork.
+    subprocess.run([sys.executable, "-c", TO_MHA, inr, mha], env=env, check=True)
+    rows = {}
+    for name, argv in (("serpentine", [os.path.abspath(args.exe), "volume", "mesh", mha, "--labels", "255",
+                                        "-o", os.path.join(scratch, "liver_s.obj")]),
+                       ("vtk", [sys.executable, "-c", VTK_LIVER, mha, os.path.join(scratch, "liver_v.obj")])):
+        if name == "vtk" and not have("vtk"):
+            continue
+        runs = [timed(argv, env) for _ in range(args.repeat)]
+        rows[name] = (statistics.median(r[0] for r in runs), max(r[1] for r in runs))
+        print("%-15s liver  %8.3f s  end to end, peak %6.0f MiB" % ((name,) + rows[name]), flush=True)
+    if len(rows) == 2:
+        print("  ratio serpentine / vtk on the liver: %.2fx the time, %.2fx the memory" %
+              (rows["serpentine"][0] / rows["vtk"][0], rows["serpentine"][1] / rows["vtk"][1]))
+
+
+def helix_mask(n):
+    import numpy as np
+    from scipy import ndimage
+    line = np.ones((n, n, n), dtype=bool)
+    t = np.linspace(0, 6 * np.pi, 40 * n)
+    r, z0, z1 = 0.3 * n, 0.1 * n, 0.9 * n
+    x = n / 2 + r * np.cos(t)
+    y = n / 2 + r * np.sin(t)
+    z = z0 + (z1 - z0) * t / t[-1]
+    line[np.rint(z).astype(int), np.rint(y).astype(int), np.rint(x).astype(int)] = False
+    return (ndimage.distance_transform_edt(line) <= n / 20).astype(np.uint8)
+
+
+def have(module):
+    return subprocess.run([sys.executable, "-c", "import " + module], capture_output=True).returncode == 0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--python-path", required=True, help="the build's python/ directory (the serpentine package)")
+    ap.add_argument("--exe", help="the serpentine program, for the liver end to end")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[256, 512])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--json", help="write the results to this file")
+    args = ap.parse_args()
+    env = dict(os.environ, PYTHONPATH=os.path.abspath(args.python_path))
+    tools = ["serpentine", "serpentine-raw", "skimage"] + (["vtk"] if have("vtk") else [])
+    if "vtk" not in tools:
+        print("vtk: python3-vtk9 is not installed; VTK's flying edges left out", file=sys.stderr)
+    results = []
+    with tempfile.TemporaryDirectory() as scratch:
+        liver(args, env, scratch)  # first, while this process is small
+        for n in args.sizes:
+            path = os.path.join(scratch, "helix%d.npy" % n)
+            subprocess.run([sys.executable, "-c", "import sys, bench_mask_mesh as b, numpy as np; "
+                            "np.save(sys.argv[1], b.helix_mask(int(sys.argv[2])))", path, str(n)],
+                           env=dict(env, PYTHONPATH=os.path.dirname(os.path.abspath(__file__))), check=True)
+            mask_mib = n ** 3 / 2 ** 20
+            rows = {}
+            for tool in tools:
+                out = subprocess.run([sys.executable, "-c", RUN, tool, path, str(args.repeat)], env=env,
+                                     capture_output=True, text=True)
+                if out.returncode != 0:
+                    print("%s at %d^3 failed: %s" % (tool, n, out.stderr.strip().splitlines()[-1:]), file=sys.stderr)
+                    continue
+                r = json.loads(out.stdout.strip().splitlines()[-1])
+                r.update(tool=tool, size=n, median=statistics.median(r["times"]), mask_mib=mask_mib)
+                rows[tool] = r
+                results.append(r)
+                print("%-15s %4d^3  %8.3f s  %8d triangles  peak %7.0f MiB (%.1fx the mask)" %
+                      (tool, n, r["median"], r["triangles"], r["peak_mib"], r["peak_mib"] / mask_mib), flush=True)
+            if "serpentine" in rows:
+                for peer in ("skimage", "vtk"):
+                    if peer in rows:
+                        print("  ratio serpentine / %s at %d^3: %.2fx the time (>1: serpentine slower)" %
+                              (peer, n, rows["serpentine"]["median"] / rows[peer]["median"]))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
