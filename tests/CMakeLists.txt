@@ -80,6 +80,13 @@ add_test(NAME hostile_inputs
          COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.py" --exe "$<TARGET_FILE:serpentine>"
                  --corpus "${CMAKE_CURRENT_BINARY_DIR}/hostile-corpus" --samples "${PROJECT_SOURCE_DIR}/samples" --skip-slow)
 set_tests_properties(hostile_inputs PROPERTIES LABELS cli TIMEOUT 1500)
+
+# The same bytes on one core and on all (docs/architecture.md, "Determinism"); the release build
+# only (label `determinism`, not run under the sanitizers: the same code, four times slower).
+add_test(NAME determinism
+         COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/determinism.py" "$<TARGET_FILE:serpentine>"
+                 "${PROJECT_SOURCE_DIR}/samples" "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties(determinism PROPERTIES LABELS determinism TIMEOUT 900)
 if(SERPENTINE_SANITIZE)
   set_tests_properties(hostile_inputs PROPERTIES ENVIRONMENT "HOSTILE_NO_RLIMIT=1;HOSTILE_TIME_SCALE=4;HOSTILE_EVERY=4")
 endif()

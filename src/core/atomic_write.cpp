@@ -27,6 +27,10 @@ namespace {
 // lowers the depth first and then looks for a signal, so no interrupt is lost between the two.
 std::atomic<int> g_depth{0};
 std::atomic<int> g_pending{0};
+// Set when an output set is in place: the command's work is done, and an interrupt from then on
+// is held so that the command ends as it succeeded. Exit code 130 or 143 always means nothing was
+// written (a SIGINT in the last instant of a commit exited 130 with the new files in place).
+std::atomic<bool> g_written{false};
 
 [[noreturn]] void exit_interrupted(int sig) {
   const char* line = sig == SIGINT ? "serpentine: interrupted (SIGINT); nothing was written\n"
@@ -38,7 +42,7 @@ std::atomic<int> g_pending{0};
 
 extern "C" void on_interrupt(int sig) {
   g_pending.store(sig);
-  if (g_depth.load() == 0) exit_interrupted(sig);
+  if (g_depth.load() == 0 && !g_written.load()) exit_interrupted(sig);
 }
 
 std::string suffix() { return std::to_string(getpid()); }
@@ -88,7 +92,7 @@ void exit_on_interrupt() {
 NoInterrupt::NoInterrupt() { ++g_depth; }
 
 NoInterrupt::~NoInterrupt() {
-  if (--g_depth == 0 && g_pending.load() != 0) exit_interrupted(g_pending.load());
+  if (--g_depth == 0 && g_pending.load() != 0 && !g_written.load()) exit_interrupted(g_pending.load());
 }
 
 void OutputSet::add(fs::path path, std::string contents) {
@@ -189,6 +193,7 @@ void OutputSet::commit() {
     if (had) remove_quietly(backup_for(path));
   for (auto& f : files_) std::string().swap(f.second);  // the bytes are on disk; the paths stay
   committed_ = true;
+  g_written.store(true);  // before no_interrupt ends: a held interrupt no longer exits
 }
 
 void write_file_atomically(const fs::path& path, const std::string& contents) {

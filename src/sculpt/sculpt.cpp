@@ -4,13 +4,11 @@
 
 #include <fmt/format.h>
 #include <openvdb/io/File.h>
-#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
@@ -99,11 +97,7 @@ Volume SculptGrid::removed_mask() const {
   return mask;
 }
 
-std::string SculptGrid::encode_vdb() const {
-  std::ostringstream bytes(std::ios::binary);
-  openvdb::io::Stream(bytes).write(openvdb::GridPtrVec{impl_->grid});
-  return bytes.str();
-}
+std::string SculptGrid::encode_vdb() const { return vdb_bytes(openvdb::GridPtrVec{impl_->grid}); }
 
 void SculptGrid::load_vdb(const std::filesystem::path& path) {
   const std::string source = path.string();

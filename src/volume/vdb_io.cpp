@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // .vdb files: level sets written and read, and a volume as a dense float grid (OpenVDB's io).
+#include <fmt/format.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Dense.h>
 
+#include <cstdint>
 #include <sstream>
 
 #include "readers.h"
@@ -14,13 +16,35 @@
 
 namespace serpentine {
 
+std::string vdb_bytes(const openvdb::GridPtrVec& grids) {
+  std::ostringstream out(std::ios::binary);
+  openvdb::io::Stream(out).write(grids);
+  std::string bytes = out.str();
+  // The header: magic (8 bytes), file version and library version (3 x 4), the grid offsets flag
+  // (1), then the UUID as 36 characters, 8-4-4-4-12 hex digits. OpenVDB draws it at random; ours
+  // is a hash of what follows it, so equal grids give equal files (docs/architecture.md,
+  // "Determinism").
+  constexpr std::size_t at = 21, length = 36;
+  if (bytes.size() < at + length || bytes[at + 8] != '-' || bytes[at + 13] != '-' || bytes[at + 18] != '-' ||
+      bytes[at + 23] != '-')
+    return bytes;
+  std::uint64_t a = 0xcbf29ce484222325ull, b = 0x84222325cbf29ce4ull;
+  for (std::size_t i = at + length; i < bytes.size(); ++i) {
+    const auto c = std::uint64_t(static_cast<unsigned char>(bytes[i]));
+    a = (a ^ c) * 0x100000001b3ull;
+    b = (b ^ c) * 0x100000001b3ull + (b >> 29);
+  }
+  const std::string uuid = fmt::format("{:08x}-{:04x}-{:04x}-{:04x}-{:012x}", a >> 32, (a >> 16) & 0xffff,
+                                       a & 0xffff, b >> 48, b & 0xffffffffffffull);
+  bytes.replace(at, length, uuid);
+  return bytes;
+}
+
 std::string encode_vdb(const std::vector<const LevelSet*>& grids) {
   ensure_openvdb();
   openvdb::GridPtrVec vec;
   for (const LevelSet* ls : grids) vec.push_back(ls->impl().grid);
-  std::ostringstream bytes(std::ios::binary);
-  openvdb::io::Stream(bytes).write(vec);
-  return bytes.str();
+  return vdb_bytes(vec);
 }
 
 namespace {
@@ -97,9 +121,7 @@ std::string encode_vdb_volume(const Volume& volume, const std::string& name) {
   grid->setName(name);
   grid->setGridClass(openvdb::GRID_FOG_VOLUME);
   grid->insertMeta("serpentine_dims", openvdb::Vec3IMetadata(openvdb::Vec3i(d[0], d[1], d[2])));
-  std::ostringstream bytes(std::ios::binary);
-  openvdb::io::Stream(bytes).write(openvdb::GridPtrVec{grid});
-  return bytes.str();
+  return vdb_bytes(openvdb::GridPtrVec{grid});
 }
 
 }  // namespace detail

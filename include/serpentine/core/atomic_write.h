@@ -41,7 +41,9 @@ class OutputSet {
 
 /// Makes SIGINT and SIGTERM end the program at once with exit code 130 or 143 and one line on
 /// stderr, except inside a NoInterrupt section, whose end the exit waits for. Nothing a command
-/// writes is on disk before its OutputSet commits, so an interrupt leaves nothing behind. Also
+/// writes is on disk before its OutputSet commits, so an interrupt leaves nothing behind; once a
+/// set is in place the command's work is done, and an interrupt from then on is held (the command
+/// ends as it succeeded: exit codes 130 and 143 always mean nothing was written). Also
 /// ignores SIGXFSZ, so a file-size limit fails a write (rolled back) instead of killing the
 /// process. For programs (the command line); a library user keeps its own handlers.
 void exit_on_interrupt();

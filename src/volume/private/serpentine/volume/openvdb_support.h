@@ -8,6 +8,8 @@
 
 #include <openvdb/openvdb.h>
 
+#include <string>
+
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/volume.h"
 
@@ -19,6 +21,10 @@ void ensure_openvdb();
 /// The grid transform whose index space is `g`'s voxel indices: direction cosines, anisotropic
 /// spacing and origin included. OpenVDB maps row vectors: world = [i j k 1] · M.
 openvdb::math::Transform::Ptr openvdb_transform(const VolumeGeometry& g);
+
+/// `grids` as a .vdb file's bytes, the file's UUID a hash of its contents instead of OpenVDB's
+/// random one: the same grids, the same bytes (docs/architecture.md, "Determinism").
+std::string vdb_bytes(const openvdb::GridPtrVec& grids);
 
 /// What a LevelSet holds.
 struct LevelSet::Impl {
