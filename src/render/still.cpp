@@ -70,6 +70,14 @@ struct Rng {
   double uniform() { return next() * (1.0 / 4294967296.0); }
 };
 
+/// SplitMix64's finalizer: neighbouring seeds (a pixel's samples) to unrelated streams.
+std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 double to_srgb(double c) {
   c = std::clamp(c, 0.0, 1.0);
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
@@ -243,54 +251,40 @@ class Renderer {
   }
 
  private:
+  /// One camera sample of a pixel while its packet is traced: its own random numbers (so the
+  /// result does not depend on which samples share a packet), its ray, and what it has gathered.
+  struct Lane {
+    Rng rng{0};
+    int s = 0;
+    Vec3 dir = Vec3::Zero();
+    double tnear = 0, transmitted = 1, alpha = 0;
+    Vec3 sum = Vec3::Zero();
+    bool live = true;
+  };
+  static constexpr int kPacket = 8;  // camera samples traced together (rtcIntersect8, rtcOccluded8)
+
   void shade_pixel(RgbaImage& img, const ImageSize& size, int x, int y, std::uint64_t& rays) const {
-    Rng rng((std::uint64_t(o_.seed) << 32) ^
-            (std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x)));
+    const std::uint64_t pixel = std::uint64_t(y) * std::uint64_t(size.width) + std::uint64_t(x);
+    Rng rng((std::uint64_t(o_.seed) << 32) ^ pixel);
     const int n = strata_;
     std::array<Vec2, 5> shift;  // the occlusion's and each light's rotation of the strata
     for (Vec2& v : shift) v = {rng.uniform(), rng.uniform()};
-    const std::array<int, 5>& steps = steps_;
     Vec3 sum = Vec3::Zero();
     double alpha = 0;
-    for (int s = 0; s < o_.spp; ++s) {
-      // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
-      const double jx = (s % n + rng.uniform()) / n, jy = ((s / n) % n + rng.uniform()) / n;
-      const Vec3 dir = camera_rays_->direction({x + jx, y + jy}).normalized();
-      auto sample = [&](std::size_t k) {
-        return o_.stratified ? stratified(s, n, steps[k], shift[k], rng) : Vec2(rng.uniform(), rng.uniform());
-      };
-      auto shade_sample = [&] {
-        ShadeSample ss;
-        ss.occlusion = sample(0);
-        for (std::size_t k = 0; k < ss.light.size(); ++k) ss.light[k] = sample(k + 1);
-        return ss;
-      };
-      // Front to back through transparent surfaces: each adds its colour by its alpha.
-      double tnear = 0, transmitted = 1;
-      for (int layer = 0; layer < kMaxLayers && transmitted > 0.004; ++layer) {
-        const RTCRayHit rh = intersect(dir, tnear, rays);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) break;
-        const double a = std::clamp(geometry_part_[rh.hit.geomID]->material.base_color.a, 0.0, 1.0);
-        const ShadeSample ss = shade_sample();
-        // Depth cueing: a far surface gives way to the background (or, over no background, to
-        // transparency) by its share of the assembly's depth.
-        const double f = fade(double(rh.ray.tfar) * dir.dot(forward_));
-        const Vec3 c = shade(rh, dir, ss, rays);
-        const Vec3 faded = o_.background ? Vec3((1 - f) * c + f * background()) : Vec3((1 - f) * c);
-        sum += transmitted * a * faded;
-        alpha += transmitted * a * (o_.background ? 1 : 1 - f);
-        transmitted *= 1 - a;
-        tnear = double(rh.ray.tfar) + 1e-5 * scale_;
+    std::array<Lane, kPacket> lanes;
+    for (int s0 = 0; s0 < o_.spp; s0 += kPacket) {
+      const int m = std::min(kPacket, o_.spp - s0);
+      for (int i = 0; i < m; ++i) {
+        Lane& l = lanes[std::size_t(i)];
+        l = Lane{};
+        l.s = s0 + i;
+        l.rng = Rng(mix64((std::uint64_t(o_.seed) << 40) ^ (pixel << 12) ^ std::uint64_t(l.s)));
+        // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
+        const double jx = (l.s % n + l.rng.uniform()) / n, jy = ((l.s / n) % n + l.rng.uniform()) / n;
+        l.dir = camera_rays_->direction({x + jx, y + jy}).normalized();
       }
-      // What the ray meets beyond every surface: the ground's shadow, a black layer as dark as the
-      // shadow (so over no background it is black of that opacity, as Blender's shadow catcher).
-      if (o_.look.ground > 0 && transmitted > 0.004) {
-        const double ud = dir.dot(up_);
-        const double tg = ud < -1e-9 ? (ground_height_ - a_.camera.position.dot(up_)) / ud : -1;
-        if (tg > tnear)
-          alpha += transmitted * ground_shadow(a_.camera.position + tg * dir, shade_sample(), rays) *
-                   (1 - fade(tg * dir.dot(forward_)));
-      }
+      trace_packet(lanes, m, shift, rays);
+      for (int i = 0; i < m; ++i) sum += lanes[std::size_t(i)].sum, alpha += lanes[std::size_t(i)].alpha;
     }
     sum /= o_.spp;
     alpha /= o_.spp;
@@ -309,6 +303,125 @@ class Renderer {
         px[k] = std::uint8_t(std::lround(255 * to_srgb(alpha > 0 ? sum[k] / alpha : 0)));
       px[3] = std::uint8_t(std::lround(255 * alpha));
     }
+  }
+
+  /// The shading sample of lane `l` (its occlusion's and lights' points of the unit square).
+  ShadeSample shade_sample(Lane& l, const std::array<Vec2, 5>& shift) const {
+    auto sample = [&](std::size_t k) {
+      return o_.stratified ? stratified(l.s, strata_, steps_[k], shift[k], l.rng)
+                           : Vec2(l.rng.uniform(), l.rng.uniform());
+    };
+    ShadeSample ss;
+    ss.occlusion = sample(0);
+    for (std::size_t k = 0; k < ss.light.size(); ++k) ss.light[k] = sample(k + 1);
+    return ss;
+  }
+
+  /// The first `m` lanes' rays through the scene, front to back through transparent surfaces
+  /// (each adds its colour by its alpha), as packets: the camera rays of every layer, then the
+  /// occlusion rays of the hits, then each shadow-casting light's (docs/tubes.md, "Measured").
+  void trace_packet(std::array<Lane, kPacket>& lanes, int m, const std::array<Vec2, 5>& shift,
+                    std::uint64_t& rays) const {
+    RTCIntersectContext coherent, incoherent;
+    rtcInitIntersectContext(&coherent);
+    coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcInitIntersectContext(&incoherent);
+    const Vec3& eye = a_.camera.position;
+    for (int layer = 0; layer < kMaxLayers; ++layer) {
+      alignas(32) int valid[kPacket] = {};
+      RTCRayHit8 rh8{};
+      int count = 0;
+      for (int i = 0; i < kPacket; ++i) {
+        const Lane& l = lanes[std::size_t(i)];
+        rh8.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        if (i >= m || !l.live || l.transmitted <= 0.004) continue;
+        valid[i] = -1, ++count;
+        rh8.ray.org_x[i] = float(eye.x()), rh8.ray.org_y[i] = float(eye.y()),
+        rh8.ray.org_z[i] = float(eye.z());
+        rh8.ray.dir_x[i] = float(l.dir.x()), rh8.ray.dir_y[i] = float(l.dir.y()),
+        rh8.ray.dir_z[i] = float(l.dir.z());
+        rh8.ray.tnear[i] = float(l.tnear), rh8.ray.tfar[i] = 1e30f, rh8.ray.mask[i] = 0xFFFFFFFF;
+      }
+      if (count == 0) break;
+      rtcIntersect8(valid, scene_.handle, layer == 0 ? &coherent : &incoherent, &rh8);
+      rays += std::uint64_t(count);
+      std::array<Prepared, kPacket> hit;
+      std::array<bool, kPacket> shaded{};
+      for (int i = 0; i < kPacket; ++i) {
+        if (!valid[i]) continue;
+        Lane& l = lanes[std::size_t(i)];
+        if (rh8.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
+          l.live = false;
+          continue;
+        }
+        const RTCRayHit rh = lane_of(rh8, i);
+        hit[std::size_t(i)] = prepare(rh, l.dir, shade_sample(l, shift));
+        shaded[std::size_t(i)] = true;
+      }
+      // The occlusion rays, then a shadow ray per shadow-casting light facing the surface.
+      for (std::size_t k = 0; k <= lights_.size(); ++k) {
+        alignas(32) int want[kPacket] = {};
+        RTCRay8 r8{};
+        int n = 0;
+        for (int i = 0; i < kPacket; ++i) {
+          const Prepared& p = hit[std::size_t(i)];
+          if (!shaded[std::size_t(i)] || !(k == 0 ? p.occlusion_ray : p.shadow_ray[k - 1])) continue;
+          const Vec3& d = k == 0 ? p.occlusion_dir : p.light_dir[k - 1];
+          want[i] = -1, ++n;
+          r8.org_x[i] = float(p.origin.x()), r8.org_y[i] = float(p.origin.y()),
+          r8.org_z[i] = float(p.origin.z());
+          r8.dir_x[i] = float(d.x()), r8.dir_y[i] = float(d.y()), r8.dir_z[i] = float(d.z());
+          r8.tnear[i] = float(1e-4 * scale_), r8.tfar[i] = float(k == 0 ? 0.08 * scale_ : 1e30);
+          r8.mask[i] = kOpaque;
+        }
+        if (n == 0) continue;
+        rtcOccluded8(want, scene_.handle, &incoherent, &r8);
+        rays += std::uint64_t(n);
+        for (int i = 0; i < kPacket; ++i)
+          if (want[i] && r8.tfar[i] < 0) {
+            Prepared& p = hit[std::size_t(i)];
+            (k == 0 ? p.occluded : p.shadowed[k - 1]) = true;
+          }
+      }
+      for (int i = 0; i < kPacket; ++i) {
+        if (!shaded[std::size_t(i)]) continue;
+        Lane& l = lanes[std::size_t(i)];
+        const double a = std::clamp(geometry_part_[rh8.hit.geomID[i]]->material.base_color.a, 0.0, 1.0);
+        // Depth cueing: a far surface gives way to the background (or, over no background, to
+        // transparency) by its share of the assembly's depth.
+        const double f = fade(double(rh8.ray.tfar[i]) * l.dir.dot(forward_));
+        const Vec3 c = finish(hit[std::size_t(i)]);
+        const Vec3 faded = o_.background ? Vec3((1 - f) * c + f * background()) : Vec3((1 - f) * c);
+        l.sum += l.transmitted * a * faded;
+        l.alpha += l.transmitted * a * (o_.background ? 1 : 1 - f);
+        l.transmitted *= 1 - a;
+        l.tnear = double(rh8.ray.tfar[i]) + 1e-5 * scale_;
+      }
+    }
+    // What the ray meets beyond every surface: the ground's shadow, a black layer as dark as the
+    // shadow (so over no background it is black of that opacity, as Blender's shadow catcher).
+    if (o_.look.ground <= 0) return;
+    for (int i = 0; i < m; ++i) {
+      Lane& l = lanes[std::size_t(i)];
+      if (l.transmitted <= 0.004) continue;
+      const double ud = l.dir.dot(up_);
+      const double tg = ud < -1e-9 ? (ground_height_ - eye.dot(up_)) / ud : -1;
+      if (tg > l.tnear)
+        l.alpha += l.transmitted * ground_shadow(eye + tg * l.dir, shade_sample(l, shift), rays) *
+                   (1 - fade(tg * l.dir.dot(forward_)));
+    }
+  }
+
+  /// Lane `i` of a packet's hits, as a single ray's.
+  static RTCRayHit lane_of(const RTCRayHit8& p, int i) {
+    RTCRayHit rh{};
+    rh.ray.org_x = p.ray.org_x[i], rh.ray.org_y = p.ray.org_y[i], rh.ray.org_z = p.ray.org_z[i];
+    rh.ray.dir_x = p.ray.dir_x[i], rh.ray.dir_y = p.ray.dir_y[i], rh.ray.dir_z = p.ray.dir_z[i];
+    rh.ray.tnear = p.ray.tnear[i], rh.ray.tfar = p.ray.tfar[i];
+    rh.hit.Ng_x = p.hit.Ng_x[i], rh.hit.Ng_y = p.hit.Ng_y[i], rh.hit.Ng_z = p.hit.Ng_z[i];
+    rh.hit.u = p.hit.u[i], rh.hit.v = p.hit.v[i];
+    rh.hit.primID = p.hit.primID[i], rh.hit.geomID = p.hit.geomID[i];
+    return rh;
   }
 
   /// The first surface of any part along the ray from the eye in unit direction `dir`, past `tnear`.
@@ -571,8 +684,18 @@ class Renderer {
     return n.normalized();
   }
 
-  /// Linear radiance of a hit: ambient (with occlusion) plus diffuse and a soft highlight per light.
-  Vec3 shade(const RTCRayHit& rh, const Vec3& dir, const ShadeSample& ss, std::uint64_t& rays) const {
+  /// A hit's shading before its occlusion and shadow rays are traced: where they leave and where
+  /// they go, and what each light adds if it is not in shadow.
+  struct Prepared {
+    Vec3 origin, ambient, occlusion_dir;
+    bool occlusion_ray = false, occluded = false;
+    std::array<Vec3, 4> light_dir, light;  ///< towards each light (a point of its disc); its term
+    std::array<bool, 4> lit{}, shadow_ray{}, shadowed{};
+  };
+
+  /// Linear radiance of a hit: ambient (with occlusion) plus diffuse and a soft highlight per
+  /// light; prepare() computes all but the secondary rays' answers, finish() adds them up.
+  Prepared prepare(const RTCRayHit& rh, const Vec3& dir, const ShadeSample& ss) const {
     const Part& part = *geometry_part_[rh.hit.geomID];
     const auto& tri = part.mesh.triangles[rh.hit.primID];
     const double u = rh.hit.u, v = rh.hit.v;
@@ -583,16 +706,17 @@ class Renderer {
     // can point into the surface, and rays leaving along it shadow their own triangle (speckles).
     Vec3 ng = Vec3(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
     if (ng.dot(dir) > 0) ng = -ng;
-    const Vec3 origin = p + 1e-4 * scale_ * ng;
+    Prepared out;
+    out.origin = p + 1e-4 * scale_ * ng;
     const Material& m = part.material;
     const Vec3 albedo = base_color(part, tri, u, v);
-    double ao = 1;
-    if (o_.ambient_occlusion > 0)
-      ao = 1 -
-           o_.ambient_occlusion * occluded(origin, cosine_hemisphere(n, ss.occlusion), 0.08 * scale_, rays);
+    if (o_.ambient_occlusion > 0) {
+      out.occlusion_ray = true;
+      out.occlusion_dir = cosine_hemisphere(n, ss.occlusion);
+    }
     // Ambient from a sky above and a darker ground below the camera's up, occluded.
     const double sky = 0.5 + 0.5 * n.dot(true_up_);
-    Vec3 c = (0.18 + 0.14 * sky) * ao * albedo;
+    out.ambient = (0.18 + 0.14 * sky) * albedo;
     // Metals keep part of the diffuse term: with no environment to reflect they would go flat.
     const double diffuse = 1 - 0.6 * m.metallic;
     const double shininess = 8 + 160 * (1 - m.roughness) * (1 - m.roughness);
@@ -602,13 +726,20 @@ class Renderer {
       const double ndl = n.dot(l.direction);
       if (ndl <= 0) continue;
       // A light of some size: its shadow ray aims at a point of its disc, so shadow edges are soft.
-      const Vec3 towards =
-          in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k % ss.light.size()]);
-      if (l.shadows && occluded(origin, towards, 1e30, rays)) continue;
+      out.light_dir[k] = in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k % ss.light.size()]);
+      out.shadow_ray[k] = l.shadows;
+      out.lit[k] = true;
       const Vec3 half = (l.direction - dir).normalized();
       const double spec = (shininess + 2) / 8 * std::pow(std::max(0.0, n.dot(half)), shininess);
-      c += l.intensity * ndl * (diffuse * albedo + spec * specular_colour);
+      out.light[k] = l.intensity * ndl * (diffuse * albedo + spec * specular_colour);
     }
+    return out;
+  }
+
+  Vec3 finish(const Prepared& p) const {
+    Vec3 c = (1 - o_.ambient_occlusion * double(p.occluded)) * p.ambient;
+    for (std::size_t k = 0; k < lights_.size(); ++k)
+      if (p.lit[k] && !p.shadowed[k]) c += p.light[k];
     return c;
   }
 

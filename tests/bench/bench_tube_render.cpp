@@ -76,10 +76,12 @@ BENCHMARK(BM_Still)->Arg(64)->Arg(384)->Unit(benchmark::kSecond)->Iterations(2)-
 // Embree scene, the same camera, 1280x960 at 16 samples a pixel in packets of 8, and per hit the
 // rays the still casts there: one occlusion ray (cosine-weighted, 0.08 of the scene's size) and a
 // shadow ray for each shadow-casting light facing the surface. No shading, no textures, no
-// normals interpolated: what Embree alone does for the same rays. `still_to_bare` is BM_Still's
+// normals interpolated: what Embree alone does for the same rays (packets:0, the same rays one at
+// a time with rtcIntersect1 and rtcOccluded1, as the still casts them). `still_to_bare` is BM_Still's
 // rays per second over these, from the same run.
 void BM_BareEmbree(benchmark::State& state) {
   const Scene s = demo_scene(int(state.range(0)));
+  const bool packets = state.range(1) != 0;
   const Assembly a =
       read_gltf_bytes(write_glb(make_tube_assembly(s, make_scene_curve(s)).assembly), "demo.glb");
   RTCDevice device = rtcNewDevice(nullptr);
@@ -139,7 +141,22 @@ void BM_BareEmbree(benchmark::State& state) {
               rh.ray.tnear[i] = 0, rh.ray.tfar[i] = 1e30f, rh.ray.mask[i] = ~0u;
               rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
             }
-            rtcIntersect8(valid, scene, &ctx, &rh);
+            if (packets) {
+              rtcIntersect8(valid, scene, &ctx, &rh);
+            } else {
+              for (int i = 0; i < 8; ++i) {
+                RTCRayHit one{};
+                one.ray.org_x = rh.ray.org_x[i], one.ray.org_y = rh.ray.org_y[i],
+                one.ray.org_z = rh.ray.org_z[i];
+                one.ray.dir_x = rh.ray.dir_x[i], one.ray.dir_y = rh.ray.dir_y[i],
+                one.ray.dir_z = rh.ray.dir_z[i];
+                one.ray.tnear = 0, one.ray.tfar = 1e30f, one.ray.mask = ~0u;
+                one.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                rtcIntersect1(scene, &ctx, &one);
+                rh.ray.tfar[i] = one.ray.tfar, rh.hit.geomID[i] = one.hit.geomID;
+                rh.hit.Ng_x[i] = one.hit.Ng_x, rh.hit.Ng_y[i] = one.hit.Ng_y, rh.hit.Ng_z[i] = one.hit.Ng_z;
+              }
+            }
             local += 8;
             // The secondary rays of the hits: occlusion first, then each shadow-casting light.
             Vec3 origin[8], normal[8];
@@ -178,7 +195,18 @@ void BM_BareEmbree(benchmark::State& state) {
                 r.tnear[i] = 1e-4f * scale, r.tfar[i] = pass == 0 ? 0.08f * scale : 1e30f, r.mask[i] = ~0u;
               }
               if (count == 0) continue;
-              rtcOccluded8(live, scene, &ctx, &r);
+              if (packets) {
+                rtcOccluded8(live, scene, &ctx, &r);
+              } else {
+                for (int i = 0; i < 8; ++i) {
+                  if (!live[i]) continue;
+                  RTCRay one{};
+                  one.org_x = r.org_x[i], one.org_y = r.org_y[i], one.org_z = r.org_z[i];
+                  one.dir_x = r.dir_x[i], one.dir_y = r.dir_y[i], one.dir_z = r.dir_z[i];
+                  one.tnear = r.tnear[i], one.tfar = r.tfar[i], one.mask = ~0u;
+                  rtcOccluded1(scene, &ctx, &one);
+                }
+              }
               local += std::uint64_t(count);
             }
           }
@@ -195,7 +223,12 @@ void BM_BareEmbree(benchmark::State& state) {
   if (const auto it = still_mrays().find(state.range(0)); it != still_mrays().end())
     state.counters["still_to_bare"] = it->second / mrays;
 }
-BENCHMARK(BM_BareEmbree)->Arg(64)->Arg(384)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_BareEmbree)
+    ->ArgsProduct({{64, 384}, {1, 0}})
+    ->ArgNames({"segments", "packets"})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(2)
+    ->UseRealTime();
 
 /// The demo assembly as the still sees it (read back from its GLB).
 const Assembly& demo_assembly() {

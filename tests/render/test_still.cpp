@@ -161,14 +161,21 @@ TEST(Still, StratifiedShadingIsSmootherAtTheSameSamples) {
   const Assembly a = cap_face_scene();
   StillOptions o;
   o.spp = 1024;
+  o.seed = 2;  // a reference drawn apart from both renders (with one seed it shares their first rays)
   const RgbaImage reference = render_still(a, o);
+  o.seed = 1;
   o.spp = 16;
   const RgbaImage stratified = render_still(a, o);
   o.stratified = false;
   const RgbaImage independent = render_still(a, o);
   const double e_strat = rms_where_smooth(stratified, reference),
                e_indep = rms_where_smooth(independent, reference);
-  EXPECT_LT(e_strat, 0.85 * e_indep) << "stratified " << e_strat << ", independent " << e_indep;
+  // Measured against a reference of its own seed: stratified 0.35 levels, independent 0.41 (the
+  // rays traced in packets, each sample with its own random stream; 0.36 and 0.50 when one stream
+  // ran through a pixel's samples). With one seed for the reference too, the renders shared its
+  // first rays and looked better than they were.
+  EXPECT_LT(e_strat, 0.9 * e_indep) << "stratified " << e_strat << ", independent " << e_indep;
+  EXPECT_LT(e_strat, 0.45) << "the stratified grain at 16 samples (measured 0.35 levels)";
   std::printf("grain on the flat face at 16 spp: stratified %.2f, independent %.2f levels\n", e_strat,
               e_indep);
   EXPECT_LT(e_strat, 3.0);  // levels of 255
