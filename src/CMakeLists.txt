@@ -76,7 +76,7 @@ add_library(serpentine_pipeline pipeline/illustration.cpp pipeline/steps.cpp pip
             pipeline/skeleton_figure.cpp)
 target_link_libraries(serpentine_pipeline PUBLIC serpentine_model serpentine_volume serpentine_sculpt
                       serpentine_skeleton serpentine_deform
-                      PRIVATE serpentine_io serpentine_render nlohmann_json::nlohmann_json fmt::fmt)
+                      PRIVATE serpentine_io serpentine_render nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
 serpentine_target_defaults(serpentine_pipeline)
 
 add_subdirectory(cli)

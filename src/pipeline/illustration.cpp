@@ -2,6 +2,8 @@
 // The scene pipeline: the steps in order, then the files (docs/architecture.md, "The pipeline").
 #include "serpentine/pipeline/illustration.h"
 
+#include <tbb/task_group.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -277,56 +279,79 @@ RgbaImage render_illustration(const Illustration& ill, int width, int height, in
 OutputSet illustration_files(const Illustration& ill, const std::filesystem::path& dir,
                              const std::string& base) {
   Report report = ill.report;
-  auto t = Clock::now();
-  OutputSet out;
+  const auto t = Clock::now();
   const OutputParams& o = ill.output;
-  std::optional<Activity> shown(std::in_place, "encode the files");
+  ImageSize image = ill.assembly.image;
+  if (o.still && o.width > 0) {  // the scene's aspect
+    const double height = double(o.width) * image.height / image.width;
+    if (!(height <= 16384))
+      throw InputError(
+          "", "output.still.width (or --width)",
+          fmt::format("a still at most 16384 pixels high expected: the image's {}x{} makes a still "
+                      "{} wide {:.0f} high",
+                      image.width, image.height, o.width, height));
+    image = {o.width, std::max(1, int(std::lround(height)))};
+  }
   // The still is rendered from these GLB bytes, so they are made whenever either needs them.
   const std::string glb = o.glb || o.still ? write_glb(ill.assembly) : std::string();
-  add_model_files(out, ill.assembly, dir, base, {o.gltf, o.glb, o.obj}, glb);
-  out.add(dir / "path.svg", path_svg(ill.curve, ill.metrics, ill.layout_camera, ill.assembly.image));
-  for (const auto& [stem, mesh] : {std::pair{"deformed_grid", &ill.deformed_grid},
-                                   std::pair{"deformed_vertices", &ill.deformed_vertices}}) {
-    if (!*mesh) continue;
-    Assembly one;
-    Part part{stem, **mesh, {}, {}};
-    part.material.name = stem;
-    part.material.base_color = kStructureColor;
-    one.parts.push_back(std::move(part));
-    add_model_files(out, one, dir, stem, {false, false, true});
-  }
-  if (!ill.grids.empty()) {
-    std::vector<const LevelSet*> grids;
-    for (const LevelSet& g : ill.grids) grids.push_back(&g);
-    out.add(dir / (base + ".vdb"), encode_vdb(grids));
-  }
-  report.time("export_s", since(t));
-  shown.reset();
-  if (o.still) {
-    ImageSize image = ill.assembly.image;
-    if (o.width > 0) {  // the scene's aspect
-      const double height = double(o.width) * image.height / image.width;
-      if (!(height <= 16384))
-        throw InputError(
-            "", "output.still.width (or --width)",
-            fmt::format("a still at most 16384 pixels high expected: the image's {}x{} makes a still "
-                        "{} wide {:.0f} high",
-                        image.width, image.height, o.width, height));
-      image = {o.width, std::max(1, int(std::lround(height)))};
+  // The model files are encoded on one thread while the still takes the others (encoding is
+  // serial, and a fifth of the demo's time); each part into its own set, joined in a fixed order.
+  OutputSet models;
+  double export_s = 0;
+  auto encode = [&] {
+    const auto t0 = Clock::now();
+    add_model_files(models, ill.assembly, dir, base, {o.gltf, o.glb, o.obj}, glb);
+    models.add(dir / "path.svg", path_svg(ill.curve, ill.metrics, ill.layout_camera, ill.assembly.image));
+    for (const auto& [stem, mesh] : {std::pair{"deformed_grid", &ill.deformed_grid},
+                                     std::pair{"deformed_vertices", &ill.deformed_vertices}}) {
+      if (!*mesh) continue;
+      Assembly one;
+      Part part{stem, **mesh, {}, {}};
+      part.material.name = stem;
+      part.material.base_color = kStructureColor;
+      one.parts.push_back(std::move(part));
+      add_model_files(models, one, dir, stem, {false, false, true});
     }
-    Progress progress("render", std::size_t(image.height));
-    RenderFigures figures;
-    const RgbaImage img =
-        render_glb(glb, base + ".glb", ill, image.width, image.height, o.spp, &figures, &progress);
-    progress.finish();
-    out.add(dir / (base + ".png"), encode_png(img));
+    if (!ill.grids.empty()) {
+      std::vector<const LevelSet*> grids;
+      for (const LevelSet& g : ill.grids) grids.push_back(&g);
+      models.add(dir / (base + ".vdb"), encode_vdb(grids));
+    }
+    export_s = since(t0);
+  };
+  std::string png;
+  RenderFigures figures;
+  if (o.still) {
+    tbb::task_group encoding;
+    encoding.run(encode);
+    try {
+      Progress progress("render", std::size_t(image.height));
+      const RgbaImage img =
+          render_glb(glb, base + ".glb", ill, image.width, image.height, o.spp, &figures, &progress);
+      progress.finish();
+      png = encode_png(img);
+    } catch (...) {
+      encoding.wait();
+      throw;
+    }
+    encoding.wait();  // rethrows what the encoding threw
+  } else {
+    const Activity shown("encode the files");
+    encode();
+  }
+  OutputSet out = std::move(models);
+  report.time("export_s", export_s);
+  if (o.still) {
+    out.add(dir / (base + ".png"), std::move(png));
     report.render = figures;
     report.time("render_s", figures.seconds);
   }
-  double total = 0;
+  // The whole: building, then the files' phase as the clock saw it (the encoding and the still
+  // overlap).
+  double build = 0;
   for (const auto& [step, seconds] : report.timings)
-    if (step == "build_s" || step == "export_s" || step == "render_s") total += seconds;
-  report.time("total_s", total);
+    if (step == "build_s") build += seconds;
+  report.time("total_s", build + since(t));
   for (const auto& p : out.paths()) report.files.push_back(p.filename().string());
   report.files.push_back("report.json");
   out.add(dir / "report.json", report_json(report));
