@@ -95,6 +95,19 @@ Frame FrameTable::at(double s) const {
   return f;
 }
 
+std::pair<Vec3, Vec3> FrameTable::origin_tangent(double s) const {
+  const double length = this->length();
+  if (s <= 0 || s >= length) {
+    const Frame& f = s <= 0 ? frames_.front() : frames_.back();
+    return {f.origin + (s <= 0 ? s : s - length) * f.tangent, f.tangent};
+  }
+  const double x = s / step_;
+  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
+  const double w = x - double(i);
+  const Frame &a = frames_[i], &b = frames_[i + 1];
+  return {(1 - w) * a.origin + w * b.origin, ((1 - w) * a.tangent + w * b.tangent).normalized()};
+}
+
 Frame FrameTable::on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const {
   const std::size_t i = std::min(frames_.size() - 1, std::size_t(std::max(0.0, s / step_)));
   const double u = arc.param_at(s);

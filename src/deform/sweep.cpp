@@ -190,13 +190,14 @@ Vec3 SweepCurve::refine(const Vec3& p, std::size_t i) const {
   const double hi = i + 1 == table_.frames().size() ? inf : fi.s + 4 * table_.step();
   double s = std::clamp(fi.s + (p - fi.origin).dot(fi.tangent), lo, hi);
   for (int it = 0; it < 20; ++it) {
-    const Frame f = at(s);
-    const double g = (p - f.origin).dot(f.tangent);
+    const auto [origin, tangent] = table_.origin_tangent(s);
+    const double g = (p - origin).dot(tangent);
     // g'(s) = -origin'·tangent + (p - origin)·tangent', by differences over a sample step.
     const double h = 0.5 * table_.step();
-    const Frame a = at(s - h), b = at(s + h);
+    const auto [a_origin, a_tangent] = table_.origin_tangent(s - h);
+    const auto [b_origin, b_tangent] = table_.origin_tangent(s + h);
     const double dg =
-        -(b.origin - a.origin).dot(f.tangent) / (2 * h) + (p - f.origin).dot(b.tangent - a.tangent) / (2 * h);
+        -(b_origin - a_origin).dot(tangent) / (2 * h) + (p - origin).dot(b_tangent - a_tangent) / (2 * h);
     const double delta = dg < -0.1 ? -g / dg : g;
     const double next = std::clamp(s + delta, lo, hi);
     if (std::abs(next - s) < 1e-12 * std::max(1.0, table_.step())) break;

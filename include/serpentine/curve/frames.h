@@ -4,6 +4,7 @@
 /// Rotation-minimizing frames along a curve (thesis section 4.1.4) by the double reflection method
 /// of Wang, Jüttler, Zheng and Liu, "Computation of Rotation Minimizing Frames", ACM TOG 2008.
 
+#include <utility>
 #include <vector>
 
 #include "serpentine/core/geometry.h"
@@ -51,6 +52,9 @@ class FrameTable {
   /// The frame at arc length `s`, interpolated between the samples around it; past the ends, the
   /// end frame carried straight along its tangent.
   Frame at(double s) const;
+  /// at(s)'s origin and tangent only, to the last bit (without the normal's orthogonalization:
+  /// the sweep's foot-point iterations need no more).
+  std::pair<Vec3, Vec3> origin_tangent(double s) const;
   /// The frame at the curve's own point at `s`: the sample before `s` carried one double-reflection
   /// step there (exact position and tangent; `arc` is `curve`'s).
   Frame on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const;
