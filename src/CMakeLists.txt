@@ -54,7 +54,7 @@ serpentine_target_defaults(serpentine_sculpt)
 add_library(serpentine_skeleton skeleton/library_version.cpp skeleton/mcf.cpp skeleton/path.cpp skeleton/surface_query.cpp
             skeleton/thinning.cpp)
 target_link_libraries(serpentine_skeleton PUBLIC serpentine_curve serpentine_volume_formats
-                      PRIVATE CGAL::CGAL CGAL::Eigen3_support fmt::fmt)
+                      PRIVATE CGAL::CGAL CGAL::Eigen3_support fmt::fmt TBB::tbb)
 serpentine_target_defaults(serpentine_skeleton)
 
 # deform: the sweep map, level sets deformed by inverse mapping (OpenVDB, in grid_deform.cpp), mesh

@@ -5,9 +5,14 @@
 // and by inclusion–exclusion χ(X) = χ(X \ p) + χ(p) − χ(p ∩ (X \ p)), so deleting p keeps the Euler
 // characteristic exactly when the part of p's boundary it shares with the remaining foreground (the
 // faces, edges and corners of p that some foreground neighbour's cube contains) has χ = 1.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 
 #include "serpentine/skeleton/skeleton.h"
 
@@ -15,69 +20,79 @@ namespace serpentine {
 namespace {
 
 // The 3×3×3 neighbourhood as 27 bits, index (dx+1) + 3(dy+1) + 9(dz+1); the centre is bit 13.
-using Cube = std::array<unsigned char, 27>;
+using Cube = std::uint32_t;
 constexpr int at(int dx, int dy, int dz) { return (dx + 1) + 3 * (dy + 1) + 9 * (dz + 1); }
+constexpr Cube kCentre = Cube{1} << 13;
 
-// χ of the subcomplex of the centre cube's boundary covered by foreground neighbours' cubes. A
-// boundary cell is given by a sign per axis: 0 where the cell spans the cube (−½ to ½) and ±1
-// where it lies on that side (at ±½); its dimension is the number of zeros. A neighbour at offset d
-// contains the cell when, along each axis, d is 0 (spanning axes) or 0 or the sign (fixed axes).
-int shared_boundary_euler(const Cube& n) {
-  int chi = 0;
-  for (int sx = -1; sx <= 1; ++sx)
-    for (int sy = -1; sy <= 1; ++sy)
-      for (int sz = -1; sz <= 1; ++sz) {
-        if (sx == 0 && sy == 0 && sz == 0) continue;  // the cube's interior is not on its boundary
-        bool covered = false;
-        for (int dx : {0, sx})
-          for (int dy : {0, sy})
-            for (int dz : {0, sz})
-              if ((dx != 0 || dy != 0 || dz != 0) && n[at(dx, dy, dz)]) covered = true;
-        if (!covered) continue;
-        const int dim = (sx == 0) + (sy == 0) + (sz == 0);
-        chi += dim % 2 == 0 ? 1 : -1;
+// The tests on bit masks, their tables made once: for each cell of the centre cube's boundary,
+// the neighbours whose cubes contain it; for each neighbour, its 26-neighbours among the 26.
+struct Tables {
+  // A boundary cell is given by a sign per axis: 0 where the cell spans the cube (−½ to ½) and ±1
+  // where it lies on that side (at ±½); its dimension is the number of zeros. A neighbour at
+  // offset d contains the cell when, along each axis, d is 0 (spanning axes) or 0 or the sign.
+  std::array<Cube, 26> covers{};
+  std::array<int, 26> sign{};  // +1 for cells of even dimension, −1 for odd: their χ terms
+  std::array<Cube, 27> adjacent{};
+  Tables() {
+    int c = 0;
+    for (int sx = -1; sx <= 1; ++sx)
+      for (int sy = -1; sy <= 1; ++sy)
+        for (int sz = -1; sz <= 1; ++sz) {
+          if (sx == 0 && sy == 0 && sz == 0) continue;  // the cube's interior is not on its boundary
+          Cube m = 0;
+          for (int dx : {0, sx})
+            for (int dy : {0, sy})
+              for (int dz : {0, sz})
+                if (dx != 0 || dy != 0 || dz != 0) m |= Cube{1} << at(dx, dy, dz);
+          covers[std::size_t(c)] = m;
+          sign[std::size_t(c)] = ((sx == 0) + (sy == 0) + (sz == 0)) % 2 == 0 ? 1 : -1;
+          ++c;
+        }
+    for (int a = 0; a < 27; ++a)
+      for (int b = 0; b < 27; ++b) {
+        const int ax = a % 3, ay = a / 3 % 3, az = a / 9, bx = b % 3, by = b / 3 % 3, bz = b / 9;
+        if (a != b && a != 13 && b != 13 && std::abs(ax - bx) <= 1 && std::abs(ay - by) <= 1 &&
+            std::abs(az - bz) <= 1)
+          adjacent[std::size_t(a)] |= Cube{1} << b;
       }
+  }
+};
+const Tables& tables() {
+  static const Tables t;
+  return t;
+}
+
+// χ of the subcomplex of the centre cube's boundary covered by foreground neighbours' cubes.
+int shared_boundary_euler(Cube n) {
+  const Tables& t = tables();
+  int chi = 0;
+  for (std::size_t c = 0; c < 26; ++c)
+    if (n & t.covers[c]) chi += t.sign[c];
   return chi;
 }
 
-bool euler_invariant(const Cube& n) { return shared_boundary_euler(n) == 1; }
+bool euler_invariant(Cube n) { return shared_boundary_euler(n) == 1; }
 
-// One 26-connected component among the 26 neighbours (the centre excluded).
-bool one_neighbour_component(const Cube& n) {
-  std::array<unsigned char, 27> seen{};
-  int components = 0;
-  for (int start = 0; start < 27; ++start) {
-    if (start == 13 || !n[start] || seen[start]) continue;
-    if (++components > 1) return false;
-    int stack[27], top = 0;
-    stack[top++] = start;
-    seen[start] = 1;
-    while (top > 0) {
-      const int c = stack[--top];
-      const int cx = c % 3, cy = c / 3 % 3, cz = c / 9;
-      for (int z = std::max(0, cz - 1); z <= std::min(2, cz + 1); ++z)
-        for (int y = std::max(0, cy - 1); y <= std::min(2, cy + 1); ++y)
-          for (int x = std::max(0, cx - 1); x <= std::min(2, cx + 1); ++x) {
-            const int m = x + 3 * y + 9 * z;
-            if (m == 13 || !n[m] || seen[m]) continue;
-            seen[m] = 1;
-            stack[top++] = m;
-          }
-    }
+// One 26-connected component among the 26 neighbours (the centre excluded): grown from the
+// lowest neighbour, a ring of neighbours at a time.
+bool one_neighbour_component(Cube n) {
+  n &= ~kCentre;
+  if (n == 0) return false;
+  const Tables& t = tables();
+  Cube seen = n & (~n + 1), front = seen;
+  while (front) {
+    Cube grown = 0;
+    for (Cube f = front; f; f &= f - 1) grown |= t.adjacent[std::size_t(__builtin_ctz(f))];
+    front = grown & n & ~seen;
+    seen |= front;
   }
-  return components == 1;
+  return seen == n;
 }
 
-int neighbour_count(const Cube& n) {
-  int count = 0;
-  for (int m = 0; m < 27; ++m) count += m != 13 && n[m];
-  return count;
-}
+int neighbour_count(Cube n) { return __builtin_popcount(n & ~kCentre); }
 
 // Deletable: not an endpoint (one neighbour), Euler invariant, simple.
-bool deletable(const Cube& n) {
-  return neighbour_count(n) != 1 && euler_invariant(n) && one_neighbour_component(n);
-}
+bool deletable(Cube n) { return neighbour_count(n) != 1 && euler_invariant(n) && one_neighbour_component(n); }
 
 }  // namespace
 
@@ -96,8 +111,8 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) offsets[at(dx, dy, dz)] = dx * sx + dy * sy + dz * sz;
   auto cube = [&](std::ptrdiff_t p) {
-    Cube n;
-    for (int m = 0; m < 27; ++m) n[m] = img[std::size_t(p + offsets[m])];
+    Cube n = 0;
+    for (int m = 0; m < 27; ++m) n |= Cube(img[std::size_t(p + offsets[m])] != 0) << m;
     return n;
   };
   // The six border directions: the face neighbour that must be background.
@@ -107,16 +122,18 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
         parity[std::size_t(i + j * sy + k * sz)] = (i & 1) | (j & 1) << 1 | (k & 1) << 2;
-  std::vector<std::ptrdiff_t> foreground, borderline;
+  std::vector<std::ptrdiff_t> foreground;
+  std::array<std::vector<std::ptrdiff_t>, 8> borderline;  // by subfield
   for (std::size_t p = 0; p < img.size(); ++p)
     if (img[p]) foreground.push_back(std::ptrdiff_t(p));
   for (bool changed = true; changed;) {
     changed = false;
     for (const std::ptrdiff_t border : borders) {
       // The border points of this direction, as the image is when the direction starts.
-      borderline.clear();
+      for (auto& b : borderline) b.clear();
       for (const std::ptrdiff_t p : foreground)
-        if (img[std::size_t(p)] && !img[std::size_t(p + border)]) borderline.push_back(p);
+        if (img[std::size_t(p)] && !img[std::size_t(p + border)])
+          borderline[parity[std::size_t(p)]].push_back(p);
       // Eight subfields by the parity of (i, j, k), one after the other, as Lee et al. do: no two
       // voxels of a subfield are neighbours, so deleting one cannot make its subfield's others
       // deletable. Deleting a whole border in one sweep instead lets each deletion expose the next,
@@ -125,12 +142,18 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
       // re-check: checking against the image as the direction started deletes whole thick bars and
       // cubes, scikit-image 3757, 6513). Within a subfield that is also the image the subfield
       // started with, since no deletion there touches another candidate's neighbourhood.
-      for (int subfield = 0; subfield < 8; ++subfield)
-        for (const std::ptrdiff_t p : borderline)
-          if (parity[std::size_t(p)] == subfield && deletable(cube(p))) {
-            img[std::size_t(p)] = 0;
-            changed = true;
-          }
+      // So a subfield's voxels are checked and deleted in parallel, with the same result as one
+      // after another.
+      for (const auto& field : borderline) {
+        std::atomic<bool> deleted{false};
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, field.size(), 2048), [&](const auto& range) {
+          bool any = false;
+          for (std::size_t q = range.begin(); q != range.end(); ++q)
+            if (const std::ptrdiff_t p = field[q]; deletable(cube(p))) img[std::size_t(p)] = 0, any = true;
+          if (any) deleted = true;
+        });
+        changed = changed || deleted;
+      }
     }
     foreground.erase(std::remove_if(foreground.begin(), foreground.end(),
                                     [&](std::ptrdiff_t p) { return !img[std::size_t(p)]; }),
