@@ -302,10 +302,23 @@ double check_off(const std::string& bytes, const std::string& source) {
     return word.compare(at, std::string::npos, "OFF") == 0;
   }();
   if (!header) fail("header", "a 3D OFF file expected (first word OFF, COFF, NOFF, STOFF, ...)");
-  if (next() && word == "BINARY") fail("header", "an ASCII OFF expected (binary OFF is not read)");
+  // The keyword alone on its line: OpenMesh reads the counts from the next line, so "OFF 4 4 6"
+  // lost its counts there (every triangle dropped; a fuzzed file looped on faces it never had).
+  {
+    std::string rest;
+    std::getline(in, rest);
+    const auto hash = rest.find('#');
+    if (hash != std::string::npos) rest.erase(hash);
+    std::istringstream after(rest);
+    if (std::string extra; after >> extra)
+      fail("header", extra == "BINARY" ? "an ASCII OFF expected (binary OFF is not read)"
+                                       : "the counts on the line after '" + word.substr(0, 8) +
+                                             "' expected (OpenMesh reads them from there), got '" +
+                                             extra.substr(0, 40) + "' beside it");
+  }
   double counts[3] = {0, 0, 0};
   for (int i = 0; i < 3; ++i) {
-    if (i > 0 && !next()) fail("header", "three counts expected (vertices faces edges)");
+    if (!next()) fail("header", "three counts expected (vertices faces edges)");
     counts[i] = number_of(word);
     if (!(counts[i] >= 0) || counts[i] > kMaxCount || counts[i] != std::floor(counts[i]))
       fail("header", fmt::format("a whole count from 0 to 2^31-1 expected, got '{}'", word.substr(0, 40)));

@@ -201,8 +201,7 @@ void quiet_libraries() {
 struct DataLayout {
   std::vector<std::filesystem::path> files;  ///< detached data files (empty: in the header's file)
   double offset = 0;                         ///< where attached data starts
-  bool compressed = false;                   ///< gzip or bzip2 (NRRD), CompressedData (MetaImage)
-  bool bzip2 = false;                        ///< NRRD's bzip2 encoding (not counted)
+  bool compressed = false;                   ///< gzip (NRRD), CompressedData (MetaImage)
   double compressed_size = -1;               ///< MetaImage's CompressedDataSize, when given
   bool raw = true;                           ///< stored as bytes (not NRRD ascii or hex)
 };
@@ -307,8 +306,12 @@ DataLayout data_layout(const std::filesystem::path& header) {
     check_header_numbers(line, nrrd, header.string());
     if (nrrd && line.rfind("encoding:", 0) == 0) {
       const std::string e = value_after(':');
-      layout.compressed = e == "gzip" || e == "gz" || e == "bzip2" || e == "bz2";
-      layout.bzip2 = e == "bzip2" || e == "bz2";
+      // ITK's NrrdIO has no bzip2 ("not available in NrrdIO"), and its error path leaks.
+      if (e == "bzip2" || e == "bz2")
+        throw InputError(header.string(), "encoding",
+                         "raw, gzip or ascii expected: ITK's NRRD reader cannot decode bzip2 (re-save the "
+                         "volume with gzip)");
+      layout.compressed = e == "gzip" || e == "gz";
       layout.raw = e == "raw" || layout.compressed;
       continue;
     }
@@ -385,7 +388,7 @@ void check_data_length(const std::filesystem::path& path, const DataLayout& layo
           source, "data",
           fmt::format("{} bytes of compressed data cannot hold the {:.0f} bytes the header describes",
                       std::max(have, 0.0), needed));
-    if (layout.files.size() <= 1 && !layout.bzip2) {  // one zlib or gzip stream: inflated to count it
+    if (layout.files.size() <= 1) {  // one zlib or gzip stream: inflated to count it
       const double got = layout.files.empty() ? inflated_size(path, layout.offset, needed)
                                               : inflated_size(layout.files.front(), 0, needed);
       if (got < 0) throw InputError(source, "data", "corrupt compressed data (zlib could not inflate it)");

@@ -267,6 +267,14 @@ def build_meshes():
     m["vertex_count_4e9.off"] = off_text(V, F, counts=(4000000000, 12))
     m["face_count_4e9.off"] = off_text(V, F, counts=(8, 4000000000))
     m["negative_count.off"] = off_text(V, F, counts=(-8, 12))
+    # the counts beside the keyword: OpenMesh reads them from the next line (every triangle dropped;
+    # libFuzzer's file below made it loop on faces it never had, 2 GB of error messages)
+    m["counts_on_keyword_line.off"] = off_text(V, F).replace("OFF\n", "OFF ", 1)
+    m["fuzz_face_loop.off"] = bytes.fromhex(
+        "4f4646203120300a3031322020363737373737373737373737373737373737373737373737373737"
+        "373737373737373737370a332031203035360a332032203380ffffff203220360a33203320302034"
+        "34200a3820312020300a3020350a334f4646203120300a3031322020360a332031203035360a3320"
+        "32202030203520338034")
     m["no_end_header.ply"] = ply_ascii(V, F, end_header=False)
     m["no_end_header_bin.ply"] = ply_binary_header(8, 12, end_header=False) + b"\0" * 200
     for ext in ["obj", "off", "ply", "stl"]:
