@@ -48,7 +48,7 @@ bench)
   configure_and_build build -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=ON
   # Debian's Python: the peers (scikit-image, VTK) are its packages.
   /usr/bin/python3 tests/bench/bench_mask_mesh.py --python-path build/python --exe build/src/cli/serpentine --sizes 256 --repeat 3
-  ./build/tests/bench/bench_skeleton --benchmark_filter='BM_FlowOnCgalMeshes/0/' --benchmark_format=json \
+  ./build/tests/bench/bench_skeleton --benchmark_filter='BM_FlowOnCgalMeshes/3/' --benchmark_format=json \
     --benchmark_out=build/bench_flow.json --benchmark_out_format=json >/dev/null 2>&1
   /usr/bin/python3 - build/bench_flow.json <<'PY'
 import json, sys
@@ -56,8 +56,9 @@ runs = {r["name"].split("/")[2]: r["real_time"] for r in json.load(open(sys.argv
 print("CGAL flow on the elephant: ours %.0f ms, CGAL's example call %.0f ms, ratio %.2fx the time"
       % (runs["0"], runs["1"], runs["0"] / runs["1"]))
 PY
-  ./build/tests/bench/bench_deform --benchmark_filter='BM_VertexDeformMillion' 2>&1 | grep -v '^\*\*\*'
-  ./build/tests/bench/bench_tube_render --benchmark_filter='BM_Still/64|BM_BareEmbree/64' 2>&1 | grep -v '^\*\*\*'
+  ./build/tests/bench/bench_skeleton --benchmark_filter='BM_Thinning256/6' 2>&1 | grep -v '^\*\*\*'
+  ./build/tests/bench/bench_deform --benchmark_filter='BM_VertexDeformMillion|BM_GridDeformCapsule' 2>&1 | grep -v '^\*\*\*'
+  ./build/tests/bench/bench_tube_render --benchmark_filter='BM_Still/64|BM_BareEmbree/segments:64/packets:1' 2>&1 | grep -v '^\*\*\*'
   ;;
 fuzz)
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSERPENTINE_FUZZ=ON \
