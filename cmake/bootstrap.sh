@@ -70,7 +70,8 @@ fuzz)
     mkdir -p "$corpus"
     cp tests/fuzz/corpus/"$h"/* "$corpus"/
     echo "fuzz_$h: ${FUZZ_SECONDS:-30} s" >&2
-    ./build-fuzz/tests/fuzz_"$h" -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 "$corpus" 2>&1 | tail -3
+    ./build-fuzz/tests/fuzz_"$h" -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 "$corpus" 2>&1 | tail -5
+    echo "fuzz_$h: corpus of $(ls "$corpus" | wc -l) inputs" >&2
   done
   ;;
 esac

@@ -204,6 +204,7 @@ struct DataLayout {
   bool compressed = false;                   ///< gzip (NRRD), CompressedData (MetaImage)
   double compressed_size = -1;               ///< MetaImage's CompressedDataSize, when given
   bool raw = true;                           ///< stored as bytes (not NRRD ascii or hex)
+  double byte_skip = 0;                      ///< NRRD's bytes before the data (-1: the data ends the file)
 };
 
 // The geometry lines of a NRRD or MetaImage header, read by us before ITK: ITK turns a NaN spacing
@@ -315,6 +316,17 @@ DataLayout data_layout(const std::filesystem::path& header) {
       layout.raw = e == "raw" || layout.compressed;
       continue;
     }
+    if (nrrd && (line.rfind("byte skip:", 0) == 0 || line.rfind("byteskip:", 0) == 0)) {
+      const std::string v = value_after(':');
+      char* stop = nullptr;
+      const double skip = std::strtod(v.c_str(), &stop);
+      if (v.empty() || stop != v.c_str() + v.size() || !(skip >= -1 && skip <= 1e15) ||
+          skip != std::floor(skip))
+        throw InputError(header.string(), "byte skip",
+                         fmt::format("a whole number of bytes from -1 expected, got '{}'", v.substr(0, 40)));
+      layout.byte_skip = skip;
+      continue;
+    }
     auto key_is = [&](const char* key) {  // MetaImage "Key = value", the key whole
       const auto eq = line.find('=');
       if (eq == std::string::npos) return false;
@@ -370,6 +382,10 @@ void check_data_length(const std::filesystem::path& path, const DataLayout& layo
                        const std::string& source) {
   namespace fs = std::filesystem;
   if (!layout.raw || needed <= 0) return;
+  // NRRD's byte skip: bytes before the voxels in each data file or, for compressed data, once
+  // inflated.
+  const double skip = std::max(layout.byte_skip, 0.0) * double(std::max<std::size_t>(1, layout.files.size()));
+  if (layout.compressed) needed += skip;
   double have = 0;
   std::string where = "the file";
   if (layout.files.empty()) {
@@ -401,10 +417,11 @@ void check_data_length(const std::filesystem::path& path, const DataLayout& layo
     }
     return;
   }
-  if (have < needed)
+  if (have - skip < needed)
     throw InputError(source, "data",
-                     fmt::format("truncated: the header describes {:.0f} bytes of voxels, {} holds {:.0f}",
-                                 needed, where, std::max(have, 0.0)));
+                     fmt::format("truncated: the header describes {:.0f} bytes of voxels{}, {} holds {:.0f}",
+                                 needed, skip > 0 ? fmt::format(" after a byte skip of {:.0f}", skip) : "",
+                                 where, std::max(have, 0.0)));
 }
 
 // NIfTI-1 and NIfTI-2 headers, checked before ITK reads them: ITK hands a NaN in the sform or the

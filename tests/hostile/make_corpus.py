@@ -771,6 +771,8 @@ def build_volumes():
     v["float_nan.nrrd"] = nrrd({"type": "float"}, struct.pack("<f", float("nan")) + Fv[4:])
     v["float_inf.nrrd"] = nrrd({"type": "float"}, Fv[:40] + struct.pack("<f", float("inf")) + Fv[44:])
     v["byte_skip_huge.nrrd"] = nrrd({"byte skip": "1000000000000"}, L)
+    v["byte_skip_one_past.nrrd"] = nrrd({"byte skip": "1"}, L)  # the voxels one byte short after it
+    v["byte_skip_fraction.nrrd"] = nrrd({"byte skip": "0.5"}, L)
     v["line_skip_huge.nrrd"] = nrrd({"line skip": "2000000000"}, L)
     v["no_blank_line.nrrd"] = nrrd({}, L, body=b"")  # header ends with the file
     v["not_nrrd.nrrd"] = b"NRRD9999\n" + L
