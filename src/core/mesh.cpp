@@ -9,6 +9,8 @@
 #include <limits>
 #include <map>
 
+#include "serpentine/core/hash.h"
+
 namespace serpentine {
 
 Color srgb_to_linear(double r, double g, double b) {
@@ -91,10 +93,9 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   using Cell = std::array<long long, 3>;
   const double inv = 1 / (2 * tol);
   auto coordinate = [inv](double x) { return std::isnan(x) ? 0.0 : std::clamp(x * inv, -4e18, 4e18); };
-  auto hash = [](const Cell& c) {
-    std::uint64_t h = 0x9e3779b97f4a7c15ull;
-    for (long long v : c) h = (h ^ std::uint64_t(v)) * 0xff51afd7ed558ccdull, h ^= h >> 32;
-    return h;
+  auto hash = [](const Cell& c) {  // the three coordinates spread by odd constants, then mixed once
+    return mix64(std::uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL ^ std::uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL ^
+                 std::uint64_t(c[2]));
   };
   struct Slot {
     Cell cell;

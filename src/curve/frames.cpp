@@ -73,39 +73,39 @@ FrameTable::FrameTable(std::vector<Frame> frames) : frames_(std::move(frames)) {
 FrameTable::FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint)
     : FrameTable(curve_frames(curve, arc, count, hint)) {}
 
-Frame FrameTable::at(double s) const {
-  const double length = this->length();
-  if (s <= 0 || s >= length) {
-    Frame f = s <= 0 ? frames_.front() : frames_.back();
-    f.origin += (s <= 0 ? s : s - length) * f.tangent;
-    f.s = s;
-    return f;
-  }
-  const double x = s / step_;
-  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
-  const double w = x - double(i);
-  const Frame &a = frames_[i], &b = frames_[i + 1];
-  Frame f;
-  f.origin = (1 - w) * a.origin + w * b.origin;
-  f.tangent = ((1 - w) * a.tangent + w * b.tangent).normalized();
-  f.normal = orthogonal_to(f.tangent, (1 - w) * a.normal + w * b.normal);
-  f.binormal = f.tangent.cross(f.normal);
-  f.s = s;
-  f.u = (1 - w) * a.u + w * b.u;
-  return f;
-}
-
 std::pair<Vec3, Vec3> FrameTable::origin_tangent(double s) const {
   const double length = this->length();
   if (s <= 0 || s >= length) {
     const Frame& f = s <= 0 ? frames_.front() : frames_.back();
     return {f.origin + (s <= 0 ? s : s - length) * f.tangent, f.tangent};
   }
-  const double x = s / step_;
-  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
-  const double w = x - double(i);
+  const auto [i, w] = segment(s);
   const Frame &a = frames_[i], &b = frames_[i + 1];
   return {(1 - w) * a.origin + w * b.origin, ((1 - w) * a.tangent + w * b.tangent).normalized()};
+}
+
+Frame FrameTable::at(double s) const {
+  const auto [origin, tangent] = origin_tangent(s);
+  Frame f;
+  if (s <= 0 || s >= length()) {
+    f = s <= 0 ? frames_.front() : frames_.back();
+  } else {
+    const auto [i, w] = segment(s);
+    const Frame &a = frames_[i], &b = frames_[i + 1];
+    f.normal = orthogonal_to(tangent, (1 - w) * a.normal + w * b.normal);
+    f.binormal = tangent.cross(f.normal);
+    f.u = (1 - w) * a.u + w * b.u;
+  }
+  f.origin = origin;
+  f.tangent = tangent;
+  f.s = s;
+  return f;
+}
+
+std::pair<std::size_t, double> FrameTable::segment(double s) const {
+  const double x = s / step_;
+  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
+  return {i, x - double(i)};
 }
 
 Frame FrameTable::on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const {

@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/hash.h"
 #include "serpentine/core/memory.h"
 #include "serpentine/core/progress.h"
 #include "serpentine/curve/path.h"
@@ -62,13 +63,7 @@ std::uint32_t decode(const Key& k, int n, Slots& a) {
   return occ;
 }
 
-std::uint64_t hash_key(const Key& k) {
-  auto mix = [](std::uint64_t x) {  // splitmix64 finaliser
-    x ^= x >> 30, x *= 0xbf58476d1ce4e5b9ULL, x ^= x >> 27, x *= 0x94d049bb133111ebULL;
-    return x ^ (x >> 31);
-  };
-  return mix(k.lo ^ mix(k.hi + 0x9e3779b97f4a7c15ULL));
-}
+std::uint64_t hash_key(const Key& k) { return mix64(k.lo ^ mix64(k.hi + 0x9e3779b97f4a7c15ULL)); }
 
 /// The live layer: keys and costs of the states after the current node, deduplicated by an
 /// open-addressing table of 8-byte buckets (an index and 32 bits of the hash, so that a probe

@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/hash.h"
 #include "serpentine/curve/arc_length.h"
 #include "serpentine/curve/clearance.h"
 #include "serpentine/curve/nurbs.h"
@@ -30,12 +31,8 @@ std::uint64_t pack(const CellKey& c) {
   return u(c[0]) | (u(c[1]) << 21) | (u(c[2]) << 42);
 }
 
-/// A packed cell's slot in the hash table (pack() uses 63 bits: kEmpty is never a cell).
+/// An empty slot of the cells' hash table (pack() uses 63 bits: kEmpty is never a cell).
 constexpr std::uint64_t kEmpty = ~std::uint64_t(0);
-std::size_t mix(std::uint64_t k) {
-  k ^= k >> 33, k *= 0xff51afd7ed558ccdull, k ^= k >> 33;
-  return std::size_t(k);
-}
 
 }  // namespace
 
@@ -60,24 +57,21 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   for (std::size_t i = 0; i < table_.frames().size(); ++i)
     keyed.emplace_back(pack(cell_of(table_.frames()[i].origin, cell_)), int(i));
   std::sort(keyed.begin(), keyed.end());
+  // Each occupied cell's bucket, found through a flat open-addressing table (half full at most):
+  // a binary search of the sorted cells was a quarter of a vertex deformation's time.
+  std::size_t size = 16;
+  while (size < 2 * keyed.size()) size *= 2;
+  hash_.assign(size, {kEmpty, -1});
   buckets_.clear();
-  std::vector<std::pair<std::uint64_t, int>> keys;  // sorted packed cells, with their bucket
-  for (const auto& [key, i] : keyed) {
-    if (keys.empty() || keys.back().first != key) {
-      keys.emplace_back(key, int(buckets_.size()));
+  for (std::size_t n = 0; n < keyed.size(); ++n) {
+    const auto [key, i] = keyed[n];
+    if (n == 0 || keyed[n - 1].first != key) {
+      std::size_t slot = mix64(key) & (size - 1);
+      while (hash_[slot].first != kEmpty) slot = (slot + 1) & (size - 1);
+      hash_[slot] = {key, int(buckets_.size())};
       buckets_.emplace_back();
     }
     buckets_.back().push_back(i);
-  }
-  // The occupied cells in a flat open-addressing table (half full at most), for bucket(): a binary
-  // search of the sorted cells was a quarter of a vertex deformation's time.
-  std::size_t size = 16;
-  while (size < 2 * keys.size()) size *= 2;
-  hash_.assign(size, {kEmpty, -1});
-  for (const auto& [key, b] : keys) {
-    std::size_t i = mix(key) & (size - 1);
-    while (hash_[i].first != kEmpty) i = (i + 1) & (size - 1);
-    hash_[i] = {key, b};
   }
   lo_ = hi_ = cell_of(table_.frames()[0].origin, cell_);
   for (const Frame& f : table_.frames()) {
@@ -90,7 +84,7 @@ int SweepCurve::bucket(const CellKey& c) const {
   for (int a = 0; a < 3; ++a)
     if (c[std::size_t(a)] < lo_[std::size_t(a)] || c[std::size_t(a)] > hi_[std::size_t(a)]) return -1;
   const std::uint64_t k = pack(c);
-  for (std::size_t i = mix(k) & (hash_.size() - 1);; i = (i + 1) & (hash_.size() - 1)) {
+  for (std::size_t i = mix64(k) & (hash_.size() - 1);; i = (i + 1) & (hash_.size() - 1)) {
     if (hash_[i].first == k) return hash_[i].second;
     if (hash_[i].first == kEmpty) return -1;
   }

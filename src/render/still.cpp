@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/hash.h"
 #include "serpentine/core/progress.h"
 
 namespace serpentine {
@@ -70,14 +71,6 @@ struct Rng {
   double uniform() { return next() * (1.0 / 4294967296.0); }
 };
 
-/// SplitMix64's finalizer: neighbouring seeds (a pixel's samples) to unrelated streams.
-std::uint64_t mix64(std::uint64_t z) {
-  z += 0x9e3779b97f4a7c15ULL;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
 double to_srgb(double c) {
   c = std::clamp(c, 0.0, 1.0);
   return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
@@ -123,10 +116,12 @@ int coprime_step(int n, int want) {
     if (std::gcd(k, m) == 1) return k;
 }
 
+constexpr std::size_t kMaxLights = 4;  // the camera rig's lights (camera_lights) the still shades
+
 /// The samples of one camera sample for the shading: the occlusion ray's and each light's.
 struct ShadeSample {
   Vec2 occlusion;
-  std::array<Vec2, 4> light;
+  std::array<Vec2, kMaxLights> light;
 };
 
 RTCRay make_ray(const Vec3& o, const Vec3& d, double tnear, double tfar) {
@@ -178,6 +173,7 @@ class Renderer {
     const auto [lo, hi] = a.bounds();
     scale_ = (hi - lo).norm();
     lights_ = camera_lights(a.camera);
+    if (lights_.size() > kMaxLights) throw InternalError("the still shades at most 4 lights");
     forward_ = a.camera.forward();
     true_up_ = a.camera.true_up();
     // The ground lies across the scene's up (a table under a camera looking down at it), not the
@@ -278,7 +274,9 @@ class Renderer {
         Lane& l = lanes[std::size_t(i)];
         l = Lane{};
         l.s = s0 + i;
-        l.rng = Rng(mix64((std::uint64_t(o_.seed) << 40) ^ (pixel << 12) ^ std::uint64_t(l.s)));
+        // Neighbouring samples' seeds mixed apart (SplitMix64's step), so their streams are unrelated.
+        l.rng = Rng(mix64(((std::uint64_t(o_.seed) << 40) ^ (pixel << 12) ^ std::uint64_t(l.s)) +
+                          0x9e3779b97f4a7c15ULL));
         // Stratified: sample s in cell (s mod n, s div n) of an n x n grid over the pixel.
         const double jx = (l.s % n + l.rng.uniform()) / n, jy = ((l.s / n) % n + l.rng.uniform()) / n;
         l.dir = camera_rays_->direction({x + jx, y + jy}).normalized();
@@ -516,8 +514,7 @@ class Renderer {
         lit += w;
         continue;
       }
-      const Vec3 towards =
-          in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k % ss.light.size()]);
+      const Vec3 towards = in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k]);
       if (!occluded(origin, towards, 1e30, rays)) lit += w;
     }
     double open = 1;  // half the ground's light is the sky's, which occlusion takes
@@ -689,8 +686,8 @@ class Renderer {
   struct Prepared {
     Vec3 origin, ambient, occlusion_dir;
     bool occlusion_ray = false, occluded = false;
-    std::array<Vec3, 4> light_dir, light;  ///< towards each light (a point of its disc); its term
-    std::array<bool, 4> lit{}, shadow_ray{}, shadowed{};
+    std::array<Vec3, kMaxLights> light_dir, light;  ///< towards each light (a point of its disc); its term
+    std::array<bool, kMaxLights> lit{}, shadow_ray{}, shadowed{};
   };
 
   /// Linear radiance of a hit: ambient (with occlusion) plus diffuse and a soft highlight per
@@ -726,7 +723,7 @@ class Renderer {
       const double ndl = n.dot(l.direction);
       if (ndl <= 0) continue;
       // A light of some size: its shadow ray aims at a point of its disc, so shadow edges are soft.
-      out.light_dir[k] = in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k % ss.light.size()]);
+      out.light_dir[k] = in_cone(l.direction, deg_to_rad(o_.light_radius_deg), ss.light[k]);
       out.shadow_ray[k] = l.shadows;
       out.lit[k] = true;
       const Vec3 half = (l.direction - dir).normalized();

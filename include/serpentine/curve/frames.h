@@ -60,6 +60,8 @@ class FrameTable {
   Frame on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const;
 
  private:
+  /// The samples around interior arc length `s`: i and the weight w of sample i + 1.
+  std::pair<std::size_t, double> segment(double s) const;
   std::vector<Frame> frames_;
   double step_ = 1;
 };
