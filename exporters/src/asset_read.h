@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // What the glTF and the OBJ readers share (private to the io target): part names made unique as
-// Blender makes them, and the type of an encoded image told by its first bytes.
+// Blender makes them, the type of an encoded image told by its first bytes, and the camera of a
+// file without one.
 
 #include <fmt/format.h>
 
@@ -9,7 +10,18 @@
 #include <map>
 #include <string>
 
+#include "serpentine/core/assembly.h"
+
 namespace serpentine {
+
+/// The camera of a file that has none: looking down -Z at the centre of the bounds, from 1.5 of
+/// their diagonal away, +Y up (render's "from +Z framing the model").
+inline void frame_from_z(Assembly& a) {
+  const auto [lo, hi] = a.bounds();
+  a.camera.look_at = (lo + hi) / 2;
+  a.camera.position = a.camera.look_at + Vec3(0, 0, 1.5 * (hi - lo).norm());
+  a.camera.up = {0, 1, 0};
+}
 
 /// `name`, or Blender's "name.001", "name.002", ... when an earlier part took it.
 inline std::string unique_part_name(const std::string& name, std::map<std::string, int>& taken) {

@@ -413,12 +413,7 @@ Assembly read_gltf_bytes(const std::string& bytes, const std::string& source, co
       stack.push_back({*it, world, here});
   }
   if (out.parts.empty()) throw InputError(path.string(), "glTF", "no triangle meshes to render");
-  if (!have_camera) {  // frame the bounds from +Z
-    const auto [lo, hi] = out.bounds();
-    out.camera.look_at = (lo + hi) / 2;
-    out.camera.position = out.camera.look_at + Vec3(0, 0, 1.5 * (hi - lo).norm());
-    out.camera.up = {0, 1, 0};
-  }
+  if (!have_camera) frame_from_z(out);
   return out;
 }
 

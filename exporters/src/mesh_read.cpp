@@ -403,6 +403,9 @@ Assembly read_mesh_asset(const std::filesystem::path& path) {
       if (!v.allFinite()) throw InputError(source, "vertices", "finite coordinates expected");
   }
   if (triangles == 0) throw InputError(source, "faces", "a mesh with triangles expected");
+  // OBJ, PLY, OFF and STL carry no camera: they took the default one at (0, 0, 800), and a liver
+  // in CT coordinates sat in a corner of its still.
+  if (!is_gltf_file(path)) frame_from_z(a);
   return a;
 }
 

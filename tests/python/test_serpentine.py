@@ -499,3 +499,23 @@ def test_a_volumes_skeleton_runs_both_methods_like_the_command_line(tmp_path):
         serpentine.skeleton()
     with pytest.raises(serpentine.InputError, match="labels"):
         serpentine.skeleton(volume=volume)
+
+
+def test_a_mesh_without_a_camera_is_framed_wherever_it_lies(tmp_path):
+    # An OBJ has no camera: the still looks from +Z at the centre of its bounds, however far from
+    # the origin it lies (it took the default camera at (0, 0, 800) and missed such meshes).
+    vertices, triangles = closed_cylinder(30.0, 60.0, segments=16, rings=4)
+    vertices = vertices + np.array([5000.0, -3000.0, 200.0])
+    with open(tmp_path / "far.obj", "w") as f:
+        for p in vertices:
+            f.write("v %g %g %g\n" % tuple(p))
+        for t in triangles:
+            f.write("f %d %d %d\n" % tuple(t + 1))
+    Image = pytest.importorskip("PIL.Image")  # python3-pil: a dependency of python3-skimage
+    r = run_cli("render", str(tmp_path / "far.obj"), "-o", str(tmp_path / "far.png"), "--width", "64", "--spp", "1")
+    assert r.returncode == 0, r.stderr
+    img = np.asarray(Image.open(tmp_path / "far.png"))
+    assert img.shape[:2] == (48, 64)
+    covered = (img[..., :3].astype(int).sum(-1) < 750).nonzero()  # not the white background
+    assert len(covered[0]) > 100
+    assert abs(covered[0].mean() - 23.5) < 3 and abs(covered[1].mean() - 31.5) < 3
