@@ -34,6 +34,7 @@
 #include "serpentine/render/still.h"
 #include "serpentine/skeleton/skeleton.h"
 #include "serpentine/volume/level_set.h"
+#include "serpentine/volume/mask_mesh.h"
 #include "serpentine/volume/surface.h"
 #include "serpentine/volume/volume_io.h"
 
@@ -396,6 +397,7 @@ PYBIND11_MODULE(_serpentine, m) {
           if (iso) spec.iso = *iso;
           if (label_table) spec.label_table = *label_table;
           spec.level = level;
+          spec.level_set_wanted = false;
           s = extract_surface(spec, "python", "");
         }
         return py::make_tuple(points_array(s.mesh.positions), triangles_array(s.mesh.triangles));
@@ -405,8 +407,8 @@ PYBIND11_MODULE(_serpentine, m) {
 
   m.def(
       "mesh_array",
-      [](py::array_t<float, py::array::c_style | py::array::forcecast> voxels, double iso,
-         const std::vector<double>& spacing, const std::vector<double>& origin, int smoothing) {
+      [](py::array voxels, double iso, const std::vector<double>& spacing, const std::vector<double>& origin,
+         int smoothing) {
         if (voxels.ndim() != 3)
           throw InputError("python", "voxels",
                            fmt::format("a 3-D array expected, got {} dimensions", voxels.ndim()));
@@ -423,14 +425,29 @@ PYBIND11_MODULE(_serpentine, m) {
         for (double o : origin)
           if (!(std::abs(o) < 1e12)) throw InputError("python", "origin", "finite coordinates expected");
         if (smoothing < 0 || smoothing > 8) throw InputError("python", "smoothing", "0 to 8 passes expected");
-        Volume v;
+        VolumeGeometry g;
         // NumPy's order is (k, j, i), as read_volume gives it.
-        v.geometry.dims = {int(voxels.shape(2)), int(voxels.shape(1)), int(voxels.shape(0))};
-        v.geometry.spacing = Vec3(spacing[0], spacing[1], spacing[2]);
-        v.geometry.origin = Vec3(origin[0], origin[1], origin[2]);
-        v.values.assign(voxels.data(), voxels.data() + voxels.size());
+        g.dims = {int(voxels.shape(2)), int(voxels.shape(1)), int(voxels.shape(0))};
+        g.spacing = Vec3(spacing[0], spacing[1], spacing[2]);
+        g.origin = Vec3(origin[0], origin[1], origin[2]);
         TriangleMesh mesh;
-        {
+        // A mask (bool or uint8) is meshed straight from its voxels (docs/volumes.md, "Meshing a
+        // mask"); other values through the level set of their trilinear field, for sub-voxel iso-values.
+        const char kind = voxels.dtype().kind();
+        if (kind == 'b' || (kind == 'u' && voxels.dtype().itemsize() == 1)) {
+          const auto bytes =
+              py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(voxels);
+          py::gil_scoped_release released;
+          MaskMeshOptions options;
+          options.smoothing = smoothing;
+          options.normals = false;
+          mesh = mesh_mask(bytes.data(), g, iso, options);
+        } else {
+          const auto floats = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(voxels);
+          if (!floats) throw InputError("python", "voxels", "numbers expected");
+          Volume v;
+          v.geometry = g;
+          v.values.assign(floats.data(), floats.data() + floats.size());
           py::gil_scoped_release released;
           for (float x : v.values)
             if (!std::isfinite(x)) throw InputError("python", "voxels", "finite values expected");

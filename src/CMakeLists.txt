@@ -30,7 +30,7 @@ serpentine_target_defaults(serpentine_volume_formats)
 
 # volume: readers (ITK, CGAL ImageIO, OpenVDB, raw), masks, level sets, meshes, pyramid. ITK's
 # headers stay in itk_io.cpp, CGAL's in inr_io.cpp, OpenVDB's in level_set.cpp.
-add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/mask.cpp volume/vdb_io.cpp volume/pyramid.cpp volume/samples.cpp volume/surface.cpp)
+add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/mask.cpp volume/mask_mesh.cpp volume/vdb_io.cpp volume/pyramid.cpp volume/samples.cpp volume/surface.cpp)
 target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume_formats
                       PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} ${GDCM_COMMON_LIBRARY} TBB::tbb
                               nlohmann_json::nlohmann_json fmt::fmt)

@@ -23,7 +23,7 @@ serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
   LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json)
 serpentine_test(test_render LABEL unit SOURCES render/test_still.cpp
   LIBS serpentine_render serpentine_io serpentine_model TBB::tbb)
-serpentine_test(test_volume LABEL unit SOURCES volume/test_volume.cpp volume/test_volume_io.cpp LIBS serpentine_volume ZLIB::ZLIB)
+serpentine_test(test_volume LABEL unit SOURCES volume/test_volume.cpp volume/test_volume_io.cpp volume/test_mask_mesh.cpp LIBS serpentine_volume ZLIB::ZLIB)
 serpentine_test(test_sculpt LABEL unit SOURCES sculpt/test_sculpt.cpp LIBS serpentine_sculpt)
 serpentine_test(test_skeleton LABEL unit SOURCES skeleton/test_skeleton.cpp LIBS serpentine_skeleton serpentine_volume serpentine_io)
 serpentine_test(test_deform LABEL unit SOURCES deform/test_deform.cpp LIBS serpentine_deform serpentine_volume serpentine_io)

@@ -20,6 +20,8 @@ JOBS = [
     ("bent_vessel", ["run", "bent_vessel_sections.json"]),  # a volume, both skeletons, the grid deformation
     ("sculpt", ["run", "layered_cube_sculpt.json"]),  # the sculpting grid, a .vdb
     ("elephant", ["run", "mesh_elephant.json"]),  # CGAL's flow, the vertex deformation
+    # A mask meshed straight from its voxels (parallel slices and layers), to a file in the directory.
+    ("vessel_mesh", ["volume", "mesh", "volumes/vessel_labels.nrrd", "--labels", "2", "-o", "vessel.glb"]),
 ]
 
 
@@ -50,7 +52,13 @@ def main():
         for run, prefix in (("one", one_core), ("all", [])):
             out = os.path.join(scratch, name + "_" + run)
             shutil.rmtree(out, ignore_errors=True)
-            argv = [exe] + args[:1] + [os.path.join(samples, a) for a in args[1:]] + ["-o", out]
+            if "-o" in args:  # a command writing one file: into the run's directory
+                os.makedirs(out)
+                n = args.index("-o")
+                argv = [exe] + args[:2] + [os.path.join(samples, args[2])] + args[3:n + 1] + [
+                    os.path.join(out, args[n + 1])]
+            else:
+                argv = [exe] + args[:1] + [os.path.join(samples, a) for a in args[1:]] + ["-o", out]
             r = subprocess.run(prefix + argv, capture_output=True, text=True, cwd=scratch)
             if r.returncode != 0:
                 failures.append("%s (%s cores): exit %d: %s" % (name, run, r.returncode, r.stderr.strip()[-300:]))

@@ -115,10 +115,12 @@ def mesh_volume(path, labels=(), iso=None, label_table=None, level=0):
 
 def mesh_array(voxels, iso=0.5, spacing=(1, 1, 1), origin=(0, 0, 0), smoothing=1):
     """The surface of a NumPy volume, as scikit-image's marching_cubes takes it: voxels a 3-D array
-    in read_volume's (k, j, i) order, the iso-surface of its trilinear interpolation (0.5: a 0/1
-    mask's boundary), as a level set smoothed `smoothing` times (docs/volumes.md) and meshed.
-    spacing and origin are along i, j, k (x, y, z). Returns (vertices (n, 3) float64 in world
-    units, triangles (m, 3) int32), triangles counter-clockwise seen from outside."""
+    in read_volume's (k, j, i) order. A mask (bool or uint8) is meshed straight from its voxels at or
+    above iso, each vertex placed along its edge by `smoothing` binomial passes (docs/volumes.md,
+    "Meshing a mask"); other arrays give the iso-surface of their trilinear interpolation through a
+    level set smoothed `smoothing` times. spacing and origin are along i, j, k (x, y, z). Returns
+    (vertices (n, 3) float64 in world units, triangles (m, 3) int32): closed, manifold, triangles
+    counter-clockwise seen from outside."""
     return _core.mesh_array(voxels, float(iso), [float(x) for x in spacing], [float(x) for x in origin],
                             int(smoothing))
 

@@ -130,14 +130,20 @@ void run_mesh(const MeshOptionsCli& o) {
   spec.level_set.voxel_size = o.voxel_size;
   spec.level_set.smoothing = o.smoothing;
   spec.adaptivity = o.adaptivity;
+  spec.level_set_wanted = ext == ".vdb";
   const Surface s = [&] {
     const Activity shown("surface from the volume");
     return extract_surface(spec, "command line", "--");
   }();
   const MeshTopology topo = inspect_topology(s.mesh);
-  logger().info("{} mask voxels; level set of {} active voxels at {:.4g} mm; {} triangles, {}", s.mask_voxels,
-                s.level_set.active_voxels(), s.level_set.voxel_size(), s.mesh.triangles.size(),
-                topo.watertight() ? "closed and manifold" : "NOT closed and manifold");
+  const char* closed = topo.watertight() ? "closed and manifold" : "NOT closed and manifold";
+  if (s.level_set.voxel_size() > 0)
+    logger().info("{} mask voxels; level set of {} active voxels at {:.4g} mm; {} triangles, {}",
+                  s.mask_voxels, s.level_set.active_voxels(), s.level_set.voxel_size(),
+                  s.mesh.triangles.size(), closed);
+  else
+    logger().info("{} mask voxels; meshed from the voxels: {} triangles, {}", s.mask_voxels,
+                  s.mesh.triangles.size(), closed);
   OutputSet files;
   if (ext == ".vdb") {
     files.add(out, encode_vdb({&s.level_set}));

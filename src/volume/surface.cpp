@@ -7,6 +7,7 @@
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
+#include "serpentine/volume/mask_mesh.h"
 #include "serpentine/volume/volume_io.h"
 
 namespace serpentine {
@@ -100,6 +101,16 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   // counts, which is what mask_bounds tests.
   std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
   if (!smooth_iso) region = mask_bounds(field_volume);
+  if (!spec.level_set_wanted && !smooth_iso && !spec.removed && spec.adaptivity <= 0 &&
+      spec.level_set.voxel_size <= 0) {
+    MaskMeshOptions options;
+    options.smoothing = spec.level_set.smoothing;
+    out.mesh = mesh_mask(field_volume, 0.5, options);
+    if (out.mesh.triangles.empty())
+      throw InputError(source, prefix + "level",
+                       "the surface is empty at this resolution (try a lower level or more voxels)");
+    return out;
+  }
   logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", name, out.mask_voxels, spec.level,
                  field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2]);
   try {

@@ -7,8 +7,8 @@ The masks are helix tubes (three turns, the tube's radius a twentieth of the sid
 512^3, made with scipy's exact distance transform. Each tool runs in its own process on the same
 .npy file, so its peak memory (ru_maxrss, the mask's own bytes included) is its own:
 
-  serpentine   serpentine.mesh_array: the smoothed narrow-band level set and its mesh (smoothing 1),
-               and unsmoothed (smoothing 0)
+  serpentine   serpentine.mesh_array on the uint8 mask: meshed straight from the voxels
+               (docs/volumes.md, "Meshing a mask"), smoothing 1, and raw (smoothing 0)
   skimage      skimage.measure.marching_cubes(mask, 0.5)
   vtk          vtkFlyingEdges3D at 0.5 (python3-vtk9), when installed
 

@@ -183,6 +183,32 @@ def test_mesh_array_keeps_a_cavity_as_marching_cubes_does():
     assert ((r > 4) & (r < 8)).any() and ((r > 10) & (r < 14)).any() and not ((r > 8) & (r < 10)).any()
 
 
+def test_mesh_array_meshes_a_byte_mask_as_marching_cubes_does():
+    # A uint8 mask goes straight from its voxels (docs/volumes.md, "Meshing a mask"). Unsmoothed it
+    # is marching cubes at 0.5 with the vertices at the edges' midpoints: scikit-image's triangle
+    # count and enclosed volume on the same hollow ball, on anisotropic voxels. Smoothed, the
+    # vertices move along their edges only (the same triangles); the shell's volume stays within 1%
+    # of the analytic one (measured 0.57% under: the smoothing's pull on the curved surfaces).
+    measure = pytest.importorskip("skimage.measure")
+    spacing = (0.8, 1.0, 1.25)
+    outer, c = ball(44, 16.0, spacing)
+    inner, _ = ball(44, 7.0, spacing)
+    shell = (outer - inner).astype(np.uint8)
+    v, f, _, _ = measure.marching_cubes(shell, 0.5, spacing=spacing[::-1])
+    peer = abs(enclosed_volume(v[:, ::-1], f))
+    vertices, triangles = serpentine.mesh_array(shell, spacing=spacing, smoothing=0)
+    assert len(triangles) == len(f)
+    assert enclosed_volume(vertices, triangles) == pytest.approx(peer, rel=1e-3)
+    smooth_vertices, smooth_triangles = serpentine.mesh_array(shell.astype(bool), spacing=spacing)
+    assert np.array_equal(smooth_triangles, triangles)
+    analytic = 4 / 3 * math.pi * (16.0**3 - 7.0**3)
+    assert enclosed_volume(smooth_vertices, smooth_triangles) == pytest.approx(analytic, rel=0.01)
+    # Every edge of the closed surface has two triangles, traversed in opposite directions.
+    directed = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    assert len(np.unique(directed, axis=0)) == len(directed)
+    assert np.array_equal(np.unique(directed, axis=0), np.unique(directed[:, ::-1], axis=0))
+
+
 def test_mesh_array_checks_its_arguments():
     with pytest.raises(serpentine.InputError, match="voxels: a 3-D array expected, got 2"):
         serpentine.mesh_array(np.zeros((4, 4)))

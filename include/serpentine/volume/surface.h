@@ -29,6 +29,9 @@ struct SurfaceSpec {
   const Volume* removed = nullptr;  ///< 0/1 on the same grid: voxels sculpted away (sculpt stage)
   int removed_smoothing = 0;        ///< extra level-set smoothing passes near the removed voxels
   bool keep_mask = false;           ///< keep the level-0 mask in Surface::mask (the skeleton stage thins it)
+  /// false: only the mesh is wanted. A mask on its own grid (no voxel_size, adaptivity or sculpting)
+  /// is then meshed straight from its voxels (mask_mesh.h), and Surface::level_set stays empty.
+  bool level_set_wanted = true;
 };
 
 /// What the volume stage made of a SurfaceSpec.
@@ -37,7 +40,7 @@ struct Surface {
   std::size_t mask_voxels = 0;  ///< voxels selected at level 0
   std::vector<int> label_ids;   ///< the labels selected (empty for intensity masks)
   LabelTable table;             ///< the spec's label table (empty when it names none)
-  LevelSet level_set;
+  LevelSet level_set;           ///< empty when the spec did not want it and the mask was meshed directly
   TriangleMesh mesh;
   std::optional<Volume> mask;  ///< the 0/1 mask at level 0, when the spec asked to keep it
 };

@@ -1,0 +1,500 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A mask's surface straight from its voxels (docs/volumes.md, "Meshing a mask").
+//
+// Marching cubes on the mask's signs, with a case table made at start-up from one rule instead of
+// a typed-in table: on every cube face, each run of inside corners is cut off by a segment from
+// the edge where the face's boundary (counter-clockwise seen from outside) enters the run to the
+// edge where it leaves it. Two inside corners on a face's diagonal are thus kept apart, so every
+// face is decided alike by both cubes that share it and the surface is closed and 2-manifold; each
+// cube's segments chain into loops, each loop a fan of triangles.
+//
+// The work goes by rows, as VTK's flying edges does: the rows' extents of inside voxels, then each
+// slice's crossing edges (found eight voxels at a time) and their vertices, then each layer of
+// cubes between two slices, visiting only cubes next to a crossing. Slices and layers run in
+// parallel and are joined in order, so the mesh does not depend on the thread count.
+#include "serpentine/volume/mask_mesh.h"
+
+#include <tbb/parallel_for.h>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
+#include <vector>
+
+namespace serpentine {
+namespace {
+
+// ---- the case table ----
+
+// Corner c of a cube is (c & 1, c >> 1 & 1, c >> 2 & 1). Edge 4a + b runs along axis a; b packs
+// the other two coordinates, the lower axis first.
+int edge_between(int c1, int c2) {
+  const int diff = c1 ^ c2;
+  const int a = diff == 1 ? 0 : diff == 2 ? 1 : 2;
+  const int x = c1 & 1, y = (c1 >> 1) & 1, z = (c1 >> 2) & 1;
+  const int b = a == 0 ? (y | z << 1) : a == 1 ? (x | z << 1) : (x | y << 1);
+  return 4 * a + b;
+}
+
+std::array<double, 3> edge_midpoint(int e) {
+  const int a = e / 4, b = e % 4;
+  std::array<double, 3> p{};
+  p[std::size_t(a)] = 0.5;
+  const int u = a == 0 ? 1 : 0, v = a == 2 ? 1 : 2;
+  p[std::size_t(u)] = b & 1;
+  p[std::size_t(v)] = b >> 1;
+  return p;
+}
+
+// The two faces an edge lies on, as 2·axis + side.
+std::array<int, 2> faces_of(int e) {
+  const int a = e / 4, b = e % 4;
+  const int u = a == 0 ? 1 : 0, v = a == 2 ? 1 : 2;
+  return {2 * u + (b & 1), 2 * v + (b >> 1)};
+}
+
+bool share_face(int e1, int e2) {
+  const auto f1 = faces_of(e1), f2 = faces_of(e2);
+  return f1[0] == f2[0] || f1[0] == f2[1] || f1[1] == f2[0] || f1[1] == f2[1];
+}
+
+// Triangles of a loop whose inner edges never join two vertices of one cube face: such an edge
+// would lie in the face, where the neighbouring cube may draw it too (four triangles on one edge).
+// Ear clipping with backtracking; loops have at most 12 vertices, and this runs once per case.
+bool triangulate(std::vector<int> loop, std::vector<std::array<int, 3>>& out) {
+  if (loop.size() == 3) {
+    out.push_back({loop[0], loop[1], loop[2]});
+    return true;
+  }
+  const std::size_t n = loop.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const int prev = loop[(i + n - 1) % n], ear = loop[i], next = loop[(i + 1) % n];
+    if (share_face(prev, next)) continue;
+    std::vector<int> rest = loop;
+    rest.erase(rest.begin() + std::ptrdiff_t(i));
+    const std::size_t before = out.size();
+    out.push_back({prev, ear, next});
+    if (triangulate(rest, out)) return true;
+    out.resize(before);
+  }
+  return false;
+}
+
+struct CaseTable {
+  std::array<std::uint8_t, 256> count{};                                     // triangles of each case
+  std::array<std::array<std::array<std::uint8_t, 3>, 12>, 256> triangles{};  // their edges
+};
+
+CaseTable make_case_table() {
+  CaseTable table;
+  for (int signs = 0; signs < 256; ++signs) {
+    std::array<int, 12> next;
+    next.fill(-1);
+    for (int a = 0; a < 3; ++a)
+      for (int side = 0; side < 2; ++side) {
+        // The face's corners counter-clockwise seen from outside: (u, v) = (0,0) (1,0) (1,1) (0,1)
+        // with u x v = +a, reversed on the face whose normal is -a.
+        const int u = (a + 1) % 3, v = (a + 2) % 3;
+        std::array<int, 4> cycle;
+        const int uv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+        for (int n = 0; n < 4; ++n) {
+          const int m = side ? n : 3 - n;
+          cycle[std::size_t(n)] = side << a | uv[m][0] << u | uv[m][1] << v;
+        }
+        auto in = [&](int n) { return (signs >> cycle[std::size_t((n + 4) % 4)]) & 1; };
+        for (int n = 0; n < 4; ++n) {
+          if (in(n) || !in(n + 1)) continue;  // not where the boundary enters a run
+          int m = n + 1;
+          while (in(m + 1)) ++m;
+          next[std::size_t(edge_between(cycle[std::size_t(n)], cycle[std::size_t((n + 1) % 4)]))] =
+              edge_between(cycle[std::size_t(m % 4)], cycle[std::size_t((m + 1) % 4)]);
+        }
+      }
+    std::array<bool, 12> seen{};
+    for (int start = 0; start < 12; ++start) {
+      if (next[std::size_t(start)] < 0 || seen[std::size_t(start)]) continue;
+      std::vector<int> loop;
+      for (int e = start; !seen[std::size_t(e)]; e = next[std::size_t(e)]) {
+        if (e < 0) throw std::logic_error("mesh_mask: a face segment with no continuation");
+        seen[std::size_t(e)] = true;
+        loop.push_back(e);
+      }
+      std::vector<std::array<int, 3>> triangles;
+      if (!triangulate(loop, triangles)) throw std::logic_error("mesh_mask: a loop with no triangulation");
+      for (const auto& t : triangles)
+        table.triangles[std::size_t(signs)][table.count[std::size_t(signs)]++] = {
+            std::uint8_t(t[0]), std::uint8_t(t[1]), std::uint8_t(t[2])};
+    }
+  }
+  // Wind the triangles counter-clockwise seen from outside: the one corner inside (case 1) must
+  // lie behind its triangle.
+  const auto& t = table.triangles[1][0];
+  const auto p0 = edge_midpoint(t[0]), p1 = edge_midpoint(t[1]), p2 = edge_midpoint(t[2]);
+  const Vec3 normal = (Vec3(p1[0], p1[1], p1[2]) - Vec3(p0[0], p0[1], p0[2]))
+                          .cross(Vec3(p2[0], p2[1], p2[2]) - Vec3(p0[0], p0[1], p0[2]));
+  if (normal.dot(Vec3(1, 1, 1)) < 0)
+    for (auto& cases : table.triangles)
+      for (auto& tri : cases) std::swap(tri[1], tri[2]);
+  return table;
+}
+
+const CaseTable& case_table() {
+  static const CaseTable table = make_case_table();
+  return table;
+}
+
+// ---- the mask ----
+
+// The inside voxels as 0/1 bytes over their bounding box, with `pad` zero voxels around it (eight
+// more after each row, for the eight-byte reads).
+struct Bytes {
+  std::array<int, 3> n{0, 0, 0};   // voxels of the box
+  std::array<int, 3> lo{0, 0, 0};  // the box's first voxel in the source grid
+  int pad = 1;
+  std::ptrdiff_t sx = 0, sy = 0;  // row and slice strides
+  std::vector<std::uint8_t> bytes;
+  std::vector<std::array<int, 2>> extent;  // each row's first and last inside voxel (first > last: none)
+
+  const std::uint8_t* row(int j, int k) const { return bytes.data() + (k + pad) * sy + (j + pad) * sx + pad; }
+  std::array<int, 2> row_extent(int j, int k) const {
+    if (j < 0 || k < 0 || j >= n[1] || k >= n[2]) return {1, 0};
+    return extent[std::size_t(k) * std::size_t(n[1]) + std::size_t(j)];
+  }
+};
+
+std::uint64_t load8(const std::uint8_t* p) {
+  std::uint64_t w;
+  std::memcpy(&w, p, 8);
+  return w;
+}
+
+// Eight 0/1 bytes as the bits of one byte, byte n as bit n.
+unsigned pack8(std::uint64_t w) {
+  return unsigned(((w & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56);
+}
+
+// The first and last voxel of a row at or above `threshold`; first > last when there is none.
+// Bytes against 1 (a 0/1 or 0/255 mask) skip empty runs eight at a time.
+template <class T>
+std::array<int, 2> row_extent(const T* row, int n, T threshold) {
+  int first = 0, last = n - 1;
+  if constexpr (std::is_same_v<T, std::uint8_t>)
+    if (threshold == 1) {
+      while (first + 8 <= n && load8(reinterpret_cast<const std::uint8_t*>(row) + first) == 0) first += 8;
+      while (last >= 7 && load8(reinterpret_cast<const std::uint8_t*>(row) + last - 7) == 0) last -= 8;
+    }
+  while (first <= last && !(row[first] >= threshold)) ++first;
+  while (last >= first && !(row[last] >= threshold)) --last;
+  return {first, last};
+}
+
+// The voxels at or above `threshold` as 0/1 bytes over their bounding box.
+template <class T>
+Bytes make_bytes(const T* values, const std::array<int, 3>& dims, int pad, T threshold) {
+  const std::size_t rows = std::size_t(dims[1]) * std::size_t(dims[2]);
+  std::vector<std::array<int, 2>> extent(rows);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 256), [&](const auto& range) {
+    for (std::size_t r = range.begin(); r != range.end(); ++r)
+      extent[r] = row_extent(values + r * std::size_t(dims[0]), dims[0], threshold);
+  });
+  std::array<int, 3> lo{dims[0], dims[1], dims[2]}, hi{-1, -1, -1};
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j) {
+      const auto e = extent[std::size_t(k) * std::size_t(dims[1]) + std::size_t(j)];
+      if (e[0] > e[1]) continue;
+      lo = {std::min(lo[0], e[0]), std::min(lo[1], j), std::min(lo[2], k)};
+      hi = {std::max(hi[0], e[1]), std::max(hi[1], j), std::max(hi[2], k)};
+    }
+  Bytes b;
+  b.pad = pad;
+  if (hi[0] < 0) return b;
+  b.lo = lo;
+  b.n = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
+  b.sx = b.n[0] + 2 * pad + 8;
+  b.sy = b.sx * (b.n[1] + 2 * pad);
+  b.bytes.assign(std::size_t(b.sy) * std::size_t(b.n[2] + 2 * pad), 0);
+  b.extent.assign(std::size_t(b.n[1]) * std::size_t(b.n[2]), {1, 0});
+  tbb::parallel_for(0, b.n[2], [&](int k) {
+    for (int j = 0; j < b.n[1]; ++j) {
+      const std::size_t r = std::size_t(k + lo[2]) * std::size_t(dims[1]) + std::size_t(j + lo[1]);
+      const auto e = extent[r];
+      if (e[0] > e[1]) continue;
+      auto* row = const_cast<std::uint8_t*>(b.row(j, k)) - lo[0];
+      const T* source = values + r * std::size_t(dims[0]);
+      for (int i = e[0]; i <= e[1]; ++i) row[i] = source[i] >= threshold;
+      b.extent[std::size_t(k) * std::size_t(b.n[1]) + std::size_t(j)] = {e[0] - lo[0], e[1] - lo[0]};
+    }
+  });
+  return b;
+}
+
+// Calls f(i) for each i in [from, to] where rows r1 and r2 differ, eight voxels at a time.
+template <class F>
+void differences(const std::uint8_t* r1, const std::uint8_t* r2, int from, int to, const F& f) {
+  for (int i = from; i <= to; i += 8) {
+    std::uint64_t x = load8(r1 + i) ^ load8(r2 + i);
+    if (to - i < 7) x &= (std::uint64_t(1) << (8 * (to - i + 1))) - 1;
+    for (; x; x &= x - 1) f(i + __builtin_ctzll(x) / 8);
+  }
+}
+
+// The binomial filter of `passes` passes, (1 4 6 4 1)/16 each, along x as tables: the weight sum
+// of eight consecutive bytes' set bits, for each eight-byte chunk of the taps.
+struct Smoothing {
+  int radius = 0;
+  std::vector<float> weight;                   // by offset + radius
+  std::vector<std::array<float, 256>> chunks;  // by chunk, then the packed bits
+
+  explicit Smoothing(int passes) : radius(2 * passes) {
+    const int taps = 2 * radius + 1;
+    weight.assign(std::size_t(taps), 0.0f);
+    std::vector<double> c(std::size_t(taps), 0.0);
+    c[0] = 1;
+    for (int n = 1; n < taps; ++n)  // Pascal's row 4·passes
+      for (int m = n; m > 0; --m) c[std::size_t(m)] += c[std::size_t(m - 1)];
+    const double total = std::ldexp(1.0, 4 * passes);
+    for (int n = 0; n < taps; ++n) weight[std::size_t(n)] = float(c[std::size_t(n)] / total);
+    chunks.resize(std::size_t((taps + 7) / 8));
+    for (std::size_t ch = 0; ch < chunks.size(); ++ch)
+      for (unsigned bits = 0; bits < 256; ++bits) {
+        float sum = 0;
+        for (int t = 0; t < 8; ++t) {
+          const int tap = int(ch) * 8 + t;
+          if ((bits >> t & 1) && tap < taps) sum += weight[std::size_t(tap)];
+        }
+        chunks[ch][bits] = sum;
+      }
+  }
+
+  // The filter along x over taps starting at p.
+  float row_sum(const std::uint8_t* p) const {
+    float sum = 0;
+    for (std::size_t ch = 0; ch < chunks.size(); ++ch) sum += chunks[ch][pack8(load8(p + 8 * ch))];
+    return sum;
+  }
+
+  // The smoothed mask at both ends of the edge from voxel (i, j, k) one step along `axis`. The two
+  // ends share all but one row of their taps, so each row is read once.
+  std::array<float, 2> ends(const Bytes& b, int i, int j, int k, int axis) const {
+    const int taps = 2 * radius + 1;
+    std::array<float, 2> g{0, 0};
+    if (axis == 0) {
+      for (int dz = -radius; dz <= radius; ++dz)
+        for (int dy = -radius; dy <= radius; ++dy) {
+          const std::uint8_t* p = b.row(j + dy, k + dz) + i - radius;
+          const float w = weight[std::size_t(dy + radius)] * weight[std::size_t(dz + radius)];
+          if (taps + 1 <= 8) {  // both ends' taps in one eight-byte read
+            const unsigned bits = pack8(load8(p));
+            g[0] += w * chunks[0][bits], g[1] += w * chunks[0][bits >> 1];
+          } else {
+            g[0] += w * row_sum(p), g[1] += w * row_sum(p + 1);
+          }
+        }
+      return g;
+    }
+    std::array<float, 36> rows{};  // the taps' rows along the axis, and one more
+    for (int d = -radius; d <= radius; ++d) {
+      for (int m = 0; m <= taps; ++m) {
+        const int step = m - radius;
+        rows[std::size_t(m)] =
+            row_sum(axis == 1 ? b.row(j + step, k + d) + i - radius : b.row(j + d, k + step) + i - radius);
+      }
+      float s0 = 0, s1 = 0;
+      for (int m = 0; m < taps; ++m)
+        s0 += weight[std::size_t(m)] * rows[std::size_t(m)],
+            s1 += weight[std::size_t(m)] * rows[std::size_t(m + 1)];
+      g[0] += weight[std::size_t(d + radius)] * s0, g[1] += weight[std::size_t(d + radius)] * s1;
+    }
+    return g;
+  }
+};
+
+// One slice's crossing edges and their vertices: x and y edges within slice k, z edges from k to
+// k + 1. Rows: x edges of rows j = 0..n1-1, then y edges from row j to j + 1 for j = -1..n1-1,
+// then z edges of rows j = 0..n1-1.
+struct Slice {
+  std::vector<Vec3> points;
+  std::vector<int> at;      // each vertex's i
+  std::vector<int> offset;  // each row's first vertex, and one past the last
+};
+
+TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const MaskMeshOptions& options) {
+  TriangleMesh mesh;
+  if (b.bytes.empty()) return mesh;
+  const int n0 = b.n[0], n1 = b.n[1], n2 = b.n[2];
+  const Smoothing smooth(std::max(options.smoothing, 0));
+  const Eigen::Matrix3d to_world = geometry.index_to_world_matrix();
+  const Vec3 origin = geometry.index_to_world(Vec3(b.lo[0], b.lo[1], b.lo[2]));
+  // Where the vertex on the edge from voxel (i, j, k) one step along `axis` lies: where the
+  // smoothed mask crosses 1/2, with each end kept at least 0.1 on its own side (docs/volumes.md,
+  // "Meshing a mask"), so a vertex stays within its edge and a one-voxel-thin part keeps 0.4 of a
+  // voxel of its thickness.
+  auto vertex = [&](int i, int j, int k, int axis, Slice& s) {
+    Vec3 p(i, j, k);
+    double t = 0.5;
+    if (options.smoothing > 0) {
+      const bool first_in = b.row(j, k)[i] != 0;
+      const auto [g0, g1] = smooth.ends(b, i, j, k, axis);
+      const float gin = std::max(first_in ? g0 : g1, 0.6f), gout = std::min(first_in ? g1 : g0, 0.4f);
+      const double from_in = (gin - 0.5) / (gin - gout);
+      t = first_in ? from_in : 1 - from_in;
+    }
+    p[axis] += t;
+    s.points.push_back(origin + to_world * p);
+    s.at.push_back(i);
+  };
+
+  std::vector<Slice> slices(std::size_t(n2) + 1);  // k = -1 .. n2-1
+  tbb::parallel_for(-1, n2, [&](int k) {
+    Slice& s = slices[std::size_t(k + 1)];
+    s.offset.reserve(std::size_t(3 * n1 + 2));
+    auto add = [&](int i, int j, int kk, int axis) { vertex(i, j, kk, axis, s); };
+    for (int j = 0; j < n1; ++j) {  // x edges
+      s.offset.push_back(int(s.points.size()));
+      const auto e = b.row_extent(j, k);
+      if (e[0] > e[1]) continue;
+      const std::uint8_t* r = b.row(j, k);
+      differences(r, r + 1, e[0] - 1, e[1], [&](int i) { add(i, j, k, 0); });
+    }
+    for (int j = -1; j < n1; ++j) {  // y edges
+      s.offset.push_back(int(s.points.size()));
+      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j + 1, k);
+      const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
+      if (empty0 && empty1) continue;
+      const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
+      const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
+      differences(b.row(j, k), b.row(j + 1, k), from, to, [&](int i) { add(i, j, k, 1); });
+    }
+    for (int j = 0; j < n1; ++j) {  // z edges
+      s.offset.push_back(int(s.points.size()));
+      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j, k + 1);
+      const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
+      if (empty0 && empty1) continue;
+      const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
+      const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
+      differences(b.row(j, k), b.row(j, k + 1), from, to, [&](int i) { add(i, j, k, 2); });
+    }
+    s.offset.push_back(int(s.points.size()));
+  });
+  std::vector<std::size_t> first_vertex(slices.size() + 1, 0);
+  for (std::size_t s = 0; s < slices.size(); ++s)
+    first_vertex[s + 1] = first_vertex[s] + slices[s].points.size();
+  mesh.positions.resize(first_vertex.back());
+  tbb::parallel_for(std::size_t(0), slices.size(), [&](std::size_t s) {
+    std::copy(slices[s].points.begin(), slices[s].points.end(),
+              mesh.positions.begin() + std::ptrdiff_t(first_vertex[s]));
+    slices[s].points = {};
+  });
+
+  // The cubes between slices k and k + 1, row pair by row pair.
+  const CaseTable& table = case_table();
+  std::vector<std::vector<std::array<int, 3>>> layers(std::size_t(n2) + 1);
+  tbb::parallel_for(-1, n2, [&](int k) {
+    auto& out = layers[std::size_t(k + 1)];
+    // Vertex ids by i + 1: x edges (dy, dz), y edges (dz), z edges (dy).
+    std::vector<int> scratch(std::size_t(8) * std::size_t(n0 + 2), -1);
+    auto column = [&](int list) { return scratch.data() + std::size_t(list) * std::size_t(n0 + 2); };
+    struct Run {
+      const Slice* slice = nullptr;
+      std::size_t base = 0;
+      int row = 0;
+    };
+    auto x_edges = [&](int j, int kk) {
+      return j < 0 || j >= n1 || kk < 0 || kk >= n2
+                 ? Run{}
+                 : Run{&slices[std::size_t(kk + 1)], first_vertex[std::size_t(kk + 1)], j};
+    };
+    auto y_edges = [&](int j, int kk) {
+      return kk < 0 || kk >= n2
+                 ? Run{}
+                 : Run{&slices[std::size_t(kk + 1)], first_vertex[std::size_t(kk + 1)], n1 + 1 + j};
+    };
+    auto z_edges = [&](int j) {
+      return j < 0 || j >= n1
+                 ? Run{}
+                 : Run{&slices[std::size_t(k + 1)], first_vertex[std::size_t(k + 1)], 2 * n1 + 1 + j};
+    };
+    for (int j = -1; j < n1; ++j) {
+      const std::array<Run, 8> runs{
+          x_edges(j, k), x_edges(j + 1, k), x_edges(j, k + 1), x_edges(j + 1, k + 1),
+          y_edges(j, k), y_edges(j, k + 1), z_edges(j),        z_edges(j + 1)};
+      int lo = n0, hi = -2;
+      for (int list = 0; list < 8; ++list) {
+        const Run& r = runs[std::size_t(list)];
+        if (!r.slice) continue;
+        int* col = column(list);
+        for (int v = r.slice->offset[std::size_t(r.row)]; v < r.slice->offset[std::size_t(r.row) + 1]; ++v) {
+          const int i = r.slice->at[std::size_t(v)];
+          col[i + 1] = int(r.base) + v;
+          lo = std::min(lo, list < 4 ? i : i - 1);
+          hi = std::max(hi, i);
+        }
+      }
+      if (lo > hi) continue;
+      lo = std::max(lo, -1), hi = std::min(hi, n0 - 1);
+      const std::uint8_t* r00 = b.row(j, k);
+      const std::uint8_t* r10 = b.row(j + 1, k);
+      const std::uint8_t* r01 = b.row(j, k + 1);
+      const std::uint8_t* r11 = b.row(j + 1, k + 1);
+      for (int i = lo; i <= hi; ++i) {
+        const unsigned signs = unsigned(r00[i]) | unsigned(r00[i + 1]) << 1 | unsigned(r10[i]) << 2 |
+                               unsigned(r10[i + 1]) << 3 | unsigned(r01[i]) << 4 | unsigned(r01[i + 1]) << 5 |
+                               unsigned(r11[i]) << 6 | unsigned(r11[i + 1]) << 7;
+        if (signs == 0 || signs == 255) continue;
+        auto id = [&](int e) {
+          if (e < 4) return column(e)[i + 1];                                   // x edge (dy, dz)
+          if (e < 8) return column(4 + ((e - 4) >> 1))[i + ((e - 4) & 1) + 1];  // y edge dx, dz
+          return column(6 + ((e - 8) >> 1))[i + ((e - 8) & 1) + 1];             // z edge dx, dy
+        };
+        for (int t = 0; t < table.count[signs]; ++t) {
+          const auto& tri = table.triangles[signs][std::size_t(t)];
+          out.push_back({id(tri[0]), id(tri[1]), id(tri[2])});
+        }
+      }
+      for (int list = 0; list < 8; ++list) {  // clear what this row pair set
+        const Run& r = runs[std::size_t(list)];
+        if (!r.slice) continue;
+        for (int v = r.slice->offset[std::size_t(r.row)]; v < r.slice->offset[std::size_t(r.row) + 1]; ++v)
+          column(list)[r.slice->at[std::size_t(v)] + 1] = -1;
+      }
+    }
+  });
+  std::vector<std::size_t> first_triangle(layers.size() + 1, 0);
+  for (std::size_t l = 0; l < layers.size(); ++l)
+    first_triangle[l + 1] = first_triangle[l] + layers[l].size();
+  mesh.triangles.resize(first_triangle.back());
+  tbb::parallel_for(std::size_t(0), layers.size(), [&](std::size_t l) {
+    std::copy(layers[l].begin(), layers[l].end(), mesh.triangles.begin() + std::ptrdiff_t(first_triangle[l]));
+    layers[l] = {};
+  });
+  // A mirrored placement (a direction matrix of determinant -1) turns the winding inside out.
+  if (to_world.determinant() < 0)
+    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+  if (options.normals) compute_vertex_normals(mesh);
+  return mesh;
+}
+
+}  // namespace
+
+TriangleMesh mesh_mask(const Volume& values, double iso, const MaskMeshOptions& options) {
+  const Bytes b = make_bytes(values.values.data(), values.geometry.dims,
+                             2 * std::max(options.smoothing, 0) + 1, float(iso));
+  return mesh_bytes(b, values.geometry, options);
+}
+
+TriangleMesh mesh_mask(const std::uint8_t* values, const VolumeGeometry& geometry, double iso,
+                       const MaskMeshOptions& options) {
+  // value >= iso for bytes: value >= the smallest byte at or above iso.
+  const double lowest = std::ceil(std::max(iso, 0.0));
+  if (lowest > 255) return {};
+  const Bytes b =
+      make_bytes(values, geometry.dims, 2 * std::max(options.smoothing, 0) + 1, std::uint8_t(lowest));
+  return mesh_bytes(b, geometry, options);
+}
+
+}  // namespace serpentine
