@@ -6,12 +6,14 @@
 // the edge where the face's boundary (counter-clockwise seen from outside) enters the run to the
 // edge where it leaves it. Two inside corners on a face's diagonal are thus kept apart, so every
 // face is decided alike by both cubes that share it and the surface is closed and 2-manifold; each
-// cube's segments chain into loops, each loop a fan of triangles.
+// cube's segments chain into loops, each loop cut into triangles whose inner edges never lie in a
+// cube face.
 //
-// The work goes by rows, as VTK's flying edges does: the rows' extents of inside voxels, then each
-// slice's crossing edges (found eight voxels at a time) and their vertices, then each layer of
-// cubes between two slices, visiting only cubes next to a crossing. Slices and layers run in
-// parallel and are joined in order, so the mesh does not depend on the thread count.
+// The work goes by rows, as VTK's flying edges does, on the mask held as bits: the rows' extents
+// of inside voxels, then each slice's crossing edges (found 64 voxels at a time) and their
+// vertices, then each layer of cubes between two slices, visiting only cubes next to a crossing.
+// Slices and layers run in parallel and are joined in order, so the mesh does not depend on the
+// thread count.
 #include "serpentine/volume/mask_mesh.h"
 
 #include <tbb/parallel_for.h>
@@ -150,17 +152,29 @@ const CaseTable& case_table() {
 
 // ---- the mask ----
 
-// The inside voxels as 0/1 bytes over their bounding box, with `pad` zero voxels around it (eight
-// more after each row, for the eight-byte reads).
-struct Bytes {
+// The inside voxels as bits over their bounding box, each row in 64-bit words, with `pad` zero
+// voxels around the box (and a word more after each row, for the 64-voxel reads).
+struct Bits {
   std::array<int, 3> n{0, 0, 0};   // voxels of the box
   std::array<int, 3> lo{0, 0, 0};  // the box's first voxel in the source grid
   int pad = 1;
-  std::ptrdiff_t sx = 0, sy = 0;  // row and slice strides
-  std::vector<std::uint8_t> bytes;
+  std::size_t row_words = 0;
+  std::vector<std::uint64_t> words;
   std::vector<std::array<int, 2>> extent;  // each row's first and last inside voxel (first > last: none)
 
-  const std::uint8_t* row(int j, int k) const { return bytes.data() + (k + pad) * sy + (j + pad) * sx + pad; }
+  const std::uint64_t* row(int j, int k) const {
+    return words.data() +
+           (std::size_t(k + pad) * std::size_t(n[1] + 2 * pad) + std::size_t(j + pad)) * row_words;
+  }
+  // 64 voxels of a row from voxel i on (i >= -pad), voxel i as bit 0.
+  std::uint64_t run(const std::uint64_t* row, int i) const {
+    const auto q = unsigned(i + pad), w = q >> 6, s = q & 63;
+    return s ? (row[w] >> s) | (row[w + 1] << (64 - s)) : row[w];
+  }
+  bool inside(const std::uint64_t* row, int i) const {
+    const auto q = unsigned(i + pad);
+    return (row[q >> 6] >> (q & 63)) & 1;
+  }
   std::array<int, 2> row_extent(int j, int k) const {
     if (j < 0 || k < 0 || j >= n[1] || k >= n[2]) return {1, 0};
     return extent[std::size_t(k) * std::size_t(n[1]) + std::size_t(j)];
@@ -171,11 +185,6 @@ std::uint64_t load8(const std::uint8_t* p) {
   std::uint64_t w;
   std::memcpy(&w, p, 8);
   return w;
-}
-
-// Eight 0/1 bytes as the bits of one byte, byte n as bit n.
-unsigned pack8(std::uint64_t w) {
-  return unsigned(((w & 0x0101010101010101ull) * 0x0102040810204080ull) >> 56);
 }
 
 // The first and last voxel of a row at or above `threshold`; first > last when there is none.
@@ -193,9 +202,9 @@ std::array<int, 2> row_extent(const T* row, int n, T threshold) {
   return {first, last};
 }
 
-// The voxels at or above `threshold` as 0/1 bytes over their bounding box.
+// The voxels at or above `threshold` as bits over their bounding box.
 template <class T>
-Bytes make_bytes(const T* values, const std::array<int, 3>& dims, int pad, T threshold) {
+Bits make_bits(const T* values, const std::array<int, 3>& dims, int pad, T threshold) {
   const std::size_t rows = std::size_t(dims[1]) * std::size_t(dims[2]);
   std::vector<std::array<int, 2>> extent(rows);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 256), [&](const auto& range) {
@@ -210,41 +219,42 @@ Bytes make_bytes(const T* values, const std::array<int, 3>& dims, int pad, T thr
       lo = {std::min(lo[0], e[0]), std::min(lo[1], j), std::min(lo[2], k)};
       hi = {std::max(hi[0], e[1]), std::max(hi[1], j), std::max(hi[2], k)};
     }
-  Bytes b;
+  Bits b;
   b.pad = pad;
   if (hi[0] < 0) return b;
   b.lo = lo;
   b.n = {hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1};
-  b.sx = b.n[0] + 2 * pad + 8;
-  b.sy = b.sx * (b.n[1] + 2 * pad);
-  b.bytes.assign(std::size_t(b.sy) * std::size_t(b.n[2] + 2 * pad), 0);
+  b.row_words = std::size_t(b.n[0] + 2 * pad + 2) / 64 + 2;
+  b.words.assign(b.row_words * std::size_t(b.n[1] + 2 * pad) * std::size_t(b.n[2] + 2 * pad), 0);
   b.extent.assign(std::size_t(b.n[1]) * std::size_t(b.n[2]), {1, 0});
   tbb::parallel_for(0, b.n[2], [&](int k) {
     for (int j = 0; j < b.n[1]; ++j) {
       const std::size_t r = std::size_t(k + lo[2]) * std::size_t(dims[1]) + std::size_t(j + lo[1]);
       const auto e = extent[r];
       if (e[0] > e[1]) continue;
-      auto* row = const_cast<std::uint8_t*>(b.row(j, k)) - lo[0];
-      const T* source = values + r * std::size_t(dims[0]);
-      for (int i = e[0]; i <= e[1]; ++i) row[i] = source[i] >= threshold;
+      auto* row = const_cast<std::uint64_t*>(b.row(j, k));
+      const T* source = values + r * std::size_t(dims[0]) + lo[0];
+      for (int i = e[0] - lo[0]; i <= e[1] - lo[0]; ++i)
+        if (source[i] >= threshold)
+          row[unsigned(i + pad) >> 6] |= std::uint64_t(1) << (unsigned(i + pad) & 63);
       b.extent[std::size_t(k) * std::size_t(b.n[1]) + std::size_t(j)] = {e[0] - lo[0], e[1] - lo[0]};
     }
   });
   return b;
 }
 
-// Calls f(i) for each i in [from, to] where rows r1 and r2 differ, eight voxels at a time.
-template <class F>
-void differences(const std::uint8_t* r1, const std::uint8_t* r2, int from, int to, const F& f) {
-  for (int i = from; i <= to; i += 8) {
-    std::uint64_t x = load8(r1 + i) ^ load8(r2 + i);
-    if (to - i < 7) x &= (std::uint64_t(1) << (8 * (to - i + 1))) - 1;
-    for (; x; x &= x - 1) f(i + __builtin_ctzll(x) / 8);
+// Calls f(i) for each i in [from, to] where the bits word(i) gives (64 voxels from i on) are set.
+template <class Word, class F>
+void differences(int from, int to, const Word& word, const F& f) {
+  for (int i = from; i <= to; i += 64) {
+    std::uint64_t x = word(i);
+    if (to - i < 63) x &= (std::uint64_t(1) << (to - i + 1)) - 1;
+    for (; x; x &= x - 1) f(i + __builtin_ctzll(x));
   }
 }
 
 // The binomial filter of `passes` passes, (1 4 6 4 1)/16 each, along x as tables: the weight sum
-// of eight consecutive bytes' set bits, for each eight-byte chunk of the taps.
+// of each eight taps' set bits.
 struct Smoothing {
   int radius = 0;
   std::vector<float> weight;                   // by offset + radius
@@ -271,29 +281,29 @@ struct Smoothing {
       }
   }
 
-  // The filter along x over taps starting at p.
-  float row_sum(const std::uint8_t* p) const {
+  // The filter along x of a row, its taps from voxel i on.
+  float row_sum(const Bits& b, const std::uint64_t* row, int i) const {
+    const std::uint64_t bits = b.run(row, i);
     float sum = 0;
-    for (std::size_t ch = 0; ch < chunks.size(); ++ch) sum += chunks[ch][pack8(load8(p + 8 * ch))];
+    for (std::size_t ch = 0; ch < chunks.size(); ++ch) sum += chunks[ch][(bits >> (8 * ch)) & 0xff];
     return sum;
   }
 
   // The smoothed mask at both ends of the edge from voxel (i, j, k) one step along `axis`. The two
-  // ends share all but one row of their taps, so each row is read once.
-  std::array<float, 2> ends(const Bytes& b, int i, int j, int k, int axis) const {
+  // ends share all but one row of their taps, so each row is read once (along x, one 64-voxel
+  // read holds both ends' taps: at most 8 passes, 34 bits).
+  std::array<float, 2> ends(const Bits& b, int i, int j, int k, int axis) const {
     const int taps = 2 * radius + 1;
     std::array<float, 2> g{0, 0};
     if (axis == 0) {
       for (int dz = -radius; dz <= radius; ++dz)
         for (int dy = -radius; dy <= radius; ++dy) {
-          const std::uint8_t* p = b.row(j + dy, k + dz) + i - radius;
+          const std::uint64_t bits = b.run(b.row(j + dy, k + dz), i - radius);
+          float s0 = 0, s1 = 0;
+          for (std::size_t ch = 0; ch < chunks.size(); ++ch)
+            s0 += chunks[ch][(bits >> (8 * ch)) & 0xff], s1 += chunks[ch][(bits >> (8 * ch + 1)) & 0xff];
           const float w = weight[std::size_t(dy + radius)] * weight[std::size_t(dz + radius)];
-          if (taps + 1 <= 8) {  // both ends' taps in one eight-byte read
-            const unsigned bits = pack8(load8(p));
-            g[0] += w * chunks[0][bits], g[1] += w * chunks[0][bits >> 1];
-          } else {
-            g[0] += w * row_sum(p), g[1] += w * row_sum(p + 1);
-          }
+          g[0] += w * s0, g[1] += w * s1;
         }
       return g;
     }
@@ -302,7 +312,7 @@ struct Smoothing {
       for (int m = 0; m <= taps; ++m) {
         const int step = m - radius;
         rows[std::size_t(m)] =
-            row_sum(axis == 1 ? b.row(j + step, k + d) + i - radius : b.row(j + d, k + step) + i - radius);
+            row_sum(b, axis == 1 ? b.row(j + step, k + d) : b.row(j + d, k + step), i - radius);
       }
       float s0 = 0, s1 = 0;
       for (int m = 0; m < taps; ++m)
@@ -323,9 +333,9 @@ struct Slice {
   std::vector<int> offset;  // each row's first vertex, and one past the last
 };
 
-TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const MaskMeshOptions& options) {
+TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const MaskMeshOptions& options) {
   TriangleMesh mesh;
-  if (b.bytes.empty()) return mesh;
+  if (b.words.empty()) return mesh;
   const int n0 = b.n[0], n1 = b.n[1], n2 = b.n[2];
   const Smoothing smooth(std::max(options.smoothing, 0));
   const Eigen::Matrix3d to_world = geometry.index_to_world_matrix();
@@ -338,7 +348,7 @@ TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const Ma
     Vec3 p(i, j, k);
     double t = 0.5;
     if (options.smoothing > 0) {
-      const bool first_in = b.row(j, k)[i] != 0;
+      const bool first_in = b.inside(b.row(j, k), i);
       const auto [g0, g1] = smooth.ends(b, i, j, k, axis);
       const float gin = std::max(first_in ? g0 : g1, 0.6f), gout = std::min(first_in ? g1 : g0, 0.4f);
       const double from_in = (gin - 0.5) / (gin - gout);
@@ -358,8 +368,10 @@ TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const Ma
       s.offset.push_back(int(s.points.size()));
       const auto e = b.row_extent(j, k);
       if (e[0] > e[1]) continue;
-      const std::uint8_t* r = b.row(j, k);
-      differences(r, r + 1, e[0] - 1, e[1], [&](int i) { add(i, j, k, 0); });
+      const std::uint64_t* r = b.row(j, k);
+      differences(
+          e[0] - 1, e[1], [&](int i) { return b.run(r, i) ^ b.run(r, i + 1); },
+          [&](int i) { add(i, j, k, 0); });
     }
     for (int j = -1; j < n1; ++j) {  // y edges
       s.offset.push_back(int(s.points.size()));
@@ -368,7 +380,9 @@ TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const Ma
       if (empty0 && empty1) continue;
       const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
       const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
-      differences(b.row(j, k), b.row(j + 1, k), from, to, [&](int i) { add(i, j, k, 1); });
+      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j + 1, k);
+      differences(
+          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, [&](int i) { add(i, j, k, 1); });
     }
     for (int j = 0; j < n1; ++j) {  // z edges
       s.offset.push_back(int(s.points.size()));
@@ -377,7 +391,9 @@ TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const Ma
       if (empty0 && empty1) continue;
       const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
       const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
-      differences(b.row(j, k), b.row(j, k + 1), from, to, [&](int i) { add(i, j, k, 2); });
+      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j, k + 1);
+      differences(
+          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, [&](int i) { add(i, j, k, 2); });
     }
     s.offset.push_back(int(s.points.size()));
   });
@@ -437,14 +453,13 @@ TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const Ma
       }
       if (lo > hi) continue;
       lo = std::max(lo, -1), hi = std::min(hi, n0 - 1);
-      const std::uint8_t* r00 = b.row(j, k);
-      const std::uint8_t* r10 = b.row(j + 1, k);
-      const std::uint8_t* r01 = b.row(j, k + 1);
-      const std::uint8_t* r11 = b.row(j + 1, k + 1);
+      const std::uint64_t* r00 = b.row(j, k);
+      const std::uint64_t* r10 = b.row(j + 1, k);
+      const std::uint64_t* r01 = b.row(j, k + 1);
+      const std::uint64_t* r11 = b.row(j + 1, k + 1);
       for (int i = lo; i <= hi; ++i) {
-        const unsigned signs = unsigned(r00[i]) | unsigned(r00[i + 1]) << 1 | unsigned(r10[i]) << 2 |
-                               unsigned(r10[i + 1]) << 3 | unsigned(r01[i]) << 4 | unsigned(r01[i + 1]) << 5 |
-                               unsigned(r11[i]) << 6 | unsigned(r11[i + 1]) << 7;
+        const auto signs = unsigned((b.run(r00, i) & 3) | (b.run(r10, i) & 3) << 2 |
+                                    (b.run(r01, i) & 3) << 4 | (b.run(r11, i) & 3) << 6);
         if (signs == 0 || signs == 255) continue;
         auto id = [&](int e) {
           if (e < 4) return column(e)[i + 1];                                   // x edge (dy, dz)
@@ -482,9 +497,9 @@ TriangleMesh mesh_bytes(const Bytes& b, const VolumeGeometry& geometry, const Ma
 }  // namespace
 
 TriangleMesh mesh_mask(const Volume& values, double iso, const MaskMeshOptions& options) {
-  const Bytes b = make_bytes(values.values.data(), values.geometry.dims,
-                             2 * std::max(options.smoothing, 0) + 1, float(iso));
-  return mesh_bytes(b, values.geometry, options);
+  const Bits b = make_bits(values.values.data(), values.geometry.dims, 2 * std::max(options.smoothing, 0) + 1,
+                           float(iso));
+  return mesh_bits(b, values.geometry, options);
 }
 
 TriangleMesh mesh_mask(const std::uint8_t* values, const VolumeGeometry& geometry, double iso,
@@ -492,9 +507,9 @@ TriangleMesh mesh_mask(const std::uint8_t* values, const VolumeGeometry& geometr
   // value >= iso for bytes: value >= the smallest byte at or above iso.
   const double lowest = std::ceil(std::max(iso, 0.0));
   if (lowest > 255) return {};
-  const Bytes b =
-      make_bytes(values, geometry.dims, 2 * std::max(options.smoothing, 0) + 1, std::uint8_t(lowest));
-  return mesh_bytes(b, geometry, options);
+  const Bits b =
+      make_bits(values, geometry.dims, 2 * std::max(options.smoothing, 0) + 1, std::uint8_t(lowest));
+  return mesh_bits(b, geometry, options);
 }
 
 }  // namespace serpentine

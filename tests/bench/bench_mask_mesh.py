@@ -17,7 +17,7 @@ and, when libcgal-demo's data is installed, CGAL's liver CT (label 255) end to e
 (both read the same .mha).
 
 Usage: bench_mask_mesh.py --python-path BUILD/python [--exe BUILD/src/cli/serpentine]
-                          [--sizes 256 512] [--repeat 3]
+                          [--sizes 256 512] [--tree 1024] [--repeat 3]
 Prints one table row per tool and size (median seconds, triangles, peak MiB) and the ratios
 serpentine / peer; exits 0 (a benchmark, not a test).
 """
@@ -151,6 +151,42 @@ def helix_mask(n):
     return (ndimage.distance_transform_edt(line) <= n / 20).astype(np.uint8)
 
 
+def vessel_tree(n, depth=8, seed=1):
+    """A sparse mask: a branching tube tree in an n^3 box (uint8), the root n/64 voxels in radius at
+    the bottom, each branch 0.8 as long and 0.75 as thick as its parent, 2^depth - 1 branches. Each
+    branch fills only its own bounding box."""
+    import numpy as np
+    rng = np.random.default_rng(seed)
+    mask = np.zeros((n, n, n), dtype=np.uint8)
+
+    def segment(a, b, r):
+        lo = np.maximum(np.floor(np.minimum(a, b) - r - 1).astype(int), 0)
+        hi = np.minimum(np.ceil(np.maximum(a, b) + r + 1).astype(int), n - 1)
+        if (hi < lo).any():
+            return
+        z, y, x = np.ogrid[lo[2]:hi[2] + 1, lo[1]:hi[1] + 1, lo[0]:hi[0] + 1]
+        d = b - a
+        t = np.clip(((x - a[0]) * d[0] + (y - a[1]) * d[1] + (z - a[2]) * d[2]) / d.dot(d), 0, 1)
+        dist2 = (x - a[0] - t * d[0]) ** 2 + (y - a[1] - t * d[1]) ** 2 + (z - a[2] - t * d[2]) ** 2
+        mask[lo[2]:hi[2] + 1, lo[1]:hi[1] + 1, lo[0]:hi[0] + 1] |= (dist2 <= r * r).astype(np.uint8)
+
+    def branch(a, direction, length, r, level):
+        b = a + direction * length
+        segment(a, b, r)
+        if level + 1 >= depth:
+            return
+        for side in (-1, 1):
+            axis = rng.normal(size=3)
+            axis -= axis.dot(direction) * direction
+            axis /= np.linalg.norm(axis)
+            angle = side * rng.uniform(0.35, 0.6)
+            child = np.cos(angle) * direction + np.sin(angle) * axis
+            branch(b, child / np.linalg.norm(child), 0.8 * length, 0.75 * r, level + 1)
+
+    branch(np.array([n / 2, n / 2, 0.04 * n]), np.array([0.0, 0.0, 1.0]), 0.28 * n, n / 64, 0)
+    return mask
+
+
 def have(module):
     return subprocess.run([sys.executable, "-c", "import " + module], capture_output=True).returncode == 0
 
@@ -159,8 +195,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--python-path", required=True, help="the build's python/ directory (the serpentine package)")
     ap.add_argument("--exe", help="the serpentine program, for the liver end to end")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[256, 512])
+    ap.add_argument("--sizes", type=int, nargs="*", default=[256, 512])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--tree", type=int, nargs="*", default=[],
+                    help="also mesh a sparse vessel tree at these sizes (1024: a 1 GiB mask; serpentine and VTK)")
     ap.add_argument("--json", help="write the results to this file")
     args = ap.parse_args()
     env = dict(os.environ, PYTHONPATH=os.path.abspath(args.python_path))
@@ -170,30 +208,33 @@ def main():
     results = []
     with tempfile.TemporaryDirectory() as scratch:
         liver(args, env, scratch)  # first, while this process is small
-        for n in args.sizes:
-            path = os.path.join(scratch, "helix%d.npy" % n)
+        for n, shape in [(n, "helix") for n in args.sizes] + [(n, "tree") for n in args.tree]:
+            path = os.path.join(scratch, "%s%d.npy" % (shape, n))
+            maker = "helix_mask" if shape == "helix" else "vessel_tree"
             subprocess.run([sys.executable, "-c", "import sys, bench_mask_mesh as b, numpy as np; "
-                            "np.save(sys.argv[1], b.helix_mask(int(sys.argv[2])))", path, str(n)],
+                            "np.save(sys.argv[1], b.%s(int(sys.argv[2])))" % maker, path, str(n)],
                            env=dict(env, PYTHONPATH=os.path.dirname(os.path.abspath(__file__))), check=True)
             mask_mib = n ** 3 / 2 ** 20
             rows = {}
-            for tool in tools:
+            # scikit-image's marching cubes works on a float copy (4 GiB at 1024^3): left out there.
+            for tool in tools if shape == "helix" else [t for t in tools if t != "skimage"]:
                 out = subprocess.run([sys.executable, "-c", RUN, tool, path, str(args.repeat)], env=env,
                                      capture_output=True, text=True)
                 if out.returncode != 0:
                     print("%s at %d^3 failed: %s" % (tool, n, out.stderr.strip().splitlines()[-1:]), file=sys.stderr)
                     continue
                 r = json.loads(out.stdout.strip().splitlines()[-1])
-                r.update(tool=tool, size=n, median=statistics.median(r["times"]), mask_mib=mask_mib)
+                r.update(tool=tool, shape=shape, size=n, median=statistics.median(r["times"]), mask_mib=mask_mib)
                 rows[tool] = r
                 results.append(r)
-                print("%-15s %4d^3  %8.3f s  %8d triangles  peak %7.0f MiB (%.1fx the mask)" %
-                      (tool, n, r["median"], r["triangles"], r["peak_mib"], r["peak_mib"] / mask_mib), flush=True)
+                print("%-15s %-5s %4d^3  %8.3f s  %8d triangles  peak %7.0f MiB (%.1fx the mask)" %
+                      (tool, shape, n, r["median"], r["triangles"], r["peak_mib"], r["peak_mib"] / mask_mib),
+                      flush=True)
             if "serpentine" in rows:
                 for peer in ("skimage", "vtk"):
                     if peer in rows:
-                        print("  ratio serpentine / %s at %d^3: %.2fx the time (>1: serpentine slower)" %
-                              (peer, n, rows["serpentine"]["median"] / rows[peer]["median"]))
+                        print("  ratio serpentine / %s, %s at %d^3: %.2fx the time (>1: serpentine slower)" %
+                              (peer, shape, n, rows["serpentine"]["median"] / rows[peer]["median"]))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)
