@@ -7,7 +7,7 @@ add_library(serpentine_core
   core/memory.cpp)
 target_include_directories(serpentine_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt)
+target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt PRIVATE TBB::tbb)
 serpentine_target_defaults(serpentine_core)
 
 # curve: grid, min-turn path, depth, NURBS, arc length, frames, sections, metrics.

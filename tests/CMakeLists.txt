@@ -17,7 +17,7 @@ serpentine_test(test_curve LABEL unit
   SOURCES curve/test_path.cpp curve/test_path_scale.cpp curve/reference_path_solver.cpp curve/test_nurbs.cpp
           curve/test_depth_frames.cpp curve/test_snaking_curve.cpp curve/test_cap_facing.cpp
   LIBS serpentine_curve)
-serpentine_test(test_core LABEL unit SOURCES core/test_atomic_write.cpp LIBS serpentine_core)
+serpentine_test(test_core LABEL unit SOURCES core/test_atomic_write.cpp core/test_mesh.cpp LIBS serpentine_core)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
   LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json)

@@ -9,6 +9,8 @@
 #include <limits>
 #include <map>
 
+#include <tbb/parallel_for.h>
+
 #include "serpentine/core/hash.h"
 
 namespace serpentine {
@@ -86,12 +88,15 @@ TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
 namespace {
 
 /// Welded vertex ids: each position takes the id of the earliest position within `tol` before it,
-/// or the next new id. Positions are hashed on a grid of cells 2·tol wide, so the positions within
-/// `tol` of one lie in the 2 × 2 × 2 cells nearest it; each cell is a list threaded through `next`
-/// in one flat open-addressing table (a std::map of vectors was 42% of a million-vertex deformation).
+/// or the next new id. Positions are hashed on a grid of cells 16·tol wide, so the positions within
+/// `tol` of one lie in its own cell or, where it is within `tol` of a cell's side, in the cell
+/// beyond (most positions look up one cell: 2 × 2 × 2 cells 2·tol wide, eight random reads a
+/// position, were a third of a million-vertex deformation); each cell is a list threaded through
+/// `next` in one flat open-addressing table (a std::map of vectors was 42% of it).
 std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   using Cell = std::array<long long, 3>;
-  const double inv = 1 / (2 * tol);
+  constexpr double kCell = 16;  // cell width over tol
+  const double inv = 1 / (kCell * tol);
   auto coordinate = [inv](double x) { return std::isnan(x) ? 0.0 : std::clamp(x * inv, -4e18, 4e18); };
   auto hash = [](const Cell& c) {  // the three coordinates spread by odd constants, then mixed once
     return mix64(std::uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL ^ std::uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL ^
@@ -110,28 +115,43 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
           t.head < 0 || (t.cell[0] == c[0] && t.cell[1] == c[1] && t.cell[2] == c[2]))
         return table[i];
   };
-  std::vector<int> next(p.size(), -1), id(p.size(), -1);
-  int count = 0;
+  // Every position into its own cell's list first (serial: the table is shared), then each one's
+  // earliest neighbour among those before it, in parallel (the search is three quarters of the
+  // time), then the ids in order.
+  std::vector<int> next(p.size(), -1), earliest(p.size(), -1), id(p.size(), -1);
+  std::vector<Cell> own(p.size());
+  std::vector<std::array<double, 3>> at(p.size());  // where in its cell, 0 to 1 along each axis
   for (std::size_t i = 0; i < p.size(); ++i) {
-    Cell lo{}, own{};
     for (int a = 0; a < 3; ++a) {
       const double x = coordinate(p[i][a]);
-      own[std::size_t(a)] = static_cast<long long>(std::floor(x));
-      lo[std::size_t(a)] =
-          x - double(own[std::size_t(a)]) < 0.5 ? own[std::size_t(a)] - 1 : own[std::size_t(a)];
+      own[i][std::size_t(a)] = static_cast<long long>(std::floor(x));
+      at[i][std::size_t(a)] = x - double(own[i][std::size_t(a)]);
     }
-    int earliest = -1;
-    for (int c = 0; c < 8; ++c) {
-      const Cell cell{lo[0] + (c & 1), lo[1] + ((c >> 1) & 1), lo[2] + ((c >> 2) & 1)};
-      for (int j = find(cell).head; j >= 0; j = next[std::size_t(j)])
-        if ((earliest < 0 || j < earliest) && (p[std::size_t(j)] - p[i]).norm() <= tol) earliest = j;
-    }
-    id[i] = earliest >= 0 ? id[std::size_t(earliest)] : count++;
-    Slot& slot = find(own);
-    slot.cell = own;
+    Slot& slot = find(own[i]);
+    slot.cell = own[i];
     next[i] = slot.head;
     slot.head = int(i);
   }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.size(), 4096), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      Cell lo = own[i], hi = own[i];
+      for (std::size_t a = 0; a < 3; ++a) {
+        if (at[i][a] < 1 / kCell) --lo[a];
+        if (at[i][a] > 1 - 1 / kCell) ++hi[a];
+      }
+      int best = -1;
+      Cell cell;
+      for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
+        for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
+          for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
+            for (int j = find(cell).head; j >= 0; j = next[std::size_t(j)])
+              if (j < int(i) && (best < 0 || j < best) && (p[std::size_t(j)] - p[i]).norm() <= tol) best = j;
+      earliest[i] = best;
+    }
+  });
+  int count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    id[i] = earliest[i] >= 0 ? id[std::size_t(earliest[i])] : count++;
   return id;
 }
 
