@@ -222,11 +222,14 @@ CommandSpec volume_command() {
         m->footer(
             "Selects the structure: voxels of --labels (ids, or names from --label-table), or intensities "
             "in --range or at or above --iso, optionally inside --box (world mm, or voxel indices with "
-            "--box-voxels). The mask becomes an OpenVDB narrow-band level set (signed distance in mm, cubic "
-            "voxels of --voxel-size, default the smallest spacing) and a closed, manifold triangle mesh with "
-            "normals by OpenVDB's volume-to-mesh. --level k halves the resolution k times first (the "
-            "resolution pyramid). A .vdb output holds the level set; .obj, .glb and .gltf the mesh, in world "
-            "coordinates (glTF in metres).");
+            "--box-voxels). For .obj, .glb and .gltf a mask is meshed straight from its voxels: marching "
+            "cubes, closed and manifold, each vertex placed along its edge by --smoothing binomial passes "
+            "(up "
+            "to 8). A .vdb output, --voxel-size, --adaptivity, more passes or an --iso of intensities go "
+            "through an OpenVDB narrow-band level set (signed distance in mm, cubic voxels of --voxel-size, "
+            "default the smallest spacing, Gaussian passes) and OpenVDB's volume-to-mesh. --level k halves "
+            "the resolution k times first (the resolution pyramid). Meshes are in world coordinates (glTF "
+            "in metres).");
         m->add_option("FILE", mesh->file, "the volume (intensities, or labels alone)")
             ->required()
             ->type_name("FILE");
@@ -246,11 +249,13 @@ CommandSpec volume_command() {
             ->check(CLI::Range(0, 6))
             ->capture_default_str()
             ->type_name("K");
-        m->add_option("--voxel-size", mesh->voxel_size, "level-set voxel size in mm (0: smallest spacing)")
+        m->add_option("--voxel-size", mesh->voxel_size,
+                      "level-set voxel size in mm (0: smallest spacing; a size meshes through the level set)")
             ->check(number_in(0.0, 1e6))
             ->capture_default_str()
             ->type_name("MM");
-        m->add_option("--smoothing", mesh->smoothing, "level-set Gaussian smoothing passes")
+        m->add_option("--smoothing", mesh->smoothing,
+                      "smoothing passes (binomial along the voxels' edges, or the level set's Gaussian)")
             ->check(CLI::Range(0, 20))
             ->capture_default_str()
             ->type_name("N");

@@ -16,6 +16,7 @@
 // thread count.
 #include "serpentine/volume/mask_mesh.h"
 
+#include <fmt/format.h>
 #include <tbb/parallel_for.h>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -27,6 +28,8 @@
 #include <stdexcept>
 #include <type_traits>
 #include <vector>
+
+#include "serpentine/core/error.h"
 
 namespace serpentine {
 namespace {
@@ -494,9 +497,17 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   return mesh;
 }
 
+void check(const MaskMeshOptions& options) {
+  if (options.smoothing < 0 || options.smoothing > kMaskMeshMaxSmoothing)
+    throw InputError(
+        "mask", "smoothing",
+        fmt::format("0 to {} passes expected, got {}", kMaskMeshMaxSmoothing, options.smoothing));
+}
+
 }  // namespace
 
 TriangleMesh mesh_mask(const Volume& values, double iso, const MaskMeshOptions& options) {
+  check(options);
   const Bits b = make_bits(values.values.data(), values.geometry.dims, 2 * std::max(options.smoothing, 0) + 1,
                            float(iso));
   return mesh_bits(b, values.geometry, options);
@@ -504,6 +515,7 @@ TriangleMesh mesh_mask(const Volume& values, double iso, const MaskMeshOptions& 
 
 TriangleMesh mesh_mask(const std::uint8_t* values, const VolumeGeometry& geometry, double iso,
                        const MaskMeshOptions& options) {
+  check(options);
   // value >= iso for bytes: value >= the smallest byte at or above iso.
   const double lowest = std::ceil(std::max(iso, 0.0));
   if (lowest > 255) return {};

@@ -102,7 +102,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
   if (!smooth_iso) region = mask_bounds(field_volume);
   if (!spec.level_set_wanted && !smooth_iso && !spec.removed && spec.adaptivity <= 0 &&
-      spec.level_set.voxel_size <= 0) {
+      spec.level_set.voxel_size <= 0 && spec.level_set.smoothing <= kMaskMeshMaxSmoothing) {
     MaskMeshOptions options;
     options.smoothing = spec.level_set.smoothing;
     out.mesh = mesh_mask(field_volume, 0.5, options);

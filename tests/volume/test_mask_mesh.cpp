@@ -8,6 +8,7 @@
 #include <map>
 #include <random>
 
+#include "serpentine/core/error.h"
 #include "serpentine/volume/level_set.h"
 #include "serpentine/volume/mask_mesh.h"
 #include "serpentine/volume/samples.h"
@@ -172,6 +173,12 @@ TEST(MaskMesh, BytesAtOrAboveTheIsoValue) {
   EXPECT_NEAR(signed_volume(mesh_mask(bytes.data(), g, 150, raw)), 4.0 / 3 / 8, 1e-12);
   EXPECT_GT(mesh_mask(bytes.data(), g, 100, raw).triangles.size(), 8u);
   EXPECT_TRUE(mesh_mask(bytes.data(), g, 250, raw).triangles.empty());
+  // The most passes, and one more.
+  MaskMeshOptions most;
+  most.smoothing = kMaskMeshMaxSmoothing;
+  EXPECT_TRUE(inspect_topology(mesh_mask(bytes.data(), g, 100, most)).watertight());
+  most.smoothing = kMaskMeshMaxSmoothing + 1;
+  EXPECT_THROW(mesh_mask(bytes.data(), g, 100, most), InputError);
 }
 
 }  // namespace

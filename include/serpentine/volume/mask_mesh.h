@@ -12,10 +12,14 @@
 
 namespace serpentine {
 
+/// The most smoothing passes mesh_mask takes (its taps along a row fit one 64-bit word).
+constexpr int kMaskMeshMaxSmoothing = 8;
+
 /// How mesh_mask smooths and what it adds.
 struct MaskMeshOptions {
   /// Passes of the binomial filter (1 4 6 4 1)/16 along each axis that place the vertices along
-  /// their edges; 0 puts every vertex at its edge's midpoint (the mask's own staircase).
+  /// their edges; 0 puts every vertex at its edge's midpoint (the mask's own staircase). 0 to
+  /// kMaskMeshMaxSmoothing (else InputError).
   int smoothing = 1;
   bool normals = true;  ///< area-weighted vertex normals
 };
