@@ -57,7 +57,9 @@ print("CGAL flow on the elephant: ours %.0f ms, CGAL's example call %.0f ms, rat
       % (runs["0"], runs["1"], runs["0"] / runs["1"]))
 PY
   ./build/tests/bench/bench_skeleton --benchmark_filter='BM_Thinning256/6' 2>&1 | grep -v '^\*\*\*'
-  ./build/tests/bench/bench_deform --benchmark_filter='BM_VertexDeformMillion|BM_GridDeformCapsule' 2>&1 | grep -v '^\*\*\*'
+  ./build/tests/bench/bench_deform --benchmark_filter='BM_GridDeformCapsule' 2>&1 | grep -v '^\*\*\*'
+  # The vertex deformation against Blender's Curve modifier (when Blender is installed).
+  /usr/bin/python3 tests/bench/bench_blender_curve.py --bench-deform build/tests/bench/bench_deform --repeat 3
   ./build/tests/bench/bench_tube_render --benchmark_filter='BM_Still/64|BM_BareEmbree/segments:64/packets:1' 2>&1 | grep -v '^\*\*\*'
   ;;
 fuzz)
