@@ -2,6 +2,7 @@
 #include "serpentine/deform/sweep.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -78,6 +79,53 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
     const CellKey c = cell_of(f.origin, cell_);
     for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], c[a]), hi_[a] = std::max(hi_[a], c[a]);
   }
+  // Candidates per cell near the curve: the sample nearest a point p of a cell lies within d + h
+  // of p, d the distance from the cell's centre q to its nearest sample and h the cell's half
+  // diagonal, so within d + 2h of q. A query then scans one short list instead of rings of cells
+  // (the ring search was 37% of a million-vertex deformation).
+  constexpr int kRings = 2;
+  std::size_t total = 1;
+  for (int a = 0; a < 3; ++a) {
+    near_lo_[a] = lo_[a] - kRings;
+    near_dims_[a] = hi_[a] - lo_[a] + 1 + 2 * kRings;
+    total *= std::size_t(near_dims_[a]);
+  }
+  if (total > (std::size_t(1) << 22)) {
+    near_dims_ = {0, 0, 0};
+    return;
+  }
+  std::vector<char> marked(total, 0);
+  auto index = [&](const CellKey& c) {
+    return std::size_t(c[0] - near_lo_[0]) +
+           std::size_t(near_dims_[0]) * (std::size_t(c[1] - near_lo_[1]) +
+                                         std::size_t(near_dims_[1]) * std::size_t(c[2] - near_lo_[2]));
+  };
+  std::vector<CellKey> cells;
+  for (const Frame& f : table_.frames()) {
+    const CellKey c = cell_of(f.origin, cell_);
+    for (int dz = -kRings; dz <= kRings; ++dz)
+      for (int dy = -kRings; dy <= kRings; ++dy)
+        for (int dx = -kRings; dx <= kRings; ++dx) {
+          const CellKey n{c[0] + dx, c[1] + dy, c[2] + dz};
+          if (char& m = marked[index(n)]; !m) m = 1, cells.push_back(n);
+        }
+  }
+  std::sort(cells.begin(), cells.end(),
+            [&](const CellKey& a, const CellKey& b) { return index(a) < index(b); });
+  std::vector<std::vector<int>> lists(cells.size());
+  const double half_diagonal = 0.5 * std::sqrt(3.0) * cell_;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 64), [&](const auto& range) {
+    for (std::size_t n = range.begin(); n != range.end(); ++n) {
+      const Vec3 q = (Vec3(cells[n][0], cells[n][1], cells[n][2]) + Vec3::Constant(0.5)) * cell_;
+      const double d = (table_.frames()[nearest_by_rings(q)].origin - q).norm();
+      lists[n] = samples_near(q, d + 2 * half_diagonal);
+    }
+  });
+  near_first_.assign(total + 1, 0);
+  for (std::size_t n = 0; n < cells.size(); ++n) near_first_[index(cells[n]) + 1] = int(lists[n].size());
+  for (std::size_t c = 0; c < total; ++c) near_first_[c + 1] += near_first_[c];
+  near_samples_.reserve(std::size_t(near_first_.back()));
+  for (auto& list : lists) near_samples_.insert(near_samples_.end(), list.begin(), list.end());
 }
 
 int SweepCurve::bucket(const CellKey& c) const {
@@ -92,12 +140,36 @@ int SweepCurve::bucket(const CellKey& c) const {
 
 std::size_t SweepCurve::nearest(const Vec3& p) const {
   const CellKey c = cell_of(p, cell_);
+  if (c[0] >= near_lo_[0] && c[1] >= near_lo_[1] && c[2] >= near_lo_[2] &&
+      c[0] < near_lo_[0] + near_dims_[0] && c[1] < near_lo_[1] + near_dims_[1] &&
+      c[2] < near_lo_[2] + near_dims_[2]) {
+    const std::size_t cell =
+        std::size_t(c[0] - near_lo_[0]) +
+        std::size_t(near_dims_[0]) *
+            (std::size_t(c[1] - near_lo_[1]) + std::size_t(near_dims_[1]) * std::size_t(c[2] - near_lo_[2]));
+    if (near_first_[cell] < near_first_[cell + 1]) {
+      std::size_t best = 0;
+      double best_d = std::numeric_limits<double>::infinity();
+      for (int n = near_first_[cell]; n < near_first_[cell + 1];
+           ++n) {  // in curve order: ties go to the first
+        const auto i = std::size_t(near_samples_[std::size_t(n)]);
+        const double d = (table_.frames()[i].origin - p).squaredNorm();
+        if (d < best_d) best_d = d, best = i;
+      }
+      return best;
+    }
+  }
+  return nearest_by_rings(p);
+}
+
+std::size_t SweepCurve::nearest_by_rings(const Vec3& p) const {
+  const CellKey c = cell_of(p, cell_);
   std::size_t best = 0;
   double best_d = std::numeric_limits<double>::infinity();
-  auto consider = [&](int b) {
+  auto consider = [&](int b) {  // ties go to the first in curve order, as in nearest()
     for (int i : buckets_[std::size_t(b)]) {
       const double d = (table_.frames()[std::size_t(i)].origin - p).squaredNorm();
-      if (d < best_d) best_d = d, best = std::size_t(i);
+      if (d < best_d || (d == best_d && std::size_t(i) < best)) best_d = d, best = std::size_t(i);
     }
   };
   // Rings of cells at growing Chebyshev distance; a ring r + 1 holds nothing nearer than r cells.
@@ -118,7 +190,7 @@ std::size_t SweepCurve::nearest(const Vec3& p) const {
   if (best_d < std::pow(kMaxRing * cell_, 2)) return best;
   for (std::size_t i = 0; i < table_.frames().size(); ++i) {  // far from the curve: every sample
     const double d = (table_.frames()[i].origin - p).squaredNorm();
-    if (d < best_d) best_d = d, best = i;
+    if (d < best_d || (d == best_d && i < best)) best_d = d, best = i;
   }
   return best;
 }

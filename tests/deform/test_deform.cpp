@@ -10,6 +10,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <random>
 
 #include "serpentine/core/atomic_write.h"
 #include "serpentine/core/error.h"
@@ -97,6 +99,34 @@ TEST(SweepCurve, LocalAndWorldAreInverseOnABentCurve) {
   const Frame f0 = sc.at(0);
   const Vec3 behind = f0.origin - 3 * f0.tangent + 0.5 * f0.normal;
   EXPECT_NEAR(sc.local(behind).x(), -3, 1e-9);
+}
+
+TEST(SweepCurve, LocalFindsTheNearestPointAgainstEverySample) {
+  // A helix-like curve that comes back near itself (turns 3 apart, radius 10), queried within 2.5
+  // of it (between its turns too, and on the sides of cells), with cells of several sizes (the
+  // per-cell candidate lists, and the ring search behind them): the nearest point found is never
+  // farther than the nearest of all the samples, by brute force. (Near a bend tighter than the
+  // query's distance the Newton steps from the right sample can stop at a worse foot point; the
+  // curve stage keeps bends wider than the structure.)
+  std::vector<Vec3> turns;
+  for (int n = 0; n <= 40; ++n)
+    turns.emplace_back(10 * std::cos(n * kPi / 6), 10 * std::sin(n * kPi / 6), 3.0 * n / 12);
+  const NurbsCurve c = clamped_bspline(turns);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (double cell : {0.0, 1.0, 2.0, 8.0}) {
+    const SweepCurve sc(c, 0.25, Vec3(0, 0, 1), cell);
+    for (int n = 0; n < 4000; ++n) {
+      const Frame& f = sc.frames()[rng() % sc.frames().size()];
+      Vec3 p = f.origin + 2.5 * std::abs(u(rng)) * Vec3(u(rng), u(rng), u(rng)).normalized();
+      if (n % 3 == 0) p = (p * 2).array().round() / 2;  // on the sides of cells 1, 2 and 8 wide
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Frame& g : sc.frames()) nearest = std::min(nearest, (g.origin - p).norm());
+      const Vec3 l = sc.local(p);
+      const double found = (sc.world(Vec3(l.x(), 0, 0)) - p).norm();
+      ASSERT_LE(found, nearest + 1e-3) << "cell " << cell << ", point " << p.transpose();
+    }
+  }
 }
 
 TEST(SweepMap, ForwardThenInverseIsTheIdentity) {

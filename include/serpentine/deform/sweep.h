@@ -55,6 +55,7 @@ class SweepCurve {
  private:
   using CellKey = std::array<int, 3>;
   std::size_t nearest(const Vec3& p) const;
+  std::size_t nearest_by_rings(const Vec3& p) const;
   Vec3 refine(const Vec3& p, std::size_t i) const;
   int bucket(const CellKey& c) const;
   FrameTable table_;                                 ///< the curve stage's frame table: at() is its lookup
@@ -62,6 +63,11 @@ class SweepCurve {
   std::vector<std::vector<int>> buckets_;            ///< sample indices per occupied cell
   std::vector<std::pair<std::uint64_t, int>> hash_;  ///< packed occupied cell -> bucket, open addressing
   CellKey lo_{}, hi_{};                              ///< bounds of the occupied cells
+  /// The cells within two of an occupied one, over a dense box from near_lo_: the samples that can
+  /// be the nearest to a point in each (near_samples_[near_first_[c] .. near_first_[c + 1]]), none
+  /// for the other cells of the box; the box is empty when it would hold over 4M cells.
+  CellKey near_lo_{}, near_dims_{};
+  std::vector<int> near_first_, near_samples_;
 };
 
 /// How the structure is laid along its stretch of the snaking curve.
