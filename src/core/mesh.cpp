@@ -88,16 +88,19 @@ TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
 namespace {
 
 /// Welded vertex ids: each position takes the id of the earliest position within `tol` before it,
-/// or the next new id. Positions are hashed on a grid of cells 16·tol wide, so the positions within
+/// or the next new id. Positions are hashed on a grid of cells 32·tol wide, so the positions within
 /// `tol` of one lie in its own cell or, where it is within `tol` of a cell's side, in the cell
 /// beyond (most positions look up one cell: 2 × 2 × 2 cells 2·tol wide, eight random reads a
 /// position, were a third of a million-vertex deformation); each cell is a list threaded through
 /// `next` in one flat open-addressing table (a std::map of vectors was 42% of it).
 std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   using Cell = std::array<long long, 3>;
-  constexpr double kCell = 16;  // cell width over tol
+  constexpr double kCell = 32;  // cell width over tol
   const double inv = 1 / (kCell * tol);
-  auto coordinate = [inv](double x) { return std::isnan(x) ? 0.0 : std::clamp(x * inv, -4e18, 4e18); };
+  auto coordinate = [inv](double x) {  // tol 0 makes inv infinite, and 0 · inf a NaN
+    const double c = x * inv;
+    return std::isnan(c) ? 0.0 : std::clamp(c, -4e18, 4e18);
+  };
   auto hash = [](const Cell& c) {  // the three coordinates spread by odd constants, then mixed once
     return mix64(std::uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL ^ std::uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL ^
                  std::uint64_t(c[2]));
@@ -136,8 +139,9 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       Cell lo = own[i], hi = own[i];
       for (std::size_t a = 0; a < 3; ++a) {
-        if (at[i][a] < 1 / kCell) --lo[a];
-        if (at[i][a] > 1 - 1 / kCell) ++hi[a];
+        // Within the tolerance of a side, with room for rounding: a wider window only costs lookups.
+        if (at[i][a] <= 1.5 / kCell) --lo[a];
+        if (at[i][a] >= 1 - 1.5 / kCell) ++hi[a];
       }
       int best = -1;
       Cell cell;

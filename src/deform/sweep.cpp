@@ -84,13 +84,14 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   // diagonal, so within d + 2h of q. A query then scans one short list instead of rings of cells
   // (the ring search was 37% of a million-vertex deformation).
   constexpr int kRings = 2;
+  constexpr std::size_t kMaxCells = std::size_t(1) << 22;
   std::size_t total = 1;
   for (int a = 0; a < 3; ++a) {
     near_lo_[a] = lo_[a] - kRings;
     near_dims_[a] = hi_[a] - lo_[a] + 1 + 2 * kRings;
-    total *= std::size_t(near_dims_[a]);
+    total = std::min(total * std::size_t(near_dims_[a]), kMaxCells + 1);  // no wrap-around
   }
-  if (total > (std::size_t(1) << 22)) {
+  if (total > kMaxCells) {
     near_dims_ = {0, 0, 0};
     return;
   }
@@ -121,6 +122,12 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
       lists[n] = samples_near(q, d + 2 * half_diagonal);
     }
   });
+  std::size_t listed = 0;
+  for (const auto& list : lists) listed += list.size();
+  if (listed > std::size_t(std::numeric_limits<int>::max())) {  // the ring search then serves every query
+    near_dims_ = {0, 0, 0};
+    return;
+  }
   near_first_.assign(total + 1, 0);
   for (std::size_t n = 0; n < cells.size(); ++n) near_first_[index(cells[n]) + 1] = int(lists[n].size());
   for (std::size_t c = 0; c < total; ++c) near_first_[c + 1] += near_first_[c];

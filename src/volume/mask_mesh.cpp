@@ -192,8 +192,8 @@ std::uint64_t load8(const std::uint8_t* p) {
 
 // The first and last voxel of a row at or above `threshold`; first > last when there is none.
 // Bytes against 1 (a 0/1 or 0/255 mask) skip empty runs eight at a time.
-template <class T>
-std::array<int, 2> row_extent(const T* row, int n, T threshold) {
+template <class T, class U>
+std::array<int, 2> row_extent(const T* row, int n, U threshold) {
   int first = 0, last = n - 1;
   if constexpr (std::is_same_v<T, std::uint8_t>)
     if (threshold == 1) {
@@ -206,8 +206,8 @@ std::array<int, 2> row_extent(const T* row, int n, T threshold) {
 }
 
 // The voxels at or above `threshold` as bits over their bounding box.
-template <class T>
-Bits make_bits(const T* values, const std::array<int, 3>& dims, int pad, T threshold) {
+template <class T, class U>
+Bits make_bits(const T* values, const std::array<int, 3>& dims, int pad, U threshold) {
   const std::size_t rows = std::size_t(dims[1]) * std::size_t(dims[2]);
   std::vector<std::array<int, 2>> extent(rows);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 256), [&](const auto& range) {
@@ -345,8 +345,8 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   const Vec3 origin = geometry.index_to_world(Vec3(b.lo[0], b.lo[1], b.lo[2]));
   // Where the vertex on the edge from voxel (i, j, k) one step along `axis` lies: where the
   // smoothed mask crosses 1/2, with each end kept at least 0.1 on its own side (docs/volumes.md,
-  // "Meshing a mask"), so a vertex stays within its edge and a one-voxel-thin part keeps 0.4 of a
-  // voxel of its thickness.
+  // "Meshing a mask"), so a vertex stays within its edge and a one-voxel-thin part keeps about 0.35
+  // of a voxel of its thickness.
   auto vertex = [&](int i, int j, int k, int axis, Slice& s) {
     Vec3 p(i, j, k);
     double t = 0.5;
@@ -497,7 +497,8 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   return mesh;
 }
 
-void check(const MaskMeshOptions& options) {
+void check(double iso, const MaskMeshOptions& options) {
+  if (!std::isfinite(iso)) throw InputError("mask", "iso", "a finite iso-value expected");
   if (options.smoothing < 0 || options.smoothing > kMaskMeshMaxSmoothing)
     throw InputError(
         "mask", "smoothing",
@@ -507,15 +508,15 @@ void check(const MaskMeshOptions& options) {
 }  // namespace
 
 TriangleMesh mesh_mask(const Volume& values, double iso, const MaskMeshOptions& options) {
-  check(options);
-  const Bits b = make_bits(values.values.data(), values.geometry.dims, 2 * std::max(options.smoothing, 0) + 1,
-                           float(iso));
+  check(iso, options);
+  const Bits b =
+      make_bits(values.values.data(), values.geometry.dims, 2 * std::max(options.smoothing, 0) + 1, iso);
   return mesh_bits(b, values.geometry, options);
 }
 
 TriangleMesh mesh_mask(const std::uint8_t* values, const VolumeGeometry& geometry, double iso,
                        const MaskMeshOptions& options) {
-  check(options);
+  check(iso, options);
   // value >= iso for bytes: value >= the smallest byte at or above iso.
   const double lowest = std::ceil(std::max(iso, 0.0));
   if (lowest > 255) return {};

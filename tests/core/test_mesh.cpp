@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <tuple>
 
 #include "serpentine/core/mesh.h"
 
@@ -52,6 +53,17 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
     std::shuffle(m.positions.begin(), m.positions.end(), rng);
     EXPECT_EQ(weld_by_position(m, tol), brute_force_weld(m.positions, tol));
   }
+  // Exactly a tolerance apart across a cell's side (found in review: a side test with no room for
+  // rounding missed these), and a tolerance of 0 (exact copies only).
+  for (const auto& [tol, a, b] : {std::tuple{1.0, 16.0, 15.0}, {0.1, 4.8, 4.7}, {1e-6, 3.2e-5, 3.1e-5}}) {
+    TriangleMesh pair;
+    pair.positions = {Vec3(a, 0, 0), Vec3(b, 0, 0)};
+    EXPECT_EQ(weld_by_position(pair, tol), brute_force_weld(pair.positions, tol))
+        << tol << " " << a << " " << b;
+  }
+  TriangleMesh exact;
+  exact.positions = {Vec3(0, 0, 0), Vec3(1, 2, 3), Vec3(0, 0, 0), Vec3(1, 2, 3 + 1e-12)};
+  EXPECT_EQ(weld_by_position(exact, 0), (std::vector<int>{0, 1, 0, 2}));
 }
 
 }  // namespace

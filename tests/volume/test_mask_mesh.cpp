@@ -179,6 +179,7 @@ TEST(MaskMesh, BytesAtOrAboveTheIsoValue) {
   EXPECT_TRUE(inspect_topology(mesh_mask(bytes.data(), g, 100, most)).watertight());
   most.smoothing = kMaskMeshMaxSmoothing + 1;
   EXPECT_THROW(mesh_mask(bytes.data(), g, 100, most), InputError);
+  EXPECT_THROW(mesh_mask(bytes.data(), g, std::nan(""), raw), InputError);  // found in review: a NaN cast
 }
 
 }  // namespace
