@@ -284,44 +284,45 @@ struct Smoothing {
       }
   }
 
-  // The filter along x of a row, its taps from voxel i on.
-  float row_sum(const Bits& b, const std::uint64_t* row, int i) const {
-    const std::uint64_t bits = b.run(row, i);
-    float sum = 0;
-    for (std::size_t ch = 0; ch < chunks.size(); ++ch) sum += chunks[ch][(bits >> (8 * ch)) & 0xff];
-    return sum;
-  }
-
   // The smoothed mask at both ends of the edge from voxel (i, j, k) one step along `axis`. The two
   // ends share all but one row of their taps, so each row is read once (along x, one 64-voxel
   // read holds both ends' taps: at most 8 passes, 34 bits).
   std::array<float, 2> ends(const Bits& b, int i, int j, int k, int axis) const {
     const int taps = 2 * radius + 1;
+    // Every row's taps start at the same voxel, so at the same word and shift.
+    const auto q = unsigned(i - radius + b.pad), word = q >> 6, shift = q & 63;
+    auto bits = [&](const std::uint64_t* row) {
+      return shift ? (row[word] >> shift) | (row[word + 1] << (64 - shift)) : row[word];
+    };
+    auto sum = [&](std::uint64_t x) {
+      float out = 0;
+      for (std::size_t ch = 0; ch < chunks.size(); ++ch) out += chunks[ch][(x >> (8 * ch)) & 0xff];
+      return out;
+    };
+    const std::ptrdiff_t dy_stride = std::ptrdiff_t(b.row_words),
+                         dz_stride = std::ptrdiff_t(b.row_words) * std::ptrdiff_t(b.n[1] + 2 * b.pad);
+    const std::uint64_t* corner = b.row(j - radius, k - radius);  // the taps' first row
     std::array<float, 2> g{0, 0};
     if (axis == 0) {
-      for (int dz = -radius; dz <= radius; ++dz)
-        for (int dy = -radius; dy <= radius; ++dy) {
-          const std::uint64_t bits = b.run(b.row(j + dy, k + dz), i - radius);
-          float s0 = 0, s1 = 0;
-          for (std::size_t ch = 0; ch < chunks.size(); ++ch)
-            s0 += chunks[ch][(bits >> (8 * ch)) & 0xff], s1 += chunks[ch][(bits >> (8 * ch + 1)) & 0xff];
-          const float w = weight[std::size_t(dy + radius)] * weight[std::size_t(dz + radius)];
-          g[0] += w * s0, g[1] += w * s1;
+      for (int dz = 0; dz < taps; ++dz)
+        for (int dy = 0; dy < taps; ++dy) {
+          const std::uint64_t x = bits(corner + dz * dz_stride + dy * dy_stride);
+          const float w = weight[std::size_t(dy)] * weight[std::size_t(dz)];
+          g[0] += w * sum(x), g[1] += w * sum(x >> 1);
         }
       return g;
     }
-    std::array<float, 36> rows{};  // the taps' rows along the axis, and one more
-    for (int d = -radius; d <= radius; ++d) {
-      for (int m = 0; m <= taps; ++m) {
-        const int step = m - radius;
-        rows[std::size_t(m)] =
-            row_sum(b, axis == 1 ? b.row(j + step, k + d) : b.row(j + d, k + step), i - radius);
-      }
+    // Along y or z: the taps' rows along the axis and one more, for each row across it.
+    const std::ptrdiff_t along = axis == 1 ? dy_stride : dz_stride,
+                         across = axis == 1 ? dz_stride : dy_stride;
+    std::array<float, 4 * kMaskMeshMaxSmoothing + 2> rows{};  // at most 33 taps, and one more
+    for (int d = 0; d < taps; ++d) {
+      for (int m = 0; m <= taps; ++m) rows[std::size_t(m)] = sum(bits(corner + d * across + m * along));
       float s0 = 0, s1 = 0;
       for (int m = 0; m < taps; ++m)
         s0 += weight[std::size_t(m)] * rows[std::size_t(m)],
             s1 += weight[std::size_t(m)] * rows[std::size_t(m + 1)];
-      g[0] += weight[std::size_t(d + radius)] * s0, g[1] += weight[std::size_t(d + radius)] * s1;
+      g[0] += weight[std::size_t(d)] * s0, g[1] += weight[std::size_t(d)] * s1;
     }
     return g;
   }
@@ -460,18 +461,27 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
       const std::uint64_t* r10 = b.row(j + 1, k);
       const std::uint64_t* r01 = b.row(j, k + 1);
       const std::uint64_t* r11 = b.row(j + 1, k + 1);
-      for (int i = lo; i <= hi; ++i) {
-        const auto signs = unsigned((b.run(r00, i) & 3) | (b.run(r10, i) & 3) << 2 |
-                                    (b.run(r01, i) & 3) << 4 | (b.run(r11, i) & 3) << 6);
-        if (signs == 0 || signs == 255) continue;
-        auto id = [&](int e) {
-          if (e < 4) return column(e)[i + 1];                                   // x edge (dy, dz)
-          if (e < 8) return column(4 + ((e - 4) >> 1))[i + ((e - 4) & 1) + 1];  // y edge dx, dz
-          return column(6 + ((e - 8) >> 1))[i + ((e - 8) & 1) + 1];             // z edge dx, dy
-        };
-        for (int t = 0; t < table.count[signs]; ++t) {
-          const auto& tri = table.triangles[signs][std::size_t(t)];
-          out.push_back({id(tri[0]), id(tri[1]), id(tri[2])});
+      // 63 cubes at a time: each row's 64 voxels from the first cube on, and the cubes whose eight
+      // corners are not all alike (the others have no crossing), visited by their set bits.
+      for (int base = lo; base <= hi; base += 63) {
+        const std::uint64_t w00 = b.run(r00, base), w10 = b.run(r10, base), w01 = b.run(r01, base),
+                            w11 = b.run(r11, base);
+        const std::uint64_t any = w00 | w00 >> 1 | w10 | w10 >> 1 | w01 | w01 >> 1 | w11 | w11 >> 1;
+        const std::uint64_t all = w00 & w00 >> 1 & w10 & w10 >> 1 & w01 & w01 >> 1 & w11 & w11 >> 1;
+        std::uint64_t mixed = any & ~all & ((std::uint64_t(1) << std::min(63, hi - base + 1)) - 1);
+        for (; mixed; mixed &= mixed - 1) {
+          const int o = __builtin_ctzll(mixed), i = base + o;
+          const auto signs =
+              unsigned((w00 >> o & 3) | (w10 >> o & 3) << 2 | (w01 >> o & 3) << 4 | (w11 >> o & 3) << 6);
+          auto id = [&](int e) {
+            if (e < 4) return column(e)[i + 1];                                   // x edge (dy, dz)
+            if (e < 8) return column(4 + ((e - 4) >> 1))[i + ((e - 4) & 1) + 1];  // y edge dx, dz
+            return column(6 + ((e - 8) >> 1))[i + ((e - 8) & 1) + 1];             // z edge dx, dy
+          };
+          for (int t = 0; t < table.count[signs]; ++t) {
+            const auto& tri = table.triangles[signs][std::size_t(t)];
+            out.push_back({id(tri[0]), id(tri[1]), id(tri[2])});
+          }
         }
       }
       for (int list = 0; list < 8; ++list) {  // clear what this row pair set
