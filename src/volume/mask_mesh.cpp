@@ -169,14 +169,14 @@ struct Bits {
     return words.data() +
            (std::size_t(k + pad) * std::size_t(n[1] + 2 * pad) + std::size_t(j + pad)) * row_words;
   }
+  // The 64 bits of a row from bit `shift` of word `word` on.
+  static std::uint64_t funnel(const std::uint64_t* row, unsigned word, unsigned shift) {
+    return shift ? (row[word] >> shift) | (row[word + 1] << (64 - shift)) : row[word];
+  }
   // 64 voxels of a row from voxel i on (i >= -pad), voxel i as bit 0.
   std::uint64_t run(const std::uint64_t* row, int i) const {
-    const auto q = unsigned(i + pad), w = q >> 6, s = q & 63;
-    return s ? (row[w] >> s) | (row[w + 1] << (64 - s)) : row[w];
-  }
-  bool inside(const std::uint64_t* row, int i) const {
     const auto q = unsigned(i + pad);
-    return (row[q >> 6] >> (q & 63)) & 1;
+    return funnel(row, q >> 6, q & 63);
   }
   std::array<int, 2> row_extent(int j, int k) const {
     if (j < 0 || k < 0 || j >= n[1] || k >= n[2]) return {1, 0};
@@ -193,12 +193,12 @@ std::uint64_t load8(const std::uint8_t* p) {
 // The first and last voxel of a row at or above `threshold`; first > last when there is none.
 // Bytes against 1 (a 0/1 or 0/255 mask) skip empty runs eight at a time.
 template <class T, class U>
-std::array<int, 2> row_extent(const T* row, int n, U threshold) {
+std::array<int, 2> source_extent(const T* row, int n, U threshold) {
   int first = 0, last = n - 1;
   if constexpr (std::is_same_v<T, std::uint8_t>)
     if (threshold == 1) {
-      while (first + 8 <= n && load8(reinterpret_cast<const std::uint8_t*>(row) + first) == 0) first += 8;
-      while (last >= 7 && load8(reinterpret_cast<const std::uint8_t*>(row) + last - 7) == 0) last -= 8;
+      while (first + 8 <= n && load8(row + first) == 0) first += 8;
+      while (last >= 7 && load8(row + last - 7) == 0) last -= 8;
     }
   while (first <= last && !(row[first] >= threshold)) ++first;
   while (last >= first && !(row[last] >= threshold)) --last;
@@ -212,7 +212,7 @@ Bits make_bits(const T* values, const std::array<int, 3>& dims, int pad, U thres
   std::vector<std::array<int, 2>> extent(rows);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rows, 256), [&](const auto& range) {
     for (std::size_t r = range.begin(); r != range.end(); ++r)
-      extent[r] = row_extent(values + r * std::size_t(dims[0]), dims[0], threshold);
+      extent[r] = source_extent(values + r * std::size_t(dims[0]), dims[0], threshold);
   });
   std::array<int, 3> lo{dims[0], dims[1], dims[2]}, hi{-1, -1, -1};
   for (int k = 0; k < dims[2]; ++k)
@@ -291,9 +291,7 @@ struct Smoothing {
     const int taps = 2 * radius + 1;
     // Every row's taps start at the same voxel, so at the same word and shift.
     const auto q = unsigned(i - radius + b.pad), word = q >> 6, shift = q & 63;
-    auto bits = [&](const std::uint64_t* row) {
-      return shift ? (row[word] >> shift) | (row[word + 1] << (64 - shift)) : row[word];
-    };
+    auto bits = [&](const std::uint64_t* row) { return Bits::funnel(row, word, shift); };
     auto sum = [&](std::uint64_t x) {
       float out = 0;
       for (std::size_t ch = 0; ch < chunks.size(); ++ch) out += chunks[ch][(x >> (8 * ch)) & 0xff];
@@ -341,7 +339,7 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   TriangleMesh mesh;
   if (b.words.empty()) return mesh;
   const int n0 = b.n[0], n1 = b.n[1], n2 = b.n[2];
-  const Smoothing smooth(std::max(options.smoothing, 0));
+  const Smoothing smooth(options.smoothing);
   const Eigen::Matrix3d to_world = geometry.index_to_world_matrix();
   const Vec3 origin = geometry.index_to_world(Vec3(b.lo[0], b.lo[1], b.lo[2]));
   // Where the vertex on the edge from voxel (i, j, k) one step along `axis` lies: where the
@@ -352,7 +350,7 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
     Vec3 p(i, j, k);
     double t = 0.5;
     if (options.smoothing > 0) {
-      const bool first_in = b.inside(b.row(j, k), i);
+      const bool first_in = b.run(b.row(j, k), i) & 1;
       const auto [g0, g1] = smooth.ends(b, i, j, k, axis);
       const float gin = std::max(first_in ? g0 : g1, 0.6f), gout = std::min(first_in ? g1 : g0, 0.4f);
       const double from_in = (gin - 0.5) / (gin - gout);
@@ -377,28 +375,21 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
           e[0] - 1, e[1], [&](int i) { return b.run(r, i) ^ b.run(r, i + 1); },
           [&](int i) { add(i, j, k, 0); });
     }
-    for (int j = -1; j < n1; ++j) {  // y edges
+    // The edges from row (j, k) to row (j1, k1), the next along `axis`: where the two rows differ,
+    // within the union of their extents.
+    auto between = [&](int j, int j1, int k1, int axis) {
       s.offset.push_back(int(s.points.size()));
-      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j + 1, k);
+      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j1, k1);
       const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
-      if (empty0 && empty1) continue;
+      if (empty0 && empty1) return;
       const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
       const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
-      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j + 1, k);
+      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j1, k1);
       differences(
-          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, [&](int i) { add(i, j, k, 1); });
-    }
-    for (int j = 0; j < n1; ++j) {  // z edges
-      s.offset.push_back(int(s.points.size()));
-      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j, k + 1);
-      const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
-      if (empty0 && empty1) continue;
-      const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
-      const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
-      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j, k + 1);
-      differences(
-          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, [&](int i) { add(i, j, k, 2); });
-    }
+          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, [&](int i) { add(i, j, k, axis); });
+    };
+    for (int j = -1; j < n1; ++j) between(j, j + 1, k, 1);  // y edges
+    for (int j = 0; j < n1; ++j) between(j, j, k + 1, 2);   // z edges
     s.offset.push_back(int(s.points.size()));
   });
   std::vector<std::size_t> first_vertex(slices.size() + 1, 0);
@@ -507,6 +498,9 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   return mesh;
 }
 
+// The zero voxels around the box: the smoothing's radius and the edge one voxel beyond the box.
+int margin(const MaskMeshOptions& options) { return 2 * options.smoothing + 1; }
+
 void check(double iso, const MaskMeshOptions& options) {
   if (!std::isfinite(iso)) throw InputError("mask", "iso", "a finite iso-value expected");
   if (options.smoothing < 0 || options.smoothing > kMaskMeshMaxSmoothing)
@@ -519,8 +513,7 @@ void check(double iso, const MaskMeshOptions& options) {
 
 TriangleMesh mesh_mask(const Volume& values, double iso, const MaskMeshOptions& options) {
   check(iso, options);
-  const Bits b =
-      make_bits(values.values.data(), values.geometry.dims, 2 * std::max(options.smoothing, 0) + 1, iso);
+  const Bits b = make_bits(values.values.data(), values.geometry.dims, margin(options), iso);
   return mesh_bits(b, values.geometry, options);
 }
 
@@ -530,8 +523,7 @@ TriangleMesh mesh_mask(const std::uint8_t* values, const VolumeGeometry& geometr
   // value >= iso for bytes: value >= the smallest byte at or above iso.
   const double lowest = std::ceil(std::max(iso, 0.0));
   if (lowest > 255) return {};
-  const Bits b =
-      make_bits(values, geometry.dims, 2 * std::max(options.smoothing, 0) + 1, std::uint8_t(lowest));
+  const Bits b = make_bits(values, geometry.dims, margin(options), std::uint8_t(lowest));
   return mesh_bits(b, geometry, options);
 }
 
