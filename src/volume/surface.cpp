@@ -97,30 +97,29 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   // keeps a surface when iso is the largest value (a 0/1 volume at iso 1).
   const double iso = smooth_iso ? (integer_valued(*intensity) ? std::ceil(*spec.iso) - 0.5 : *spec.iso) : 0.5;
   for (int level = 0; level < spec.level; ++level) field_volume = halve(field_volume, Reduce::mean);
-  // The mask's bounds at this level: a halved mask is a fraction in [0, 1], and any non-zero part
-  // counts, which is what mask_bounds tests.
-  std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
-  if (!smooth_iso) region = mask_bounds(field_volume);
-  if (!spec.level_set_wanted && !smooth_iso && !spec.removed && spec.adaptivity <= 0 &&
-      spec.level_set.voxel_size <= 0 && spec.level_set.smoothing <= kMaskMeshMaxSmoothing) {
+  const bool direct = !spec.level_set_wanted && !smooth_iso && !spec.removed && spec.adaptivity <= 0 &&
+                      spec.level_set.voxel_size <= 0 && spec.level_set.smoothing <= kMaskMeshMaxSmoothing;
+  logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}{}", name, out.mask_voxels, spec.level,
+                 field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2],
+                 direct ? ", meshed from the voxels" : "");
+  if (direct) {  // the mesh alone, straight from the voxels (mask_mesh.h)
     MaskMeshOptions options;
     options.smoothing = spec.level_set.smoothing;
     out.mesh = mesh_mask(field_volume, 0.5, options);
-    if (out.mesh.triangles.empty())
-      throw InputError(source, prefix + "level",
-                       "the surface is empty at this resolution (try a lower level or more voxels)");
-    return out;
+  } else {
+    // The mask's bounds at this level: a halved mask is a fraction in [0, 1], and any non-zero part
+    // counts, which is what mask_bounds tests.
+    std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> region;
+    if (!smooth_iso) region = mask_bounds(field_volume);
+    try {
+      out.level_set = level_set_from_volume(field_volume, iso, spec.level_set, region);
+    } catch (const InputError& e) {  // the memory check names no file; this is the one
+      throw e.with_source(spec.volume.string());
+    }
+    if (spec.removed) smooth_level_set_near(out.level_set, *spec.removed, spec.removed_smoothing);
+    out.level_set.set_name(name);
+    out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
   }
-  logger().debug("{}: {} mask voxels, level {} grid {}x{}x{}", name, out.mask_voxels, spec.level,
-                 field_volume.geometry.dims[0], field_volume.geometry.dims[1], field_volume.geometry.dims[2]);
-  try {
-    out.level_set = level_set_from_volume(field_volume, iso, spec.level_set, region);
-  } catch (const InputError& e) {  // the memory check names no file; this is the one
-    throw e.with_source(spec.volume.string());
-  }
-  if (spec.removed) smooth_level_set_near(out.level_set, *spec.removed, spec.removed_smoothing);
-  out.level_set.set_name(name);
-  out.mesh = mesh_level_set(out.level_set, spec.adaptivity);
   if (out.mesh.triangles.empty())
     throw InputError(source, prefix + "level",
                      "the surface is empty at this resolution (try a lower level or more voxels)");
