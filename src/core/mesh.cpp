@@ -122,26 +122,33 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   // earliest neighbour among those before it, in parallel (the search is three quarters of the
   // time), then the ids in order.
   std::vector<int> next(p.size(), -1), earliest(p.size(), -1), id(p.size(), -1);
-  std::vector<Cell> own(p.size());
-  std::vector<std::array<double, 3>> at(p.size());  // where in its cell, 0 to 1 along each axis
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    for (int a = 0; a < 3; ++a) {
-      const double x = coordinate(p[i][a]);
-      own[i][std::size_t(a)] = static_cast<long long>(std::floor(x));
-      at[i][std::size_t(a)] = x - double(own[i][std::size_t(a)]);
+  // A position's cell, and where in it (0 to 1 along each axis).
+  auto locate = [&](const Vec3& q, Cell& cell, std::array<double, 3>& at) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      const double x = coordinate(q[Eigen::Index(a)]);
+      cell[a] = static_cast<long long>(std::floor(x));
+      at[a] = x - double(cell[a]);
     }
-    Slot& slot = find(own[i]);
-    slot.cell = own[i];
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Cell own;
+    std::array<double, 3> at;
+    locate(p[i], own, at);
+    Slot& slot = find(own);
+    slot.cell = own;
     next[i] = slot.head;
     slot.head = int(i);
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.size(), 4096), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      Cell lo = own[i], hi = own[i];
+      Cell lo, hi;
+      std::array<double, 3> at;
+      locate(p[i], lo, at);
+      hi = lo;
       for (std::size_t a = 0; a < 3; ++a) {
         // Within the tolerance of a side, with room for rounding: a wider window only costs lookups.
-        if (at[i][a] <= 1.5 / kCell) --lo[a];
-        if (at[i][a] >= 1 - 1.5 / kCell) ++hi[a];
+        if (at[a] <= 1.5 / kCell) --lo[a];
+        if (at[a] >= 1 - 1.5 / kCell) ++hi[a];
       }
       int best = -1;
       Cell cell;
