@@ -54,9 +54,10 @@ SweepCurve::SweepCurve(const NurbsCurve& curve, double step, const Vec3& normal_
 SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::move(frames)) {
   // Cells of a few steps: a query near the curve looks at a handful of samples.
   cell_ = cell > 0 ? std::max(cell, table_.step()) : 6 * table_.step();
+  std::vector<CellKey> frame_cells;
+  for (const Frame& f : table_.frames()) frame_cells.push_back(cell_of(f.origin, cell_));
   std::vector<std::pair<std::uint64_t, int>> keyed;
-  for (std::size_t i = 0; i < table_.frames().size(); ++i)
-    keyed.emplace_back(pack(cell_of(table_.frames()[i].origin, cell_)), int(i));
+  for (std::size_t i = 0; i < frame_cells.size(); ++i) keyed.emplace_back(pack(frame_cells[i]), int(i));
   std::sort(keyed.begin(), keyed.end());
   // Each occupied cell's bucket, found through a flat open-addressing table (half full at most):
   // a binary search of the sorted cells was a quarter of a vertex deformation's time.
@@ -74,11 +75,9 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
     }
     buckets_.back().push_back(i);
   }
-  lo_ = hi_ = cell_of(table_.frames()[0].origin, cell_);
-  for (const Frame& f : table_.frames()) {
-    const CellKey c = cell_of(f.origin, cell_);
+  lo_ = hi_ = frame_cells[0];
+  for (const CellKey& c : frame_cells)
     for (int a = 0; a < 3; ++a) lo_[a] = std::min(lo_[a], c[a]), hi_[a] = std::max(hi_[a], c[a]);
-  }
   // Candidates per cell near the curve: the sample nearest a point p of a cell lies within d + h
   // of p, d the distance from the cell's centre q to its nearest sample and h the cell's half
   // diagonal, so within d + 2h of q. A query then scans one short list instead of rings of cells
@@ -96,14 +95,9 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
     return;
   }
   std::vector<char> marked(total, 0);
-  auto index = [&](const CellKey& c) {
-    return std::size_t(c[0] - near_lo_[0]) +
-           std::size_t(near_dims_[0]) * (std::size_t(c[1] - near_lo_[1]) +
-                                         std::size_t(near_dims_[1]) * std::size_t(c[2] - near_lo_[2]));
-  };
+  auto index = [&](const CellKey& c) { return std::size_t(near_cell(c)); };
   std::vector<CellKey> cells;
-  for (const Frame& f : table_.frames()) {
-    const CellKey c = cell_of(f.origin, cell_);
+  for (const CellKey& c : frame_cells) {
     for (int dz = -kRings; dz <= kRings; ++dz)
       for (int dy = -kRings; dy <= kRings; ++dy)
         for (int dx = -kRings; dx <= kRings; ++dx) {
@@ -145,28 +139,29 @@ int SweepCurve::bucket(const CellKey& c) const {
   }
 }
 
+std::ptrdiff_t SweepCurve::near_cell(const CellKey& c) const {
+  for (int a = 0; a < 3; ++a)
+    if (c[std::size_t(a)] < near_lo_[std::size_t(a)] ||
+        c[std::size_t(a)] >= near_lo_[std::size_t(a)] + near_dims_[std::size_t(a)])
+      return -1;
+  return std::ptrdiff_t(c[0] - near_lo_[0]) +
+         std::ptrdiff_t(near_dims_[0]) * (std::ptrdiff_t(c[1] - near_lo_[1]) +
+                                          std::ptrdiff_t(near_dims_[1]) * std::ptrdiff_t(c[2] - near_lo_[2]));
+}
+
 std::size_t SweepCurve::nearest(const Vec3& p) const {
-  const CellKey c = cell_of(p, cell_);
-  if (c[0] >= near_lo_[0] && c[1] >= near_lo_[1] && c[2] >= near_lo_[2] &&
-      c[0] < near_lo_[0] + near_dims_[0] && c[1] < near_lo_[1] + near_dims_[1] &&
-      c[2] < near_lo_[2] + near_dims_[2]) {
-    const std::size_t cell =
-        std::size_t(c[0] - near_lo_[0]) +
-        std::size_t(near_dims_[0]) *
-            (std::size_t(c[1] - near_lo_[1]) + std::size_t(near_dims_[1]) * std::size_t(c[2] - near_lo_[2]));
-    if (near_first_[cell] < near_first_[cell + 1]) {
-      std::size_t best = 0;
-      double best_d = std::numeric_limits<double>::infinity();
-      for (int n = near_first_[cell]; n < near_first_[cell + 1];
-           ++n) {  // in curve order: ties go to the first
-        const auto i = std::size_t(near_samples_[std::size_t(n)]);
-        const double d = (table_.frames()[i].origin - p).squaredNorm();
-        if (d < best_d) best_d = d, best = i;
-      }
-      return best;
-    }
+  const std::ptrdiff_t cell = near_cell(cell_of(p, cell_));
+  if (cell < 0 || near_first_[std::size_t(cell)] == near_first_[std::size_t(cell) + 1])
+    return nearest_by_rings(p);
+  std::size_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  // In curve order: ties go to the first.
+  for (int n = near_first_[std::size_t(cell)]; n < near_first_[std::size_t(cell) + 1]; ++n) {
+    const auto i = std::size_t(near_samples_[std::size_t(n)]);
+    const double d = (table_.frames()[i].origin - p).squaredNorm();
+    if (d < best_d) best_d = d, best = i;
   }
-  return nearest_by_rings(p);
+  return best;
 }
 
 std::size_t SweepCurve::nearest_by_rings(const Vec3& p) const {

@@ -56,6 +56,7 @@ class SweepCurve {
   using CellKey = std::array<int, 3>;
   std::size_t nearest(const Vec3& p) const;
   std::size_t nearest_by_rings(const Vec3& p) const;
+  std::ptrdiff_t near_cell(const CellKey& c) const;  ///< c's index in the candidates' box, or -1
   Vec3 refine(const Vec3& p, std::size_t i) const;
   int bucket(const CellKey& c) const;
   FrameTable table_;                                 ///< the curve stage's frame table: at() is its lookup
