@@ -25,11 +25,12 @@ include(SerpentineDependencies)
 set(BUILD_SHARED_LIBS OFF)
 
 # Meshes nobody here wrote, for the samples mesh_femur.json and mesh_elephant.json and their test:
-# CGAL's femur and elephant, from the data archive libcgal-dev installs, into build/cgal-data.
+# CGAL's OFF meshes (the femur, the elephant, 136 more; 28 MB), from the data archive libcgal-dev
+# installs, into build/cgal-data.
 set(SERPENTINE_CGAL_DATA /usr/share/doc/libcgal-dev/data.tar.gz)
-if(EXISTS ${SERPENTINE_CGAL_DATA} AND NOT EXISTS ${CMAKE_BINARY_DIR}/cgal-data/data/meshes/elephant.off)
+if(EXISTS ${SERPENTINE_CGAL_DATA} AND NOT EXISTS ${CMAKE_BINARY_DIR}/cgal-data/data/meshes/quint_tris.off)
   file(ARCHIVE_EXTRACT INPUT ${SERPENTINE_CGAL_DATA} DESTINATION ${CMAKE_BINARY_DIR}/cgal-data
-       PATTERNS data/meshes/femur.off data/meshes/elephant.off)
+       PATTERNS data/meshes/*.off)
 endif()
 add_subdirectory(src)
 add_subdirectory(exporters)

@@ -67,12 +67,24 @@ fuzz)
     -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF >/dev/null
   harnesses=(raw_header label_table inr_header scene gltf mesh_obj mesh_off mesh_ply mesh_stl)
   cmake --build build-fuzz -j "$jobs" --target "${harnesses[@]/#/fuzz_}"
+  rm -rf build-fuzz/artifacts && mkdir -p build-fuzz/artifacts
   for h in "${harnesses[@]}"; do
     corpus="build-fuzz/corpus/$h"
     mkdir -p "$corpus"
     cp tests/fuzz/corpus/"$h"/* "$corpus"/
     echo "fuzz_$h: ${FUZZ_SECONDS:-30} s" >&2
-    ./build-fuzz/tests/fuzz_"$h" -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 "$corpus" 2>&1 | tail -5
+    log="build-fuzz/fuzz_$h.log"
+    # A failure prints libFuzzer's report and the input that caused it (hex), which CI's log keeps:
+    # its bytes are enough to make the file again and keep it under tests/fuzz/corpus once fixed.
+    if ! ./build-fuzz/tests/fuzz_"$h" -max_total_time="${FUZZ_SECONDS:-30}" -print_final_stats=1 \
+      -artifact_prefix="build-fuzz/artifacts/$h-" "$corpus" >"$log" 2>&1; then
+      grep -A 40 -m 1 -E '^==[0-9]+==|ERROR: libFuzzer|runtime error' "$log" >&2 || tail -40 "$log" >&2
+      for a in build-fuzz/artifacts/"$h"-*; do
+        [ -f "$a" ] && echo "input $a ($(stat -c %s "$a") bytes):" >&2 && head -c 4096 "$a" | od -A d -t x1z -v >&2
+      done
+      exit 1
+    fi
+    tail -5 "$log"
     echo "fuzz_$h: corpus of $(ls "$corpus" | wc -l) inputs" >&2
   done
   ;;

@@ -20,7 +20,7 @@ serpentine_test(test_curve LABEL unit
 serpentine_test(test_core LABEL unit SOURCES core/test_atomic_write.cpp core/test_mesh.cpp LIBS serpentine_core)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
-  LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json)
+  LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json CGAL::CGAL)
 serpentine_test(test_render LABEL unit SOURCES render/test_still.cpp
   LIBS serpentine_render serpentine_io serpentine_model TBB::tbb)
 serpentine_test(test_volume LABEL unit SOURCES volume/test_volume.cpp volume/test_volume_io.cpp volume/test_mask_mesh.cpp LIBS serpentine_volume ZLIB::ZLIB)
@@ -31,9 +31,11 @@ serpentine_test(test_pipeline LABEL unit SOURCES pipeline/test_pipeline.cpp
   LIBS serpentine_pipeline serpentine_io nlohmann_json::nlohmann_json)
 serpentine_test(test_cli LABEL cli SOURCES cli/test_cli.cpp LIBS serpentine_curve serpentine_io nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE SERPENTINE_BIN="$<TARGET_FILE:serpentine>")
-# CGAL's femur and elephant (the top-level CMakeLists.txt extracts them into build/cgal-data).
-if(EXISTS ${CMAKE_BINARY_DIR}/cgal-data/data/meshes/elephant.off)
-  target_compile_definitions(test_cli PRIVATE SERPENTINE_CGAL_MESHES="${CMAKE_BINARY_DIR}/cgal-data/data/meshes")
+# CGAL's OFF meshes (the top-level CMakeLists.txt extracts them into build/cgal-data).
+if(EXISTS ${CMAKE_BINARY_DIR}/cgal-data/data/meshes/quint_tris.off)
+  foreach(t test_cli test_exporters)
+    target_compile_definitions(${t} PRIVATE SERPENTINE_CGAL_MESHES="${CMAKE_BINARY_DIR}/cgal-data/data/meshes")
+  endforeach()
 endif()
 
 add_dependencies(test_cli serpentine)

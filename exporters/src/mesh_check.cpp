@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// PLY, OFF and STL files checked before OpenMesh reads them (docs/meshes.md, "Bad input"). OpenMesh
-// trusts what a file says: a PLY without end_header kept it printing forever, a list count of 4e9 in
-// a 220-byte file was allocated, and a face naming a vertex that does not exist was dropped without
-// a word. Here every count is held to the file's size and every face index to the vertex count, in
-// one pass over the bytes, before anything is allocated from them.
+// PLY and STL files checked before OpenMesh reads them, and OFF files read (docs/architecture.md,
+// "Bad input"). OpenMesh trusts what a file says: a PLY without end_header kept it printing forever,
+// a list count of 4e9 in a 220-byte file was allocated, and a face naming a vertex that does not
+// exist was dropped without a word. Here every count is held to the file's size and every face index
+// to the vertex count, in one pass over the bytes, before anything is allocated from them.
 #include "mesh_check.h"
 
 #include <fmt/format.h>
@@ -277,14 +277,18 @@ class PlyCheck {
   double vertices_ = 0, triangles_ = 0;
 };
 
-// OFF: "OFF" (or COFF, NOFF, STOFF, ...), the counts, the vertices, the faces "k i0 ... ik-1".
-double check_off(const std::string& bytes, const std::string& source) {
+// OFF: "[ST][C][N]OFF", the counts, a line per vertex "x y z [normal] [colour] [s t]", a line per
+// face "k i0 ... ik-1 [colour]". Read here, not by OpenMesh: OpenMesh reads a plain OFF's face line
+// on into the next face, so a face colour became a corner count (CGAL's quint_tris.off kept 1 of its
+// 20 triangles; a fuzzed file with 4444...46 there made it push 4e9 corners), and it takes '#'
+// comments for numbers. Each line is read alone, as CGAL's scanner does.
+OffMesh parse_off(const std::string& bytes, const std::string& source) {
   std::istringstream in(bytes);
   auto fail = [&](const std::string& field, const std::string& what) {
     throw InputError(source, field, what);
   };
   std::string word;
-  auto next = [&]() -> bool {  // the next word, comments skipped
+  auto next = [&]() -> bool {  // the next word of the header, comments skipped
     while (in >> word) {
       if (word[0] != '#') return true;
       std::string rest;
@@ -292,33 +296,19 @@ double check_off(const std::string& bytes, const std::string& source) {
     }
     return false;
   };
-  // [ST][C][N]OFF exactly (3D with texture coordinates, colours, normals); OpenMesh allocated 4.7 GB
-  // for a first word that merely ended in OFF.
+  bool st = false, colour = false, normals = false;
   const bool header = next() && [&] {
     std::size_t at = 0;
-    if (word.compare(at, 2, "ST") == 0) at += 2;
-    if (word.compare(at, 1, "C") == 0) at += 1;
-    if (word.compare(at, 1, "N") == 0) at += 1;
+    if (word.compare(at, 2, "ST") == 0) st = true, at += 2;
+    if (word.compare(at, 1, "C") == 0) colour = true, at += 1;
+    if (word.compare(at, 1, "N") == 0) normals = true, at += 1;
     return word.compare(at, std::string::npos, "OFF") == 0;
   }();
   if (!header) fail("header", "a 3D OFF file expected (first word OFF, COFF, NOFF, STOFF, ...)");
-  // The keyword alone on its line: OpenMesh reads the counts from the next line, so "OFF 4 4 6"
-  // lost its counts there (every triangle dropped; a fuzzed file looped on faces it never had).
-  {
-    std::string rest;
-    std::getline(in, rest);
-    const auto hash = rest.find('#');
-    if (hash != std::string::npos) rest.erase(hash);
-    std::istringstream after(rest);
-    if (std::string extra; after >> extra)
-      fail("header", extra == "BINARY" ? "an ASCII OFF expected (binary OFF is not read)"
-                                       : "the counts on the line after '" + word.substr(0, 8) +
-                                             "' expected (OpenMesh reads them from there), got '" +
-                                             extra.substr(0, 40) + "' beside it");
-  }
   double counts[3] = {0, 0, 0};
   for (int i = 0; i < 3; ++i) {
     if (!next()) fail("header", "three counts expected (vertices faces edges)");
+    if (i == 0 && word == "BINARY") fail("header", "an ASCII OFF expected (binary OFF is not read)");
     counts[i] = number_of(word);
     if (!(counts[i] >= 0) || counts[i] > kMaxCount || counts[i] != std::floor(counts[i]))
       fail("header", fmt::format("a whole count from 0 to 2^31-1 expected, got '{}'", word.substr(0, 40)));
@@ -329,6 +319,7 @@ double check_off(const std::string& bytes, const std::string& source) {
          fmt::format("{} vertices and {} faces cannot fit in {} bytes", counts[0], counts[1], bytes.size()));
   std::string line;
   std::getline(in, line);  // the rest of the counts line
+  std::vector<std::string> words;
   auto data_line = [&](const char* what, double count, double row) {
     do {
       if (!std::getline(in, line))
@@ -336,31 +327,80 @@ double check_off(const std::string& bytes, const std::string& source) {
       const auto hash = line.find('#');
       if (hash != std::string::npos) line.erase(hash);
     } while (line.find_first_not_of(" \t\r") == std::string::npos);
-    return std::istringstream(line);
+    std::istringstream split(line);
+    words.clear();
+    for (std::string w; split >> w;) words.push_back(w);
   };
-  for (double v = 0; v < counts[0]; ++v) {
-    std::istringstream words = data_line("vertices", counts[0], v);
-    for (int k = 0; k < 3; ++k) {
-      std::string x;
-      if (!(words >> x) || !std::isfinite(number_of(x)))
-        fail("vertices", fmt::format("vertex {:.0f}: three finite coordinates expected", v));
+  OffMesh out;
+  TriangleMesh& m = out.mesh;
+  const std::size_t nv = std::size_t(counts[0]);
+  m.positions.reserve(nv);
+  bool all_coloured = colour;
+  for (std::size_t v = 0; v < nv; ++v) {
+    data_line("vertices", counts[0], double(v));
+    double x[3];
+    for (int k = 0; k < 3; ++k)
+      if (words.size() <= std::size_t(k) || !std::isfinite(x[k] = number_of(words[std::size_t(k)])))
+        fail("vertices", fmt::format("vertex {}: three finite coordinates expected", v));
+    m.positions.emplace_back(x[0], x[1], x[2]);
+    // What follows the position (and the normal): the colour, then the texture coordinates.
+    std::size_t first = normals ? 6 : 3, last = words.size();
+    if (st) {
+      double uv[2] = {0, 0};
+      if (last < first + 2 || !std::isfinite(uv[0] = number_of(words[last - 2])) ||
+          !std::isfinite(uv[1] = number_of(words[last - 1])))
+        fail("vertices",
+             fmt::format("vertex {}: texture coordinates s t expected at the end (an STOFF file)", v));
+      m.uvs.emplace_back(uv[0], uv[1]);
+      last -= 2;
     }
+    if (!all_coloured) continue;
+    if (last < first + 3) {  // no colour, or one colour-map index: no vertex colours at all
+      all_coloured = false;
+      continue;
+    }
+    // Integers from 0 to 255, or fractions from 0 to 1 when any is written with a point; alpha unused.
+    const bool fractions =
+        std::any_of(words.begin() + long(first), words.begin() + long(first + 3),
+                    [](const std::string& w) { return w.find_first_of(".eE") != std::string::npos; });
+    double rgb[3];
+    for (int k = 0; k < 3; ++k) {
+      rgb[k] = number_of(words[first + std::size_t(k)]) / (fractions ? 1.0 : 255.0);
+      if (!(rgb[k] >= 0 && rgb[k] <= 1))
+        fail("vertices",
+             fmt::format("vertex {}: a colour of three numbers from 0 to 255 (or 0 to 1) expected, "
+                         "got '{}'",
+                         v, words[first + std::size_t(k)].substr(0, 40)));
+    }
+    m.colors.push_back(srgb_to_linear(rgb[0], rgb[1], rgb[2]));
   }
-  double triangles = 0;
+  if (!all_coloured) m.colors.clear();
   for (double f = 0; f < counts[1]; ++f) {
-    std::istringstream words = data_line("faces", counts[1], f);
-    double n = 0;
-    if (!(words >> n) || n < 3 || n > 1e6 || n != std::floor(n))
+    data_line("faces", counts[1], f);
+    const double n = words.empty() ? -1 : number_of(words[0]);
+    if (!(n >= 3 && n <= 1e6) || n != std::floor(n))
       fail("faces", fmt::format("face {:.0f}: a corner count of at least 3 expected", f));
-    triangles += n - 2;
-    for (double k = 0; k < n; ++k) {
-      double index = -1;
-      if (!(words >> index) || !(index >= 0 && index < counts[0]) || index != std::floor(index))
+    if (double(words.size()) < n + 1)
+      fail("faces", fmt::format("face {:.0f}: {:.0f} vertex indices expected, the line has {}", f, n,
+                                words.size() - 1));
+    std::vector<int> corners(static_cast<std::size_t>(n));
+    for (std::size_t k = 0; k < corners.size(); ++k) {
+      const double index = number_of(words[k + 1]);
+      if (!(index >= 0 && index < counts[0]) || index != std::floor(index))
         fail("faces", fmt::format("face {:.0f}: {:.0f} vertex indices from 0 to {:.0f} expected", f, n,
                                   counts[0] - 1));
+      corners[k] = int(index);
+    }
+    // A fan, as OpenMesh and CGAL cut a polygon; a triangle with a repeated corner has no area.
+    for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
+      const std::array<int, 3> t{corners[0], corners[k], corners[k + 1]};
+      if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0])
+        ++out.degenerate;
+      else
+        m.triangles.push_back(t);
     }
   }
-  return triangles;
+  return out;
 }
 
 // Binary STL: 80 bytes, a count, 50 bytes a triangle; the size must match. ASCII STL ("solid") is
@@ -418,11 +458,11 @@ std::size_t check_openmesh_input(const std::filesystem::path& path) {
   double triangles = 0;
   if (has_suffix(path, ".ply"))
     triangles = PlyCheck(bytes, source).run();
-  else if (has_suffix(path, ".off"))
-    triangles = check_off(bytes, source);
   else if (has_suffix(path, ".stl"))
     triangles = check_stl(bytes, source);
   return std::size_t(triangles);
 }
+
+OffMesh read_off(const std::filesystem::path& path) { return parse_off(read_file(path), path.string()); }
 
 }  // namespace serpentine

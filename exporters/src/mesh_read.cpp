@@ -282,7 +282,24 @@ Assembly read_obj(const std::filesystem::path& path) {
   return out;
 }
 
-/// PLY, OFF or STL by OpenMesh: one part named after the file, with its UVs and vertex colours.
+/// An OFF file (mesh_check.cpp): one part named after the file, with its UVs and vertex colours.
+Assembly read_off_asset(const std::filesystem::path& path) {
+  OffMesh off = read_off(path);
+  if (off.degenerate > 0)
+    logger().warn("{}: {} triangles with a repeated corner left out", path.string(), off.degenerate);
+  Part part;
+  part.name = path.stem().string();
+  part.path = {part.name};
+  part.material.name = part.name;
+  part.mesh = std::move(off.mesh);
+  compute_vertex_normals(part.mesh);
+  Assembly a;
+  a.metres_per_unit = 0;
+  a.parts.push_back(std::move(part));
+  return a;
+}
+
+/// PLY or STL by OpenMesh: one part named after the file, with its UVs and vertex colours.
 Assembly read_openmesh(const std::filesystem::path& path) {
   const std::string source = path.string();
   const std::size_t triangles = check_openmesh_input(path);
@@ -357,6 +374,10 @@ TriangleMesh read_mesh_soup(const std::filesystem::path& path) {
     TriangleMesh m = read_mesh(path);
     out.positions = std::move(m.positions);
     out.triangles = std::move(m.triangles);
+  } else if (has_suffix(path, ".off")) {
+    OffMesh off = read_off(path);
+    out.positions = std::move(off.mesh.positions);
+    out.triangles = std::move(off.mesh.triangles);
   } else {
     // The checks of read_mesh_asset's readers: CGAL's readers take NaN, wrapped indices and faces
     // of two corners as they come.
@@ -395,6 +416,7 @@ Assembly read_mesh_asset(const std::filesystem::path& path) {
   check_mesh_file(path);
   Assembly a = is_gltf_file(path)         ? read_gltf(path)
                : has_suffix(path, ".obj") ? read_obj(path)
+               : has_suffix(path, ".off") ? read_off_asset(path)
                                           : read_openmesh(path);
   std::size_t triangles = 0;
   for (const Part& p : a.parts) {

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Export round trips: glTF/GLB written, read back by tinygltf: same parts, counts, bounds, camera.
+#include <CGAL/IO/OFF.h>
+#include <CGAL/Simple_cartesian.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -176,6 +178,103 @@ TEST(Obj, NumbersThatAreNotFiniteAreRefusedWithTheirLine) {
   EXPECT_EQ(read_mesh_asset(dir / "good.obj").parts.at(0).mesh.triangles.size(), 1u);
   fs::remove_all(dir);
 }
+
+// OFF is read line by line (mesh_check.cpp): a face's colour and a '#' comment are not corners.
+// OpenMesh, which read OFF before, took a plain OFF's face colour for the next face's corner count:
+// a fuzzed face line ending in 4444444444444444446 made it push 4e9 corners.
+TEST(Off, FaceColoursCommentsAndPolygonsAreReadLineByLine) {
+  const fs::path dir = fs::temp_directory_path() / "serpentine_off";
+  fs::create_directories(dir);
+  std::ofstream(dir / "c.off") << "COFF # colours\n5 3 0\n"
+                                  "0 0 0 255 0 0\n"
+                                  "1 0 0 0 255 0 255 # RGBA\n"
+                                  "1 1 0 1.0 0.5 0\n"
+                                  "# a comment between vertices\n"
+                                  "0 1 0 0 0 255\n"
+                                  "2 2 0 0 0 255\n"
+                                  "4 0 1 2 3 0.7 0 0\n"
+                                  "3 1 4 2 4444444444444444446 7\n"
+                                  "3 0 0 1\n";
+  const Assembly a = read_mesh_asset(dir / "c.off");
+  ASSERT_EQ(a.parts.size(), 1u);
+  const TriangleMesh& m = a.parts[0].mesh;
+  EXPECT_EQ(a.parts[0].name, "c");
+  ASSERT_EQ(m.positions.size(), 5u);
+  EXPECT_EQ(m.positions[4], Vec3(2, 2, 0));
+  const std::vector<std::array<int, 3>> fans{{0, 1, 2}, {0, 2, 3}, {1, 4, 2}};  // the quad as a fan
+  EXPECT_EQ(m.triangles, fans);
+  ASSERT_EQ(m.colors.size(), 5u);
+  EXPECT_DOUBLE_EQ(m.colors[0].r, 1);
+  EXPECT_DOUBLE_EQ(m.colors[1].g, 1);
+  EXPECT_NEAR(m.colors[2].g, 0.214, 1e-3);  // sRGB 0.5 as linear
+  EXPECT_DOUBLE_EQ(m.colors[3].b, 1);
+  // The same faces in a plain OFF: its face colours are skipped, not read on.
+  std::ofstream(dir / "p.off") << "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 .7 0 0\n3 0 2 3 .7 0 0\n";
+  EXPECT_EQ(read_mesh_soup(dir / "p.off").triangles, (std::vector<std::array<int, 3>>{{0, 1, 2}, {0, 2, 3}}));
+  // Counts on the keyword's line are counts (Geomview's files and CGAL's reader allow it).
+  std::ofstream(dir / "k.off") << "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_EQ(read_mesh(dir / "k.off").triangles.size(), 1u);
+  // Bad lines are refused, naming the vertex or face.
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
+       "faces: face 0: 3 vertex indices expected, the line has 2"},
+      {"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", "faces: face 0: 3 vertex indices from 0 to 2 expected"},
+      {"OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", "vertices: vertex 1: three finite coordinates expected"},
+      {"COFF\n3 1 0\n0 0 0 1 1 1\n1 0 0 300 0 0\n0 1 0 0 0 0\n3 0 1 2\n",
+       "vertex 1: a colour of three numbers"},
+      {"STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 1\n0 1 0 0 1\n3 0 1 2\n", "vertex 1: texture coordinates s t"},
+      {"OFF BINARY\n", "an ASCII OFF expected"},
+      {"4OFF\n3 1 0\n", "a 3D OFF file expected"}};
+  for (const auto& [text, want] : bad) {
+    std::ofstream(dir / "bad.off") << text;
+    for (int reader = 0; reader < 2; ++reader) try {
+        reader == 0 ? void(read_mesh_asset(dir / "bad.off")) : void(read_mesh_soup(dir / "bad.off"));
+        ADD_FAILURE() << text << " was read";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("bad.off"), std::string::npos) << e.what();
+      }
+  }
+  fs::remove_all(dir);
+}
+
+#ifdef SERPENTINE_CGAL_MESHES
+// A second reader: every OFF in CGAL's data (138 files: triangles, quads, polygons, colours,
+// comments) gives the positions and fans CGAL's own reader gives, or is refused where CGAL fails too.
+TEST(Off, CgalsDataIsReadAsCgalReadsIt) {
+  using Point = CGAL::Simple_cartesian<double>::Point_3;
+  int files = 0, compared = 0;
+  for (const auto& entry : fs::directory_iterator(SERPENTINE_CGAL_MESHES)) {
+    if (entry.path().extension() != ".off") continue;
+    ++files;
+    std::vector<Point> points;
+    std::vector<std::vector<std::size_t>> polygons;
+    std::ifstream in(entry.path());
+    const bool cgal = CGAL::IO::read_OFF(in, points, polygons);
+    try {
+      const TriangleMesh m = read_mesh_soup(entry.path());
+      EXPECT_EQ(read_mesh(entry.path()).triangles, m.triangles) << entry.path();  // the asset reader
+      ASSERT_TRUE(cgal) << entry.path() << ": read here, refused by CGAL";
+      ASSERT_EQ(m.positions.size(), points.size()) << entry.path();
+      for (std::size_t v = 0; v < points.size(); ++v)
+        ASSERT_EQ(m.positions[v], Vec3(points[v].x(), points[v].y(), points[v].z()))
+            << entry.path() << " " << v;
+      std::vector<std::array<int, 3>> fans;
+      for (const auto& p : polygons)
+        for (std::size_t k = 1; k + 1 < p.size(); ++k) {
+          const std::array<int, 3> t{int(p[0]), int(p[k]), int(p[k + 1])};
+          if (t[0] != t[1] && t[1] != t[2] && t[2] != t[0]) fans.push_back(t);
+        }
+      EXPECT_EQ(m.triangles, fans) << entry.path();
+      ++compared;
+    } catch (const InputError& e) {
+      EXPECT_FALSE(cgal && !polygons.empty()) << e.what() << " (CGAL read it)";
+    }
+  }
+  EXPECT_GE(files, 100);
+  EXPECT_GE(compared, files - 5);
+}
+#endif
 
 TEST(Png, RoundTrip) {
   RgbaImage img;

@@ -267,9 +267,14 @@ def build_meshes():
     m["vertex_count_4e9.off"] = off_text(V, F, counts=(4000000000, 12))
     m["face_count_4e9.off"] = off_text(V, F, counts=(8, 4000000000))
     m["negative_count.off"] = off_text(V, F, counts=(-8, 12))
-    # the counts beside the keyword: OpenMesh reads them from the next line (every triangle dropped;
-    # libFuzzer's file below made it loop on faces it never had, 2 GB of error messages)
-    m["counts_on_keyword_line.off"] = off_text(V, F).replace("OFF\n", "OFF ", 1)
+    # the counts beside the keyword: OpenMesh read them from the next line (every triangle dropped;
+    # libFuzzer's file below made it loop on faces it never had, 2 GB of error messages); OFF is
+    # read by our own reader now, which takes them as Geomview and CGAL do
+    m["ok_counts_on_keyword_line.off"] = off_text(V, F).replace("OFF\n", "OFF ", 1)
+    # a face colour in a plain OFF: OpenMesh read it as the next face's corner count (1 of 12
+    # triangles kept; a colour of 4444444444444446 made it push 4e9 corners)
+    m["ok_face_colours.off"] = "\n".join(line + " .7 0 0" if line.startswith("3 ") else line
+                                          for line in off_text(V, F).split("\n"))
     m["fuzz_face_loop.off"] = bytes.fromhex(
         "4f4646203120300a3031322020363737373737373737373737373737373737373737373737373737"
         "373737373737373737370a332031203035360a332032203380ffffff203220360a33203320302034"
