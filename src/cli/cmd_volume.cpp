@@ -136,7 +136,11 @@ void run_mesh(const MeshOptionsCli& o) {
     return extract_surface(spec, "command line", "--");
   }();
   const MeshTopology topo = inspect_topology(s.mesh);
-  const char* closed = topo.watertight() ? "closed and manifold" : "NOT closed and manifold";
+  const std::string closed =
+      topo.watertight() ? "closed and manifold"
+      : topo.closed_manifold()
+          ? fmt::format("closed and manifold, {} of its triangles of zero area", topo.degenerate_triangles)
+          : "NOT closed and manifold";
   if (s.level_set.voxel_size() > 0)
     logger().info("{} mask voxels; level set of {} active voxels at {:.4g} mm; {} triangles, {}",
                   s.mask_voxels, s.level_set.active_voxels(), s.level_set.voxel_size(),

@@ -178,10 +178,14 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
     const std::array<int, 3> w{id[std::size_t(tri[0])], id[std::size_t(tri[1])], id[std::size_t(tri[2])]};
     const Vec3 &a = mesh.positions[std::size_t(tri[0])], &b = mesh.positions[std::size_t(tri[1])],
                &c = mesh.positions[std::size_t(tri[2])];
-    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || (b - a).cross(c - a).norm() == 0) {
+    // A triangle with a repeated corner has no edges; one with three corners on a line (level sets'
+    // slivers) still joins its neighbours, so it is counted as degenerate but keeps its edges: a
+    // surface closed but for its zero-area triangles is not reported as having holes there.
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
       ++t.degenerate_triangles;
       continue;
     }
+    if ((b - a).cross(c - a).norm() == 0) ++t.degenerate_triangles;
     ++t.faces;
     for (int k = 0; k < 3; ++k) {
       const int u = w[std::size_t(k)], v = w[std::size_t((k + 1) % 3)];

@@ -66,5 +66,25 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
   EXPECT_EQ(weld_by_position(exact, 0), (std::vector<int>{0, 1, 0, 2}));
 }
 
+// A tetrahedron whose edge AB carries a midpoint M on one side, closed by the zero-area sliver AMB
+// (as level sets' meshes have them): closed and manifold, one degenerate triangle, a sphere. With
+// the sliver's edges left out, AB, AM and MB were reported as three holes.
+TEST(Topology, AZeroAreaSliverKeepsTheSurfaceClosed) {
+  TriangleMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(0.5, 0, 0)};
+  m.triangles = {{0, 2, 4}, {4, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}, {0, 4, 1}};
+  const MeshTopology t = inspect_topology(m);
+  EXPECT_TRUE(t.closed_manifold()) << t.boundary_edges << " boundary, " << t.inconsistent_edges
+                                   << " inconsistent";
+  EXPECT_EQ(t.degenerate_triangles, 1);
+  EXPECT_FALSE(t.watertight());
+  EXPECT_EQ(t.euler_characteristic(), 2);
+  m.triangles.pop_back();  // without the sliver: three edges with one triangle
+  EXPECT_EQ(inspect_topology(m).boundary_edges, 3);
+  m.triangles.push_back({0, 4, 4});  // a repeated corner has no edges
+  EXPECT_EQ(inspect_topology(m).boundary_edges, 3);
+  EXPECT_EQ(inspect_topology(m).degenerate_triangles, 1);
+}
+
 }  // namespace
 }  // namespace serpentine

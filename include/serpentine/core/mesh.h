@@ -100,13 +100,14 @@ struct MeshTopology {
   int boundary_edges = 0;        ///< edges with one triangle
   int non_manifold_edges = 0;    ///< edges with three or more triangles
   int inconsistent_edges = 0;    ///< edges whose two triangles traverse it the same way
-  int degenerate_triangles = 0;  ///< zero-area or repeated-vertex triangles
+  int degenerate_triangles = 0;  ///< zero-area or repeated-vertex triangles (zero-area ones keep their edges)
   int euler_characteristic() const { return vertices - edges + faces; }
-  /// Closed, 2-manifold, consistently oriented, with no degenerate triangles.
-  bool watertight() const {
-    return boundary_edges == 0 && non_manifold_edges == 0 && inconsistent_edges == 0 &&
-           degenerate_triangles == 0;
+  /// Closed, 2-manifold and consistently oriented, zero-area triangles allowed.
+  bool closed_manifold() const {
+    return boundary_edges == 0 && non_manifold_edges == 0 && inconsistent_edges == 0;
   }
+  /// Closed, 2-manifold, consistently oriented, with no degenerate triangles.
+  bool watertight() const { return closed_manifold() && degenerate_triangles == 0; }
 };
 
 /// Welds and inspects `mesh`. @param weld_tolerance positions closer than this are one vertex
