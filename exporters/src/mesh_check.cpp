@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -311,7 +312,11 @@ OffMesh parse_off(const std::string& bytes, const std::string& source) {
     if (i == 0 && word == "BINARY") fail("header", "an ASCII OFF expected (binary OFF is not read)");
     counts[i] = number_of(word);
     if (!(counts[i] >= 0) || counts[i] > kMaxCount || counts[i] != std::floor(counts[i]))
-      fail("header", fmt::format("a whole count from 0 to 2^31-1 expected, got '{}'", word.substr(0, 40)));
+      fail("header",
+           fmt::format("three counts (vertices faces edges) expected, each a whole number from 0 to "
+                       "2^31-1; the {} is '{}'",
+                       std::array{"vertex count", "face count", "edge count"}[std::size_t(i)],
+                       word.substr(0, 40)));
   }
   // Every vertex takes at least three numbers and separators.
   if (counts[0] * 6 + counts[1] * 8 > double(bytes.size()))

@@ -223,6 +223,8 @@ TEST(Off, FaceColoursCommentsAndPolygonsAreReadLineByLine) {
       {"COFF\n3 1 0\n0 0 0 1 1 1\n1 0 0 300 0 0\n0 1 0 0 0 0\n3 0 1 2\n",
        "vertex 1: a colour of three numbers"},
       {"STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 1\n0 1 0 0 1\n3 0 1 2\n", "vertex 1: texture coordinates s t"},
+      {"OFF\n3 4\n0.1 0.2 0.3\n0.2 0.3 0.4\n0.3 0.4 0.5\n3 0 1 2\n",
+       "the edge count is '0.1'"},  // assimp's invalid.off
       {"OFF BINARY\n", "an ASCII OFF expected"},
       {"4OFF\n3 1 0\n", "a 3D OFF file expected"}};
   for (const auto& [text, want] : bad) {
