@@ -18,7 +18,8 @@ and, when libcgal-demo's data is installed, CGAL's liver CT (label 255) end to e
 
 Usage: bench_mask_mesh.py --python-path BUILD/python [--exe BUILD/src/cli/serpentine]
                           [--sizes 256 512] [--tree 1024] [--repeat 3]
-Prints one table row per tool and size (median seconds, triangles, peak MiB) and the ratios
+Prints one table row per tool and size (median seconds of the calls after the first, the first
+call's, triangles, peak MiB) and the ratios
 serpentine / peer; exits 0 (a benchmark, not a test).
 """
 import argparse
@@ -224,17 +225,24 @@ def main():
                     print("%s at %d^3 failed: %s" % (tool, n, out.stderr.strip().splitlines()[-1:]), file=sys.stderr)
                     continue
                 r = json.loads(out.stdout.strip().splitlines()[-1])
-                r.update(tool=tool, shape=shape, size=n, median=statistics.median(r["times"]), mask_mib=mask_mib)
+                # The first call in a fresh process apart from the rest: it also pays for loading the
+                # library's code, starting threads and touching new memory, which cost 2-3x the warm
+                # call on some hosts (a virtual machine's page faults).
+                times = r["times"]
+                r.update(tool=tool, shape=shape, size=n, first=times[0],
+                         median=statistics.median(times[1:] if len(times) > 1 else times), mask_mib=mask_mib)
                 rows[tool] = r
                 results.append(r)
-                print("%-15s %-5s %4d^3  %8.3f s  %8d triangles  peak %7.0f MiB (%.1fx the mask)" %
-                      (tool, shape, n, r["median"], r["triangles"], r["peak_mib"], r["peak_mib"] / mask_mib),
-                      flush=True)
+                print("%-15s %-5s %4d^3  %8.3f s (first call %.3f s)  %8d triangles  peak %7.0f MiB (%.1fx the mask)" %
+                      (tool, shape, n, r["median"], r["first"], r["triangles"], r["peak_mib"],
+                       r["peak_mib"] / mask_mib), flush=True)
             if "serpentine" in rows:
                 for peer in ("skimage", "vtk"):
                     if peer in rows:
-                        print("  ratio serpentine / %s, %s at %d^3: %.2fx the time (>1: serpentine slower)" %
-                              (peer, shape, n, rows["serpentine"]["median"] / rows[peer]["median"]))
+                        print("  ratio serpentine / %s, %s at %d^3: %.2fx the time, %.2fx on the first call "
+                              "(>1: serpentine slower)" % (peer, shape, n, rows["serpentine"]["median"] /
+                                                           rows[peer]["median"], rows["serpentine"]["first"] /
+                                                           rows[peer]["first"]))
     if args.json:
         with open(args.json, "w") as f:
             json.dump(results, f, indent=1)
