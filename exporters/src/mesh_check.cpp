@@ -380,20 +380,20 @@ OffMesh parse_off(const std::string& bytes, const std::string& source) {
     m.colors.push_back(srgb_to_linear(rgb[0], rgb[1], rgb[2]));
   }
   if (!all_coloured) m.colors.clear();
-  for (double f = 0; f < counts[1]; ++f) {
-    data_line("faces", counts[1], f);
+  for (std::size_t f = 0; f < std::size_t(counts[1]); ++f) {
+    data_line("faces", counts[1], double(f));
     const double n = words.empty() ? -1 : number_of(words[0]);
     if (!(n >= 3 && n <= 1e6) || n != std::floor(n))
-      fail("faces", fmt::format("face {:.0f}: a corner count of at least 3 expected", f));
+      fail("faces", fmt::format("face {}: a corner count of at least 3 expected", f));
     if (double(words.size()) < n + 1)
-      fail("faces", fmt::format("face {:.0f}: {:.0f} vertex indices expected, the line has {}", f, n,
-                                words.size() - 1));
+      fail("faces",
+           fmt::format("face {}: {:.0f} vertex indices expected, the line has {}", f, n, words.size() - 1));
     std::vector<int> corners(static_cast<std::size_t>(n));
     for (std::size_t k = 0; k < corners.size(); ++k) {
       const double index = number_of(words[k + 1]);
       if (!(index >= 0 && index < counts[0]) || index != std::floor(index))
-        fail("faces", fmt::format("face {:.0f}: {:.0f} vertex indices from 0 to {:.0f} expected", f, n,
-                                  counts[0] - 1));
+        fail("faces",
+             fmt::format("face {}: {:.0f} vertex indices from 0 to {:.0f} expected", f, n, counts[0] - 1));
       corners[k] = int(index);
     }
     // A fan, as OpenMesh and CGAL cut a polygon; a triangle with a repeated corner has no area.

@@ -282,16 +282,14 @@ Assembly read_obj(const std::filesystem::path& path) {
   return out;
 }
 
-/// An OFF file (mesh_check.cpp): one part named after the file, with its UVs and vertex colours.
-Assembly read_off_asset(const std::filesystem::path& path) {
-  OffMesh off = read_off(path);
-  if (off.degenerate > 0)
-    logger().warn("{}: {} triangles with a repeated corner left out", path.string(), off.degenerate);
+/// A file of one mesh (OFF, PLY, STL) as an assembly: one part and material named after the file,
+/// area-weighted normals, no unit of its own.
+Assembly one_part_asset(const std::filesystem::path& path, TriangleMesh mesh) {
   Part part;
   part.name = path.stem().string();
   part.path = {part.name};
   part.material.name = part.name;
-  part.mesh = std::move(off.mesh);
+  part.mesh = std::move(mesh);
   compute_vertex_normals(part.mesh);
   Assembly a;
   a.metres_per_unit = 0;
@@ -299,7 +297,15 @@ Assembly read_off_asset(const std::filesystem::path& path) {
   return a;
 }
 
-/// PLY or STL by OpenMesh: one part named after the file, with its UVs and vertex colours.
+/// An OFF file (mesh_check.cpp), with its UVs and vertex colours.
+Assembly read_off_asset(const std::filesystem::path& path) {
+  OffMesh off = read_off(path);
+  if (off.degenerate > 0)
+    logger().warn("{}: {} triangles with a repeated corner left out", path.string(), off.degenerate);
+  return one_part_asset(path, std::move(off.mesh));
+}
+
+/// PLY or STL by OpenMesh, with its UVs and vertex colours.
 Assembly read_openmesh(const std::filesystem::path& path) {
   const std::string source = path.string();
   const std::size_t triangles = check_openmesh_input(path);
@@ -320,11 +326,7 @@ Assembly read_openmesh(const std::filesystem::path& path) {
         source, triangles - m.n_faces(), triangles);
   const bool uvs = options.check(OpenMesh::IO::Options::VertexTexCoord);
   const bool colors = options.check(OpenMesh::IO::Options::VertexColor);
-  Part part;
-  part.name = path.stem().string();
-  part.path = {part.name};
-  part.material.name = part.name;
-  TriangleMesh& out = part.mesh;
+  TriangleMesh out;
   for (const auto vh : m.vertices()) {
     const auto p = m.point(vh);
     out.positions.emplace_back(p[0], p[1], p[2]);
@@ -340,11 +342,7 @@ Assembly read_openmesh(const std::filesystem::path& path) {
     for (const auto vh : m.fv_range(fh)) t[std::size_t(k++)] = vh.idx();
     if (k == 3) out.triangles.push_back(t);
   }
-  compute_vertex_normals(out);
-  Assembly a;
-  a.metres_per_unit = 0;
-  a.parts.push_back(std::move(part));
-  return a;
+  return one_part_asset(path, std::move(out));
 }
 
 // The one check of both readers: an existing regular file with a mesh file's extension.

@@ -272,7 +272,7 @@ def build_meshes():
     # read by our own reader now, which takes them as Geomview and CGAL do
     m["ok_counts_on_keyword_line.off"] = off_text(V, F).replace("OFF\n", "OFF ", 1)
     # a face colour in a plain OFF: OpenMesh read it as the next face's corner count (1 of 12
-    # triangles kept; a colour of 4444444444444446 made it push 4e9 corners)
+    # triangles kept; a colour of 4444444444444444446 made it push 4e9 corners)
     m["ok_face_colours.off"] = "\n".join(line + " .7 0 0" if line.startswith("3 ") else line
                                           for line in off_text(V, F).split("\n"))
     m["fuzz_face_loop.off"] = bytes.fromhex(
