@@ -27,7 +27,10 @@ function(serpentine_target_defaults target)
 endfunction()
 
 if(SERPENTINE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # -O1 -g1 (line tables: the reports still name file and line), placed after the build type's
+  # flags: the sanitized build compiled twice as fast as at -O2 -g, which kept CI within its time
+  # (docs/architecture.md, "Continuous integration").
+  add_compile_options(-O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

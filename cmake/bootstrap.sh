@@ -21,10 +21,13 @@ esac
 bash cmake/setup.sh
 jobs="$(nproc)"
 
+# Release with line tables (-g1: file and line in perf, gdb and sanitizer reports; no local
+# variables), which compiles a third faster than -g (docs/architecture.md, "Continuous integration").
 configure_and_build() { # dir, extra cmake args...
   local dir="$1"
   shift
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+    "$@" >/dev/null
   cmake --build "$dir" -j "$jobs"
 }
 
@@ -64,6 +67,7 @@ PY
   ;;
 fuzz)
   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSERPENTINE_FUZZ=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
     -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=OFF >/dev/null
   harnesses=(raw_header label_table inr_header scene gltf mesh_obj mesh_off mesh_ply mesh_stl)
   cmake --build build-fuzz -j "$jobs" --target "${harnesses[@]/#/fuzz_}"

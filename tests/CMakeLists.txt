@@ -81,7 +81,9 @@ endif()
 add_test(NAME hostile_inputs
          COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/hostile/run_hostile.py" --exe "$<TARGET_FILE:serpentine>"
                  --corpus "${CMAKE_CURRENT_BINARY_DIR}/hostile-corpus" --samples "${PROJECT_SOURCE_DIR}/samples" --skip-slow)
-set_tests_properties(hostile_inputs PROPERTIES LABELS cli TIMEOUT 1500)
+# COST: the longest test starts first. A clean clone has no timings for ctest to order by, and
+# started last, this one alone (four minutes) kept the other core idle at the end of each run.
+set_tests_properties(hostile_inputs PROPERTIES LABELS cli TIMEOUT 1500 COST 10000)
 
 # The same bytes on one core and on all (docs/architecture.md, "Determinism"); the release build
 # only (label `determinism`, not run under the sanitizers: the same code, four times slower).
@@ -112,7 +114,7 @@ set_tests_properties(blender_render PROPERTIES LABELS cli TIMEOUT 600)
 if(TARGET _serpentine)
   add_test(NAME python_module
            COMMAND ${SERPENTINE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/python")
-  set_tests_properties(python_module PROPERTIES LABELS cli TIMEOUT 600
+  set_tests_properties(python_module PROPERTIES LABELS cli TIMEOUT 600 COST 5000
                        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SERPENTINE_EXE=$<TARGET_FILE:serpentine>")
   # The Blender add-on (blender/serpentine_addon, docs/blender.md) on assimp's spider, in Blender 3.4.
   add_test(NAME blender_addon
