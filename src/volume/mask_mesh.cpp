@@ -10,10 +10,10 @@
 // cube face.
 //
 // The work goes by rows, as VTK's flying edges does, on the mask held as bits: the rows' extents
-// of inside voxels, then each slice's crossing edges (found 64 voxels at a time) and their
-// vertices, then each layer of cubes between two slices, visiting only cubes next to a crossing.
-// Slices and layers run in parallel and are joined in order, so the mesh does not depend on the
-// thread count.
+// of inside voxels, then each slice's crossing edges (found 64 voxels at a time) counted and their
+// vertices written in place, then each layer of cubes between two slices, visiting only cubes next
+// to a crossing, its triangles counted and then written in place. Slices and layers run in
+// parallel, each at its place in the mesh, so the mesh does not depend on the thread count.
 #include "serpentine/volume/mask_mesh.h"
 
 #include <fmt/format.h>
@@ -25,6 +25,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <vector>
@@ -326,14 +327,22 @@ struct Smoothing {
   }
 };
 
-// One slice's crossing edges and their vertices: x and y edges within slice k, z edges from k to
-// k + 1. Rows: x edges of rows j = 0..n1-1, then y edges from row j to j + 1 for j = -1..n1-1,
-// then z edges of rows j = 0..n1-1.
-struct Slice {
-  std::vector<Vec3> points;
-  std::vector<int> at;      // each vertex's i
-  std::vector<int> offset;  // each row's first vertex, and one past the last
-};
+// The number of i in [from, to] where the bits word(i) gives (64 voxels from i on) are set.
+template <class Word>
+int count_differences(int from, int to, const Word& word) {
+  int n = 0;
+  for (int i = from; i <= to; i += 64) {
+    std::uint64_t x = word(i);
+    if (to - i < 63) x &= (std::uint64_t(1) << (to - i + 1)) - 1;
+    n += __builtin_popcountll(x);
+  }
+  return n;
+}
+
+// Each slice's crossing edges: x and y edges within slice k, z edges from k to k + 1. Rows: x
+// edges of rows j = 0..n1-1, then y edges from row j to j + 1 for j = -1..n1-1, then z edges of
+// rows j = 0..n1-1. The mesh's vertices go slice by slice, row by row, along i.
+constexpr int kRowsPerSlice(int n1) { return 3 * n1 + 1; }
 
 TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const MaskMeshOptions& options) {
   TriangleMesh mesh;
@@ -342,11 +351,61 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   const Smoothing smooth(options.smoothing);
   const Eigen::Matrix3d to_world = geometry.index_to_world_matrix();
   const Vec3 origin = geometry.index_to_world(Vec3(b.lo[0], b.lo[1], b.lo[2]));
+
+  // Two passes each for the vertices and the triangles, as VTK's flying edges does: count, then
+  // write once into the mesh (no per-slice vectors grown and copied; docs/volumes.md).
+  //
+  // The edges of one row of slice k: calls f(i, j, axis) on each crossing edge of row `row`, or
+  // returns their number when f is null.
+  auto row_edges = [&](int k, int row, auto&& f) {
+    auto between = [&](int j, int j1, int k1, int axis) {
+      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j1, k1);
+      const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
+      if (empty0 && empty1) return 0;
+      const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
+      const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
+      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j1, k1);
+      auto word = [&](int i) { return b.run(r0, i) ^ b.run(r1, i); };
+      if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::nullptr_t>)
+        return count_differences(from, to, word);
+      else
+        return differences(from, to, word, [&](int i) { f(i, j, axis); }), 0;
+    };
+    if (row < n1) {  // x edges: where a row differs from itself one voxel on
+      const int j = row;
+      const auto e = b.row_extent(j, k);
+      if (e[0] > e[1]) return 0;
+      const std::uint64_t* r = b.row(j, k);
+      auto word = [&](int i) { return b.run(r, i) ^ b.run(r, i + 1); };
+      if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::nullptr_t>)
+        return count_differences(e[0] - 1, e[1], word);
+      else
+        return differences(e[0] - 1, e[1], word, [&](int i) { f(i, j, 0); }), 0;
+    }
+    if (row < 2 * n1 + 1) return between(row - n1 - 1, row - n1, k, 1);  // y edges, j = -1..n1-1
+    return between(row - 2 * n1 - 1, row - 2 * n1 - 1, k + 1, 2);        // z edges
+  };
+  // offset[(k + 1) * (rows + 1) + row]: the first vertex of each row of slice k, then one past the last.
+  const int rows = kRowsPerSlice(n1);
+  const std::size_t stride = std::size_t(rows) + 1;
+  std::vector<int> offset(std::size_t(n2 + 1) * stride + 1, 0);
+  tbb::parallel_for(-1, n2, [&](int k) {
+    int* o = offset.data() + std::size_t(k + 1) * stride;
+    for (int row = 0; row < rows; ++row) o[row + 1] = o[row] + row_edges(k, row, nullptr);
+  });
+  std::vector<std::size_t> first_vertex(std::size_t(n2) + 2, 0);  // by slice k + 1
+  for (std::size_t s = 0; s <= std::size_t(n2); ++s)
+    first_vertex[s + 1] = first_vertex[s] + std::size_t(offset[s * stride + std::size_t(rows)]);
+  if (first_vertex.back() > std::size_t(std::numeric_limits<int>::max()))
+    throw InputError("mask", "size", "a surface of under 2^31 vertices expected");
+  mesh.positions.resize(first_vertex.back());  // Eigen's vectors: not zeroed, each written once below
+  std::vector<int> at(first_vertex.back());    // each vertex's i
+
   // Where the vertex on the edge from voxel (i, j, k) one step along `axis` lies: where the
   // smoothed mask crosses 1/2, with each end kept at least 0.1 on its own side (docs/volumes.md,
   // "Meshing a mask"), so a vertex stays within its edge and a one-voxel-thin part keeps about 0.35
   // of a voxel of its thickness.
-  auto vertex = [&](int i, int j, int k, int axis, Slice& s) {
+  auto vertex = [&](int i, int j, int k, int axis) -> Vec3 {  // Vec3: not an expression of p
     Vec3 p(i, j, k);
     double t = 0.5;
     if (options.smoothing > 0) {
@@ -357,94 +416,51 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
       t = first_in ? from_in : 1 - from_in;
     }
     p[axis] += t;
-    s.points.push_back(origin + to_world * p);
-    s.at.push_back(i);
+    return origin + to_world * p;
   };
-
-  std::vector<Slice> slices(std::size_t(n2) + 1);  // k = -1 .. n2-1
   tbb::parallel_for(-1, n2, [&](int k) {
-    Slice& s = slices[std::size_t(k + 1)];
-    s.offset.reserve(std::size_t(3 * n1 + 2));
-    auto add = [&](int i, int j, int kk, int axis) { vertex(i, j, kk, axis, s); };
-    for (int j = 0; j < n1; ++j) {  // x edges
-      s.offset.push_back(int(s.points.size()));
-      const auto e = b.row_extent(j, k);
-      if (e[0] > e[1]) continue;
-      const std::uint64_t* r = b.row(j, k);
-      differences(
-          e[0] - 1, e[1], [&](int i) { return b.run(r, i) ^ b.run(r, i + 1); },
-          [&](int i) { add(i, j, k, 0); });
-    }
-    // The edges from row (j, k) to row (j1, k1), the next along `axis`: where the two rows differ,
-    // within the union of their extents.
-    auto between = [&](int j, int j1, int k1, int axis) {
-      s.offset.push_back(int(s.points.size()));
-      const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j1, k1);
-      const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
-      if (empty0 && empty1) return;
-      const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
-      const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
-      const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j1, k1);
-      differences(
-          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, [&](int i) { add(i, j, k, axis); });
-    };
-    for (int j = -1; j < n1; ++j) between(j, j + 1, k, 1);  // y edges
-    for (int j = 0; j < n1; ++j) between(j, j, k + 1, 2);   // z edges
-    s.offset.push_back(int(s.points.size()));
-  });
-  std::vector<std::size_t> first_vertex(slices.size() + 1, 0);
-  for (std::size_t s = 0; s < slices.size(); ++s)
-    first_vertex[s + 1] = first_vertex[s] + slices[s].points.size();
-  mesh.positions.resize(first_vertex.back());
-  tbb::parallel_for(std::size_t(0), slices.size(), [&](std::size_t s) {
-    std::copy(slices[s].points.begin(), slices[s].points.end(),
-              mesh.positions.begin() + std::ptrdiff_t(first_vertex[s]));
-    slices[s].points = {};
+    int* o = offset.data() + std::size_t(k + 1) * stride;
+    const int base = int(first_vertex[std::size_t(k + 1)]);
+    for (int row = 0; row <= rows; ++row) o[row] += base;  // now the mesh's vertex ids
+    int v = o[0];
+    for (int row = 0; row < rows; ++row)
+      row_edges(k, row, [&](int i, int j, int axis) {
+        mesh.positions[std::size_t(v)] = vertex(i, j, k, axis);
+        at[std::size_t(v++)] = i;
+      });
   });
 
-  // The cubes between slices k and k + 1, row pair by row pair.
+  // The cubes between slices k and k + 1, row pair by row pair: counted, then written. `emit` is
+  // called with each cube's case and, when writing, the vertex ids by edge.
   const CaseTable& table = case_table();
-  std::vector<std::vector<std::array<int, 3>>> layers(std::size_t(n2) + 1);
-  tbb::parallel_for(-1, n2, [&](int k) {
-    auto& out = layers[std::size_t(k + 1)];
+  auto layer = [&](int k, auto&& emit, bool ids) {
     // Vertex ids by i + 1: x edges (dy, dz), y edges (dz), z edges (dy).
-    std::vector<int> scratch(std::size_t(8) * std::size_t(n0 + 2), -1);
+    std::vector<int> scratch(ids ? std::size_t(8) * std::size_t(n0 + 2) : 0, -1);
     auto column = [&](int list) { return scratch.data() + std::size_t(list) * std::size_t(n0 + 2); };
-    struct Run {
-      const Slice* slice = nullptr;
-      std::size_t base = 0;
-      int row = 0;
-    };
-    auto x_edges = [&](int j, int kk) {
-      return j < 0 || j >= n1 || kk < 0 || kk >= n2
-                 ? Run{}
-                 : Run{&slices[std::size_t(kk + 1)], first_vertex[std::size_t(kk + 1)], j};
-    };
-    auto y_edges = [&](int j, int kk) {
-      return kk < 0 || kk >= n2
-                 ? Run{}
-                 : Run{&slices[std::size_t(kk + 1)], first_vertex[std::size_t(kk + 1)], n1 + 1 + j};
-    };
-    auto z_edges = [&](int j) {
-      return j < 0 || j >= n1
-                 ? Run{}
-                 : Run{&slices[std::size_t(k + 1)], first_vertex[std::size_t(k + 1)], 2 * n1 + 1 + j};
+    auto row_of = [&](int kk, int row) {  // {first, one past the last} vertex of a row; none outside
+      if (kk < -1 || kk >= n2) return std::array<int, 2>{0, 0};
+      const int* o = offset.data() + std::size_t(kk + 1) * stride + std::size_t(row);
+      return std::array<int, 2>{o[0], o[1]};
     };
     for (int j = -1; j < n1; ++j) {
-      const std::array<Run, 8> runs{
-          x_edges(j, k), x_edges(j + 1, k), x_edges(j, k + 1), x_edges(j + 1, k + 1),
-          y_edges(j, k), y_edges(j, k + 1), z_edges(j),        z_edges(j + 1)};
+      const std::array<int, 2> none{0, 0};
+      const std::array<std::array<int, 2>, 8> runs{
+          j >= 0 && k >= 0 ? row_of(k, j) : none,                  // x edges (j, k)
+          j + 1 < n1 && k >= 0 ? row_of(k, j + 1) : none,          // x edges (j + 1, k)
+          j >= 0 && k + 1 < n2 ? row_of(k + 1, j) : none,          // x edges (j, k + 1)
+          j + 1 < n1 && k + 1 < n2 ? row_of(k + 1, j + 1) : none,  // x edges (j + 1, k + 1)
+          k >= 0 ? row_of(k, n1 + 1 + j) : none,                   // y edges (j, k)
+          k + 1 < n2 ? row_of(k + 1, n1 + 1 + j) : none,           // y edges (j, k + 1)
+          j >= 0 ? row_of(k, 2 * n1 + 1 + j) : none,               // z edges (j)
+          j + 1 < n1 ? row_of(k, 2 * n1 + 1 + j + 1) : none};      // z edges (j + 1)
       int lo = n0, hi = -2;
       for (int list = 0; list < 8; ++list) {
-        const Run& r = runs[std::size_t(list)];
-        if (!r.slice) continue;
-        int* col = column(list);
-        for (int v = r.slice->offset[std::size_t(r.row)]; v < r.slice->offset[std::size_t(r.row) + 1]; ++v) {
-          const int i = r.slice->at[std::size_t(v)];
-          col[i + 1] = int(r.base) + v;
-          lo = std::min(lo, list < 4 ? i : i - 1);
-          hi = std::max(hi, i);
-        }
+        const auto [first, last] = runs[std::size_t(list)];
+        if (first == last) continue;
+        lo = std::min(lo, list < 4 ? at[std::size_t(first)] : at[std::size_t(first)] - 1);
+        hi = std::max(hi, at[std::size_t(last - 1)]);
+        if (ids)
+          for (int v = first; v < last; ++v) column(list)[at[std::size_t(v)] + 1] = v;
       }
       if (lo > hi) continue;
       lo = std::max(lo, -1), hi = std::min(hi, n0 - 1);
@@ -464,32 +480,39 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
           const int o = __builtin_ctzll(mixed), i = base + o;
           const auto signs =
               unsigned((w00 >> o & 3) | (w10 >> o & 3) << 2 | (w01 >> o & 3) << 4 | (w11 >> o & 3) << 6);
-          auto id = [&](int e) {
+          emit(signs, [&](int e) {
             if (e < 4) return column(e)[i + 1];                                   // x edge (dy, dz)
             if (e < 8) return column(4 + ((e - 4) >> 1))[i + ((e - 4) & 1) + 1];  // y edge dx, dz
             return column(6 + ((e - 8) >> 1))[i + ((e - 8) & 1) + 1];             // z edge dx, dy
-          };
-          for (int t = 0; t < table.count[signs]; ++t) {
-            const auto& tri = table.triangles[signs][std::size_t(t)];
-            out.push_back({id(tri[0]), id(tri[1]), id(tri[2])});
-          }
+          });
         }
       }
-      for (int list = 0; list < 8; ++list) {  // clear what this row pair set
-        const Run& r = runs[std::size_t(list)];
-        if (!r.slice) continue;
-        for (int v = r.slice->offset[std::size_t(r.row)]; v < r.slice->offset[std::size_t(r.row) + 1]; ++v)
-          column(list)[r.slice->at[std::size_t(v)] + 1] = -1;
-      }
+      if (ids)
+        for (int list = 0; list < 8; ++list)  // clear what this row pair set
+          for (int v = runs[std::size_t(list)][0]; v < runs[std::size_t(list)][1]; ++v)
+            column(list)[at[std::size_t(v)] + 1] = -1;
     }
+  };
+  std::vector<std::size_t> first_triangle(std::size_t(n2) + 2, 0);  // by layer k + 1
+  tbb::parallel_for(-1, n2, [&](int k) {
+    std::size_t n = 0;
+    layer(
+        k, [&](unsigned signs, const auto&) { n += std::size_t(table.count[signs]); }, false);
+    first_triangle[std::size_t(k + 2)] = n;
   });
-  std::vector<std::size_t> first_triangle(layers.size() + 1, 0);
-  for (std::size_t l = 0; l < layers.size(); ++l)
-    first_triangle[l + 1] = first_triangle[l] + layers[l].size();
+  for (std::size_t l = 1; l < first_triangle.size(); ++l) first_triangle[l] += first_triangle[l - 1];
   mesh.triangles.resize(first_triangle.back());
-  tbb::parallel_for(std::size_t(0), layers.size(), [&](std::size_t l) {
-    std::copy(layers[l].begin(), layers[l].end(), mesh.triangles.begin() + std::ptrdiff_t(first_triangle[l]));
-    layers[l] = {};
+  tbb::parallel_for(-1, n2, [&](int k) {
+    std::array<int, 3>* out = mesh.triangles.data() + first_triangle[std::size_t(k + 1)];
+    layer(
+        k,
+        [&](unsigned signs, const auto& id) {
+          for (int t = 0; t < table.count[signs]; ++t) {
+            const auto& tri = table.triangles[signs][std::size_t(t)];
+            *out++ = {id(tri[0]), id(tri[1]), id(tri[2])};
+          }
+        },
+        true);
   });
   // A mirrored placement (a direction matrix of determinant -1) turns the winding inside out.
   if (to_world.determinant() < 0)
