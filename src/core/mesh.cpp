@@ -10,6 +10,7 @@
 #include <map>
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include "serpentine/core/hash.h"
 
@@ -172,36 +173,49 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
   MeshTopology t;
   const std::vector<int> id = weld(mesh.positions, tol);
   for (int v : id) t.vertices = std::max(t.vertices, v + 1);
-  // Per undirected edge: count of a->b (a < b) and b->a traversals.
-  std::map<std::pair<int, int>, std::pair<int, int>> edges;
-  for (const auto& tri : mesh.triangles) {
-    const std::array<int, 3> w{id[std::size_t(tri[0])], id[std::size_t(tri[1])], id[std::size_t(tri[2])]};
-    const Vec3 &a = mesh.positions[std::size_t(tri[0])], &b = mesh.positions[std::size_t(tri[1])],
-               &c = mesh.positions[std::size_t(tri[2])];
-    // A triangle with a repeated corner has no edges; one with three corners on a line (level sets'
-    // slivers) still joins its neighbours, so it is counted as degenerate but keeps its edges: a
-    // surface closed but for its zero-area triangles is not reported as having holes there.
-    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
-      ++t.degenerate_triangles;
-      continue;
+  // Every edge each triangle traverses, as its smaller end, its larger end and whether it runs
+  // from the larger (a 63-bit key), sorted in parallel: an undirected edge's traversals then lie
+  // together, those from the smaller end first. (A std::map of edges took a sixth of meshing a
+  // CT's label; docs/volumes.md, "Measured".)
+  constexpr std::uint64_t kNone = ~std::uint64_t(0);  // a triangle with a repeated corner: no edges
+  const std::size_t n = mesh.triangles.size();
+  std::vector<std::uint64_t> half(3 * n);
+  std::vector<char> kind(n);  // 0: a triangle; 1: of zero area, edges kept; 2: a repeated corner
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
+    for (std::size_t f = range.begin(); f != range.end(); ++f) {
+      const auto& tri = mesh.triangles[f];
+      const std::array<int, 3> w{id[std::size_t(tri[0])], id[std::size_t(tri[1])], id[std::size_t(tri[2])]};
+      // A triangle with a repeated corner has no edges; one with three corners on a line (level
+      // sets' slivers) still joins its neighbours, so it is counted as degenerate but keeps its
+      // edges: a surface closed but for its zero-area triangles is not reported as having holes.
+      if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
+        kind[f] = 2;
+        half[3 * f] = half[3 * f + 1] = half[3 * f + 2] = kNone;
+        continue;
+      }
+      const Vec3 &a = mesh.positions[std::size_t(tri[0])], &b = mesh.positions[std::size_t(tri[1])],
+                 &c = mesh.positions[std::size_t(tri[2])];
+      kind[f] = (b - a).cross(c - a).norm() == 0 ? 1 : 0;
+      for (std::size_t k = 0; k < 3; ++k) {
+        const auto u = std::uint64_t(w[k]), v = std::uint64_t(w[(k + 1) % 3]);
+        half[3 * f + k] = std::min(u, v) << 32 | std::max(u, v) << 1 | std::uint64_t(u > v);
+      }
     }
-    if ((b - a).cross(c - a).norm() == 0) ++t.degenerate_triangles;
-    ++t.faces;
-    for (int k = 0; k < 3; ++k) {
-      const int u = w[std::size_t(k)], v = w[std::size_t((k + 1) % 3)];
-      auto& e = edges[{std::min(u, v), std::max(u, v)}];
-      (u < v ? e.first : e.second)++;
-    }
-  }
-  t.edges = int(edges.size());
-  for (const auto& [key, count] : edges) {
-    const int n = count.first + count.second;
-    if (n == 1)
+  });
+  for (char k : kind) t.degenerate_triangles += k != 0, t.faces += k != 2;
+  tbb::parallel_sort(half.begin(), half.end());
+  for (std::size_t i = 0; i < half.size() && half[i] != kNone;) {
+    std::size_t j = i, forward = 0;  // forward: traversals from the smaller end
+    for (; j < half.size() && half[j] >> 1 == half[i] >> 1; ++j) forward += (half[j] & 1) == 0;
+    const std::size_t uses = j - i;
+    ++t.edges;
+    if (uses == 1)
       ++t.boundary_edges;
-    else if (n > 2)
+    else if (uses > 2)
       ++t.non_manifold_edges;
-    else if (count.first != 1)
+    else if (forward != 1)
       ++t.inconsistent_edges;
+    i = j;
   }
   return t;
 }

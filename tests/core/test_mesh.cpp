@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The position weld (core/mesh.h) against brute force.
+// The position weld and the edge counts (core/mesh.h) against brute force.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
 #include <random>
 #include <tuple>
 
@@ -84,6 +88,69 @@ TEST(Topology, AZeroAreaSliverKeepsTheSurfaceClosed) {
   m.triangles.push_back({0, 4, 4});  // a repeated corner has no edges
   EXPECT_EQ(inspect_topology(m).boundary_edges, 3);
   EXPECT_EQ(inspect_topology(m).degenerate_triangles, 1);
+}
+
+// The edge counts by brute force: every pair of triangles compared, on welded ids.
+MeshTopology brute_force_topology(const TriangleMesh& m) {
+  const std::vector<int> id = brute_force_weld(m.positions, 1e-9);
+  MeshTopology t;
+  for (int v : id) t.vertices = std::max(t.vertices, v + 1);
+  std::vector<std::array<int, 3>> faces;
+  for (const auto& tri : m.triangles) {
+    const std::array<int, 3> w{id[std::size_t(tri[0])], id[std::size_t(tri[1])], id[std::size_t(tri[2])]};
+    const Vec3 &a = m.positions[std::size_t(tri[0])], &b = m.positions[std::size_t(tri[1])],
+               &c = m.positions[std::size_t(tri[2])];
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || (b - a).cross(c - a).norm() == 0)
+      ++t.degenerate_triangles;
+    if (w[0] != w[1] && w[1] != w[2] && w[0] != w[2]) faces.push_back(w);
+  }
+  t.faces = int(faces.size());
+  std::vector<std::pair<int, int>> seen;  // undirected edges, each once
+  for (const auto& f : faces)
+    for (int k = 0; k < 3; ++k) {
+      const int u = f[std::size_t(k)], v = f[std::size_t((k + 1) % 3)];
+      const std::pair<int, int> e{std::min(u, v), std::max(u, v)};
+      if (std::find(seen.begin(), seen.end(), e) != seen.end()) continue;
+      seen.push_back(e);
+      int forward = 0, backward = 0;  // traversals u -> v and v -> u over all faces
+      for (const auto& g : faces)
+        for (int q = 0; q < 3; ++q) {
+          const int a = g[std::size_t(q)], b = g[std::size_t((q + 1) % 3)];
+          forward += a == e.first && b == e.second;
+          backward += a == e.second && b == e.first;
+        }
+      const int uses = forward + backward;
+      ++t.edges;
+      t.boundary_edges += uses == 1;
+      t.non_manifold_edges += uses > 2;
+      t.inconsistent_edges += uses == 2 && forward != 1;
+    }
+  return t;
+}
+
+// Random soups on a few points (shared, flipped, doubled and tripled edges, repeated corners,
+// copies of points to weld, collinear corners) against brute force.
+TEST(Topology, MatchesBruteForceOnRandomSoups) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    TriangleMesh m;
+    const int points = 4 + int(rng() % 8);
+    for (int i = 0; i < points; ++i)
+      m.positions.emplace_back(double(rng() % 3), double(rng() % 3), double(rng() % 2));
+    const int triangles = 1 + int(rng() % 30);
+    for (int f = 0; f < triangles; ++f)
+      m.triangles.push_back(
+          {int(rng() % unsigned(points)), int(rng() % unsigned(points)), int(rng() % unsigned(points))});
+    const MeshTopology a = inspect_topology(m), b = brute_force_topology(m);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    EXPECT_EQ(a.vertices, b.vertices);
+    EXPECT_EQ(a.edges, b.edges);
+    EXPECT_EQ(a.faces, b.faces);
+    EXPECT_EQ(a.boundary_edges, b.boundary_edges);
+    EXPECT_EQ(a.non_manifold_edges, b.non_manifold_edges);
+    EXPECT_EQ(a.inconsistent_edges, b.inconsistent_edges);
+    EXPECT_EQ(a.degenerate_triangles, b.degenerate_triangles);
+  }
 }
 
 }  // namespace
