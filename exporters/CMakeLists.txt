@@ -9,7 +9,7 @@ add_library(serpentine_io
 target_include_directories(serpentine_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(serpentine_io PUBLIC serpentine_curve serpentine_core nlohmann_json::nlohmann_json
-                      PRIVATE serpentine_volume_formats fmt::fmt TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader serpentine_stb OpenMeshCore CGAL::CGAL)
+                      PRIVATE serpentine_volume_formats fmt::fmt TBB::tbb TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader serpentine_stb OpenMeshCore CGAL::CGAL)
 target_compile_definitions(serpentine_io PRIVATE SERPENTINE_TINYGLTF_VERSION="${TinyGLTF_VERSION}"
                                             SERPENTINE_VERSION_STRING="${PROJECT_VERSION}")
 serpentine_target_defaults(serpentine_io)

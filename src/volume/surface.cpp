@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <utility>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
@@ -92,7 +93,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   // An iso-surface of intensities without a box keeps sub-voxel accuracy by meshing the intensities
   // themselves; masks (labels, ranges, boxes) mesh the 0.5 level of the mask.
   const bool smooth_iso = spec.iso && !spec.box && !spec.removed;
-  Volume field_volume = smooth_iso ? *intensity : mask;
+  Volume field_volume = smooth_iso ? *intensity : std::move(mask);  // the mask is not used below
   // On integer data "value >= iso" is "value > iso - 0.5": meshing there agrees with the mask and
   // keeps a surface when iso is the largest value (a 0/1 volume at iso 1).
   const double iso = smooth_iso ? (integer_valued(*intensity) ? std::ceil(*spec.iso) - 0.5 : *spec.iso) : 0.5;
