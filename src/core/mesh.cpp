@@ -106,23 +106,6 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
     return mix64(std::uint64_t(c[0]) * 0x9e3779b97f4a7c15ULL ^ std::uint64_t(c[1]) * 0xc2b2ae3d27d4eb4fULL ^
                  std::uint64_t(c[2]));
   };
-  struct Slot {
-    Cell cell;
-    int head = -1;  ///< the latest position in the cell; -1: an empty slot
-  };
-  std::size_t size = 16;
-  while (size < 2 * p.size()) size *= 2;
-  std::vector<Slot> table(size);
-  auto find = [&](const Cell& c) -> Slot& {  // the cell's slot, or the empty one where it goes
-    for (std::size_t i = hash(c) & (size - 1);; i = (i + 1) & (size - 1))
-      if (const Slot& t = table[i];
-          t.head < 0 || (t.cell[0] == c[0] && t.cell[1] == c[1] && t.cell[2] == c[2]))
-        return table[i];
-  };
-  // Every position into its own cell's list first (serial: the table is shared), then each one's
-  // earliest neighbour among those before it, in parallel (the search is three quarters of the
-  // time), then the ids in order.
-  std::vector<int> next(p.size(), -1), earliest(p.size(), -1), id(p.size(), -1);
   // A position's cell, and where in it (0 to 1 along each axis).
   auto locate = [&](const Vec3& q, Cell& cell, std::array<double, 3>& at) {
     for (std::size_t a = 0; a < 3; ++a) {
@@ -131,12 +114,39 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
       at[a] = x - double(cell[a]);
     }
   };
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    Cell own;
+  auto cell_of = [&](const Vec3& q) {
+    Cell c;
     std::array<double, 3> at;
-    locate(p[i], own, at);
-    Slot& slot = find(own);
-    slot.cell = own;
+    locate(q, c, at);
+    return c;
+  };
+  // A slot holds its cell's latest position and 32 bits of the cell's hash: the cell itself is
+  // that position's, read only when the bits agree (a slot of three coordinates made the table
+  // 64 MB for a million positions, its page faults a sixth of a deformation).
+  struct Slot {
+    std::uint32_t tag = 0;
+    int head = -1;  ///< the latest position in the cell; -1: an empty slot
+  };
+  std::size_t size = 16;
+  while (size < 2 * p.size()) size *= 2;
+  std::vector<Slot> table(size);
+  auto find = [&](const Cell& c, std::uint64_t h) -> Slot& {  // the cell's slot, or the empty one
+    for (std::size_t i = h & (size - 1);; i = (i + 1) & (size - 1))
+      if (const Slot& t = table[i];
+          t.head < 0 || (t.tag == std::uint32_t(h >> 32) && cell_of(p[std::size_t(t.head)]) == c))
+        return table[i];
+  };
+  // Every position into its own cell's list first (serial: the table is shared; the cells and
+  // their hashes are found in parallel before), then each one's earliest neighbour among those
+  // before it, in parallel (the search is three quarters of the time), then the ids in order.
+  std::vector<int> next(p.size(), -1), earliest(p.size(), -1), id(p.size(), -1);
+  std::vector<std::uint64_t> own_hash(p.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.size(), 4096), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) own_hash[i] = hash(cell_of(p[i]));
+  });
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Slot& slot = find(cell_of(p[i]), own_hash[i]);
+    slot.tag = std::uint32_t(own_hash[i] >> 32);
     next[i] = slot.head;
     slot.head = int(i);
   }
@@ -156,7 +166,7 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
       for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
         for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
           for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
-            for (int j = find(cell).head; j >= 0; j = next[std::size_t(j)])
+            for (int j = find(cell, hash(cell)).head; j >= 0; j = next[std::size_t(j)])
               if (j < int(i) && (best < 0 || j < best) && (p[std::size_t(j)] - p[i]).norm() <= tol) best = j;
       earliest[i] = best;
     }
