@@ -14,6 +14,8 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "serpentine/core/error.h"
@@ -53,6 +55,18 @@ py::array_t<double> points_array(const std::vector<Vec3>& points) {
   for (std::size_t i = 0; i < points.size(); ++i)
     for (int k = 0; k < 3; ++k) v(py::ssize_t(i), k) = points[i][k];
   return a;
+}
+
+/// An (n, 3) array over the rows' own memory, which it keeps alive: a mesh handed to NumPy as it
+/// was made, no copy (a copy's fresh pages were a third of meshing a 256³ mask; docs/python.md).
+template <class Row>
+auto adopt_rows(std::vector<Row>&& rows) {
+  using Scalar = std::remove_const_t<std::remove_pointer_t<decltype(rows.front().data())>>;
+  static_assert(sizeof(Row) == 3 * sizeof(Scalar), "rows of three packed scalars expected");
+  if (rows.empty()) return py::array_t<Scalar>(std::vector<py::ssize_t>{0, 3});
+  auto* owner = new std::vector<Row>(std::move(rows));
+  const py::capsule base(owner, [](void* p) { delete static_cast<std::vector<Row>*>(p); });
+  return py::array_t<Scalar>({py::ssize_t(owner->size()), py::ssize_t(3)}, owner->front().data(), base);
 }
 
 py::array_t<double> doubles_array(const std::vector<double>& values) {
@@ -400,7 +414,8 @@ PYBIND11_MODULE(_serpentine, m) {
           spec.level_set_wanted = false;
           s = extract_surface(spec, "python", "");
         }
-        return py::make_tuple(points_array(s.mesh.positions), triangles_array(s.mesh.triangles));
+        return py::make_tuple(adopt_rows(std::move(s.mesh.positions)),
+                              adopt_rows(std::move(s.mesh.triangles)));
       },
       py::arg("path"), py::arg("labels") = std::vector<std::string>{}, py::arg("iso") = py::none(),
       py::arg("label_table") = py::none(), py::arg("level") = 0);
@@ -455,7 +470,7 @@ PYBIND11_MODULE(_serpentine, m) {
           options.smoothing = smoothing;
           mesh = mesh_level_set(level_set_from_volume(v, iso, options));
         }
-        return py::make_tuple(points_array(mesh.positions), triangles_array(mesh.triangles));
+        return py::make_tuple(adopt_rows(std::move(mesh.positions)), adopt_rows(std::move(mesh.triangles)));
       },
       py::arg("voxels"), py::arg("iso") = 0.5, py::arg("spacing") = std::vector<double>{1, 1, 1},
       py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("smoothing") = 1);
