@@ -100,12 +100,28 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
   // Padded by one voxel of background, so every voxel has 26 neighbours.
   const int nx = dims[0] + 2, ny = dims[1] + 2, nz = dims[2] + 2;
   const std::ptrdiff_t sx = 1, sy = nx, sz = std::ptrdiff_t(nx) * ny;
+  // The image, and its foreground voxels in order with their subfield (the parity of i, j, k),
+  // found in the same pass (a parity image and a second pass over all voxels were most of the
+  // setup, which was most of the time on a host slow to fault in fresh pages; docs/skeletons.md).
   std::vector<unsigned char> img(std::size_t(nx) * ny * nz, 0);
+  struct Voxel {
+    std::ptrdiff_t p;
+    unsigned char subfield;
+  };
+  std::vector<Voxel> foreground;
   for (int k = 0; k < dims[2]; ++k)
-    for (int j = 0; j < dims[1]; ++j)
+    for (int j = 0; j < dims[1]; ++j) {
+      const unsigned char* row =
+          voxels.data() + std::size_t(j) * dims[0] + std::size_t(k) * dims[0] * dims[1];
+      const std::ptrdiff_t start = 1 + std::ptrdiff_t(j + 1) * sy + std::ptrdiff_t(k + 1) * sz;
       for (int i = 0; i < dims[0]; ++i)
-        img[std::size_t(i + 1) + std::size_t(j + 1) * sy + std::size_t(k + 1) * sz] =
-            voxels[std::size_t(i) + std::size_t(j) * dims[0] + std::size_t(k) * dims[0] * dims[1]] != 0;
+        if (row[i]) {
+          img[std::size_t(start + i)] = 1;
+          // Parity of the padded coordinates (i + 1, j + 1, k + 1), as the subfields were numbered.
+          foreground.push_back({start + i, static_cast<unsigned char>(((i + 1) & 1) | ((j + 1) & 1) << 1 |
+                                                                      ((k + 1) & 1) << 2)});
+        }
+    }
   std::ptrdiff_t offsets[27];
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -117,23 +133,14 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
   };
   // The six border directions: the face neighbour that must be background.
   const std::ptrdiff_t borders[6] = {-sy, sy, sx, -sx, sz, -sz};
-  std::vector<unsigned char> parity(img.size());
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i)
-        parity[std::size_t(i + j * sy + k * sz)] = (i & 1) | (j & 1) << 1 | (k & 1) << 2;
-  std::vector<std::ptrdiff_t> foreground;
   std::array<std::vector<std::ptrdiff_t>, 8> borderline;  // by subfield
-  for (std::size_t p = 0; p < img.size(); ++p)
-    if (img[p]) foreground.push_back(std::ptrdiff_t(p));
   for (bool changed = true; changed;) {
     changed = false;
     for (const std::ptrdiff_t border : borders) {
       // The border points of this direction, as the image is when the direction starts.
       for (auto& b : borderline) b.clear();
-      for (const std::ptrdiff_t p : foreground)
-        if (img[std::size_t(p)] && !img[std::size_t(p + border)])
-          borderline[parity[std::size_t(p)]].push_back(p);
+      for (const auto& [p, subfield] : foreground)
+        if (img[std::size_t(p)] && !img[std::size_t(p + border)]) borderline[subfield].push_back(p);
       // Eight subfields by the parity of (i, j, k), one after the other, as Lee et al. do: no two
       // voxels of a subfield are neighbours, so deleting one cannot make its subfield's others
       // deletable. Deleting a whole border in one sweep instead lets each deletion expose the next,
@@ -156,7 +163,7 @@ void thin_voxels(std::vector<unsigned char>& voxels, const std::array<int, 3>& d
       }
     }
     foreground.erase(std::remove_if(foreground.begin(), foreground.end(),
-                                    [&](std::ptrdiff_t p) { return !img[std::size_t(p)]; }),
+                                    [&](const Voxel& v) { return !img[std::size_t(v.p)]; }),
                      foreground.end());
   }
   for (int k = 0; k < dims[2]; ++k)
