@@ -16,6 +16,48 @@ using Region = std::pair<std::array<int, 3>, std::array<int, 3>>;
 
 }  // namespace
 
+namespace {
+
+// Writes 1 where `tested`'s voxel is selected by `spec`, else 0, into `out` (which may be
+// `tested`'s own values: each voxel is read before it is written, and by no other).
+void select_voxels(const Volume& tested, const MaskSpec& spec, float* out) {
+  const auto& g = tested.geometry;
+  const Eigen::Matrix3d a = g.index_to_world_matrix();
+  const std::vector<int>& ids = spec.labels;
+  const bool by_labels = !ids.empty();
+  tbb::parallel_for(0, g.dims[2], [&](int k) {
+    for (int j = 0; j < g.dims[1]; ++j)
+      for (int i = 0; i < g.dims[0]; ++i) {
+        const std::size_t n = tested.index(i, j, k);
+        const float v = tested.values[n];
+        bool in;
+        if (by_labels)
+          in = std::find(ids.begin(), ids.end(), static_cast<int>(v)) != ids.end() && v == std::floor(v);
+        else if (spec.range)
+          in = v >= spec.range->first && v <= spec.range->second;
+        else
+          in = spec.iso && v >= *spec.iso;
+        if (in && spec.box) {
+          const Vec3 p = spec.box->voxels ? Vec3(i, j, k) : Vec3(g.origin + a * Vec3(i, j, k));
+          in = !(p.array() < spec.box->min.array()).any() && !(p.array() > spec.box->max.array()).any();
+        }
+        out[n] = in ? 1.0f : 0.0f;
+      }
+  });
+}
+
+void check_not_empty(const Volume& mask, const MaskSpec& spec, const std::string& source_name) {
+  if (mask_bounds(mask)) return;
+  const std::string what = !spec.labels.empty() ? fmt::format("labels {}", fmt::join(spec.labels, ","))
+                           : spec.range         ? "the intensity range"
+                                                : "the iso-value";
+  throw InputError(
+      source_name, "mask",
+      "no voxel selected by " + what + (spec.box ? " inside the box" : "") + "; nothing to mesh");
+}
+
+}  // namespace
+
 Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& spec,
                  const std::string& source_name) {
   const bool by_labels = !spec.labels.empty();
@@ -31,38 +73,17 @@ Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& 
   Volume mask;
   mask.geometry = tested->geometry;
   mask.type = ScalarType::u8;
-  mask.values.assign(tested->values.size(), 0.0f);
-  const auto& g = mask.geometry;
-  const Eigen::Matrix3d a = g.index_to_world_matrix();
-  const std::vector<int>& ids = spec.labels;
-  tbb::parallel_for(0, g.dims[2], [&](int k) {
-    for (int j = 0; j < g.dims[1]; ++j)
-      for (int i = 0; i < g.dims[0]; ++i) {
-        if (spec.box) {
-          const Vec3 p = spec.box->voxels ? Vec3(i, j, k) : Vec3(g.origin + a * Vec3(i, j, k));
-          if ((p.array() < spec.box->min.array()).any() || (p.array() > spec.box->max.array()).any())
-            continue;
-        }
-        const std::size_t n = mask.index(i, j, k);
-        const float v = tested->values[n];
-        bool in;
-        if (by_labels)
-          in = std::find(ids.begin(), ids.end(), static_cast<int>(v)) != ids.end() && v == std::floor(v);
-        else if (spec.range)
-          in = v >= spec.range->first && v <= spec.range->second;
-        else
-          in = spec.iso && v >= *spec.iso;
-        if (in) mask.values[n] = 1.0f;
-      }
-  });
-  if (!mask_bounds(mask)) {
-    std::string what = by_labels    ? fmt::format("labels {}", fmt::join(ids, ","))
-                       : spec.range ? "the intensity range"
-                                    : "the iso-value";
-    throw InputError(
-        source_name, "mask",
-        "no voxel selected by " + what + (spec.box ? " inside the box" : "") + "; nothing to mesh");
-  }
+  mask.values.resize(tested->values.size());
+  select_voxels(*tested, spec, mask.values.data());
+  check_not_empty(mask, spec, source_name);
+  return mask;
+}
+
+Volume make_mask(Volume&& tested, const MaskSpec& spec, const std::string& source_name) {
+  Volume mask = std::move(tested);
+  select_voxels(mask, spec, mask.values.data());
+  mask.type = ScalarType::u8;
+  check_not_empty(mask, spec, source_name);
   return mask;
 }
 

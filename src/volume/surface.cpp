@@ -57,7 +57,7 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   if (!(spec.adaptivity >= 0 && spec.adaptivity <= 1))
     throw InputError(source, prefix + "adaptivity", "a number from 0 to 1 expected");
 
-  const Volume first = read_volume(spec.volume);
+  Volume first = read_volume(spec.volume);
   std::optional<Volume> label_volume;
   if (spec.label_file) label_volume = read_volume(*spec.label_file);
 
@@ -78,7 +78,12 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   mask_spec.range = spec.range;
   mask_spec.iso = spec.iso;
   mask_spec.box = spec.box;
-  Volume mask = make_mask(intensity, labels, mask_spec, source);
+  // An iso-surface of intensities without a box keeps sub-voxel accuracy by meshing the intensities
+  // themselves; masks (labels, ranges, boxes) mesh the 0.5 level of the mask.
+  const bool smooth_iso = spec.iso && !spec.box && !spec.removed;
+  // One volume, not needed once its mask is made: the mask is made in its place.
+  Volume mask = !label_volume && !smooth_iso ? make_mask(std::move(first), mask_spec, source)
+                                             : make_mask(intensity, labels, mask_spec, source);
   if (spec.removed) {  // sculpted away: the voxels count as outside
     if (!spec.removed->geometry.same_grid(mask.geometry))
       throw InputError(source, prefix + "volume",
@@ -90,9 +95,6 @@ Surface extract_surface(const SurfaceSpec& spec, const std::string& source, cons
   for (float v : mask.values) out.mask_voxels += v != 0;
   if (spec.keep_mask) out.mask = mask;
 
-  // An iso-surface of intensities without a box keeps sub-voxel accuracy by meshing the intensities
-  // themselves; masks (labels, ranges, boxes) mesh the 0.5 level of the mask.
-  const bool smooth_iso = spec.iso && !spec.box && !spec.removed;
   Volume field_volume = smooth_iso ? *intensity : std::move(mask);  // the mask is not used below
   // On integer data "value >= iso" is "value > iso - 0.5": meshing there agrees with the mask and
   // keeps a surface when iso is the largest value (a 0/1 volume at iso 1).

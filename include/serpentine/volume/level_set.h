@@ -35,6 +35,9 @@ struct MaskSpec {
 /// @throw InputError (naming `source_name`) when the mask is empty
 Volume make_mask(const Volume* intensity, const Volume* labels, const MaskSpec& spec,
                  const std::string& source_name);
+/// The same, when one volume holds what `spec` tests and is not wanted afterwards: the mask is
+/// made in its place (no second volume, no zero fill; docs/volumes.md, "Measured").
+Volume make_mask(Volume&& tested, const MaskSpec& spec, const std::string& source_name);
 
 /// The voxel-index bounds {min, max} (inclusive) of a mask's non-zero voxels; nullopt when empty.
 std::optional<std::pair<std::array<int, 3>, std::array<int, 3>>> mask_bounds(const Volume& mask);
