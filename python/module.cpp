@@ -58,7 +58,8 @@ py::array_t<double> points_array(const std::vector<Vec3>& points) {
 }
 
 /// An (n, 3) array over the rows' own memory, which it keeps alive: a mesh handed to NumPy as it
-/// was made, no copy (a copy's fresh pages were a third of meshing a 256³ mask; docs/python.md).
+/// was made, no copy (a copy's fresh pages were a quarter of a first call on a 256³ mask;
+/// docs/python.md).
 template <class Row>
 auto adopt_rows(std::vector<Row>&& rows) {
   using Scalar = std::remove_const_t<std::remove_pointer_t<decltype(rows.front().data())>>;

@@ -212,7 +212,10 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
       }
     }
   });
-  for (char k : kind) t.degenerate_triangles += k != 0, t.faces += k != 2;
+  for (char k : kind) {
+    t.degenerate_triangles += k != 0;
+    t.faces += k != 2;
+  }
   tbb::parallel_sort(half.begin(), half.end());
   for (std::size_t i = 0; i < half.size() && half[i] != kNone;) {
     std::size_t j = i, forward = 0;  // forward: traversals from the smaller end

@@ -339,11 +339,6 @@ int count_differences(int from, int to, const Word& word) {
   return n;
 }
 
-// Each slice's crossing edges: x and y edges within slice k, z edges from k to k + 1. Rows: x
-// edges of rows j = 0..n1-1, then y edges from row j to j + 1 for j = -1..n1-1, then z edges of
-// rows j = 0..n1-1. The mesh's vertices go slice by slice, row by row, along i.
-constexpr int kRowsPerSlice(int n1) { return 3 * n1 + 1; }
-
 TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const MaskMeshOptions& options) {
   TriangleMesh mesh;
   if (b.words.empty()) return mesh;
@@ -355,9 +350,22 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
   // Two passes each for the vertices and the triangles, as VTK's flying edges does: count, then
   // write once into the mesh (no per-slice vectors grown and copied; docs/volumes.md).
   //
+  // Each slice's crossing edges: x and y edges within slice k, z edges from k to k + 1. Rows: x
+  // edges of rows j = 0..n1-1, then y edges from row j to j + 1 for j = -1..n1-1, then z edges of
+  // rows j = 0..n1-1. The mesh's vertices go slice by slice, row by row, along i.
+  //
   // The edges of one row of slice k: calls f(i, j, axis) on each crossing edge of row `row`, or
   // returns their number when f is null.
   auto row_edges = [&](int k, int row, auto&& f) {
+    // Where word(i) has bits set for i in [from, to]: counted, or each visited as the edge (i, j).
+    auto crossings = [&](int from, int to, const auto& word, int j, int axis) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::nullptr_t>) {
+        return count_differences(from, to, word);
+      } else {
+        differences(from, to, word, [&](int i) { f(i, j, axis); });
+        return 0;
+      }
+    };
     auto between = [&](int j, int j1, int k1, int axis) {
       const auto e0 = b.row_extent(j, k), e1 = b.row_extent(j1, k1);
       const bool empty0 = e0[0] > e0[1], empty1 = e1[0] > e1[1];
@@ -365,28 +373,21 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
       const int from = empty0 ? e1[0] : empty1 ? e0[0] : std::min(e0[0], e1[0]);
       const int to = empty0 ? e1[1] : empty1 ? e0[1] : std::max(e0[1], e1[1]);
       const std::uint64_t *r0 = b.row(j, k), *r1 = b.row(j1, k1);
-      auto word = [&](int i) { return b.run(r0, i) ^ b.run(r1, i); };
-      if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::nullptr_t>)
-        return count_differences(from, to, word);
-      else
-        return differences(from, to, word, [&](int i) { f(i, j, axis); }), 0;
+      return crossings(
+          from, to, [&](int i) { return b.run(r0, i) ^ b.run(r1, i); }, j, axis);
     };
     if (row < n1) {  // x edges: where a row differs from itself one voxel on
-      const int j = row;
-      const auto e = b.row_extent(j, k);
+      const auto e = b.row_extent(row, k);
       if (e[0] > e[1]) return 0;
-      const std::uint64_t* r = b.row(j, k);
-      auto word = [&](int i) { return b.run(r, i) ^ b.run(r, i + 1); };
-      if constexpr (std::is_same_v<std::decay_t<decltype(f)>, std::nullptr_t>)
-        return count_differences(e[0] - 1, e[1], word);
-      else
-        return differences(e[0] - 1, e[1], word, [&](int i) { f(i, j, 0); }), 0;
+      const std::uint64_t* r = b.row(row, k);
+      return crossings(
+          e[0] - 1, e[1], [&](int i) { return b.run(r, i) ^ b.run(r, i + 1); }, row, 0);
     }
     if (row < 2 * n1 + 1) return between(row - n1 - 1, row - n1, k, 1);  // y edges, j = -1..n1-1
     return between(row - 2 * n1 - 1, row - 2 * n1 - 1, k + 1, 2);        // z edges
   };
   // offset[(k + 1) * (rows + 1) + row]: the first vertex of each row of slice k, then one past the last.
-  const int rows = kRowsPerSlice(n1);
+  const int rows = 3 * n1 + 1;
   const std::size_t stride = std::size_t(rows) + 1;
   std::vector<int> offset(std::size_t(n2 + 1) * stride + 1, 0);
   tbb::parallel_for(-1, n2, [&](int k) {
@@ -437,8 +438,7 @@ TriangleMesh mesh_bits(const Bits& b, const VolumeGeometry& geometry, const Mask
     // Vertex ids by i + 1: x edges (dy, dz), y edges (dz), z edges (dy).
     std::vector<int> scratch(ids ? std::size_t(8) * std::size_t(n0 + 2) : 0, -1);
     auto column = [&](int list) { return scratch.data() + std::size_t(list) * std::size_t(n0 + 2); };
-    auto row_of = [&](int kk, int row) {  // {first, one past the last} vertex of a row; none outside
-      if (kk < -1 || kk >= n2) return std::array<int, 2>{0, 0};
+    auto row_of = [&](int kk, int row) {  // {first, one past the last} vertex of a row of slice kk
       const int* o = offset.data() + std::size_t(kk + 1) * stride + std::size_t(row);
       return std::array<int, 2>{o[0], o[1]};
     };
