@@ -13,7 +13,7 @@ namespace serpentine {
 
 Vec3 orthogonal_to(const Vec3& t, const Vec3& hint) {
   Vec3 r = hint - hint.dot(t) * t;
-  if (r.norm() < 1e-9 * std::max(1.0, hint.norm())) {
+  if (r.squaredNorm() < 1e-18 * std::max(1.0, hint.squaredNorm())) {  // |r| < 1e-9 · max(1, |hint|)
     const Vec3 axis = std::abs(t.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
     r = axis - axis.dot(t) * t;
   }
@@ -73,31 +73,20 @@ FrameTable::FrameTable(std::vector<Frame> frames) : frames_(std::move(frames)) {
 FrameTable::FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint)
     : FrameTable(curve_frames(curve, arc, count, hint)) {}
 
-std::pair<Vec3, Vec3> FrameTable::origin_tangent(double s) const {
-  const double length = this->length();
-  if (s <= 0 || s >= length) {
-    const Frame& f = s <= 0 ? frames_.front() : frames_.back();
-    return {f.origin + (s <= 0 ? s : s - length) * f.tangent, f.tangent};
-  }
-  const auto [i, w] = segment(s);
-  const Frame &a = frames_[i], &b = frames_[i + 1];
-  return {(1 - w) * a.origin + w * b.origin, ((1 - w) * a.tangent + w * b.tangent).normalized()};
-}
-
 Frame FrameTable::at(double s) const {
-  const auto [origin, tangent] = origin_tangent(s);
   Frame f;
   if (s <= 0 || s >= length()) {
     f = s <= 0 ? frames_.front() : frames_.back();
+    f.origin += (s <= 0 ? s : s - length()) * f.tangent;
   } else {
     const auto [i, w] = segment(s);
     const Frame &a = frames_[i], &b = frames_[i + 1];
-    f.normal = orthogonal_to(tangent, (1 - w) * a.normal + w * b.normal);
-    f.binormal = tangent.cross(f.normal);
+    f.origin = (1 - w) * a.origin + w * b.origin;
+    f.tangent = ((1 - w) * a.tangent + w * b.tangent).normalized();
+    f.normal = orthogonal_to(f.tangent, (1 - w) * a.normal + w * b.normal);
+    f.binormal = f.tangent.cross(f.normal);
     f.u = (1 - w) * a.u + w * b.u;
   }
-  f.origin = origin;
-  f.tangent = tangent;
   f.s = s;
   return f;
 }

@@ -56,6 +56,8 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   cell_ = cell > 0 ? std::max(cell, table_.step()) : 6 * table_.step();
   std::vector<CellKey> frame_cells;
   for (const Frame& f : table_.frames()) frame_cells.push_back(cell_of(f.origin, cell_));
+  for (std::size_t i = 1; i < table_.frames().size(); ++i)
+    chord_ = std::max(chord_, (table_.frames()[i].origin - table_.frames()[i - 1].origin).norm());
   std::vector<std::pair<std::uint64_t, int>> keyed;
   for (std::size_t i = 0; i < frame_cells.size(); ++i) keyed.emplace_back(pack(frame_cells[i]), int(i));
   std::sort(keyed.begin(), keyed.end());
@@ -113,7 +115,9 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
     for (std::size_t n = range.begin(); n != range.end(); ++n) {
       const Vec3 q = (Vec3(cells[n][0], cells[n][1], cells[n][2]) + Vec3::Constant(0.5)) * cell_;
       const double d = (table_.frames()[nearest_by_rings(q)].origin - q).norm();
-      lists[n] = samples_near(q, d + 2 * half_diagonal);
+      std::vector<int>& blocks = lists[n];
+      for (int i : samples_near(q, d + 2 * half_diagonal))  // in curve order
+        if (blocks.empty() || blocks.back() != i / kBlock) blocks.push_back(i / kBlock);
     }
   });
   std::size_t listed = 0;
@@ -153,13 +157,32 @@ std::size_t SweepCurve::nearest(const Vec3& p) const {
   const std::ptrdiff_t cell = near_cell(cell_of(p, cell_));
   if (cell < 0 || near_first_[std::size_t(cell)] == near_first_[std::size_t(cell) + 1])
     return nearest_by_rings(p);
+  // The cell's blocks of kBlock consecutive samples: first the distance to each block's middle
+  // sample, then the samples of the blocks that can hold one nearer than the nearest of those
+  // middles (the samples of a block are at most kBlock / 2 chords from its middle). Scanning
+  // every candidate sample instead was half of a vertex deformation's nearest-point search.
+  const std::vector<Frame>& f = table_.frames();
+  const int begin = near_first_[std::size_t(cell)], end = near_first_[std::size_t(cell) + 1];
+  const std::size_t count = f.size();
+  auto middle = [&](int block) { return std::min(count - 1, std::size_t(block) * kBlock + kBlock / 2); };
+  constexpr int kMaxBlocks = 64;
+  std::array<double, kMaxBlocks> to_middle;
+  const int blocks = std::min(end - begin, kMaxBlocks);
+  double bound = std::numeric_limits<double>::infinity();
+  for (int b = 0; b < blocks; ++b) {
+    to_middle[std::size_t(b)] = (f[middle(near_samples_[std::size_t(begin + b)])].origin - p).norm();
+    bound = std::min(bound, to_middle[std::size_t(b)]);
+  }
+  bound += 0.5 * kBlock * chord_;
   std::size_t best = 0;
   double best_d = std::numeric_limits<double>::infinity();
-  // In curve order: ties go to the first.
-  for (int n = near_first_[std::size_t(cell)]; n < near_first_[std::size_t(cell) + 1]; ++n) {
-    const auto i = std::size_t(near_samples_[std::size_t(n)]);
-    const double d = (table_.frames()[i].origin - p).squaredNorm();
-    if (d < best_d) best_d = d, best = i;
+  for (int n = begin; n < end; ++n) {  // in curve order: ties go to the first
+    if (n - begin < blocks && to_middle[std::size_t(n - begin)] > bound) continue;
+    const std::size_t first = std::size_t(near_samples_[std::size_t(n)]) * kBlock;
+    for (std::size_t i = first; i < std::min(count, first + kBlock); ++i) {
+      const double d = (f[i].origin - p).squaredNorm();
+      if (d < best_d) best_d = d, best = i;
+    }
   }
   return best;
 }
@@ -250,30 +273,74 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& can
 Vec3 SweepCurve::local(const Vec3& p) const { return refine(p, nearest(p)); }
 
 Vec3 SweepCurve::refine(const Vec3& p, std::size_t i) const {
-  const Frame& fi = table_.frames()[i];
-  // The foot point: (p - origin(s)) · tangent(s) = 0, by Newton's method from the nearest sample,
-  // within a few samples of it (past the curve's end when that sample is an end).
+  // The foot point: the arc length s where g(s) = (p - origin(s)) · tangent(s) is zero, origin and
+  // tangent as at() has them (linear between samples, the tangents' blend normalized). Between two
+  // samples g's sign is that of a quadratic in the blend weight, solved there; the segment is the
+  // first from the nearest sample, towards g's sign, where g changes sign, at most four samples
+  // away (past an end sample: the straight extension, where g falls by one per unit). Found this
+  // way a foot point costs a few dot products; Newton's method on at() was a quarter of a vertex
+  // deformation (docs/deformation.md, "Measured").
+  const std::vector<Frame>& f = table_.frames();
+  const std::size_t last = f.size() - 1;
+  constexpr int kReach = 4;
   const double inf = std::numeric_limits<double>::infinity();
-  const double lo = i == 0 ? -inf : fi.s - 4 * table_.step();
-  const double hi = i + 1 == table_.frames().size() ? inf : fi.s + 4 * table_.step();
-  double s = std::clamp(fi.s + (p - fi.origin).dot(fi.tangent), lo, hi);
-  for (int it = 0; it < 20; ++it) {
-    const auto [origin, tangent] = table_.origin_tangent(s);
-    const double g = (p - origin).dot(tangent);
-    // g'(s) = -origin'·tangent + (p - origin)·tangent', by differences over a sample step.
-    const double h = 0.5 * table_.step();
-    const auto [a_origin, a_tangent] = table_.origin_tangent(s - h);
-    const auto [b_origin, b_tangent] = table_.origin_tangent(s + h);
-    const double dg =
-        -(b_origin - a_origin).dot(tangent) / (2 * h) + (p - origin).dot(b_tangent - a_tangent) / (2 * h);
-    const double delta = dg < -0.1 ? -g / dg : g;
-    const double next = std::clamp(s + delta, lo, hi);
-    if (std::abs(next - s) < 1e-12 * std::max(1.0, table_.step())) break;
-    s = next;
+  const double lo = i == 0 ? -inf : f[i].s - kReach * table_.step();
+  const double hi = i == last ? inf : f[i].s + kReach * table_.step();
+  auto g = [&](std::size_t j) { return (p - f[j].origin).dot(f[j].tangent); };
+  auto solve = [&](std::size_t a, double ga, double gb) {  // g(s_a) = ga and g(s_a+1) = gb differ in sign
+    const Frame &fa = f[a], &fb = f[a + 1];
+    const Vec3 q = p - fa.origin, d = fb.origin - fa.origin, dt = fb.tangent - fa.tangent;
+    // (q - w·d) · (ta + w·dt) = c + w·b + w²·a2: nearly linear (a2 is about step² × curvature).
+    const double a2 = -d.dot(dt), b = q.dot(dt) - d.dot(fa.tangent), c = ga;
+    double w = ga / (ga - gb);  // the chord's root, then Newton's steps on the quadratic
+    for (int it = 0; it < 3; ++it)
+      if (const double slope = b + 2 * a2 * w; slope != 0)
+        w = std::clamp(w - (c + w * (b + a2 * w)) / slope, 0.0, 1.0);
+    return fa.s + w * (fb.s - fa.s);
+  };
+  double s = f[i].s;
+  const double gi = g(i);
+  if (gi > 0) {
+    double ga = gi;
+    for (std::size_t a = i;; ++a) {
+      if (a == last) {
+        s = f[a].s + ga;
+        break;
+      }
+      if (a == i + kReach) {
+        s = hi;
+        break;
+      }
+      if (const double gb = g(a + 1); gb <= 0) {
+        s = solve(a, ga, gb);
+        break;
+      } else {
+        ga = gb;
+      }
+    }
+  } else if (gi < 0) {
+    double gb = gi;
+    for (std::size_t b = i;; --b) {
+      if (b == 0) {
+        s = f[b].s + gb;
+        break;
+      }
+      if (b + kReach == i) {
+        s = lo;
+        break;
+      }
+      if (const double ga = g(b - 1); ga >= 0) {
+        s = solve(b - 1, ga, gb);
+        break;
+      } else {
+        gb = ga;
+      }
+    }
   }
-  const Frame f = at(s);
-  const Vec3 d = p - f.origin;
-  return {s, d.dot(f.normal), d.dot(f.binormal)};
+  s = std::clamp(s, lo, hi);
+  const Frame foot = at(s);
+  const Vec3 d = p - foot.origin;
+  return {s, d.dot(foot.normal), d.dot(foot.binormal)};
 }
 
 Vec3 SweepCurve::world(const Vec3& l) const {

@@ -52,9 +52,6 @@ class FrameTable {
   /// The frame at arc length `s`, interpolated between the samples around it; past the ends, the
   /// end frame carried straight along its tangent.
   Frame at(double s) const;
-  /// at(s)'s origin and tangent only, to the last bit (without the normal's orthogonalization:
-  /// the sweep's foot-point iterations need no more).
-  std::pair<Vec3, Vec3> origin_tangent(double s) const;
   /// The frame at the curve's own point at `s`: the sample before `s` carried one double-reflection
   /// step there (exact position and tangent; `arc` is `curve`'s).
   Frame on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const;

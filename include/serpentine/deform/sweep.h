@@ -64,11 +64,14 @@ class SweepCurve {
   std::vector<std::vector<int>> buckets_;            ///< sample indices per occupied cell
   std::vector<std::pair<std::uint64_t, int>> hash_;  ///< packed occupied cell -> bucket, open addressing
   CellKey lo_{}, hi_{};                              ///< bounds of the occupied cells
-  /// The cells within two of an occupied one, over a dense box from near_lo_: the samples that can
-  /// be the nearest to a point in each (near_samples_[near_first_[c] .. near_first_[c + 1]]), none
-  /// for the other cells of the box; the box is empty when it would hold over 4M cells.
+  /// The cells within two of an occupied one, over a dense box from near_lo_: the blocks of kBlock
+  /// consecutive samples (block b: samples b·kBlock ..) that hold the samples that can be the
+  /// nearest to a point in each (near_samples_[near_first_[c] .. near_first_[c + 1]], in curve
+  /// order), none for the other cells of the box; the box is empty when it would hold over 4M cells.
+  static constexpr int kBlock = 8;
   CellKey near_lo_{}, near_dims_{};
   std::vector<int> near_first_, near_samples_;
+  double chord_ = 0;  ///< the longest distance between consecutive samples
 };
 
 /// How the structure is laid along its stretch of the snaking curve.
