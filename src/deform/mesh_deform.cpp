@@ -3,6 +3,7 @@
 // edge splitting that lets a coarse mesh bend (docs/deformation.md).
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -26,14 +27,33 @@ Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
   return (m.positions[std::size_t(t[1])] - a).cross(m.positions[std::size_t(t[2])] - a);
 }
 
+/// Each vertex's sum of the (area-weighted) normals of its triangles. The vertices are split into
+/// ranges, one per part of the pool, and every part runs over all triangles adding only to its own
+/// range's corners: no two parts write to one vertex, and each vertex's sum is in triangle order as
+/// a serial loop has it (deterministic). Triangles mostly join nearby vertex indices, so little of
+/// the cross products is done twice.
+std::vector<Vec3> face_normal_sums(const TriangleMesh& m) {
+  std::vector<Vec3> sum(m.positions.size(), Vec3::Zero());
+  const std::size_t n = sum.size();
+  const std::size_t parts = std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
+  tbb::parallel_for(std::size_t(0), parts, [&](std::size_t part) {
+    const auto lo = int(n * part / parts), hi = int(n * (part + 1) / parts);
+    for (const auto& t : m.triangles) {
+      const bool a = t[0] >= lo && t[0] < hi, b = t[1] >= lo && t[1] < hi, c = t[2] >= lo && t[2] < hi;
+      if (!(a || b || c)) continue;
+      const Vec3 normal = face_normal(m, t);
+      if (a) sum[std::size_t(t[0])] += normal;
+      if (b) sum[std::size_t(t[1])] += normal;
+      if (c) sum[std::size_t(t[2])] += normal;
+    }
+  });
+  return sum;
+}
+
 /// Normals of `out` from its faces, summed over the vertices at one position whose input normals
 /// (in `in`) agree: across UV seams, not across hard edges.
 void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
-  std::vector<Vec3> face_sum(out.positions.size(), Vec3::Zero());
-  for (const auto& t : out.triangles) {
-    const Vec3 n = face_normal(out, t);
-    for (int v : t) face_sum[std::size_t(v)] += n;
-  }
+  const std::vector<Vec3> face_sum = face_normal_sums(out);
   const std::vector<int> id = weld_by_position(in);
   const bool had = in.normals.size() == in.positions.size();
   // The vertices of each welded position, in order (ids are 0, 1, ... by first appearance):
@@ -47,7 +67,7 @@ void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
     std::vector<std::size_t> fill(first.begin(), first.end() - 1);
     for (std::size_t v = 0; v < id.size(); ++v) members[fill[std::size_t(id[v])]++] = int(v);
   }
-  out.normals.assign(out.positions.size(), Vec3(0, 0, 1));
+  out.normals.resize(out.positions.size());  // each written below (Eigen's vectors start unset)
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, groups, 4096), [&](const auto& range) {
     for (std::size_t g = range.begin(); g != range.end(); ++g)
       for (std::size_t a = first[g]; a < first[g + 1]; ++a) {
@@ -58,7 +78,7 @@ void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
           if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
             n += face_sum[std::size_t(w)];
         }
-        if (n.norm() > 0) out.normals[std::size_t(v)] = n.normalized();
+        out.normals[std::size_t(v)] = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
       }
   });
 }
@@ -80,7 +100,14 @@ Vec3 carry(const SweepMap& map, const Vec3& p, const Anchor& anchor) {
 
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
                              const std::vector<Anchor>& anchors) {
-  TriangleMesh out = mesh;
+  // Everything but the positions and normals as it was; those two written once each, in parallel
+  // (copied first and then overwritten, their page faults were a fifth of the time).
+  TriangleMesh out;
+  out.uvs = mesh.uvs;
+  out.more_uvs = mesh.more_uvs;
+  out.colors = mesh.colors;
+  out.triangles = mesh.triangles;
+  out.positions.resize(mesh.positions.size());  // each written below (Eigen's vectors start unset)
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.positions.size(), 1024), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v)
       out.positions[v] = carry(map, mesh.positions[v], v < anchors.size() ? anchors[v] : Anchor{});
