@@ -16,7 +16,7 @@ endif()
 set(SERPENTINE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the python3 the module is built for")
 set(package_dir ${CMAKE_BINARY_DIR}/python/serpentine)
 pybind11_add_module(_serpentine MODULE module.cpp)
-target_link_libraries(_serpentine PRIVATE serpentine_pipeline serpentine_model serpentine_io serpentine_volume
+target_link_libraries(_serpentine PRIVATE serpentine_large_pages serpentine_pipeline serpentine_model serpentine_io serpentine_volume
                       serpentine_skeleton serpentine_render)
 target_compile_definitions(_serpentine PRIVATE SERPENTINE_VERSION="${PROJECT_VERSION}")
 serpentine_target_defaults(_serpentine)

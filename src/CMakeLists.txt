@@ -10,6 +10,10 @@ target_include_directories(serpentine_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
 target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt PRIVATE TBB::tbb)
 serpentine_target_defaults(serpentine_core)
 
+# The executables' operator new (huge pages for big blocks): linked into programs, never libraries.
+add_library(serpentine_large_pages OBJECT core/large_pages.cpp)
+serpentine_target_defaults(serpentine_large_pages)
+
 # curve: grid, min-turn path, depth, NURBS, arc length, frames, sections, metrics.
 add_library(serpentine_curve
   curve/grid.cpp curve/path.cpp curve/path_check.cpp curve/depth.cpp curve/nurbs.cpp curve/clearance.cpp
