@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <utility>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -89,14 +90,15 @@ TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
 namespace {
 
 /// Welded vertex ids: each position takes the id of the earliest position within `tol` before it,
-/// or the next new id. Positions are hashed on a grid of cells 32·tol wide, so the positions within
+/// or the next new id. Positions are hashed on a grid of cells 256·tol wide, so the positions within
 /// `tol` of one lie in its own cell or, where it is within `tol` of a cell's side, in the cell
-/// beyond (most positions look up one cell: 2 × 2 × 2 cells 2·tol wide, eight random reads a
-/// position, were a third of a million-vertex deformation); each cell is a list threaded through
-/// `next` in one flat open-addressing table (a std::map of vectors was 42% of it).
+/// beyond (3.5% of positions look beyond their own cell: with cells 32·tol wide a quarter did,
+/// each a lookup in another bucket's table, out of the cache); each cell is a list threaded through
+/// `next` in small open-addressing tables, one per bucket of positions (a std::map of vectors was
+/// 42% of a million-vertex deformation).
 std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   using Cell = std::array<long long, 3>;
-  constexpr double kCell = 32;  // cell width over tol
+  constexpr double kCell = 256;  // cell width over tol
   const double inv = 1 / (kCell * tol);
   auto coordinate = [inv](double x) {  // tol 0 makes inv infinite, and 0 · inf a NaN
     const double c = x * inv;
@@ -120,61 +122,114 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
     locate(q, c, at);
     return c;
   };
-  // A slot holds its cell's latest position and 32 bits of the cell's hash: the cell itself is
-  // that position's, read only when the bits agree (a slot of three coordinates made the table
-  // 64 MB for a million positions, its page faults a sixth of a deformation).
-  struct Slot {
-    std::uint32_t tag = 0;
-    int head = -1;  ///< the latest position in the cell; -1: an empty slot
-  };
-  std::size_t size = 16;
-  while (size < 2 * p.size()) size *= 2;
-  std::vector<Slot> table(size);
-  auto find = [&](const Cell& c, std::uint64_t h) -> Slot& {  // the cell's slot, or the empty one
-    for (std::size_t i = h & (size - 1);; i = (i + 1) & (size - 1))
-      if (const Slot& t = table[i];
-          t.head < 0 || (t.tag == std::uint32_t(h >> 32) && cell_of(p[std::size_t(t.head)]) == c))
-        return table[i];
-  };
-  // Every position into its own cell's list first (serial: the table is shared; the cells and
-  // their hashes are found in parallel before), then each one's earliest neighbour among those
-  // before it, in parallel (the search is three quarters of the time), then the ids in order.
-  std::vector<int> next(p.size(), -1), earliest(p.size(), -1), id(p.size(), -1);
-  std::vector<std::uint64_t> own_hash(p.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.size(), 4096), [&](const auto& range) {
+  // The positions in buckets by the top bits of their cell's hash (about 4096 a bucket, in index
+  // order within each), each position's coordinates moved with it; then one small open-addressing
+  // table a bucket, built and searched bucket by bucket in parallel. A cell's positions all lie in
+  // one bucket, and a position's own cell (the only one most positions look up) in its own, whose
+  // table and positions are in the cache while it is worked on: one table for all the positions,
+  // filled serially, was two thirds of the weld (docs/deformation.md, "Benchmarks").
+  const std::size_t n = p.size();
+  int bits = 0;
+  while (bits < 12 && (n >> bits) > 4096) ++bits;
+  const std::size_t buckets = std::size_t(1) << bits;
+  auto bucket_of = [bits](std::uint64_t h) { return bits == 0 ? std::size_t(0) : std::size_t(h >> (64 - bits)); };
+  std::vector<std::uint64_t> own_hash(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) own_hash[i] = hash(cell_of(p[i]));
   });
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    Slot& slot = find(cell_of(p[i]), own_hash[i]);
-    slot.tag = std::uint32_t(own_hash[i] >> 32);
-    next[i] = slot.head;
-    slot.head = int(i);
+  // A counting sort by bucket in chunks: each chunk's count of each bucket, then where each chunk's
+  // share of each bucket starts (buckets in order, chunks in order within a bucket).
+  const std::size_t chunk = std::max<std::size_t>(std::size_t(1) << 16, n / 32 + 1);
+  const std::size_t chunks = (n + chunk - 1) / chunk;
+  std::vector<std::size_t> place(chunks * buckets, 0), first(buckets + 1, 0);
+  tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+    for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) ++place[c * buckets + bucket_of(own_hash[i])];
+  });
+  for (std::size_t b = 0, at = 0; b < buckets; ++b) {
+    first[b] = at;
+    for (std::size_t c = 0; c < chunks; ++c) at += std::exchange(place[c * buckets + b], at);
+    first[b + 1] = at;
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, p.size(), 4096), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      Cell lo, hi;
-      std::array<double, 3> at;
-      locate(p[i], lo, at);
-      hi = lo;
-      for (std::size_t a = 0; a < 3; ++a) {
-        // Within the tolerance of a side, with room for rounding: a wider window only costs lookups.
-        if (at[a] <= 1.5 / kCell) --lo[a];
-        if (at[a] >= 1 - 1.5 / kCell) ++hi[a];
-      }
-      int best = -1;
-      Cell cell;
-      for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
-        for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
-          for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
-            for (int j = find(cell, hash(cell)).head; j >= 0; j = next[std::size_t(j)])
-              if (j < int(i) && (best < 0 || j < best) && (p[std::size_t(j)] - p[i]).norm() <= tol) best = j;
-      earliest[i] = best;
+  std::vector<int> order(n);    // the position at each sorted place
+  std::vector<Vec3> sorted(n);  // its coordinates
+  tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
+    for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) {
+      const std::size_t k = place[c * buckets + bucket_of(own_hash[i])]++;
+      order[k] = int(i), sorted[k] = p[i];
     }
   });
+  own_hash = {};  // found again from the coordinates where needed: less memory at the peak
+  // A slot holds its cell's latest sorted place and 32 bits of the cell's hash (not the bits that
+  // pick the bucket or the slot): the cell itself is that position's, read only when the bits agree.
+  struct Slot {
+    std::uint32_t tag = 0;
+    int head = -1;  ///< the latest sorted place in the cell; -1: an empty slot
+  };
+  std::vector<std::size_t> table_first(buckets + 1, 0);
+  for (std::size_t b = 0; b < buckets; ++b) {
+    std::size_t size = 16;
+    while (size < 2 * (first[b + 1] - first[b])) size *= 2;
+    table_first[b + 1] = table_first[b] + size;
+  }
+  std::vector<Slot> table(table_first[buckets]);
+  auto tag_of = [](std::uint64_t h) { return std::uint32_t(h >> 20); };
+  auto find = [&](const Cell& c, std::uint64_t h) -> Slot& {  // the cell's slot, or the empty one
+    const std::size_t b = bucket_of(h), base = table_first[b], mask = table_first[b + 1] - base - 1;
+    for (std::size_t i = h & mask;; i = (i + 1) & mask)
+      if (Slot& t = table[base + i];
+          t.head < 0 || (t.tag == tag_of(h) && cell_of(sorted[std::size_t(t.head)]) == c))
+        return t;
+  };
+  // Each cell a list threaded through `next`, latest first.
+  std::vector<int> next(n, -1), earliest(n, -1);
+  tbb::parallel_for(std::size_t(0), buckets, [&](std::size_t b) {
+    for (std::size_t k = first[b]; k < first[b + 1]; ++k) {
+      const Cell c = cell_of(sorted[k]);
+      const std::uint64_t h = hash(c);
+      Slot& slot = find(c, h);
+      slot.tag = tag_of(h);
+      next[k] = slot.head;
+      slot.head = int(k);
+    }
+  });
+  // Each position's earliest neighbour among those before it: in its own cell, the rest of its
+  // list (the cell's earlier positions, no lookup); in the cells beyond the sides it lies within
+  // the tolerance of (with room for rounding), their lists through the tables.
+  tbb::parallel_for(std::size_t(0), buckets, [&](std::size_t b) {
+    for (std::size_t k = first[b]; k < first[b + 1]; ++k) {
+      const Vec3& q = sorted[k];
+      const int i = order[k];
+      int best = -1;
+      for (int j = next[k]; j >= 0; j = next[std::size_t(j)])
+        if (const int o = order[std::size_t(j)]; (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
+          best = o;
+      Cell own, lo, hi;
+      std::array<double, 3> at;
+      locate(q, own, at);
+      lo = hi = own;
+      bool beyond = false;
+      for (std::size_t a = 0; a < 3; ++a) {
+        if (at[a] <= 1.5 / kCell) --lo[a], beyond = true;
+        if (at[a] >= 1 - 1.5 / kCell) ++hi[a], beyond = true;
+      }
+      Cell cell;
+      if (beyond)
+        for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
+          for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
+            for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2]) {
+              if (cell == own) continue;
+              for (int j = find(cell, hash(cell)).head; j >= 0; j = next[std::size_t(j)])
+                if (const int o = order[std::size_t(j)];
+                    o < i && (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
+                  best = o;
+            }
+      earliest[std::size_t(i)] = best;
+    }
+  });
+  // The ids in place of the earliest neighbours (each earliest one is an id already).
   int count = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    id[i] = earliest[i] >= 0 ? id[std::size_t(earliest[i])] : count++;
-  return id;
+  for (int& e : earliest) e = e >= 0 ? earliest[std::size_t(e)] : count++;
+  return earliest;
 }
 
 }  // namespace

@@ -34,7 +34,8 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
     SCOPED_TRACE("tolerance " + std::to_string(tol));
     std::uniform_real_distribution<double> unit(-1, 1);
     TriangleMesh m;
-    for (int n = 0; n < 600; ++n) {
+    // Over 8192 positions: the weld sorts them into more than one bucket (docs/deformation.md).
+    for (int n = 0; n < 3000; ++n) {
       const Vec3 base(unit(rng) * 4, unit(rng) * 4, unit(rng) * 4);
       m.positions.push_back(base);
       // Copies and near copies (within and just beyond the tolerance), and chains of near points.
@@ -45,10 +46,10 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
         m.positions.push_back(m.positions.back() + r * d);
       }
     }
-    // Points on the sides of the weld's cells (multiples of 2 and of 16 tolerances), and their
-    // neighbours a tolerance away across the side.
-    for (int n = 0; n < 200; ++n) {
-      const double side = tol * (n % 2 ? 16 : 2) * double(int(rng() % 40) - 20);
+    // Points on the sides of the weld's cells (multiples of 2, 16 and 256 tolerances: the cells are
+    // 256 wide), and their neighbours a tolerance away across the side.
+    for (int n = 0; n < 600; ++n) {
+      const double side = tol * std::array{2.0, 16.0, 256.0}[std::size_t(n % 3)] * double(int(rng() % 40) - 20);
       const Vec3 p(side, unit(rng), side + (n % 3) * tol);
       m.positions.push_back(p);
       m.positions.push_back(p + Vec3(tol * (n % 5 == 0 ? 1.0 : 0.999), 0, 0));
@@ -59,7 +60,8 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
   }
   // Exactly a tolerance apart across a cell's side (found in review: a side test with no room for
   // rounding missed these), and a tolerance of 0 (exact copies only).
-  for (const auto& [tol, a, b] : {std::tuple{1.0, 16.0, 15.0}, {0.1, 4.8, 4.7}, {1e-6, 3.2e-5, 3.1e-5}}) {
+  for (const auto& [tol, a, b] : {std::tuple{1.0, 16.0, 15.0}, {0.1, 4.8, 4.7}, {1e-6, 3.2e-5, 3.1e-5},
+                                  {1.0, 256.0, 255.0}, {0.1, -25.6, -25.5}, {1e-6, 2.56e-4, 2.55e-4}}) {
     TriangleMesh pair;
     pair.positions = {Vec3(a, 0, 0), Vec3(b, 0, 0)};
     EXPECT_EQ(weld_by_position(pair, tol), brute_force_weld(pair.positions, tol))
