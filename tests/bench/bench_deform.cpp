@@ -108,6 +108,42 @@ void BM_VertexDeformMillion(benchmark::State& state) {
 }
 BENCHMARK(BM_VertexDeformMillion)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
+// The million-vertex tube's positions welded (the seam-aware normals' grouping), and carried by
+// the sweep map alone (serially: the nearest-point search and the frames), the two largest parts
+// of BM_VertexDeformMillion.
+std::vector<Vec3> tube_positions() {
+  const int around = 1000, along = 1000;
+  std::vector<Vec3> p;
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const double t = 2 * kPi * i / around;
+      p.emplace_back(16 + 500.0 * j / (along - 1), 16 + 12 * std::cos(t), 16 + 12 * std::sin(t));
+    }
+  return p;
+}
+
+void BM_WeldMillion(benchmark::State& state) {
+  TriangleMesh m;
+  m.positions = tube_positions();
+  for (auto _ : state) benchmark::DoNotOptimize(weld_by_position(m).data());
+  state.counters["positions_per_s"] =
+      benchmark::Counter(double(m.positions.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_WeldMillion)->Unit(benchmark::kMillisecond)->Iterations(10)->UseRealTime();
+
+void BM_SweepForwardMillion(benchmark::State& state) {
+  const std::vector<Vec3> p = tube_positions();
+  const SweepMap map = make_map(capsule().skeleton);
+  for (auto _ : state) {
+    Vec3 sum = Vec3::Zero();
+    for (const Vec3& q : p) sum += map.forward(q);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["points_per_s"] =
+      benchmark::Counter(double(p.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SweepForwardMillion)->Unit(benchmark::kMillisecond)->Iterations(3);
+
 // A closed tube of about `triangles` triangles (radius 3, from z = 0 to z = 60, flat caps) as an
 // OBJ, and the stem sample's scene laid out for it (straight axis given: the flow is not timed).
 std::string mesh_scene(std::size_t triangles, bool compare) {
