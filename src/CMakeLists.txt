@@ -10,7 +10,8 @@ target_include_directories(serpentine_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
 target_link_libraries(serpentine_core PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt PRIVATE TBB::tbb)
 serpentine_target_defaults(serpentine_core)
 
-# The executables' operator new (huge pages for big blocks): linked into programs, never libraries.
+# The programs' operator new (huge pages for big blocks): linked into the executables and the Python
+# module, never into the libraries (docs/architecture.md, "Memory").
 add_library(serpentine_large_pages OBJECT core/large_pages.cpp)
 serpentine_target_defaults(serpentine_large_pages)
 
@@ -18,7 +19,7 @@ serpentine_target_defaults(serpentine_large_pages)
 add_library(serpentine_curve
   curve/grid.cpp curve/path.cpp curve/path_check.cpp curve/depth.cpp curve/nurbs.cpp curve/clearance.cpp
   curve/arc_length.cpp curve/frames.cpp curve/snaking_curve.cpp curve/metrics.cpp)
-target_link_libraries(serpentine_curve PUBLIC serpentine_core PRIVATE Threads::Threads)
+target_link_libraries(serpentine_curve PUBLIC serpentine_core PRIVATE Threads::Threads TBB::tbb)
 serpentine_target_defaults(serpentine_curve)
 
 # model: the scene file, tubes along the curve, the assembly of parts.

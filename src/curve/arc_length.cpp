@@ -5,6 +5,8 @@
 #include <array>
 #include <cmath>
 
+#include <tbb/parallel_for.h>
+
 namespace serpentine {
 namespace {
 // 5-point Gauss–Legendre nodes and weights on [-1, 1].
@@ -69,8 +71,12 @@ double ArcLength::param_at(double s) const {
 }
 
 std::vector<double> ArcLength::uniform_params(int count) const {
-  std::vector<double> us;
-  for (int i = 0; i < count; ++i) us.push_back(param_at(total() * i / (count - 1)));
+  // Each its own Newton iteration, in parallel (serially, a frame table's were a tenth of the
+  // demo's time, with the other core idle).
+  std::vector<double> us(std::size_t(std::max(count, 0)));
+  tbb::parallel_for(tbb::blocked_range<int>(0, count, 64), [&](const auto& range) {
+    for (int i = range.begin(); i != range.end(); ++i) us[std::size_t(i)] = param_at(total() * i / (count - 1));
+  });
   return us;
 }
 
