@@ -132,7 +132,9 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   int bits = 0;
   while (bits < 12 && (n >> bits) > 4096) ++bits;
   const std::size_t buckets = std::size_t(1) << bits;
-  auto bucket_of = [bits](std::uint64_t h) { return bits == 0 ? std::size_t(0) : std::size_t(h >> (64 - bits)); };
+  auto bucket_of = [bits](std::uint64_t h) {
+    return bits == 0 ? std::size_t(0) : std::size_t(h >> (64 - bits));
+  };
   std::vector<std::uint64_t> own_hash(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) own_hash[i] = hash(cell_of(p[i]));
@@ -143,7 +145,8 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   const std::size_t chunks = (n + chunk - 1) / chunk;
   std::vector<std::size_t> place(chunks * buckets, 0), first(buckets + 1, 0);
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
-    for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) ++place[c * buckets + bucket_of(own_hash[i])];
+    for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i)
+      ++place[c * buckets + bucket_of(own_hash[i])];
   });
   for (std::size_t b = 0, at = 0; b < buckets; ++b) {
     first[b] = at;
@@ -201,7 +204,8 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
       const int i = order[k];
       int best = -1;
       for (int j = next[k]; j >= 0; j = next[std::size_t(j)])
-        if (const int o = order[std::size_t(j)]; (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
+        if (const int o = order[std::size_t(j)];
+            (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
           best = o;
       Cell own, lo, hi;
       std::array<double, 3> at;

@@ -75,7 +75,8 @@ std::vector<double> ArcLength::uniform_params(int count) const {
   // demo's time, with the other core idle).
   std::vector<double> us(std::size_t(std::max(count, 0)));
   tbb::parallel_for(tbb::blocked_range<int>(0, count, 64), [&](const auto& range) {
-    for (int i = range.begin(); i != range.end(); ++i) us[std::size_t(i)] = param_at(total() * i / (count - 1));
+    for (int i = range.begin(); i != range.end(); ++i)
+      us[std::size_t(i)] = param_at(total() * i / (count - 1));
   });
   return us;
 }

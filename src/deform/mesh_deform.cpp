@@ -35,7 +35,8 @@ Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
 std::vector<Vec3> face_normal_sums(const TriangleMesh& m) {
   std::vector<Vec3> sum(m.positions.size(), Vec3::Zero());
   const std::size_t n = sum.size();
-  const std::size_t parts = std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
+  const std::size_t parts =
+      std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
   tbb::parallel_for(std::size_t(0), parts, [&](std::size_t part) {
     const auto lo = int(n * part / parts), hi = int(n * (part + 1) / parts);
     for (const auto& t : m.triangles) {

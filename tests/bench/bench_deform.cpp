@@ -126,8 +126,8 @@ void BM_WeldMillion(benchmark::State& state) {
   TriangleMesh m;
   m.positions = tube_positions();
   for (auto _ : state) benchmark::DoNotOptimize(weld_by_position(m).data());
-  state.counters["positions_per_s"] =
-      benchmark::Counter(double(m.positions.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["positions_per_s"] = benchmark::Counter(
+      double(m.positions.size()) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_WeldMillion)->Unit(benchmark::kMillisecond)->Iterations(10)->UseRealTime();
 

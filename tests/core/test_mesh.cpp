@@ -49,7 +49,8 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
     // Points on the sides of the weld's cells (multiples of 2, 16 and 256 tolerances: the cells are
     // 256 wide), and their neighbours a tolerance away across the side.
     for (int n = 0; n < 600; ++n) {
-      const double side = tol * std::array{2.0, 16.0, 256.0}[std::size_t(n % 3)] * double(int(rng() % 40) - 20);
+      const double side =
+          tol * std::array{2.0, 16.0, 256.0}[std::size_t(n % 3)] * double(int(rng() % 40) - 20);
       const Vec3 p(side, unit(rng), side + (n % 3) * tol);
       m.positions.push_back(p);
       m.positions.push_back(p + Vec3(tol * (n % 5 == 0 ? 1.0 : 0.999), 0, 0));
@@ -60,8 +61,12 @@ TEST(Weld, MatchesBruteForceOnClustersChainsAndCellSides) {
   }
   // Exactly a tolerance apart across a cell's side (found in review: a side test with no room for
   // rounding missed these), and a tolerance of 0 (exact copies only).
-  for (const auto& [tol, a, b] : {std::tuple{1.0, 16.0, 15.0}, {0.1, 4.8, 4.7}, {1e-6, 3.2e-5, 3.1e-5},
-                                  {1.0, 256.0, 255.0}, {0.1, -25.6, -25.5}, {1e-6, 2.56e-4, 2.55e-4}}) {
+  for (const auto& [tol, a, b] : {std::tuple{1.0, 16.0, 15.0},
+                                  {0.1, 4.8, 4.7},
+                                  {1e-6, 3.2e-5, 3.1e-5},
+                                  {1.0, 256.0, 255.0},
+                                  {0.1, -25.6, -25.5},
+                                  {1e-6, 2.56e-4, 2.55e-4}}) {
     TriangleMesh pair;
     pair.positions = {Vec3(a, 0, 0), Vec3(b, 0, 0)};
     EXPECT_EQ(weld_by_position(pair, tol), brute_force_weld(pair.positions, tol))
