@@ -126,8 +126,8 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   // order within each), each position's coordinates moved with it; then one small open-addressing
   // table a bucket, built and searched bucket by bucket in parallel. A cell's positions all lie in
   // one bucket, and a position's own cell (the only one most positions look up) in its own, whose
-  // table and positions are in the cache while it is worked on: one table for all the positions,
-  // filled serially, was two thirds of the weld (docs/deformation.md, "Benchmarks").
+  // table and positions are in the cache while it is worked on (one table for all the positions,
+  // filled serially, took twice as long on a million; docs/deformation.md, "Benchmarks").
   const std::size_t n = p.size();
   int bits = 0;
   while (bits < 12 && (n >> bits) > 4096) ++bits;
@@ -203,10 +203,13 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
       const Vec3& q = sorted[k];
       const int i = order[k];
       int best = -1;
-      for (int j = next[k]; j >= 0; j = next[std::size_t(j)])
-        if (const int o = order[std::size_t(j)];
-            (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
-          best = o;
+      auto walk = [&](int j) {  // a cell's list from j on: its earliest within tol before i
+        for (; j >= 0; j = next[std::size_t(j)])
+          if (const int o = order[std::size_t(j)];
+              o < i && (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
+            best = o;
+      };
+      walk(next[k]);
       Cell own, lo, hi;
       std::array<double, 3> at;
       locate(q, own, at);
@@ -220,13 +223,8 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
       if (beyond)
         for (cell[0] = lo[0]; cell[0] <= hi[0]; ++cell[0])
           for (cell[1] = lo[1]; cell[1] <= hi[1]; ++cell[1])
-            for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2]) {
-              if (cell == own) continue;
-              for (int j = find(cell, hash(cell)).head; j >= 0; j = next[std::size_t(j)])
-                if (const int o = order[std::size_t(j)];
-                    o < i && (best < 0 || o < best) && (sorted[std::size_t(j)] - q).norm() <= tol)
-                  best = o;
-            }
+            for (cell[2] = lo[2]; cell[2] <= hi[2]; ++cell[2])
+              if (cell != own) walk(find(cell, hash(cell)).head);
       earliest[std::size_t(i)] = best;
     }
   });

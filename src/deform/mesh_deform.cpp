@@ -103,6 +103,8 @@ TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
                              const std::vector<Anchor>& anchors) {
   // Everything but the positions and normals as it was; those two written once each, in parallel
   // (copied first and then overwritten, their page faults were a fifth of the time).
+  static_assert(sizeof(TriangleMesh) == 6 * sizeof(std::vector<Vec3>),
+                "a new TriangleMesh attribute: copy it below");
   TriangleMesh out;
   out.uvs = mesh.uvs;
   out.more_uvs = mesh.more_uvs;

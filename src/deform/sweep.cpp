@@ -277,9 +277,9 @@ Vec3 SweepCurve::refine(const Vec3& p, std::size_t i) const {
   // tangent as at() has them (linear between samples, the tangents' blend normalized). Between two
   // samples g's sign is that of a quadratic in the blend weight, solved there; the segment is the
   // first from the nearest sample, towards g's sign, where g changes sign, at most four samples
-  // away (past an end sample: the straight extension, where g falls by one per unit). Found this
-  // way a foot point costs a few dot products; Newton's method on at() was a quarter of a vertex
-  // deformation (docs/deformation.md, "Measured").
+  // away (past an end sample: the straight extension, where g falls by one per unit). Exact on
+  // at()'s interpolation, with a dot product per sample visited (before: Newton's steps, each
+  // three interpolations for a derivative by differences; docs/deformation.md, "Benchmarks").
   const std::vector<Frame>& f = table_.frames();
   const std::size_t last = f.size() - 1;
   constexpr int kReach = 4;

@@ -82,15 +82,24 @@ void BM_GridDeformCapsule(benchmark::State& state) {
 }
 BENCHMARK(BM_GridDeformCapsule)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
-void BM_VertexDeformMillion(benchmark::State& state) {
-  // A tube of radius 12 around the same skeleton, 1000 × 1000 vertices.
-  TriangleMesh m;
-  const int around = 1000, along = 1000;
+// The million-vertex tube of BM_VertexDeformMillion and the benchmarks of its parts: radius 12
+// around the capsule's skeleton, 1000 × 1000 vertices.
+constexpr int kTubeAround = 1000, kTubeAlong = 1000;
+std::vector<Vec3> tube_positions() {
+  const int around = kTubeAround, along = kTubeAlong;
+  std::vector<Vec3> p;
   for (int j = 0; j < along; ++j)
     for (int i = 0; i < around; ++i) {
       const double t = 2 * kPi * i / around;
-      m.positions.emplace_back(16 + 500.0 * j / (along - 1), 16 + 12 * std::cos(t), 16 + 12 * std::sin(t));
+      p.emplace_back(16 + 500.0 * j / (along - 1), 16 + 12 * std::cos(t), 16 + 12 * std::sin(t));
     }
+  return p;
+}
+
+void BM_VertexDeformMillion(benchmark::State& state) {
+  TriangleMesh m;
+  m.positions = tube_positions();
+  const int around = kTubeAround, along = kTubeAlong;
   for (int j = 0; j + 1 < along; ++j)
     for (int i = 0; i < around; ++i) {
       const int a = j * around + i, b = j * around + (i + 1) % around;
@@ -108,20 +117,9 @@ void BM_VertexDeformMillion(benchmark::State& state) {
 }
 BENCHMARK(BM_VertexDeformMillion)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
-// The million-vertex tube's positions welded (the seam-aware normals' grouping), and carried by
-// the sweep map alone (serially: the nearest-point search and the frames), the two largest parts
-// of BM_VertexDeformMillion.
-std::vector<Vec3> tube_positions() {
-  const int around = 1000, along = 1000;
-  std::vector<Vec3> p;
-  for (int j = 0; j < along; ++j)
-    for (int i = 0; i < around; ++i) {
-      const double t = 2 * kPi * i / around;
-      p.emplace_back(16 + 500.0 * j / (along - 1), 16 + 12 * std::cos(t), 16 + 12 * std::sin(t));
-    }
-  return p;
-}
-
+// The tube's positions welded (the seam-aware normals' grouping), and carried by the sweep map
+// alone (serially: the nearest-point search and the frames), the two largest parts of
+// BM_VertexDeformMillion.
 void BM_WeldMillion(benchmark::State& state) {
   TriangleMesh m;
   m.positions = tube_positions();
