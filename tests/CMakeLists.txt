@@ -20,7 +20,7 @@ serpentine_test(test_curve LABEL unit
 serpentine_test(test_core LABEL unit SOURCES core/test_atomic_write.cpp core/test_mesh.cpp LIBS serpentine_core)
 serpentine_test(test_model LABEL unit SOURCES model/test_scene.cpp model/test_tube.cpp LIBS serpentine_model)
 serpentine_test(test_exporters LABEL unit SOURCES exporters/test_gltf.cpp
-  LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json CGAL::CGAL)
+  LIBS serpentine_io serpentine_model nlohmann_json::nlohmann_json CGAL::CGAL TBB::tbb ZLIB::ZLIB)
 serpentine_test(test_render LABEL unit SOURCES render/test_still.cpp
   LIBS serpentine_render serpentine_io serpentine_model TBB::tbb)
 serpentine_test(test_volume LABEL unit SOURCES volume/test_volume.cpp volume/test_volume_io.cpp volume/test_mask_mesh.cpp LIBS serpentine_volume ZLIB::ZLIB)

@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -157,16 +158,24 @@ void OutputSet::commit() {
       fail(f.first, "cannot be replaced: something other than a file is in the way");
   }
 
-  // Step 1: every file to its temporary beside its target.
-  for (const auto& [path, contents] : files_) {
-    const fs::path tmp = temporary_for(path);
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(path, "cannot be written");
-    temporaries.push_back(tmp);
+  // Step 1: every file to its temporary beside its target, in parallel (copying into the page
+  // cache is the kernel's CPU time: a twentieth of the demo, with the other core idle); the first
+  // failure in the set's order is the one reported.
+  for (const auto& f : files_) temporaries.push_back(temporary_for(f.first));
+  std::vector<const char*> failures(files_.size(), nullptr);
+  tbb::parallel_for(std::size_t(0), files_.size(), [&](std::size_t i) {
+    const std::string& contents = files_[i].second;
+    std::ofstream out(temporaries[i], std::ios::binary | std::ios::trunc);
+    if (!out) {
+      failures[i] = "cannot be written";
+      return;
+    }
     out.write(contents.data(), std::streamsize(contents.size()));
     out.close();
-    if (!out) fail(path, "write failed (disk full or file too large)");
-  }
+    if (!out) failures[i] = "write failed (disk full or file too large)";
+  });
+  for (std::size_t i = 0; i < files_.size(); ++i)
+    if (failures[i]) fail(files_[i].first, failures[i]);
   // Step 2: each into place, an earlier file of the same name moved aside first.
   for (const auto& [path, contents] : files_) {
     std::error_code ec;

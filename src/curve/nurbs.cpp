@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 #include <string>
 
@@ -13,12 +14,16 @@ namespace {
 
 using Vec4 = Eigen::Vector4d;
 
-/// A2.3: basis functions and their derivatives up to `order` at u in span i: ders[k][j] is the
-/// k-th derivative of N_{i-p+j,p}.
-std::vector<std::vector<double>> basis_derivatives(const std::vector<double>& U, int i, double u, int p,
-                                                   int order) {
-  std::vector<std::vector<double>> ndu(std::size_t(p + 1), std::vector<double>(std::size_t(p + 1)));
-  std::vector<double> left(std::size_t(p + 1)), right(std::size_t(p + 1));
+/// A2.3: basis functions and their derivatives up to `order` (at most `p`) at u in span i:
+/// ders[k][j] is the k-th derivative of N_{i-p+j,p}. On the stack: the curve's hot loops (arc
+/// length, frames, tube rings) call this millions of times.
+using BasisTable = std::array<std::array<double, NurbsCurve::kMaxDegree + 1>, NurbsCurve::kMaxDegree + 1>;
+
+void basis_derivatives(const std::vector<double>& U, int i, double u, int p, int order, BasisTable& ders) {
+  if (p < 1 || p > NurbsCurve::kMaxDegree)
+    throw std::invalid_argument("nurbs.degree: 1 to " + std::to_string(NurbsCurve::kMaxDegree) + " expected");
+  BasisTable ndu;
+  std::array<double, NurbsCurve::kMaxDegree + 1> left{}, right{};
   ndu[0][0] = 1.0;
   for (int j = 1; j <= p; ++j) {
     left[std::size_t(j)] = u - U[std::size_t(i + 1 - j)];
@@ -33,9 +38,9 @@ std::vector<std::vector<double>> basis_derivatives(const std::vector<double>& U,
     ndu[std::size_t(j)][std::size_t(j)] = saved;
   }
   const int n = std::min(order, p);
-  std::vector<std::vector<double>> ders(std::size_t(order + 1), std::vector<double>(std::size_t(p + 1), 0.0));
+  for (int k = 0; k <= order; ++k) ders[std::size_t(k)].fill(0.0);
   for (int j = 0; j <= p; ++j) ders[0][std::size_t(j)] = ndu[std::size_t(j)][std::size_t(p)];
-  std::vector<std::vector<double>> a(2, std::vector<double>(std::size_t(p + 1)));
+  std::array<std::array<double, NurbsCurve::kMaxDegree + 1>, 2> a;
   for (int r = 0; r <= p; ++r) {
     int s1 = 0, s2 = 1;
     a[0][0] = 1.0;
@@ -68,7 +73,6 @@ std::vector<std::vector<double>> basis_derivatives(const std::vector<double>& U,
     for (int j = 0; j <= p; ++j) ders[std::size_t(k)][std::size_t(j)] *= factor;
     factor *= (p - k);
   }
-  return ders;
 }
 
 double binomial(int n, int k) {
@@ -81,7 +85,8 @@ double binomial(int n, int k) {
 
 void NurbsCurve::validate() const {
   const std::size_t n1 = control_points.size();
-  if (degree < 1) throw std::invalid_argument("nurbs.degree: at least 1 expected");
+  if (degree < 1 || degree > kMaxDegree)
+    throw std::invalid_argument("nurbs.degree: 1 to " + std::to_string(kMaxDegree) + " expected");
   if (n1 < std::size_t(degree + 1))
     throw std::invalid_argument("nurbs.control_points: at least degree+1 points expected");
   if (weights.size() != n1)
@@ -111,21 +116,26 @@ int NurbsCurve::find_span(double u) const {
   return int(it - knots.begin()) - 1;
 }
 
-std::vector<Vec3> NurbsCurve::derivatives(double u, int order) const {
+NurbsCurve::Derivatives NurbsCurve::derivatives(double u, int order) const {
+  if (order < 0 || order > kMaxOrder)
+    throw std::invalid_argument("nurbs derivatives: order 0 to " + std::to_string(kMaxOrder) + " expected");
   u = std::clamp(u, u_min(), u_max());
   const int p = degree, span = find_span(u);
-  const auto ders = basis_derivatives(knots, span, u, p, order);
+  BasisTable ders;
+  basis_derivatives(knots, span, u, p, order, ders);
   // Derivatives of the homogeneous curve (w*P, w).
-  std::vector<Vec4> aw(std::size_t(order + 1), Vec4::Zero());
-  for (int k = 0; k <= order; ++k)
-    for (int j = 0; j <= p; ++j) {
-      const std::size_t idx = std::size_t(span - p + j);
-      const double w = weights[idx];
-      const Vec3 pw = control_points[idx] * w;
-      aw[std::size_t(k)] += ders[std::size_t(k)][std::size_t(j)] * Vec4(pw.x(), pw.y(), pw.z(), w);
-    }
+  std::array<Vec4, kMaxOrder + 1> aw;
+  for (int k = 0; k <= order; ++k) aw[std::size_t(k)].setZero();
+  for (int j = 0; j <= p; ++j) {
+    const std::size_t idx = std::size_t(span - p + j);
+    const double w = weights[idx];
+    const Vec3 pw = control_points[idx] * w;
+    const Vec4 h(pw.x(), pw.y(), pw.z(), w);
+    for (int k = 0; k <= order; ++k) aw[std::size_t(k)] += ders[std::size_t(k)][std::size_t(j)] * h;
+  }
   // A4.2: C^(k) = (A^(k) - sum_i binom(k,i) w^(i) C^(k-i)) / w.
-  std::vector<Vec3> ck(std::size_t(order + 1));
+  Derivatives ck;
+  for (Vec3& c : ck) c.setZero();
   for (int k = 0; k <= order; ++k) {
     Vec3 v = aw[std::size_t(k)].head<3>();
     for (int i = 1; i <= k; ++i) v -= binomial(k, i) * aw[std::size_t(i)].w() * ck[std::size_t(k - i)];
@@ -139,7 +149,8 @@ Vec3 NurbsCurve::point(double u) const { return derivatives(u, 0)[0]; }
 std::vector<double> NurbsCurve::basis(double u) const {
   u = std::clamp(u, u_min(), u_max());
   const int span = find_span(u);
-  const auto ders = basis_derivatives(knots, span, u, degree, 0);
+  BasisTable ders;
+  basis_derivatives(knots, span, u, degree, 0, ders);
   std::vector<double> all(control_points.size(), 0.0);
   for (int j = 0; j <= degree; ++j) all[std::size_t(span - degree + j)] = ders[0][std::size_t(j)];
   return all;

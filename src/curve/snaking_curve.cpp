@@ -337,7 +337,7 @@ void keep_on_legs(std::vector<Turn>& turns, std::size_t nodes, std::size_t first
 
 /// The radius of curvature from a curve's point, first and second derivatives (infinite where it
 /// runs straight).
-double radius_of_curvature(const std::vector<Vec3>& d) {
+double radius_of_curvature(const NurbsCurve::Derivatives& d) {
   const double speed = d[1].norm(), cross = d[1].cross(d[2]).norm();
   return cross > 0 ? speed * speed * speed / cross : std::numeric_limits<double>::infinity();
 }

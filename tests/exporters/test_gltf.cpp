@@ -3,11 +3,14 @@
 #include <CGAL/IO/OFF.h>
 #include <CGAL/Simple_cartesian.h>
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "serpentine/core/error.h"
@@ -286,6 +289,59 @@ TEST(Png, RoundTrip) {
   EXPECT_EQ(back.width, 3);
   EXPECT_EQ(back.pixels, img.pixels);
   EXPECT_THROW(decode_png("nope", "x.png"), InputError);
+}
+
+// An image of many deflate pieces (1.2 MB of filtered rows: five pieces) with noise, gradients and
+// flat runs, so most filters are chosen somewhere: stb decodes the same pixels, zlib's own inflate
+// accepts the stream (it checks the Adler-32), every chunk's CRC is right, and the bytes are the
+// same on one thread as on all of them.
+TEST(Png, PiecesDecodeByTwoReaders) {
+  RgbaImage img;
+  img.width = 613, img.height = 487;
+  std::uint32_t state = 12345;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      state = state * 1664525u + 1013904223u;
+      const bool noisy = (x / 64 + y / 64) % 3 == 0;
+      img.pixels.push_back(std::uint8_t(noisy ? state >> 24 : x));
+      img.pixels.push_back(std::uint8_t(noisy ? state >> 16 : y));
+      img.pixels.push_back(std::uint8_t(x < 300 ? 40 : x + y));
+      img.pixels.push_back(std::uint8_t(y % 7 == 0 ? 128 : 255));
+    }
+  const std::string png = encode_png(img);
+  std::string one;
+  tbb::task_arena(1).execute([&] { one = encode_png(img); });
+  EXPECT_EQ(png, one);
+  const RgbaImage back = decode_png(png, "x.png");
+  ASSERT_EQ(back.width, img.width);
+  ASSERT_EQ(back.height, img.height);
+  EXPECT_EQ(back.pixels, img.pixels);
+
+  auto be32 = [&](std::size_t at) {
+    return std::uint32_t(std::uint8_t(png[at])) << 24 | std::uint32_t(std::uint8_t(png[at + 1])) << 16 |
+           std::uint32_t(std::uint8_t(png[at + 2])) << 8 | std::uint32_t(std::uint8_t(png[at + 3]));
+  };
+  ASSERT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n"));
+  std::string idat, types;
+  for (std::size_t at = 8; at < png.size();) {
+    const std::uint32_t n = be32(at);
+    ASSERT_LE(at + 12 + n, png.size());
+    const auto* chunk = reinterpret_cast<const Bytef*>(png.data() + at + 4);
+    EXPECT_EQ(crc32(0, chunk, uInt(n + 4)), be32(at + 8 + n)) << png.substr(at + 4, 4);
+    types += png.substr(at + 4, 4) + " ";
+    if (png.substr(at + 4, 4) == "IDAT") idat += png.substr(at + 8, n);
+    at += 12 + n;
+  }
+  EXPECT_EQ(types, "IHDR IDAT IEND ");
+  const std::size_t stride = std::size_t(img.width) * 4 + 1;
+  std::vector<Bytef> rows(stride * std::size_t(img.height));
+  uLongf size = uLongf(rows.size());
+  ASSERT_EQ(uncompress(rows.data(), &size, reinterpret_cast<const Bytef*>(idat.data()), uLong(idat.size())),
+            Z_OK);
+  EXPECT_EQ(size, rows.size());
+  std::set<int> filters;
+  for (int y = 0; y < img.height; ++y) filters.insert(rows[std::size_t(y) * stride]);
+  EXPECT_GE(filters.size(), 4u);  // sub, up, average and Paeth at least
 }
 
 // A textured asset nobody here wrote (assimp-testmodels' BoxTextured, a 1 m cube): its node name,

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 /// @file
-/// PNG encoding and decoding (stb).
+/// PNG encoding (zlib, in parallel pieces) and decoding (stb).
 
 #include <string>
 
