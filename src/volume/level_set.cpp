@@ -329,7 +329,10 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
   for (auto& leaf : per_leaf) seeds.insert(seeds.end(), leaf.begin(), leaf.end()), leaf = {};
   const openvdb::Vec3d spacing = field.transform().voxelSize();
   const double spread = spacing.length();
-  const int reach = band_reach(half_width, spread, h, false);
+  // A field sampled on the level set's own voxels (the grid deformation's) needs the narrower
+  // reach: 4 voxels instead of 6 at half width 3, half the band's voxels to sample and sweep.
+  const bool aligned = field.transform() == *xform;
+  const int reach = band_reach(half_width, spread, h, aligned);
   const openvdb::CoordBBox box = field.evalActiveVoxelBoundingBox();
   require_band(
       double(seeds.size()) * std::pow(std::max(1.0, spread / h), 2.0),
@@ -340,6 +343,10 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
     auto sampler = std::make_shared<
         openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>>(
         *accessor, field.transform());
+    if (aligned)  // the band's voxels are the field's: read, not interpolated
+      return [accessor, &field](const openvdb::Vec3d& w) {
+        return accessor->getValue(field.transform().worldToIndexCellCentered(w));
+      };
     return [accessor, sampler](const openvdb::Vec3d& w) { return sampler->wsSample(w); };
   };
   return band_level_set(seeds, reach, make_sample, xform, half_width);

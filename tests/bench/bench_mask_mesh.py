@@ -5,7 +5,10 @@ figures are in docs/volumes.md, "Measured").
 
 The masks are helix tubes (three turns, the tube's radius a twentieth of the side) at 256^3 and
 512^3, made with scipy's exact distance transform. Each tool runs in its own process on the same
-.npy file, so its peak memory (ru_maxrss, the mask's own bytes included) is its own:
+.npy file, so its peak memory is its own. Two figures: the process's peak (VmHWM: the interpreter,
+the tool's libraries and the mask's own bytes included; serpentine's module alone is 50 MiB of
+libraries) and that peak less the process's size before the first call, the memory the meshing
+itself took. Each call's results are dropped before the next call, for every tool:
 
   serpentine   serpentine.mesh_array on the uint8 mask: meshed straight from the voxels
                (docs/volumes.md, "Meshing a mask"), smoothing 1, and raw (smoothing 0)
@@ -19,7 +22,7 @@ and, when libcgal-demo's data is installed, CGAL's liver CT (label 255) end to e
 Usage: bench_mask_mesh.py --python-path BUILD/python [--exe BUILD/src/cli/serpentine]
                           [--sizes 256 512] [--tree 1024] [--repeat 3]
 Prints one table row per tool and size (median seconds of the calls after the first, the first
-call's, triangles, peak MiB) and the ratios
+call's, triangles, the two peaks) and the ratios
 serpentine / peer; exits 0 (a benchmark, not a test).
 """
 import argparse
@@ -34,24 +37,37 @@ RUN = r"""
 import json, sys, time
 import numpy as np
 tool, path, repeat = sys.argv[1], sys.argv[2], int(sys.argv[3])
+if tool.startswith("serpentine"):
+    import serpentine
+elif tool == "skimage":
+    from skimage import measure
+elif tool == "vtk":
+    import vtk
+    from vtk.util import numpy_support
 mask = np.load(path)
+
+
+def status(key):
+    return int([l for l in open("/proc/self/status") if l.startswith(key)][0].split()[1]) / 1024
+
+
+# The process before the first call: the interpreter, the tool's libraries and the mask.
+base = status("VmRSS:")
 times, triangles = [], 0
+v = f = fe = image = None
 for _ in range(repeat):
+    v = f = fe = image = None  # the previous call's results go before the next call, for every tool
     if tool.startswith("serpentine"):
-        import serpentine
         t = time.perf_counter()
         v, f = serpentine.mesh_array(mask, 0.5, smoothing=0 if tool.endswith("raw") else 1)
         times.append(time.perf_counter() - t)
         triangles = len(f)
     elif tool == "skimage":
-        from skimage import measure
         t = time.perf_counter()
         v, f, _, _ = measure.marching_cubes(mask, 0.5)
         times.append(time.perf_counter() - t)
         triangles = len(f)
     elif tool == "vtk":
-        import vtk
-        from vtk.util import numpy_support
         t = time.perf_counter()
         image = vtk.vtkImageData()
         image.SetDimensions(mask.shape[2], mask.shape[1], mask.shape[0])
@@ -64,8 +80,7 @@ for _ in range(repeat):
         times.append(time.perf_counter() - t)
         triangles = fe.GetOutput().GetNumberOfCells()
 # VmHWM, not ru_maxrss: the latter keeps the parent's peak across fork and exec.
-hwm = [l for l in open("/proc/self/status") if l.startswith("VmHWM:")][0]
-print(json.dumps({"times": times, "triangles": triangles, "peak_mib": int(hwm.split()[1]) / 1024}))
+print(json.dumps({"times": times, "triangles": triangles, "peak_mib": status("VmHWM:"), "base_mib": base}))
 """
 
 
@@ -233,9 +248,11 @@ def main():
                          median=statistics.median(times[1:] if len(times) > 1 else times), mask_mib=mask_mib)
                 rows[tool] = r
                 results.append(r)
-                print("%-15s %-5s %4d^3  %8.3f s (first call %.3f s)  %8d triangles  peak %7.0f MiB (%.1fx the mask)" %
+                work = r["peak_mib"] - r["base_mib"]
+                print("%-15s %-5s %4d^3  %8.3f s (first call %.3f s)  %8d triangles  peak %5.0f MiB (%.1fx the "
+                      "mask), %5.0f MiB above the loaded mask and libraries (%.2fx)" %
                       (tool, shape, n, r["median"], r["first"], r["triangles"], r["peak_mib"],
-                       r["peak_mib"] / mask_mib), flush=True)
+                       r["peak_mib"] / mask_mib, work, work / mask_mib), flush=True)
             if "serpentine" in rows:
                 for peer in ("skimage", "vtk"):
                     if peer in rows:

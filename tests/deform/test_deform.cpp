@@ -214,6 +214,33 @@ TEST(SweepDeform, GridAndVertexAgreeWithinAVoxelOnABentCurve) {
   EXPECT_NEAR(signed_volume(d.grid_mesh) / signed_volume(s.mesh), map.stretch(), 0.08 * map.stretch());
 }
 
+// The deformed grid is a signed distance, not only a surface: a voxel and two on either side of
+// the vertex-deformed surface (along its normals) it reads the distance to that surface that
+// OpenVDB's mesh-to-volume measures (the closest triangle's).
+TEST(SweepDeform, TheDeformedGridIsADistanceAcrossItsBand) {
+  const Vec3 a(8, 12, 12), b(40, 12, 12);
+  const Structure s = capsule(a, b, 4, {48, 24, 24});
+  const NurbsCurve tgt =
+      clamped_bspline({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}});
+  const SweepMap map = make_map(straight(a, b), tgt);
+  Deformed d = deform_both(s, map);
+  compute_vertex_normals(d.vertex_mesh);
+  const double h = d.grid.voxel_size();
+  const LevelSet truth = level_set_from_mesh(d.vertex_mesh, h, "vertex-deformed", 5);
+  for (const double t : {-2.0, -1.0, 1.0, 2.0}) {
+    double worst = 0, sum = 0;
+    for (std::size_t v = 0; v < d.vertex_mesh.positions.size(); ++v) {
+      const Vec3 q = d.vertex_mesh.positions[v] + t * h * d.vertex_mesh.normals[v];
+      const double e = std::abs(d.grid.distance(q) - truth.distance(q));
+      worst = std::max(worst, e), sum += e;
+    }
+    const double mean = sum / double(d.vertex_mesh.positions.size());
+    EXPECT_LT(mean, 0.15 * h) << "at " << t << " voxels";
+    EXPECT_LT(worst, 0.8 * h) << "at " << t << " voxels";
+    std::printf("at %+.0f voxels: mean %.3f, worst %.3f voxels\n", t, mean / h, worst / h);
+  }
+}
+
 // Two sections cut where they meet: each closed, and together exactly the uncut structure (no
 // gap, no overlap at the seam).
 TEST(SweepDeform, SectionsMeetWithoutAGap) {
