@@ -84,7 +84,8 @@ double CrossSection::distance(std::size_t k, double x, double y) const {
   const double v =
       (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x1, y0)) + fy * ((1 - fx) * at(x0, y1) + fx * at(x1, y1));
   // Past the image's border: the border's distance plus the way out to the point.
-  return (v + std::hypot(px - cx, py - cy)) * pixel_size;
+  const double ox = px - cx, oy = py - cy;  // zero inside the image
+  return (v + std::sqrt(ox * ox + oy * oy)) * pixel_size;
 }
 
 CrossSection cross_section_from_image(const RgbaImage& image, double pixel_size, const std::string& source) {

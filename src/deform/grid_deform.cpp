@@ -87,7 +87,8 @@ LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalFiel
         const std::optional<Vec3> local = target.local(Vec3(w.x(), w.y(), w.z()), candidates, reach);
         if (!local) continue;
         const Vec3& l = *local;
-        if (l.x() < options.s_min || l.x() > options.s_max || std::hypot(l.y(), l.z()) > options.reach)
+        if (l.x() < options.s_min || l.x() > options.s_max ||
+            l.y() * l.y() + l.z() * l.z() > options.reach * options.reach)  // not hypot: glibc's is slow
           continue;
         double value = value_at(l);
         if (options.clip)
