@@ -289,13 +289,25 @@ struct Smoothing {
   // ends share all but one row of their taps, so each row is read once (along x, one 64-voxel
   // read holds both ends' taps: at most 8 passes, 34 bits).
   std::array<float, 2> ends(const Bits& b, int i, int j, int k, int axis) const {
-    const int taps = 2 * radius + 1;
+    // One pass, the default, with its five taps known to the compiler: the loops unrolled, one
+    // table per row and, when the taps fit, one word (half the meshing's time before).
+    return radius == 2 ? ends_of<5>(b, i, j, k, axis) : ends_of<0>(b, i, j, k, axis);
+  }
+
+  // `ends` for kTaps taps, 0 for any (2·radius + 1).
+  template <int kTaps>
+  std::array<float, 2> ends_of(const Bits& b, int i, int j, int k, int axis) const {
+    const int taps = kTaps ? kTaps : 2 * radius + 1;
+    const std::size_t tables = kTaps ? std::size_t(kTaps + 7) / 8 : chunks.size();
     // Every row's taps start at the same voxel, so at the same word and shift.
     const auto q = unsigned(i - radius + b.pad), word = q >> 6, shift = q & 63;
-    auto bits = [&](const std::uint64_t* row) { return Bits::funnel(row, word, shift); };
+    const bool one_word = shift + unsigned(taps) + 1 <= 64;  // both ends' taps in row[word]
+    auto bits = [&](const std::uint64_t* row) {
+      return one_word ? row[word] >> shift : Bits::funnel(row, word, shift);
+    };
     auto sum = [&](std::uint64_t x) {
       float out = 0;
-      for (std::size_t ch = 0; ch < chunks.size(); ++ch) out += chunks[ch][(x >> (8 * ch)) & 0xff];
+      for (std::size_t ch = 0; ch < tables; ++ch) out += chunks[ch][(x >> (8 * ch)) & 0xff];
       return out;
     };
     const std::ptrdiff_t dy_stride = std::ptrdiff_t(b.row_words),
