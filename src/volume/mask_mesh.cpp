@@ -30,6 +30,10 @@
 #include <type_traits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "serpentine/core/error.h"
 
 namespace serpentine {
@@ -238,7 +242,20 @@ Bits make_bits(const T* values, const std::array<int, 3>& dims, int pad, U thres
       if (e[0] > e[1]) continue;
       auto* row = const_cast<std::uint64_t*>(b.row(j, k));
       const T* source = values + r * std::size_t(dims[0]) + lo[0];
-      for (int i = e[0] - lo[0]; i <= e[1] - lo[0]; ++i)
+      int i = e[0] - lo[0];
+#if defined(__SSE2__)
+      if constexpr (std::is_same_v<T, std::uint8_t>) {  // 16 bytes a step: v >= t where max(v, t) == v
+        const __m128i t = _mm_set1_epi8(char(threshold));
+        for (; i + 16 <= e[1] - lo[0] + 1; i += 16) {
+          const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(source + i));
+          const auto m = std::uint64_t(unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t), v))));
+          const auto q = unsigned(i + pad), shift = q & 63;
+          row[q >> 6] |= m << shift;
+          if (shift > 48) row[(q >> 6) + 1] |= m >> (64 - shift);
+        }
+      }
+#endif
+      for (; i <= e[1] - lo[0]; ++i)
         if (source[i] >= threshold)
           row[unsigned(i + pad) >> 6] |= std::uint64_t(1) << (unsigned(i + pad) & 63);
       b.extent[std::size_t(k) * std::size_t(b.n[1]) + std::size_t(j)] = {e[0] - lo[0], e[1] - lo[0]};
@@ -326,7 +343,8 @@ struct Smoothing {
     // Along y or z: the taps' rows along the axis and one more, for each row across it.
     const std::ptrdiff_t along = axis == 1 ? dy_stride : dz_stride,
                          across = axis == 1 ? dz_stride : dy_stride;
-    std::array<float, 4 * kMaskMeshMaxSmoothing + 2> rows{};  // at most 33 taps, and one more
+    // Each entry is written before it is read (zeroing 34 floats a vertex was a tenth of the time).
+    std::array<float, kTaps ? kTaps + 1 : 4 * kMaskMeshMaxSmoothing + 2> rows;  // the taps and one more
     for (int d = 0; d < taps; ++d) {
       for (int m = 0; m <= taps; ++m) rows[std::size_t(m)] = sum(bits(corner + d * across + m * along));
       float s0 = 0, s1 = 0;
