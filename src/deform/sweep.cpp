@@ -243,26 +243,30 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& can
   // Coarse samples first: every k-th candidate and the first of every run of consecutive samples,
   // so each candidate is fewer than k steps along the curve after a coarse one. The nearest sample
   // is then searched in full only around coarse samples no farther than the coarse best plus k
-  // steps (the triangle inequality along the curve).
+  // steps (the triangle inequality along the curve). The coarse samples' squared distances are
+  // kept for the second pass (each was a square root, computed twice, before).
   constexpr std::size_t k = 8;
   const std::size_t n = candidates.size();
-  auto is_coarse = [&](std::size_t q) { return q % k == 0 || candidates[q] != candidates[q - 1] + 1; };
-  auto distance = [&](std::size_t q) {
-    return (table_.frames()[std::size_t(candidates[q])].origin - p).norm();
-  };
-  double coarse_best = std::numeric_limits<double>::infinity();
+  const std::vector<Frame>& f = table_.frames();
+  thread_local std::vector<std::pair<std::size_t, double>> coarse;  // position, squared distance
+  coarse.clear();
+  double coarse_best = std::numeric_limits<double>::infinity();  // squared
   for (std::size_t q = 0; q < n; ++q)
-    if (is_coarse(q)) coarse_best = std::min(coarse_best, distance(q));
-  const double slack = double(k) * table_.step();
-  if (coarse_best > reach + slack) return std::nullopt;
+    if (q % k == 0 || candidates[q] != candidates[q - 1] + 1) {
+      const double d = (f[std::size_t(candidates[q])].origin - p).squaredNorm();
+      coarse.emplace_back(q, d);
+      coarse_best = std::min(coarse_best, d);
+    }
+  const double slack = double(k) * table_.step(), within = std::sqrt(coarse_best) + slack;
+  if (within > reach + 2 * slack) return std::nullopt;
   double best_d = reach * reach;
   int best = -1;
   std::size_t searched = 0;  // positions below this were searched already
-  for (std::size_t q = 0; q < n; ++q) {
-    if (!is_coarse(q) || distance(q) > coarse_best + slack) continue;
+  for (const auto& [q, d] : coarse) {
+    if (d > within * within) continue;
     for (std::size_t j = std::max(searched, q >= k ? q - k : 0); j < std::min(n, q + k + 1); ++j) {
-      const double d = (table_.frames()[std::size_t(candidates[j])].origin - p).squaredNorm();
-      if (d <= best_d) best_d = d, best = candidates[j];
+      const double dj = (f[std::size_t(candidates[j])].origin - p).squaredNorm();
+      if (dj <= best_d) best_d = dj, best = candidates[j];
     }
     searched = std::min(n, q + k + 1);
   }

@@ -5,11 +5,10 @@
 // A level set is built straight from the field iso - value (docs/volumes.md, "Level sets"): the
 // volume's voxels next to the crossing, in its own placement (anisotropic spacing and direction
 // cosines included), seed a band on an axis-aligned grid of cubic voxels; the band's voxels sample
-// the field trilinearly and OpenVDB's fast sweeping turns it into distance. Each voxel keeps the
-// field's sign, so cavities stay.
+// the field trilinearly and a fast sweep over the band (sweep_band) turns it into distance. Each voxel keeps
+// the field's sign, so cavities stay.
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
-#include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Filter.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetFilter.h>
@@ -23,6 +22,8 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -119,10 +120,133 @@ openvdb::math::Transform::Ptr voxel_transform(double h) {
 // A field's value at a world position: iso - value, negative inside. One per task.
 using Sample = std::function<float(const openvdb::Vec3d&)>;
 
+// The distances across a band whose active voxels hold the field (negative inside), in place.
+// The voxels next to the zero crossing (a face neighbour in the band on the other side) start
+// from the distance to the plane through their axis crossings (as fast marching starts, and
+// OpenVDB's FastSweeping::initSdf) or, where the field is smooth, its value over its gradient,
+// whichever is smaller (the axis crossings overestimate where the surface is oblique to the axes:
+// 0.27 voxel on a ball of 17; on a mask's 0/1 steps the gradient's is the larger). The others take
+// the Godunov upwind solution of the eikonal equation from their face neighbours in the band, by
+// Jacobi iterations over the band's leaves: each iteration reads only the last one's values, so
+// the result does not depend on the threads. A distance of d voxels is final after d·√3 + 1
+// iterations (each step of the update adds at least a voxel over √3), so `half_width` voxels need
+// that many; what is farther is above the half width and trimmed. A voxel outside the band is
+// unknown, not across the surface (FastSweeping read the background there, and the band's inner
+// edge started a distance of its own). False when nothing crosses zero.
+//
+// This replaces OpenVDB's FastSweeping for the band (docs/volumes.md, "Level sets"): its eight
+// sweeps read through value accessors voxel by voxel and were two fifths of a grid deformation.
+bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  constexpr float kFar = std::numeric_limits<float>::max();
+  const float h = float(grid.voxelSize()[0]);
+  openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid.tree(), 1);  // one auxiliary buffer
+  const std::size_t n = leaves.leafCount();
+  std::vector<Leaf::NodeMaskType> fixed(n);
+  // Each leaf's six face neighbours' leaves (null: none, no band there).
+  static constexpr std::array<std::array<int, 3>, 6> kFace{
+      {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}};
+  std::vector<std::array<const Leaf*, 6>> around(n);
+  tbb::parallel_for(std::size_t(0), n, [&](std::size_t l) {
+    const openvdb::Coord o = leaves.leaf(l).origin();
+    for (std::size_t f = 0; f < 6; ++f)
+      around[l][f] =
+          grid.tree().probeConstLeaf(o.offsetBy(8 * kFace[f][0], 8 * kFace[f][1], 8 * kFace[f][2]));
+  });
+  // The last iteration's value one step along face f from local voxel c of leaf l; kFar (with
+  // the sign `far`) outside the band.
+  auto neighbour = [&](std::size_t l, const Leaf& leaf, const openvdb::Coord& c, std::size_t f, float far) {
+    const openvdb::Coord d = c.offsetBy(kFace[f][0], kFace[f][1], kFace[f][2]);
+    const Leaf* in = &leaf;
+    if (d.x() < 0 || d.y() < 0 || d.z() < 0 || d.x() > 7 || d.y() > 7 || d.z() > 7) in = around[l][f];
+    if (!in) return far;
+    const openvdb::Index off = Leaf::coordToOffset(openvdb::Coord(d.x() & 7, d.y() & 7, d.z() & 7));
+    return in->isValueOn(off) ? in->buffer()[off] : far;
+  };
+  std::atomic<bool> crossing{false};
+  leaves.foreach ([&](Leaf& leaf, std::size_t l) {
+    const float* in = leaf.buffer().data();
+    float* out = leaves.getBuffer(l, 1).data();
+    for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
+      const float value = in[v];
+      const bool above = value > 0;
+      out[v] = above ? kFar : -kFar;
+      if (!leaf.isValueOn(v)) continue;
+      const openvdb::Coord c = Leaf::offsetToLocalCoord(v);
+      std::array<float, 6> nb;
+      bool across = false;
+      for (std::size_t f = 0; f < 6; ++f) {
+        nb[f] = neighbour(l, leaf, c, f, above ? kFar : -kFar);
+        across |= (nb[f] > 0) != above;
+      }
+      if (!across) continue;
+      fixed[l].setOn(v);
+      crossing = true;
+      if (value == 0) {
+        out[v] = 0;
+        continue;
+      }
+      float sum = 0;
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        float t = kFar;
+        for (std::size_t f = 2 * axis; f < 2 * axis + 2; ++f)
+          if ((nb[f] > 0) != above) t = std::min(t, std::abs(value / (value - nb[f])));
+        if (t < kFar) sum += 1 / (t * t);
+      }
+      float d = h / std::sqrt(sum);
+      bool smooth = true;  // the gradient needs all six neighbours in the band
+      for (float x : nb) smooth &= std::abs(x) < kFar;
+      if (smooth) {
+        const openvdb::Vec3f g(nb[1] - nb[0], nb[3] - nb[2], nb[5] - nb[4]);
+        if (const float slope = 0.5f * g.length(); slope > 0) d = std::min(d, std::abs(value) / slope * h);
+      }
+      out[v] = above ? d : -d;
+    }
+  });
+  leaves.swapLeafBuffer(1);
+  if (!crossing) return false;
+  const int iterations = int(std::ceil(half_width * std::sqrt(3.0))) + 1;
+  for (int it = 0; it < iterations; ++it) {
+    std::atomic<bool> changed{false};
+    leaves.foreach ([&](Leaf& leaf, std::size_t l) {
+      const float* in = leaf.buffer().data();
+      float* out = leaves.getBuffer(l, 1).data();
+      bool moved = false;
+      for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
+        out[v] = in[v];
+        if (!leaf.isValueOn(v) || fixed[l].isOn(v)) continue;
+        const openvdb::Coord c = Leaf::offsetToLocalCoord(v);
+        std::array<float, 3> m;
+        for (std::size_t axis = 0; axis < 3; ++axis)
+          m[axis] = std::min(std::abs(neighbour(l, leaf, c, 2 * axis, kFar)),
+                             std::abs(neighbour(l, leaf, c, 2 * axis + 1, kFar)));
+        std::sort(m.begin(), m.end());
+        if (!(m[0] < kFar)) continue;
+        float u = m[0] + h;
+        if (u > m[1]) {
+          u = 0.5f * (m[0] + m[1] + std::sqrt(std::max(0.0f, 2 * h * h - (m[0] - m[1]) * (m[0] - m[1]))));
+          if (u > m[2]) {
+            const float s = m[0] + m[1] + m[2], q = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+            u = (s + std::sqrt(std::max(0.0f, s * s - 3 * (q - h * h)))) / 3;
+          }
+        }
+        if (u < std::abs(in[v])) {
+          out[v] = in[v] > 0 ? u : -u;
+          moved = true;
+        }
+      }
+      if (moved) changed = true;
+    });
+    leaves.swapLeafBuffer(1);
+    if (!changed) break;
+  }
+  return true;
+}
+
 // The narrow band straight from the field (docs/volumes.md, "Level sets"): the cubic voxels within
-// `reach` voxels (L-infinity) of `seeds` take the field's value, OpenVDB's fast sweeping solves
-// the distance out from the voxels next to the zero crossing (their distance interpolated along
-// the axes, as in fast marching), the band is trimmed to `half_width` voxels and the tiles are
+// `reach` voxels (L-infinity) of `seeds` take the field's value, sweep_band solves the distance
+// out from the voxels next to the zero crossing (their distance interpolated along the axes, as
+// in fast marching), the band is trimmed to `half_width` voxels and the tiles are
 // flood-filled. Every voxel keeps the field's sign, so enclosed cavities stay hollow.
 LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
                         const std::function<Sample()>& make_sample,
@@ -146,43 +270,26 @@ LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
     const Sample f = make_sample();
     for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(f(xform->indexToWorld(it.getCoord())));
   });
-  // The voxels next to the crossing start from the axis crossings' distance (fast marching's
-  // start), which overestimates where the surface is oblique to the axes (0.27 voxel on a ball of
-  // 17); where the field is smooth its value over its gradient is the closer one, and the smaller
-  // of the two is kept (on a mask's 0/1 steps the gradient's is the larger).
-  openvdb::tools::FastSweeping<openvdb::FloatGrid> sweeping;
-  if (!sweeping.initSdf(*field, 0.0f, /*isInputSdf=*/true))
+  if (!sweep_band(*field, half_width))
     return LevelSet(std::make_unique<LevelSet::Impl>(LevelSet::Impl{openvdb::FloatGrid::create(background)}));
-  openvdb::FloatGrid::Ptr sdf = sweeping.sdfGrid();
-  openvdb::tree::LeafManager<openvdb::FloatTree> start(sdf->tree());
-  start.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
-    const auto f = field->getConstAccessor();
-    for (auto it = leaf.beginValueOn(); it; ++it) {
-      const float d = *it;
-      if (!(std::abs(d) < std::numeric_limits<float>::max()) || d == 0) continue;
-      const openvdb::Coord c = it.getCoord();
-      const openvdb::Vec3f g(f.getValue(c.offsetBy(1, 0, 0)) - f.getValue(c.offsetBy(-1, 0, 0)),
-                             f.getValue(c.offsetBy(0, 1, 0)) - f.getValue(c.offsetBy(0, -1, 0)),
-                             f.getValue(c.offsetBy(0, 0, 1)) - f.getValue(c.offsetBy(0, 0, -1)));
-      const float slope = 0.5f * g.length();
-      if (slope > 0) {
-        const float by_gradient = std::abs(f.getValue(c)) / slope * float(h);
-        if (by_gradient < std::abs(d)) it.setValue(std::copysign(by_gradient, d));
-      }
-    }
-  });
-  sweeping.sweep();
-  field.reset();
+  openvdb::FloatGrid::Ptr sdf = field;
   auto impl = std::make_unique<LevelSet::Impl>();
   impl->grid = sdf;
   impl->grid->setTransform(xform);
   // The band: |distance| below half_width voxels. What the sweep did not reach (a seed's band with
-  // no crossing in it) keeps its field's sign at the background.
+  // no crossing in it) keeps its field's sign at the background. A leaf left with no band voxel
+  // takes its band voxels' side whole: the flood fill would take a leaf without active voxels
+  // from its first voxel, which may lie outside the band and hold the field's background (a
+  // leaf at the band's inner edge then turned outside: a pocket in the structure).
   openvdb::tree::LeafManager<openvdb::FloatTree> band(impl->grid->tree());
   band.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    std::size_t inside = 0, outside = 0;
     for (openvdb::Index n = 0; n < leaf.SIZE; ++n)
-      if (const float d = leaf.getValue(n); leaf.isValueOn(n) && !(std::abs(d) < background))
+      if (const float d = leaf.getValue(n); leaf.isValueOn(n) && !(std::abs(d) < background)) {
         leaf.setValueOff(n, d < 0 ? -background : background);
+        ++(d < 0 ? inside : outside);
+      }
+    if (leaf.isEmpty() && inside + outside > 0) leaf.fill(inside > outside ? -background : background, false);
   });
   impl->grid->tree().root().setBackground(background, false);
   openvdb::tools::signedFloodFill(impl->grid->tree());

@@ -110,7 +110,7 @@ TEST(LevelSet, IntensityIsoSurfaceOfABallField) {
   EXPECT_TRUE(inspect_topology(mesh).watertight());
 }
 
-// The narrow band is a signed distance all across its half-width (3 voxels): the fast sweeping
+// The narrow band is a signed distance all across its half-width (3 voxels): the sweep
 // from the crossing voxels against the analytic distance to the sphere, at random points on
 // shells inside and out, on cubic voxels and on anisotropic, rotated, offset ones (resampled).
 TEST(LevelSet, NarrowBandIsTheDistanceAcrossItsWidth) {
@@ -142,7 +142,7 @@ TEST(LevelSet, NarrowBandIsTheDistanceAcrossItsWidth) {
       const double d = (n % 11 - 5) * 0.5 * h;  // -2.5 h to 2.5 h
       worst = std::max(worst, std::abs(ls.distance(c + (radius + d) * dir) - d));
     }
-    // The crossing is within 0.05 voxel of the sphere; fast sweeping's first-order scheme adds its
+    // The crossing is within 0.05 voxel of the sphere; the sweep's first-order scheme adds its
     // error outward (0.14 voxel at 2.5 voxels here). Started from the axis crossings alone, the
     // voxels next to the surface were 0.27 voxel off.
     EXPECT_LT(worst, 0.2 * h) << "the band's distance is off the sphere's";

@@ -33,7 +33,7 @@ struct LevelSet::Impl {
 
 /// The narrow-band level set of the zero crossing of `field` (any float grid, negative inside, on
 /// any transform), on cubic voxels of `voxel_size`: the band around the field's crossing voxels
-/// sampled from the field and swept into distance (OpenVDB's fast sweeping), the tiles
+/// sampled from the field and swept into distance (the band's own sweep), the tiles
 /// flood-filled (docs/volumes.md, "Level sets"). Unlike OpenVDB's levelSetRebuild, enclosed
 /// cavities stay hollow.
 LevelSet level_set_from_field(const openvdb::FloatGrid& field, double voxel_size, double half_width);
