@@ -201,9 +201,14 @@ template <class T, class U>
 std::array<int, 2> source_extent(const T* row, int n, U threshold) {
   int first = 0, last = n - 1;
   if constexpr (std::is_same_v<T, std::uint8_t>)
-    if (threshold == 1) {
+    if (threshold == 1) {  // 32 bytes a step, then 8; from the end only down to the first
+      auto zero32 = [&](int at) {
+        return (load8(row + at) | load8(row + at + 8) | load8(row + at + 16) | load8(row + at + 24)) == 0;
+      };
+      while (first + 32 <= n && zero32(first)) first += 32;
       while (first + 8 <= n && load8(row + first) == 0) first += 8;
-      while (last >= 7 && load8(row + last - 7) == 0) last -= 8;
+      while (last - 31 >= first && zero32(last - 31)) last -= 32;
+      while (last - 7 >= first && load8(row + last - 7) == 0) last -= 8;
     }
   while (first <= last && !(row[first] >= threshold)) ++first;
   while (last >= first && !(row[last] >= threshold)) --last;

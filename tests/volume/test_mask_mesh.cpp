@@ -159,6 +159,36 @@ TEST(MaskMesh, AgreesWithTheLevelSetRoute) {
   EXPECT_EQ(inspect_topology(direct).euler_characteristic(), 4);  // two spheres: the outside and the cavity
 }
 
+// Bytes take their own paths (rows skipped 32 and 8 bytes at a time, bits set 16 at a step);
+// floats take the plain loops. The same masks, with empty slices and rows and rows of widths that
+// are no multiple of 8, mesh to the same vertices and triangles either way, 0/1 at 0.5 and 0/255
+// at 127.5.
+TEST(MaskMesh, BytesAndFloatsTakeTheSameVoxels) {
+  std::mt19937 rng(11);
+  for (const double fill : {0.3, 0.01}) {
+    Volume v;
+    v.geometry.dims = {143, 21, 19};
+    v.type = ScalarType::u8;
+    std::vector<std::uint8_t> ones(v.geometry.voxel_count()), full(ones.size());
+    std::bernoulli_distribution in(fill);
+    for (int k = 0; k < 19; ++k)
+      for (int j = 0; j < 21; ++j)
+        for (int i = 0; i < 143; ++i) {
+          const std::size_t at = v.index(i, j, k);
+          ones[at] = k != 5 && j != 7 && in(rng) ? 1 : 0;
+          full[at] = std::uint8_t(255 * ones[at]);
+        }
+    v.values.assign(ones.begin(), ones.end());
+    const TriangleMesh floats = mesh_mask(v, 0.5);
+    for (const auto& [bytes, iso] : {std::pair{&ones, 0.5}, std::pair{&full, 127.5}}) {
+      const TriangleMesh m = mesh_mask(bytes->data(), v.geometry, iso);
+      ASSERT_FALSE(m.triangles.empty());
+      EXPECT_EQ(m.positions, floats.positions) << fill << " at " << iso;
+      EXPECT_EQ(m.triangles, floats.triangles) << fill << " at " << iso;
+    }
+  }
+}
+
 TEST(MaskMesh, BytesAtOrAboveTheIsoValue) {
   // Bytes: 0, 100 and 200; iso 100 takes two of them, 150 one, 250 none.
   VolumeGeometry g;
