@@ -50,7 +50,7 @@ asan)
 bench)
   configure_and_build build -DSERPENTINE_TESTS=ON -DSERPENTINE_BENCHMARKS=ON
   # Debian's Python: the peers (scikit-image, VTK) are its packages.
-  /usr/bin/python3 tests/bench/bench_mask_mesh.py --python-path build/python --exe build/src/cli/serpentine --sizes 256 --repeat 3
+  /usr/bin/python3 tests/bench/bench_mask_mesh.py --python-path build/python --exe build/src/cli/serpentine --sizes 256 --repeat 9
   ./build/tests/bench/bench_skeleton --benchmark_filter='BM_FlowOnCgalMeshes/3/' --benchmark_format=json \
     --benchmark_out=build/bench_flow.json --benchmark_out_format=json >/dev/null 2>&1
   /usr/bin/python3 - build/bench_flow.json <<'PY'
