@@ -92,15 +92,28 @@ std::string deflate_piece(const std::vector<std::uint8_t>& data, std::size_t beg
     const std::size_t from = begin > kWindow ? begin - kWindow : 0;
     deflateSetDictionary(&z, data.data() + from, uInt(begin - from));
   }
-  std::string out(deflateBound(&z, uLong(end - begin)) + 16, '\0');
   z.next_in = const_cast<Bytef*>(data.data() + begin);
   z.avail_in = uInt(end - begin);
-  z.next_out = reinterpret_cast<Bytef*>(out.data());
-  z.avail_out = uInt(out.size());
-  const int rc = deflate(&z, end == data.size() ? Z_FINISH : Z_SYNC_FLUSH);
-  out.resize(out.size() - z.avail_out);
+  const int flush = end == data.size() ? Z_FINISH : Z_SYNC_FLUSH;
+  // deflateBound's room is enough for one call; the loop only keeps zlib's rule that a call which
+  // fills the output is repeated with more room until it has flushed everything.
+  std::string out;
+  std::size_t used = 0;
+  int rc = Z_OK;
+  for (std::size_t room = deflateBound(&z, uLong(end - begin)) + 16;; room *= 2) {
+    out.resize(used + room);
+    z.next_out = reinterpret_cast<Bytef*>(out.data() + used);
+    z.avail_out = uInt(room);
+    rc = deflate(&z, flush);
+    used += room - z.avail_out;
+    if (rc == Z_STREAM_ERROR || rc == Z_BUF_ERROR ||
+        (flush == Z_FINISH ? rc == Z_STREAM_END : z.avail_out > 0))
+      break;
+  }
+  out.resize(used);
   deflateEnd(&z);
-  if (rc != (end == data.size() ? Z_STREAM_END : Z_OK)) throw std::runtime_error("png: zlib deflate failed");
+  if (rc != (flush == Z_FINISH ? Z_STREAM_END : Z_OK) || z.avail_in != 0)
+    throw std::runtime_error("png: zlib deflate failed");
   return out;
 }
 
