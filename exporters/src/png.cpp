@@ -59,27 +59,18 @@ void filter_row(const RgbaImage& image, int y, const std::uint8_t* zeros, std::u
   const std::size_t n = std::size_t(image.width) * kChannels;
   const std::uint8_t* row = image.pixels.data() + std::size_t(y) * n;
   const std::uint8_t* up = y > 0 ? row - n : zeros;
-  const std::array<long, 5> cost{filter_cost<0>(row, up, n), filter_cost<1>(row, up, n),
-                                 filter_cost<2>(row, up, n), filter_cost<3>(row, up, n),
-                                 filter_cost<4>(row, up, n)};
-  const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // the first of equals
+  using Cost = long (*)(const std::uint8_t*, const std::uint8_t*, std::size_t);
+  using Write = void (*)(const std::uint8_t*, const std::uint8_t*, std::size_t, std::uint8_t*);
+  static constexpr std::array<Cost, 5> kCost{filter_cost<0>, filter_cost<1>, filter_cost<2>, filter_cost<3>,
+                                             filter_cost<4>};
+  static constexpr std::array<Write, 5> kWrite{write_filtered<0>, write_filtered<1>, write_filtered<2>,
+                                               write_filtered<3>, write_filtered<4>};
+  std::array<long, 5> cost;
+  for (std::size_t f = 0; f < 5; ++f) cost[f] = kCost[f](row, up, n);
+  const auto best =
+      std::size_t(std::min_element(cost.begin(), cost.end()) - cost.begin());  // the first of equals
   out[0] = std::uint8_t(best);
-  switch (best) {
-    case 0:
-      write_filtered<0>(row, up, n, out + 1);
-      break;
-    case 1:
-      write_filtered<1>(row, up, n, out + 1);
-      break;
-    case 2:
-      write_filtered<2>(row, up, n, out + 1);
-      break;
-    case 3:
-      write_filtered<3>(row, up, n, out + 1);
-      break;
-    default:
-      write_filtered<4>(row, up, n, out + 1);
-  }
+  kWrite[best](row, up, n, out + 1);
 }
 
 /// Raw deflate of data[begin, end), primed with the window before `begin`; the last piece ends
@@ -143,19 +134,18 @@ std::string encode_png(const RgbaImage& image) {
   });
 
   const std::size_t pieces = (rows.size() + kPiece - 1) / kPiece;
+  auto end_of = [&](std::size_t i) { return std::min(rows.size(), (i + 1) * kPiece); };
   std::vector<std::string> deflated(pieces);
   std::vector<uLong> adler(pieces);
   tbb::parallel_for(std::size_t(0), pieces, [&](std::size_t i) {
-    const std::size_t begin = i * kPiece, end = std::min(rows.size(), begin + kPiece);
-    deflated[i] = deflate_piece(rows, begin, end);
-    adler[i] = adler32(adler32(0, nullptr, 0), rows.data() + begin, uInt(end - begin));
+    deflated[i] = deflate_piece(rows, i * kPiece, end_of(i));
+    adler[i] = adler32(adler32(0, nullptr, 0), rows.data() + i * kPiece, uInt(end_of(i) - i * kPiece));
   });
   std::string idat = "\x78\x9c";  // zlib header: deflate, 32 KiB window, default level
   uLong check = adler32(0, nullptr, 0);
   for (std::size_t i = 0; i < pieces; ++i) {
     idat += deflated[i];
-    const std::size_t begin = i * kPiece, end = std::min(rows.size(), begin + kPiece);
-    check = adler32_combine(check, adler[i], z_off_t(end - begin));
+    check = adler32_combine(check, adler[i], z_off_t(end_of(i) - i * kPiece));
   }
   put32(idat, std::uint32_t(check));
 

@@ -272,10 +272,8 @@ LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
   });
   if (!sweep_band(*field, half_width))
     return LevelSet(std::make_unique<LevelSet::Impl>(LevelSet::Impl{openvdb::FloatGrid::create(background)}));
-  openvdb::FloatGrid::Ptr sdf = field;
   auto impl = std::make_unique<LevelSet::Impl>();
-  impl->grid = sdf;
-  impl->grid->setTransform(xform);
+  impl->grid = field;  // swept in place, on its own transform
   // The band: |distance| below half_width voxels. What the sweep did not reach (a seed's band with
   // no crossing in it) keeps its field's sign at the background. A leaf left with no band voxel
   // takes its band voxels' side whole: the flood fill would take a leaf without active voxels

@@ -199,12 +199,17 @@ TEST(SweepDeform, StretchGivesThePredictedLengthAndVolume) {
   }
 }
 
+// A capsule of radius 4 along x and its map onto a bent curve: the bent case of the tests below.
+const Vec3 kBentFrom(8, 12, 12), kBentTo(40, 12, 12);
+Structure bent_capsule() { return capsule(kBentFrom, kBentTo, 4, {48, 24, 24}); }
+SweepMap bent_map() {
+  return make_map(straight(kBentFrom, kBentTo),
+                  clamped_bspline({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}}));
+}
+
 TEST(SweepDeform, GridAndVertexAgreeWithinAVoxelOnABentCurve) {
-  const Vec3 a(8, 12, 12), b(40, 12, 12);
-  const Structure s = capsule(a, b, 4, {48, 24, 24});
-  const NurbsCurve tgt =
-      clamped_bspline({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}});
-  const SweepMap map = make_map(straight(a, b), tgt);
+  const Structure s = bent_capsule();
+  const SweepMap map = bent_map();
   const Deformed d = deform_both(s, map);
   const SurfaceDistance agree = compare_surfaces(d.grid, d.grid_mesh, d.vertex_mesh, 0.5);
   EXPECT_LT(agree.hausdorff, 1.0);
@@ -218,11 +223,8 @@ TEST(SweepDeform, GridAndVertexAgreeWithinAVoxelOnABentCurve) {
 // the vertex-deformed surface (along its normals) it reads the distance to that surface that
 // OpenVDB's mesh-to-volume measures (the closest triangle's).
 TEST(SweepDeform, TheDeformedGridIsADistanceAcrossItsBand) {
-  const Vec3 a(8, 12, 12), b(40, 12, 12);
-  const Structure s = capsule(a, b, 4, {48, 24, 24});
-  const NurbsCurve tgt =
-      clamped_bspline({{10, 10, 10}, {40, 10, 10}, {50, 40, 20}, {20, 50, 30}, {10, 30, 40}});
-  const SweepMap map = make_map(straight(a, b), tgt);
+  const Structure s = bent_capsule();
+  const SweepMap map = bent_map();
   Deformed d = deform_both(s, map);
   compute_vertex_normals(d.vertex_mesh);
   const double h = d.grid.voxel_size();
