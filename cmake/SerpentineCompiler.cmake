@@ -21,6 +21,11 @@ function(serpentine_target_defaults target)
   endif()
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+  # Floating-point exceptions are never trapped or tested here, and without that promise GCC calls
+  # libm for every std::floor (x86-64's baseline has no rounding instruction): the cell lookups of
+  # the welding and the nearest-point search spent more time in those calls than in their tables
+  # (docs/architecture.md, "Compiler flags"). Values are unchanged: no reassociation, no contraction.
+  target_compile_options(${target} PRIVATE -fno-trapping-math)
   if(SERPENTINE_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -61,6 +61,7 @@ class FrameTable {
   std::pair<std::size_t, double> segment(double s) const;
   std::vector<Frame> frames_;
   double step_ = 1;
+  double inverse_step_ = 1;
 };
 
 }  // namespace serpentine
