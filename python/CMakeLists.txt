@@ -15,6 +15,13 @@ endif()
 
 set(SERPENTINE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the python3 the module is built for")
 set(package_dir ${CMAKE_BINARY_DIR}/python/serpentine)
+# Two modules (docs/python.md, "Two modules"): _base, the errors and mask meshing, which the package
+# imports; _serpentine, the rest, with OpenVDB, ITK, CGAL and Embree, imported on first use.
+pybind11_add_module(_base MODULE base_module.cpp)
+target_link_libraries(_base PRIVATE serpentine_large_pages serpentine_mask_mesh)
+target_compile_definitions(_base PRIVATE SERPENTINE_VERSION="${PROJECT_VERSION}")
+serpentine_target_defaults(_base)
+set_target_properties(_base PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 pybind11_add_module(_serpentine MODULE module.cpp)
 target_link_libraries(_serpentine PRIVATE serpentine_large_pages serpentine_pipeline serpentine_model serpentine_io serpentine_volume
                       serpentine_skeleton serpentine_render)
@@ -27,6 +34,6 @@ endforeach()
 
 set(SERPENTINE_PYTHON_INSTALL_DIR lib/python3/dist-packages/serpentine
     CACHE STRING "Where cmake --install puts the Python package, under the prefix")
-install(TARGETS _serpentine LIBRARY DESTINATION ${SERPENTINE_PYTHON_INSTALL_DIR})
+install(TARGETS _base _serpentine LIBRARY DESTINATION ${SERPENTINE_PYTHON_INSTALL_DIR})
 install(FILES serpentine/__init__.py serpentine/__init__.pyi serpentine/py.typed
         DESTINATION ${SERPENTINE_PYTHON_INSTALL_DIR})

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The Python face of Serpentine (docs/python.md): the stages as functions on plain data, NumPy
 // arrays in and out, the GIL released while C++ works. The package serpentine/__init__.py wraps
-// these with its docstrings; this module is serpentine._serpentine.
+// these with its docstrings; this module is serpentine._serpentine, imported on first use, and
+// serpentine._base (base_module.cpp) holds the errors and mask meshing ("Two modules").
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -18,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "numpy_rows.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
@@ -36,12 +38,12 @@
 #include "serpentine/render/still.h"
 #include "serpentine/skeleton/skeleton.h"
 #include "serpentine/volume/level_set.h"
-#include "serpentine/volume/mask_mesh.h"
 #include "serpentine/volume/surface.h"
 #include "serpentine/volume/volume_io.h"
 
 namespace py = pybind11;
 using namespace serpentine;
+using serpentine::python::adopt_rows;
 
 namespace {
 
@@ -55,19 +57,6 @@ py::array_t<double> points_array(const std::vector<Vec3>& points) {
   for (std::size_t i = 0; i < points.size(); ++i)
     for (int k = 0; k < 3; ++k) v(py::ssize_t(i), k) = points[i][k];
   return a;
-}
-
-/// An (n, 3) array over the rows' own memory, which it keeps alive: a mesh handed to NumPy as it
-/// was made, no copy (a copy's fresh pages were a quarter of a first call on a 256³ mask;
-/// docs/python.md).
-template <class Row>
-auto adopt_rows(std::vector<Row>&& rows) {
-  using Scalar = std::remove_const_t<std::remove_pointer_t<decltype(rows.front().data())>>;
-  static_assert(sizeof(Row) == 3 * sizeof(Scalar), "rows of three packed scalars expected");
-  if (rows.empty()) return py::array_t<Scalar>(std::vector<py::ssize_t>{0, 3});
-  auto* owner = new std::vector<Row>(std::move(rows));
-  const py::capsule base(owner, [](void* p) { delete static_cast<std::vector<Row>*>(p); });
-  return py::array_t<Scalar>({py::ssize_t(owner->size()), py::ssize_t(3)}, owner->front().data(), base);
 }
 
 py::array_t<double> doubles_array(const std::vector<double>& values) {
@@ -273,17 +262,22 @@ struct PyIllustration {
 PYBIND11_MODULE(_serpentine, m) {
   m.doc() = "Serpentine's C++ stages; use the package serpentine (docs/python.md)";
   m.attr("__version__") = SERPENTINE_VERSION;
-  // Errors carry the program's one-line message. InfeasibleError is an InputError in C++, and so
-  // in Python.
-  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
-  static py::exception<InfeasibleError> infeasible_error(m, "InfeasibleError", input_error.ptr());
-  py::register_exception_translator([](std::exception_ptr p) {
+  // Errors carry the program's one-line message, raised as serpentine._base's classes (the same
+  // classes whichever module raises them). InfeasibleError is an InputError in C++, and so in
+  // Python. Their references are kept for the interpreter's life: a static py::object would be
+  // released after the interpreter is gone.
+  const py::module_ errors = py::module_::import("serpentine._base");
+  static PyObject* const input_error = py::object(errors.attr("InputError")).release().ptr();
+  static PyObject* const infeasible_error = py::object(errors.attr("InfeasibleError")).release().ptr();
+  m.attr("InputError") = errors.attr("InputError");
+  m.attr("InfeasibleError") = errors.attr("InfeasibleError");
+  py::register_local_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InfeasibleError& e) {
-      infeasible_error(e.what());
+      PyErr_SetString(infeasible_error, e.what());
     } catch (const InputError& e) {
-      input_error(e.what());
+      PyErr_SetString(input_error, e.what());
     } catch (const Error& e) {
       PyErr_SetString(PyExc_RuntimeError, e.what());
     }
@@ -421,49 +415,22 @@ PYBIND11_MODULE(_serpentine, m) {
       py::arg("path"), py::arg("labels") = std::vector<std::string>{}, py::arg("iso") = py::none(),
       py::arg("label_table") = py::none(), py::arg("level") = 0);
 
+  // The surface of a float array's trilinear field through its level set, for _base.mesh_array,
+  // which has checked the array's shape, the iso-value, spacing, origin and passes.
   m.def(
-      "mesh_array",
-      [](py::array voxels, double iso, const std::vector<double>& spacing, const std::vector<double>& origin,
-         int smoothing) {
-        if (voxels.ndim() != 3)
-          throw InputError("python", "voxels",
-                           fmt::format("a 3-D array expected, got {} dimensions", voxels.ndim()));
-        for (int axis = 0; axis < 3; ++axis)
-          if (voxels.shape(axis) < 1 || voxels.shape(axis) > (1 << 16))
-            throw InputError("python", "voxels",
-                             fmt::format("1 to 65536 voxels along each axis expected, got {} along axis {}",
-                                         voxels.shape(axis), axis));
-        if (!std::isfinite(iso)) throw InputError("python", "iso", "a finite number expected");
-        if (spacing.size() != 3 || origin.size() != 3)
-          throw InputError("python", spacing.size() != 3 ? "spacing" : "origin", "three numbers expected");
-        for (double s : spacing)
-          if (!(s > 0 && s < 1e6)) throw InputError("python", "spacing", "spacings in (0, 1e6) expected");
-        for (double o : origin)
-          if (!(std::abs(o) < 1e12)) throw InputError("python", "origin", "finite coordinates expected");
-        if (smoothing < 0 || smoothing > 8) throw InputError("python", "smoothing", "0 to 8 passes expected");
-        VolumeGeometry g;
+      "_mesh_field",
+      [](const py::array_t<float, py::array::c_style | py::array::forcecast>& floats, double iso,
+         const std::array<double, 3>& spacing, const std::array<double, 3>& origin, int smoothing) {
+        if (!floats || floats.ndim() != 3)
+          throw InputError("python", "voxels", "a 3-D array of numbers expected");
+        Volume v;
         // NumPy's order is (k, j, i), as read_volume gives it.
-        g.dims = {int(voxels.shape(2)), int(voxels.shape(1)), int(voxels.shape(0))};
-        g.spacing = Vec3(spacing[0], spacing[1], spacing[2]);
-        g.origin = Vec3(origin[0], origin[1], origin[2]);
+        v.geometry.dims = {int(floats.shape(2)), int(floats.shape(1)), int(floats.shape(0))};
+        v.geometry.spacing = Vec3(spacing[0], spacing[1], spacing[2]);
+        v.geometry.origin = Vec3(origin[0], origin[1], origin[2]);
+        v.values.assign(floats.data(), floats.data() + floats.size());
         TriangleMesh mesh;
-        // A mask (bool or uint8) is meshed straight from its voxels (docs/volumes.md, "Meshing a
-        // mask"); other values through the level set of their trilinear field, for sub-voxel iso-values.
-        const char kind = voxels.dtype().kind();
-        if (kind == 'b' || (kind == 'u' && voxels.dtype().itemsize() == 1)) {
-          const auto bytes =
-              py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(voxels);
-          py::gil_scoped_release released;
-          MaskMeshOptions options;
-          options.smoothing = smoothing;
-          options.normals = false;
-          mesh = mesh_mask(bytes.data(), g, iso, options);
-        } else {
-          const auto floats = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(voxels);
-          if (!floats) throw InputError("python", "voxels", "numbers expected");
-          Volume v;
-          v.geometry = g;
-          v.values.assign(floats.data(), floats.data() + floats.size());
+        {
           py::gil_scoped_release released;
           for (float x : v.values)
             if (!std::isfinite(x)) throw InputError("python", "voxels", "finite values expected");
@@ -473,8 +440,7 @@ PYBIND11_MODULE(_serpentine, m) {
         }
         return py::make_tuple(adopt_rows(std::move(mesh.positions)), adopt_rows(std::move(mesh.triangles)));
       },
-      py::arg("voxels"), py::arg("iso") = 0.5, py::arg("spacing") = std::vector<double>{1, 1, 1},
-      py::arg("origin") = std::vector<double>{0, 0, 0}, py::arg("smoothing") = 1);
+      py::arg("voxels"), py::arg("iso"), py::arg("spacing"), py::arg("origin"), py::arg("smoothing"));
 
   m.def(
       "skeleton",

@@ -33,10 +33,17 @@ add_library(serpentine_volume_formats volume/volume.cpp volume/formats.cpp)
 target_link_libraries(serpentine_volume_formats PUBLIC serpentine_core PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 serpentine_target_defaults(serpentine_volume_formats)
 
+# mask_mesh: a mask's surface straight from its voxels (docs/volumes.md, "Meshing a mask"), with
+# the core and TBB only, so the Python module's light part loads no OpenVDB, ITK or CGAL
+# (docs/python.md, "Two modules"). Part of the volume stage, which links it.
+add_library(serpentine_mask_mesh volume/mask_mesh.cpp)
+target_link_libraries(serpentine_mask_mesh PUBLIC serpentine_core serpentine_volume_formats PRIVATE TBB::tbb fmt::fmt)
+serpentine_target_defaults(serpentine_mask_mesh)
+
 # volume: readers (ITK, CGAL ImageIO, OpenVDB, raw), masks, level sets, meshes, pyramid. ITK's
 # headers stay in itk_io.cpp, CGAL's in inr_io.cpp, OpenVDB's in level_set.cpp.
-add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/mask.cpp volume/mask_mesh.cpp volume/vdb_io.cpp volume/pyramid.cpp volume/samples.cpp volume/surface.cpp)
-target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume_formats
+add_library(serpentine_volume volume/library_version.cpp volume/volume_io.cpp volume/itk_io.cpp volume/inr_io.cpp volume/level_set.cpp volume/mask.cpp volume/vdb_io.cpp volume/pyramid.cpp volume/samples.cpp volume/surface.cpp)
+target_link_libraries(serpentine_volume PUBLIC serpentine_core serpentine_volume_formats serpentine_mask_mesh
                       PRIVATE OpenVDB::openvdb CGAL::CGAL_ImageIO ZLIB::ZLIB ${ITK_LIBRARIES} ${GDCM_COMMON_LIBRARY} TBB::tbb
                               nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(serpentine_volume SYSTEM PRIVATE ${ITK_INCLUDE_DIRS} ${GDCM_INCLUDE_DIR})

@@ -22,8 +22,29 @@ nothing is written.
 import json as _json
 import os as _os
 
-from . import _serpentine as _core
-from ._serpentine import InfeasibleError, Illustration, InputError, __version__
+from . import _base
+from ._base import InfeasibleError, InputError, __version__
+
+
+class _Stages:
+    """serpentine._serpentine, imported on first use: its libraries (OpenVDB, ITK, CGAL, Embree)
+    are about 45 MiB and a fifth of a second to load, which meshing a mask never needs
+    (docs/python.md, "Two modules")."""
+
+    def __getattr__(self, name):
+        from . import _serpentine
+
+        return getattr(_serpentine, name)
+
+
+_core = _Stages()
+
+
+def __getattr__(name):
+    """The module's attributes that live in _serpentine (PEP 562): Illustration."""
+    if name == "Illustration":
+        return _core.Illustration
+    raise AttributeError("module 'serpentine' has no attribute " + repr(name))
 
 __all__ = [
     "InputError",
@@ -121,7 +142,7 @@ def mesh_array(voxels, iso=0.5, spacing=(1, 1, 1), origin=(0, 0, 0), smoothing=1
     level set smoothed `smoothing` times. spacing and origin are along i, j, k (x, y, z). Returns
     (vertices (n, 3) float64 in world units, triangles (m, 3) int32): closed, manifold, triangles
     counter-clockwise seen from outside."""
-    return _core.mesh_array(voxels, float(iso), [float(x) for x in spacing], [float(x) for x in origin],
+    return _base.mesh_array(voxels, float(iso), [float(x) for x in spacing], [float(x) for x in origin],
                             int(smoothing))
 
 
@@ -184,6 +205,6 @@ def build(scene, base=".", name="", progress=None):
 def render(source, width=0, height=0, spp=16, progress=None):
     """The Embree still of an Illustration, or of a .glb/.gltf file from its camera: an (h, w, 4)
     uint8 RGBA array. width 0 takes the scene's image; height 0 keeps its aspect."""
-    if isinstance(source, Illustration):
+    if isinstance(source, _core.Illustration):
         return source.render(int(width), int(height), int(spp), progress)
     return _core.render_file(_os.fspath(source), int(width), int(height), int(spp), progress)

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -224,6 +225,40 @@ def test_mesh_array_checks_its_arguments():
         serpentine.mesh_array(np.zeros((0, 4, 4)))
     empty_vertices, empty_triangles = serpentine.mesh_array(np.zeros((4, 4, 4)))
     assert len(empty_vertices) == 0 and len(empty_triangles) == 0
+
+
+def test_meshing_a_mask_loads_none_of_the_heavy_libraries():
+    # A fresh interpreter: importing the package and meshing a mask keeps serpentine._serpentine
+    # (and with it OpenVDB, ITK, CGAL, Embree) unloaded; a float array and build() load it, and
+    # both modules raise the one InputError class (docs/python.md, "Two modules").
+    script = """
+import sys, numpy as np, serpentine
+def loaded():
+    maps = open("/proc/self/maps").read()
+    return "serpentine._serpentine" in sys.modules, "libopenvdb" in maps
+mask = np.zeros((12, 12, 12), np.uint8)
+mask[3:9, 3:9, 3:9] = 1
+vertices, triangles = serpentine.mesh_array(mask)
+print(len(triangles), *loaded())
+try:
+    serpentine.mesh_array(np.zeros((2, 2)))
+except serpentine.InputError as e:
+    print(type(e).__module__)
+vertices, triangles = serpentine.mesh_array(mask.astype(np.float32))
+print(len(triangles) > 0, *loaded())
+try:
+    serpentine.build({"no such key": 1})
+except serpentine.InputError as e:
+    print(type(e).__module__, isinstance(e, ValueError))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(serpentine.__file__))))
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.split("\n")
+    assert lines[0].split()[1:] == ["False", "False"] and int(lines[0].split()[0]) > 0
+    assert lines[1] == "serpentine._base"
+    assert lines[2] == "True True True"
+    assert lines[3] == "serpentine._base True"
 
 
 def closed_cylinder(radius, length, segments=48, rings=60):
