@@ -89,14 +89,14 @@ TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
 
 namespace {
 
-/// Welded vertex ids: each position takes the id of the earliest position within `tol` before it,
-/// or the next new id. Positions are hashed on a grid of cells 256·tol wide, so the positions within
+/// Each position's root: the earliest position within `tol` before it, that one's root, or itself
+/// when there is none. Positions are hashed on a grid of cells 256·tol wide, so the positions within
 /// `tol` of one lie in its own cell or, where it is within `tol` of a cell's side, in the cell
 /// beyond (3.5% of positions look beyond their own cell: with cells 32·tol wide a quarter did,
 /// each a lookup in another bucket's table, out of the cache); each cell is a list threaded through
 /// `next` in small open-addressing tables, one per bucket of positions (a std::map of vectors was
 /// 42% of a million-vertex deformation).
-std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
+std::vector<int> weld_roots(const std::vector<Vec3>& p, double tol) {
   using Cell = std::array<long long, 3>;
   constexpr double kCell = 256;  // cell width over tol
   const double inv = 1 / (kCell * tol);
@@ -135,18 +135,15 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   auto bucket_of = [bits](std::uint64_t h) {
     return bits == 0 ? std::size_t(0) : std::size_t(h >> (64 - bits));
   };
-  std::vector<std::uint64_t> own_hash(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) own_hash[i] = hash(cell_of(p[i]));
-  });
   // A counting sort by bucket in chunks: each chunk's count of each bucket, then where each chunk's
-  // share of each bucket starts (buckets in order, chunks in order within a bucket).
+  // share of each bucket starts (buckets in order, chunks in order within a bucket). The cells'
+  // hashes are found twice, not kept: an array of them was 8 MB of fresh pages a million.
   const std::size_t chunk = std::max<std::size_t>(std::size_t(1) << 16, n / 32 + 1);
   const std::size_t chunks = (n + chunk - 1) / chunk;
   std::vector<std::size_t> place(chunks * buckets, 0), first(buckets + 1, 0);
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
     for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i)
-      ++place[c * buckets + bucket_of(own_hash[i])];
+      ++place[c * buckets + bucket_of(hash(cell_of(p[i])))];
   });
   for (std::size_t b = 0, at = 0; b < buckets; ++b) {
     first[b] = at;
@@ -157,11 +154,10 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   std::vector<Vec3> sorted(n);  // its coordinates
   tbb::parallel_for(std::size_t(0), chunks, [&](std::size_t c) {
     for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) {
-      const std::size_t k = place[c * buckets + bucket_of(own_hash[i])]++;
+      const std::size_t k = place[c * buckets + bucket_of(hash(cell_of(p[i])))]++;
       order[k] = int(i), sorted[k] = p[i];
     }
   });
-  own_hash = {};  // found again from the coordinates where needed: less memory at the peak
   // A slot holds its cell's latest sorted place and 32 bits of the cell's hash (not the bits that
   // pick the bucket or the slot): the cell itself is that position's, read only when the bits agree.
   struct Slot {
@@ -228,10 +224,19 @@ std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
       earliest[std::size_t(i)] = best;
     }
   });
-  // The ids in place of the earliest neighbours (each earliest one is an id already).
-  int count = 0;
-  for (int& e : earliest) e = e >= 0 ? earliest[std::size_t(e)] : count++;
+  // The roots in place of the earliest neighbours (each earliest one is before, a root already).
+  for (std::size_t i = 0; i < n; ++i)
+    earliest[i] = earliest[i] >= 0 ? earliest[std::size_t(earliest[i])] : int(i);
   return earliest;
+}
+
+/// Welded vertex ids: 0, 1, ... by each root's first appearance.
+std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
+  std::vector<int> id = weld_roots(p, tol);
+  int count = 0;
+  for (std::size_t i = 0; i < id.size(); ++i)
+    id[i] = std::size_t(id[i]) == i ? count++ : id[std::size_t(id[i])];
+  return id;
 }
 
 }  // namespace
@@ -292,6 +297,10 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
 
 std::vector<int> weld_by_position(const TriangleMesh& mesh, double tolerance) {
   return weld(mesh.positions, tolerance);
+}
+
+std::vector<int> weld_roots(const TriangleMesh& mesh, double tolerance) {
+  return weld_roots(mesh.positions, tolerance);
 }
 
 TriangleMesh welded(const TriangleMesh& mesh, double tolerance) {

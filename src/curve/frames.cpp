@@ -74,48 +74,6 @@ FrameTable::FrameTable(std::vector<Frame> frames) : frames_(std::move(frames)) {
 FrameTable::FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint)
     : FrameTable(curve_frames(curve, arc, count, hint)) {}
 
-namespace {
-
-/// Scales `v` to unit length when it is within 1e-3 of it in squared length, as the blend of two
-/// neighbouring samples' unit vectors is: the series of 1 / √(1 + e) to e², off by under e³/3
-/// (4e-10), where √ and a division were half of interpolating a frame (docs/deformation.md,
-/// "Benchmarks"). False, and `v` unchanged, otherwise.
-bool scale_to_unit(Vec3& v) {
-  const double e = v.squaredNorm() - 1;
-  if (!(std::abs(e) < 1e-3)) return false;
-  v *= 1 - e * (0.5 - 0.375 * e);
-  return true;
-}
-
-}  // namespace
-
-Frame FrameTable::at(double s) const {
-  Frame f;
-  if (s <= 0 || s >= length()) {
-    f = s <= 0 ? frames_.front() : frames_.back();
-    f.origin += (s <= 0 ? s : s - length()) * f.tangent;
-  } else {
-    const auto [i, w] = segment(s);
-    const Frame &a = frames_[i], &b = frames_[i + 1];
-    f.origin = (1 - w) * a.origin + w * b.origin;
-    f.tangent = (1 - w) * a.tangent + w * b.tangent;
-    if (!scale_to_unit(f.tangent)) f.tangent.normalize();
-    const Vec3 hint = (1 - w) * a.normal + w * b.normal;
-    f.normal = hint - hint.dot(f.tangent) * f.tangent;
-    if (!scale_to_unit(f.normal)) f.normal = orthogonal_to(f.tangent, hint);
-    f.binormal = f.tangent.cross(f.normal);
-    f.u = (1 - w) * a.u + w * b.u;
-  }
-  f.s = s;
-  return f;
-}
-
-std::pair<std::size_t, double> FrameTable::segment(double s) const {
-  const double x = s * inverse_step_;
-  const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
-  return {i, x - double(i)};
-}
-
 Frame FrameTable::on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const {
   const std::size_t i = std::min(frames_.size() - 1, std::size_t(std::max(0.0, s / step_)));
   const double u = arc.param_at(s);

@@ -27,14 +27,14 @@ Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
   return (m.positions[std::size_t(t[1])] - a).cross(m.positions[std::size_t(t[2])] - a);
 }
 
-/// Each vertex's sum of the (area-weighted) normals of its triangles. The vertices are split into
-/// ranges, one per part of the pool, and every part runs over all triangles adding only to its own
-/// range's corners: no two parts write to one vertex, and each vertex's sum is in triangle order as
-/// a serial loop has it (deterministic). Triangles mostly join nearby vertex indices, so little of
-/// the cross products is done twice.
-std::vector<Vec3> face_normal_sums(const TriangleMesh& m) {
-  std::vector<Vec3> sum(m.positions.size(), Vec3::Zero());
-  const std::size_t n = sum.size();
+/// Each vertex's sum of the (area-weighted) normals of its triangles, in `sum`. The vertices are
+/// split into ranges, one per part of the pool, and every part runs over all triangles adding only
+/// to its own range's corners: no two parts write to one vertex, and each vertex's sum is in
+/// triangle order as a serial loop has it (deterministic). Triangles mostly join nearby vertex
+/// indices, so little of the cross products is done twice.
+void face_normal_sums(const TriangleMesh& m, std::vector<Vec3>& sum) {
+  const std::size_t n = m.positions.size();
+  sum.assign(n, Vec3::Zero());
   const std::size_t parts =
       std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
   tbb::parallel_for(std::size_t(0), parts, [&](std::size_t part) {
@@ -48,39 +48,42 @@ std::vector<Vec3> face_normal_sums(const TriangleMesh& m) {
       if (c) sum[std::size_t(t[2])] += normal;
     }
   });
-  return sum;
 }
 
 /// Normals of `out` from its faces, summed over the vertices at one position whose input normals
-/// (in `in`) agree: across UV seams, not across hard edges.
+/// (in `in`) agree: across UV seams, not across hard edges. The sums are made in `out.normals`
+/// itself; only the vertices welded to another (a seam's, a hard edge's: few) are grouped, by
+/// their roots (an index of every vertex's group was 20 MB of fresh pages a million vertices).
 void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
-  const std::vector<Vec3> face_sum = face_normal_sums(out);
-  const std::vector<int> id = weld_by_position(in);
+  face_normal_sums(out, out.normals);
+  const std::vector<int> root = weld_roots(in);
   const bool had = in.normals.size() == in.positions.size();
-  // The vertices of each welded position, in order (ids are 0, 1, ... by first appearance):
-  // group g is members[first[g] .. first[g + 1]).
-  const std::size_t groups = id.empty() ? 0 : std::size_t(*std::max_element(id.begin(), id.end())) + 1;
-  std::vector<std::size_t> first(groups + 1, 0);
-  for (int g : id) ++first[std::size_t(g) + 1];
-  for (std::size_t g = 0; g < groups; ++g) first[g + 1] += first[g];
-  std::vector<int> members(id.size());
-  {
-    std::vector<std::size_t> fill(first.begin(), first.end() - 1);
-    for (std::size_t v = 0; v < id.size(); ++v) members[fill[std::size_t(id[v])]++] = int(v);
+  // The welded vertices, (root, vertex) by root: each group's members in index order, root first.
+  std::vector<std::pair<int, int>> welded;
+  for (std::size_t v = 0; v < root.size(); ++v)
+    if (std::size_t(root[v]) != v) welded.emplace_back(root[v], int(v));
+  std::sort(welded.begin(), welded.end());
+  std::vector<std::pair<int, Vec3>> merged;  // each welded vertex's (and root's) summed normal
+  std::vector<int> members;
+  for (std::size_t a = 0; a < welded.size();) {
+    std::size_t b = a;
+    members.assign(1, welded[a].first);
+    for (; b < welded.size() && welded[b].first == welded[a].first; ++b) members.push_back(welded[b].second);
+    for (int v : members) {
+      Vec3 n = Vec3::Zero();
+      for (int w : members)
+        if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
+          n += out.normals[std::size_t(w)];
+      merged.emplace_back(v, n);
+    }
+    a = b;
   }
-  out.normals.resize(out.positions.size());  // each written below (Eigen's vectors start unset)
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, groups, 4096), [&](const auto& range) {
-    for (std::size_t g = range.begin(); g != range.end(); ++g)
-      for (std::size_t a = first[g]; a < first[g + 1]; ++a) {
-        const int v = members[a];
-        Vec3 n = Vec3::Zero();
-        for (std::size_t b = first[g]; b < first[g + 1]; ++b) {
-          const int w = members[b];
-          if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
-            n += face_sum[std::size_t(w)];
-        }
-        out.normals[std::size_t(v)] = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
-      }
+  for (const auto& [v, n] : merged) out.normals[std::size_t(v)] = n;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.normals.size(), 4096), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v) {
+      Vec3& n = out.normals[v];
+      n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
+    }
   });
 }
 

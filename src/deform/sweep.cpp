@@ -220,8 +220,6 @@ std::size_t SweepCurve::nearest_by_rings(const Vec3& p) const {
   return best;
 }
 
-Frame SweepCurve::at(double s) const { return table_.at(s); }
-
 std::vector<int> SweepCurve::samples_near(const Vec3& centre, double radius) const {
   std::vector<int> out;
   const CellKey lo = cell_of(centre - Vec3::Constant(radius), cell_),
@@ -374,7 +372,7 @@ Eigen::Matrix3d SweepMap::rotation_at(double s) const {
   const Frame a = source_.at(s);
   const double st = to_target(s);
   const Frame b = target_.at(st);
-  const double phi = roll_at(st), c = std::cos(phi), sn = std::sin(phi);
+  const auto [c, sn] = roll_cos_sin(st);
   Eigen::Matrix3d from, to;
   from << a.tangent, a.normal, a.binormal;
   to << b.tangent, c * b.normal + sn * b.binormal, -sn * b.normal + c * b.binormal;
@@ -388,6 +386,12 @@ Vec3 SweepMap::rigid(const Vec3& p, double s) const {
 
 double SweepMap::roll_at(double st) const { return deg_to_rad(options_.roll_deg) * (st - s0_) / (s1_ - s0_); }
 
+std::pair<double, double> SweepMap::roll_cos_sin(double st) const {
+  if (options_.roll_deg == 0) return {1.0, 0.0};  // the usual case: no sine and cosine per point
+  const double phi = roll_at(st);
+  return {std::cos(phi), std::sin(phi)};
+}
+
 double SweepMap::scale_at(double st) const {
   return cross_ * (options_.profile ? options_.profile(st) : 1.0);
 }
@@ -395,7 +399,8 @@ double SweepMap::scale_at(double st) const {
 Vec3 SweepMap::forward(const Vec3& p) const {
   const Vec3 l = source_.local(p);
   const double st = to_target(l.x());
-  const double phi = roll_at(st), c = std::cos(phi), s = std::sin(phi), k = scale_at(st);
+  const auto [c, s] = roll_cos_sin(st);
+  const double k = scale_at(st);
   return target_.world({st, k * (c * l.y() - s * l.z()), k * (s * l.y() + c * l.z())});
 }
 
@@ -407,7 +412,8 @@ Vec3 SweepMap::inverse(const Vec3& q, Vec3* target_local) const {
 
 Vec3 SweepMap::inverse_local(const Vec3& l) const {
   const double st = l.x();
-  const double phi = roll_at(st), c = std::cos(phi), s = std::sin(phi), k = scale_at(st);
+  const auto [c, s] = roll_cos_sin(st);
+  const double k = scale_at(st);
   return source_.world({(st - s0_) / stretch_, (c * l.y() + s * l.z()) / k, (-s * l.y() + c * l.z()) / k});
 }
 

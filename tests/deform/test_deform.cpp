@@ -387,6 +387,68 @@ TEST(MeshDeform, AStraightSeamedMeshOnItsOwnAxisIsUnchanged) {
   EXPECT_EQ(d.triangles, box.triangles);
 }
 
+// A cylinder seamed as a textured one is (its first column of vertices repeated at the end with
+// u = 1, and a second copy of a few vertices with a normal of its own, a hard edge), bent onto an
+// arc. The truth for the seam is the welded cylinder bent the same way: each copy's normal is the
+// welded vertex's; the hard-edged copies keep their own faces' normal.
+TEST(MeshDeform, SeamCopiesShareTheWeldedNormalAndHardEdgesStayHard) {
+  constexpr int around = 24, along = 30;
+  TriangleMesh seamed, plain;
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i <= around; ++i) {
+      const double t = 2 * M_PI * i / around;
+      const Vec3 p(3 * std::cos(t), 3 * std::sin(t), 40.0 * j / (along - 1));
+      seamed.positions.push_back(i == around ? Vec3(3, 0, p.z()) : p);  // the seam: bit-equal copies
+      seamed.uvs.emplace_back(double(i) / around, double(j) / (along - 1));
+      if (i < around) plain.positions.push_back(p);
+    }
+  for (int j = 0; j + 1 < along; ++j)
+    for (int i = 0; i < around; ++i) {
+      const int a = j * (around + 1) + i, b = a + 1;
+      seamed.triangles.push_back({a, b, b + around + 1}),
+          seamed.triangles.push_back({a, b + around + 1, a + around + 1});
+      const int pa = j * around + i, pb = j * around + (i + 1) % around;
+      plain.triangles.push_back({pa, pb, pb + around}),
+          plain.triangles.push_back({pa, pb + around, pa + around});
+    }
+  compute_vertex_normals(seamed);
+  for (int j = 0; j < along; ++j)  // the seam's copies: one normal across the seam
+    seamed.normals[std::size_t(j * (around + 1) + around)] = seamed.normals[std::size_t(j * (around + 1))];
+  // A hard-edged flap: a triangle on three of the cylinder's positions, its own vertices and normal.
+  const int base = int(seamed.positions.size());
+  for (int v : {5, 6, 5 + around + 1}) {
+    seamed.positions.push_back(seamed.positions[std::size_t(v)]);
+    seamed.uvs.emplace_back(0, 0);
+  }
+  seamed.triangles.push_back({base, base + 2, base + 1});  // facing in: its normal far from the wall's
+  seamed.normals.resize(seamed.positions.size());
+  const Vec3 inward = -Vec3(std::cos(2 * M_PI * 5.5 / around), std::sin(2 * M_PI * 5.5 / around), 0);
+  for (int k = 0; k < 3; ++k) seamed.normals[std::size_t(base + k)] = inward;
+  std::vector<Vec3> arc;
+  for (int i = 0; i <= 16; ++i) {
+    const double a = 0.5 * M_PI * i / 16;
+    arc.emplace_back(40 * std::sin(a), 0, 40 - 40 * std::cos(a));
+  }
+  const SweepMap map = make_map(straight({0, 0, 0}, {0, 0, 40}), clamped_bspline(arc));
+  const TriangleMesh d = deform_vertices(seamed, map);
+  TriangleMesh truth = deform_vertices(plain, map);
+  compute_vertex_normals(truth);
+  const std::vector<int> id = weld_by_position(seamed);
+  double worst = 0;
+  for (int j = 0; j < along; ++j)
+    for (int i = 0; i <= around; ++i) {
+      const auto v = std::size_t(j * (around + 1) + i), w = std::size_t(j * around + i % around);
+      worst = std::max(worst, (d.normals[v] - truth.normals[w]).norm());
+      EXPECT_EQ(id[v], id[std::size_t(j * (around + 1) + i % around)]);
+    }
+  EXPECT_LT(worst, 1e-9);
+  const Vec3 flap = (d.positions[std::size_t(base + 2)] - d.positions[std::size_t(base)])
+                        .cross(d.positions[std::size_t(base + 1)] - d.positions[std::size_t(base)])
+                        .normalized();
+  for (int k = 0; k < 3; ++k) EXPECT_LT((d.normals[std::size_t(base + k)] - flap).norm(), 1e-9);
+  EXPECT_LT(d.normals[5].dot(flap), 0);  // the wall's normal is not the flap's
+}
+
 TEST(MeshDeform, ARigidPartKeepsItsShapeAndTheBentOneDoesNot) {
   TriangleMesh two = seamed_box(2, 30);
   TriangleMesh side = seamed_box(1, 4);

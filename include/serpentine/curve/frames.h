@@ -4,6 +4,9 @@
 /// Rotation-minimizing frames along a curve (thesis section 4.1.4) by the double reflection method
 /// of Wang, Jüttler, Zheng and Liu, "Computation of Rotation Minimizing Frames", ACM TOG 2008.
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -51,17 +54,52 @@ class FrameTable {
   double length() const { return frames_.back().s; }
   /// The frame at arc length `s`, interpolated between the samples around it; past the ends, the
   /// end frame carried straight along its tangent.
-  Frame at(double s) const;
+  Frame at(double s) const;  // inline below: three calls a deformed vertex
   /// The frame at the curve's own point at `s`: the sample before `s` carried one double-reflection
   /// step there (exact position and tangent; `arc` is `curve`'s).
   Frame on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const;
 
  private:
   /// The samples around interior arc length `s`: i and the weight w of sample i + 1.
-  std::pair<std::size_t, double> segment(double s) const;
+  std::pair<std::size_t, double> segment(double s) const {
+    const double x = s * inverse_step_;
+    const std::size_t i = std::min(frames_.size() - 2, std::size_t(x));
+    return {i, x - double(i)};
+  }
+  /// Scales `v` to unit length when it is within 1e-3 of it in squared length, as the blend of
+  /// two neighbouring samples' unit vectors is: the series of 1 / √(1 + e) to e², off by under
+  /// e³/3 (4e-10), where √ and a division were half of interpolating a frame
+  /// (docs/deformation.md, "Benchmarks"). False, and `v` unchanged, otherwise.
+  static bool scale_to_unit(Vec3& v) {
+    const double e = v.squaredNorm() - 1;
+    if (!(std::abs(e) < 1e-3)) return false;
+    v *= 1 - e * (0.5 - 0.375 * e);
+    return true;
+  }
   std::vector<Frame> frames_;
   double step_ = 1;
   double inverse_step_ = 1;
 };
+
+inline Frame FrameTable::at(double s) const {
+  Frame f;
+  if (s <= 0 || s >= length()) {
+    f = s <= 0 ? frames_.front() : frames_.back();
+    f.origin += (s <= 0 ? s : s - length()) * f.tangent;
+  } else {
+    const auto [i, w] = segment(s);
+    const Frame &a = frames_[i], &b = frames_[i + 1];
+    f.origin = (1 - w) * a.origin + w * b.origin;
+    f.tangent = (1 - w) * a.tangent + w * b.tangent;
+    if (!scale_to_unit(f.tangent)) f.tangent.normalize();
+    const Vec3 hint = (1 - w) * a.normal + w * b.normal;
+    f.normal = hint - hint.dot(f.tangent) * f.tangent;
+    if (!scale_to_unit(f.normal)) f.normal = orthogonal_to(f.tangent, hint);
+    f.binormal = f.tangent.cross(f.normal);
+    f.u = (1 - w) * a.u + w * b.u;
+  }
+  f.s = s;
+  return f;
+}
 
 }  // namespace serpentine

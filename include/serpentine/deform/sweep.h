@@ -37,7 +37,7 @@ class SweepCurve {
   double step() const { return table_.step(); }
   const std::vector<Frame>& frames() const { return table_.frames(); }
   /// The frame at arc length `s` (interpolated between samples; extended past the ends).
-  Frame at(double s) const;
+  Frame at(double s) const { return table_.at(s); }
   /// (s, x, y): `p` = at(s).origin + x·normal + y·binormal, s the nearest point's arc length
   /// (any real number: past the ends the straight extension counts).
   Vec3 local(const Vec3& p) const;
@@ -127,6 +127,8 @@ class SweepMap {
 
  private:
   double roll_at(double st) const;
+  /// The cosine and sine of roll_at(st).
+  std::pair<double, double> roll_cos_sin(double st) const;
   SweepCurve source_, target_;
   SweepOptions options_;
   double s0_ = 0, s1_ = 0, stretch_ = 1, cross_ = 1;
