@@ -153,30 +153,47 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
       around[l][f] =
           grid.tree().probeConstLeaf(o.offsetBy(8 * kFace[f][0], 8 * kFace[f][1], 8 * kFace[f][2]));
   });
-  // The last iteration's value one step along face f from local voxel c of leaf l; kFar (with
-  // the sign `far`) outside the band.
-  auto neighbour = [&](std::size_t l, const Leaf& leaf, const openvdb::Coord& c, std::size_t f, float far) {
-    const openvdb::Coord d = c.offsetBy(kFace[f][0], kFace[f][1], kFace[f][2]);
-    const Leaf* in = &leaf;
-    if (d.x() < 0 || d.y() < 0 || d.z() < 0 || d.x() > 7 || d.y() > 7 || d.z() > 7) in = around[l][f];
-    if (!in) return far;
-    const openvdb::Index off = Leaf::coordToOffset(openvdb::Coord(d.x() & 7, d.y() & 7, d.z() & 7));
-    return in->isValueOn(off) ? in->buffer()[off] : far;
+  // A leaf's values and value mask, and its six face neighbours' ([6]: the leaf itself; null: no
+  // leaf there). Read once a leaf an iteration: the buffers swap between iterations, and a read
+  // through LeafBuffer's operator[] checks for out-of-core data every time.
+  struct Around {
+    std::array<const float*, 7> values{};
+    std::array<const Leaf::NodeMaskType*, 7> mask{};
+  };
+  auto around_of = [&](std::size_t l, const Leaf& leaf) {
+    Around a;
+    for (std::size_t f = 0; f < 7; ++f)
+      if (const Leaf* in = f < 6 ? around[l][f] : &leaf)
+        a.values[f] = in->buffer().data(), a.mask[f] = &in->getValueMask();
+    return a;
+  };
+  // The last iteration's value one step along face f from voxel v (local coordinates c); `far`
+  // outside the band. A leaf's voxel (x, y, z) is at offset 64x + 8y + z.
+  static constexpr std::array<int, 3> kStride{64, 8, 1};
+  auto neighbour = [](const Around& a, openvdb::Index v, const openvdb::Coord& c, std::size_t f, float far) {
+    const std::size_t axis = f >> 1;
+    const bool up = (f & 1) != 0;
+    const bool beyond = up ? c[int(axis)] == 7 : c[int(axis)] == 0;
+    const std::size_t in = beyond ? f : 6;
+    if (!a.values[in]) return far;
+    const auto off = openvdb::Index(int(v) + (beyond ? (up ? -7 : 7) : (up ? 1 : -1)) * kStride[axis]);
+    return a.mask[in]->isOn(off) ? a.values[in][off] : far;
   };
   std::atomic<bool> crossing{false};
   leaves.foreach ([&](Leaf& leaf, std::size_t l) {
-    const float* in = leaf.buffer().data();
+    const Around a = around_of(l, leaf);
+    const float* in = a.values[6];
     float* out = leaves.getBuffer(l, 1).data();
     for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
       const float value = in[v];
       const bool above = value > 0;
       out[v] = above ? kFar : -kFar;
-      if (!leaf.isValueOn(v)) continue;
+      if (!a.mask[6]->isOn(v)) continue;
       const openvdb::Coord c = Leaf::offsetToLocalCoord(v);
       std::array<float, 6> nb;
       bool across = false;
       for (std::size_t f = 0; f < 6; ++f) {
-        nb[f] = neighbour(l, leaf, c, f, above ? kFar : -kFar);
+        nb[f] = neighbour(a, v, c, f, above ? kFar : -kFar);
         across |= (nb[f] > 0) != above;
       }
       if (!across) continue;
@@ -209,18 +226,22 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   for (int it = 0; it < iterations; ++it) {
     std::atomic<bool> changed{false};
     leaves.foreach ([&](Leaf& leaf, std::size_t l) {
-      const float* in = leaf.buffer().data();
+      const Around a = around_of(l, leaf);
+      const float* in = a.values[6];
       float* out = leaves.getBuffer(l, 1).data();
       bool moved = false;
       for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
         out[v] = in[v];
-        if (!leaf.isValueOn(v) || fixed[l].isOn(v)) continue;
+        if (!a.mask[6]->isOn(v) || fixed[l].isOn(v)) continue;
         const openvdb::Coord c = Leaf::offsetToLocalCoord(v);
         std::array<float, 3> m;
         for (std::size_t axis = 0; axis < 3; ++axis)
-          m[axis] = std::min(std::abs(neighbour(l, leaf, c, 2 * axis, kFar)),
-                             std::abs(neighbour(l, leaf, c, 2 * axis + 1, kFar)));
-        std::sort(m.begin(), m.end());
+          m[axis] = std::min(std::abs(neighbour(a, v, c, 2 * axis, kFar)),
+                             std::abs(neighbour(a, v, c, 2 * axis + 1, kFar)));
+        // Sorted by three compare-exchanges (std::sort's insertion sort was a call a voxel).
+        if (m[1] < m[0]) std::swap(m[0], m[1]);
+        if (m[2] < m[1]) std::swap(m[1], m[2]);
+        if (m[1] < m[0]) std::swap(m[0], m[1]);
         if (!(m[0] < kFar)) continue;
         float u = m[0] + h;
         if (u > m[1]) {
