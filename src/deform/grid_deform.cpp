@@ -78,13 +78,13 @@ LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalFiel
       const bool near_end =
           std::min((centre - first).norm(), (centre - last).norm()) < options.reach + half_diagonal + beyond;
       const double reach = options.reach + (near_end ? beyond : 0.0) + target.step();
-      const std::vector<int> candidates = target.samples_near(centre, reach + half_diagonal);
-      if (candidates.empty()) continue;
+      SweepCurve::Neighbourhood near = target.neighbourhood(centre, reach + half_diagonal, half_diagonal);
+      if (near.candidates.empty()) continue;
       bool any = false;
       for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
         const openvdb::Coord ijk = leaf->offsetToGlobalCoord(v);
         const openvdb::Vec3d w = xform.indexToWorld(ijk);
-        const std::optional<Vec3> local = target.local(Vec3(w.x(), w.y(), w.z()), candidates, reach);
+        const std::optional<Vec3> local = target.local(Vec3(w.x(), w.y(), w.z()), near, reach);
         if (!local) continue;
         const Vec3& l = *local;
         if (l.x() < options.s_min || l.x() > options.s_max ||

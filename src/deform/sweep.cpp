@@ -58,6 +58,11 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   for (const Frame& f : table_.frames()) frame_cells.push_back(cell_of(f.origin, cell_));
   for (std::size_t i = 1; i < table_.frames().size(); ++i)
     chord_ = std::max(chord_, (table_.frames()[i].origin - table_.frames()[i - 1].origin).norm());
+  turn_.resize(table_.frames().size());
+  for (std::size_t i = 0; i + 1 < table_.frames().size(); ++i)
+    turn_[i] =
+        std::acos(std::clamp(table_.frames()[i].tangent.dot(table_.frames()[i + 1].tangent), -1.0, 1.0)) /
+        table_.step();
   std::vector<std::pair<std::uint64_t, int>> keyed;
   for (std::size_t i = 0; i < frame_cells.size(); ++i) keyed.emplace_back(pack(frame_cells[i]), int(i));
   std::sort(keyed.begin(), keyed.end());
@@ -267,6 +272,62 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, const std::vector<int>& can
       if (dj <= best_d) best_d = dj, best = candidates[j];
     }
     searched = std::min(n, q + k + 1);
+  }
+  if (best < 0) return std::nullopt;
+  return refine(p, std::size_t(best));
+}
+
+SweepCurve::Neighbourhood SweepCurve::neighbourhood(const Vec3& centre, double radius, double spread) const {
+  Neighbourhood near;
+  near.candidates = samples_near(centre, radius);
+  const std::vector<int>& c = near.candidates;
+  for (std::size_t q = 0; q < c.size(); ++q)
+    if (q == 0 || c[q] != c[q - 1] + 1)
+      near.runs.push_back({c[q], c[q]});
+    else
+      near.runs.back()[1] = c[q];
+  // |p - c(s)|² has second derivative 2 (1 - κ(s) n(s)·(p - c(s))) along the curve: positive where
+  // κ·|p - c| < 1, and the samples of a function convex along the curve are a convex sequence. The
+  // turn from a sample to the next stands for κ between them, with room (1/2) for its change; |p -
+  // c| there is at most the sample's distance from the centre, the spread and a chord. One sample
+  // on either side of a run counts.
+  near.convex = true;
+  const std::vector<Frame>& f = table_.frames();
+  for (const auto& [first, last] : near.runs) {
+    for (int i = std::max(0, first - 1); near.convex && i <= std::min(int(turn_.size()) - 1, last + 1); ++i)
+      near.convex =
+          turn_[std::size_t(i)] * ((f[std::size_t(i)].origin - centre).norm() + spread + chord_) < 0.5;
+    near.last.push_back((first + last) / 2);
+  }
+  return near;
+}
+
+std::optional<Vec3> SweepCurve::local(const Vec3& p, Neighbourhood& near, double reach) const {
+  if (!near.convex) return local(p, near.candidates, reach);
+  const std::vector<Frame>& f = table_.frames();
+  auto d2 = [&](int i) { return (f[std::size_t(i)].origin - p).squaredNorm(); };
+  double best_d = reach * reach;
+  int best = -1;
+  for (std::size_t r = 0; r < near.runs.size(); ++r) {
+    const auto [first, last] = near.runs[r];
+    // A convex sequence's minimum: downhill from the last query's, one way or the other.
+    int i = near.last[r];
+    double d = d2(i);
+    if (i > first && d2(i - 1) < d) {
+      for (--i, d = d2(i); i > first;) {
+        const double e = d2(i - 1);
+        if (!(e < d)) break;
+        --i, d = e;
+      }
+    } else {
+      while (i < last) {
+        const double e = d2(i + 1);
+        if (!(e < d)) break;
+        ++i, d = e;
+      }
+    }
+    near.last[r] = i;
+    if (d <= best_d) best_d = d, best = i;
   }
   if (best < 0) return std::nullopt;
   return refine(p, std::size_t(best));

@@ -129,6 +129,57 @@ TEST(SweepCurve, LocalFindsTheNearestPointAgainstEverySample) {
   }
 }
 
+TEST(SweepCurve, ANeighbourhoodsDescentFindsWhatTheFullSearchFinds) {
+  // Leaves of eight voxels along a curve with straight stretches, gentle bends, a hairpin tighter
+  // than the reach (where the squared distance along the curve has two minima) and a return near
+  // itself: for every voxel within reach, local() through the leaf's neighbourhood
+  // (the descent where it is certified convex) against local() over the same candidates (the
+  // coarse and full search) and against the nearest of all samples by brute force. Both kinds of
+  // neighbourhood must occur, or the test tests nothing.
+  const NurbsCurve c = clamped_bspline({{0, 0, 0},
+                                        {30, 0, 0},
+                                        {60, 0, 0},
+                                        {70, 20, 0},
+                                        {60, 40, 5},
+                                        {20, 40, 5},
+                                        {10, 30, 5},
+                                        {20, 8, 6},
+                                        {50, 10, 6},
+                                        {56, 10, 6},
+                                        {58, 13, 6},
+                                        {56, 16, 6},
+                                        {40, 16, 6}});
+  const SweepCurve sc(c, 0.25, Vec3(0, 0, 1));
+  const double h = 0.7, reach = 6, half_diagonal = 3.5 * std::sqrt(3.0) * h;
+  std::size_t convex = 0, other = 0, queries = 0;
+  Vec3 lo = Vec3::Constant(1e9), hi = -lo;
+  for (const Frame& f : sc.frames()) lo = lo.cwiseMin(f.origin), hi = hi.cwiseMax(f.origin);
+  const Eigen::Array3i first = (lo / (8 * h)).array().floor().cast<int>(),
+                       last = (hi / (8 * h)).array().floor().cast<int>();
+  for (int lz = first.z(); lz <= last.z(); ++lz)
+    for (int ly = first.y(); ly <= last.y(); ++ly)
+      for (int lx = first.x(); lx <= last.x(); ++lx) {
+        const Vec3 corner = 8 * h * Vec3(lx, ly, lz);
+        const Vec3 centre = corner + Vec3::Constant(3.5 * h);
+        SweepCurve::Neighbourhood near = sc.neighbourhood(centre, reach + half_diagonal, half_diagonal);
+        ++(near.convex ? convex : other);
+        for (int k = 0; k < 512; ++k) {
+          const Vec3 p = corner + h * Vec3(k >> 6, (k >> 3) & 7, k & 7);
+          const std::optional<Vec3> a = sc.local(p, near, reach), b = sc.local(p, near.candidates, reach);
+          double nearest = std::numeric_limits<double>::infinity();
+          for (const Frame& g : sc.frames()) nearest = std::min(nearest, (g.origin - p).norm());
+          ASSERT_EQ(a.has_value(), nearest <= reach) << p.transpose();
+          ASSERT_EQ(a.has_value(), b.has_value()) << p.transpose();
+          if (!a) continue;
+          ++queries;
+          ASSERT_EQ(*a, *b) << p.transpose();
+        }
+      }
+  EXPECT_GT(convex, 20u);
+  EXPECT_GT(other, 20u);
+  EXPECT_GT(queries, 40000u);
+}
+
 TEST(SweepMap, ForwardThenInverseIsTheIdentity) {
   const NurbsCurve src = clamped_bspline({{0, 0, 0}, {10, 3, 0}, {20, 0, 2}, {30, -2, 4}});
   const NurbsCurve tgt = clamped_bspline({{5, 5, 5}, {30, 5, 5}, {30, 40, 10}, {0, 40, 20}, {0, 0, 30}});

@@ -46,6 +46,21 @@ class SweepCurve {
   /// local(), the nearest sample taken from `candidates` (which must hold it); nullopt when none
   /// of them is within `reach` of `p`.
   std::optional<Vec3> local(const Vec3& p, const std::vector<int>& candidates, double reach) const;
+  /// The samples within `radius` of `centre` for queries within `spread` of it (a leaf of voxels),
+  /// in curve order, in runs of consecutive samples. Where along every run the squared distance
+  /// from any such query is convex (the run's curvature times the farthest distance under 1/2),
+  /// the nearest sample of a run is found by a descent from the run's nearest to the last query:
+  /// two or three distances a query instead of thirty (docs/deformation.md, "Grid deformation").
+  struct Neighbourhood {
+    std::vector<int> candidates;
+    std::vector<std::array<int, 2>> runs;  ///< each run's first and last sample
+    std::vector<int> last;                 ///< each run's nearest sample to the last query
+    bool convex = false;                   ///< every run convex: the descent serves
+  };
+  Neighbourhood neighbourhood(const Vec3& centre, double radius, double spread) const;
+  /// local(p, near.candidates, reach), by the descent where `near` is convex (`p` within its
+  /// spread of its centre).
+  std::optional<Vec3> local(const Vec3& p, Neighbourhood& near, double reach) const;
   /// The inverse of local().
   Vec3 world(const Vec3& local) const;
   /// The curve's radius of curvature at arc length `s`, from the turn of neighbouring tangents
@@ -72,6 +87,8 @@ class SweepCurve {
   CellKey near_lo_{}, near_dims_{};
   std::vector<int> near_first_, near_samples_;
   double chord_ = 0;  ///< the longest distance between consecutive samples
+  /// The curvature from each sample to the next: the turn of their tangents over the step.
+  std::vector<double> turn_;
 };
 
 /// How the structure is laid along its stretch of the snaking curve.
