@@ -27,6 +27,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <unordered_map>
 
 #include "serpentine/core/error.h"
 #include "serpentine/core/memory.h"
@@ -223,16 +224,30 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   leaves.swapLeafBuffer(1);
   if (!crossing) return false;
   const int iterations = int(std::ceil(half_width * std::sqrt(3.0))) + 1;
+  // A leaf is worked on only while it or a face neighbour moved in the last iteration: otherwise
+  // its update reads what it read last time, and gives what it holds (the result is the same).
+  std::vector<std::array<std::size_t, 6>> around_index(n);
+  {
+    std::unordered_map<const Leaf*, std::size_t> index;
+    for (std::size_t l = 0; l < n; ++l) index.emplace(&leaves.leaf(l), l);
+    for (std::size_t l = 0; l < n; ++l)
+      for (std::size_t f = 0; f < 6; ++f) around_index[l][f] = around[l][f] ? index.at(around[l][f]) : l;
+  }
+  std::vector<char> moved_last(n, 1), moved(n, 0);
   for (int it = 0; it < iterations; ++it) {
     std::atomic<bool> changed{false};
     leaves.foreach ([&](Leaf& leaf, std::size_t l) {
       const Around a = around_of(l, leaf);
       const float* in = a.values[6];
       float* out = leaves.getBuffer(l, 1).data();
-      bool moved = false;
-      for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
-        out[v] = in[v];
-        if (!a.mask[6]->isOn(v) || fixed[l].isOn(v)) continue;
+      std::copy(in, in + Leaf::SIZE, out);
+      moved[l] = 0;
+      bool stale = moved_last[l];
+      for (std::size_t f = 0; f < 6; ++f) stale |= moved_last[around_index[l][f]] != 0;
+      if (!stale) return;
+      for (auto on = a.mask[6]->beginOn(); on; ++on) {
+        const openvdb::Index v = on.pos();
+        if (fixed[l].isOn(v)) continue;
         const openvdb::Coord c = Leaf::offsetToLocalCoord(v);
         std::array<float, 3> m;
         for (std::size_t axis = 0; axis < 3; ++axis)
@@ -253,13 +268,14 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
         }
         if (u < std::abs(in[v])) {
           out[v] = in[v] > 0 ? u : -u;
-          moved = true;
+          moved[l] = 1;
         }
       }
-      if (moved) changed = true;
+      if (moved[l]) changed = true;
     });
     leaves.swapLeafBuffer(1);
     if (!changed) break;
+    std::swap(moved, moved_last);
   }
   return true;
 }
