@@ -7,7 +7,7 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
 find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)
-find_package(pybind11 2.6 CONFIG QUIET)
+find_package(pybind11 2.8 CONFIG QUIET)  # 2.8: register_local_exception_translator
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
   message(STATUS "Serpentine: no Python module (python3-dev and pybind11-dev are needed)")
   return()

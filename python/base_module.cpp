@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // serpentine._base, the light part of the Python module (docs/python.md, "Two modules"): the
 // errors, the version and the meshing of NumPy arrays. It links the core and the mask mesher
-// only, so `import serpentine` and mesh_array on a mask load no OpenVDB, ITK, CGAL or Embree;
+// only (each module has its own copy of the core: _base logs nothing, and set_log_level is
+// _serpentine's), so `import serpentine` and mesh_array on a mask load no OpenVDB, ITK, CGAL or Embree;
 // other arrays are meshed by serpentine._serpentine (module.cpp), imported then.
 #include <fmt/format.h>
 #include <pybind11/numpy.h>
@@ -24,16 +25,19 @@ PYBIND11_MODULE(_base, m) {
   m.doc() = "Serpentine's errors and array meshing; use the package serpentine (docs/python.md)";
   m.attr("__version__") = SERPENTINE_VERSION;
   // Errors carry the program's one-line message. InfeasibleError is an InputError in C++, and so
-  // in Python; _serpentine raises these same classes.
-  static py::exception<InputError> input_error(m, "InputError", PyExc_ValueError);
-  static py::exception<InfeasibleError> infeasible_error(m, "InfeasibleError", input_error.ptr());
+  // in Python; _serpentine raises these same classes. Their references are kept for the
+  // interpreter's life: a static py::exception would be released after the interpreter is gone.
+  static PyObject* const input_error =
+      py::exception<InputError>(m, "InputError", PyExc_ValueError).release().ptr();
+  static PyObject* const infeasible_error =
+      py::exception<InfeasibleError>(m, "InfeasibleError", input_error).release().ptr();
   py::register_local_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InfeasibleError& e) {
-      infeasible_error(e.what());
+      PyErr_SetString(infeasible_error, e.what());
     } catch (const InputError& e) {
-      input_error(e.what());
+      PyErr_SetString(input_error, e.what());
     } catch (const Error& e) {
       PyErr_SetString(PyExc_RuntimeError, e.what());
     }

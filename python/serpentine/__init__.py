@@ -28,12 +28,15 @@ from ._base import InfeasibleError, InputError, __version__
 
 class _Stages:
     """serpentine._serpentine, imported on first use: its libraries (OpenVDB, ITK, CGAL, Embree)
-    are about 45 MiB and a fifth of a second to load, which meshing a mask never needs
+    are about 50 MiB of memory and 0.05 s to load, which meshing a mask never needs
     (docs/python.md, "Two modules")."""
 
     def __getattr__(self, name):
         from . import _serpentine
 
+        for key, value in vars(_serpentine).items():  # later calls skip this method
+            if not key.startswith("__"):
+                setattr(self, key, value)
         return getattr(_serpentine, name)
 
 
@@ -45,6 +48,10 @@ def __getattr__(name):
     if name == "Illustration":
         return _core.Illustration
     raise AttributeError("module 'serpentine' has no attribute " + repr(name))
+
+
+def __dir__():
+    return sorted(set(globals()) | {"Illustration"})
 
 __all__ = [
     "InputError",

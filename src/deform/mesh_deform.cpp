@@ -72,7 +72,8 @@ void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
     for (int v : members) {
       Vec3 n = Vec3::Zero();
       for (int w : members)
-        if (!had || in.normals[std::size_t(v)].dot(in.normals[std::size_t(w)]) > 0.999)
+        if (w == v || !had ||
+            in.normals[std::size_t(v)].normalized().dot(in.normals[std::size_t(w)].normalized()) > 0.999)
           n += out.normals[std::size_t(w)];
       merged.emplace_back(v, n);
     }

@@ -58,11 +58,12 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   for (const Frame& f : table_.frames()) frame_cells.push_back(cell_of(f.origin, cell_));
   for (std::size_t i = 1; i < table_.frames().size(); ++i)
     chord_ = std::max(chord_, (table_.frames()[i].origin - table_.frames()[i - 1].origin).norm());
-  turn_.resize(table_.frames().size());
-  for (std::size_t i = 0; i + 1 < table_.frames().size(); ++i)
-    turn_[i] =
-        std::acos(std::clamp(table_.frames()[i].tangent.dot(table_.frames()[i + 1].tangent), -1.0, 1.0)) /
-        table_.step();
+  bend_.assign(table_.frames().size(), {0.0, 0.0});
+  for (std::size_t i = 1; i + 1 < table_.frames().size(); ++i) {
+    const Vec3 &x = table_.frames()[i].origin, a = table_.frames()[i + 1].origin - x,
+               b = table_.frames()[i - 1].origin - x;
+    bend_[i] = {(a + b).norm(), 0.5 * (a.squaredNorm() + b.squaredNorm())};
+  }
   std::vector<std::pair<std::uint64_t, int>> keyed;
   for (std::size_t i = 0; i < frame_cells.size(); ++i) keyed.emplace_back(pack(frame_cells[i]), int(i));
   std::sort(keyed.begin(), keyed.end());
@@ -286,17 +287,18 @@ SweepCurve::Neighbourhood SweepCurve::neighbourhood(const Vec3& centre, double r
       near.runs.push_back({c[q], c[q]});
     else
       near.runs.back()[1] = c[q];
-  // |p - c(s)|² has second derivative 2 (1 - κ(s) n(s)·(p - c(s))) along the curve: positive where
-  // κ·|p - c| < 1, and the samples of a function convex along the curve are a convex sequence. The
-  // turn from a sample to the next stands for κ between them, with room (1/2) for its change; |p -
-  // c| there is at most the sample's distance from the centre, the spread and a chord. One sample
-  // on either side of a run counts.
+  // The squared distances from p to a run's samples x_i are a convex sequence where every
+  // second difference |a|² + |b|² - 2 q·(a + b) is positive (a = x_i+1 - x_i, b = x_i-1 - x_i,
+  // q = p - x_i): where |q|·|a + b| < (|a|² + |b|²) / 2, |q| at most the sample's distance from
+  // the centre plus the spread. Asked with a factor of two to spare, for the rounding of the
+  // distances the descent compares.
   near.convex = true;
   const std::vector<Frame>& f = table_.frames();
   for (const auto& [first, last] : near.runs) {
-    for (int i = std::max(0, first - 1); near.convex && i <= std::min(int(turn_.size()) - 1, last + 1); ++i)
-      near.convex =
-          turn_[std::size_t(i)] * ((f[std::size_t(i)].origin - centre).norm() + spread + chord_) < 0.5;
+    for (int i = first + 1; near.convex && i < last; ++i) {
+      const auto [bend, steps] = bend_[std::size_t(i)];
+      near.convex = ((f[std::size_t(i)].origin - centre).norm() + spread) * bend < 0.5 * steps;
+    }
     near.last.push_back((first + last) / 2);
   }
   return near;
@@ -310,7 +312,8 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, Neighbourhood& near, double
   int best = -1;
   for (std::size_t r = 0; r < near.runs.size(); ++r) {
     const auto [first, last] = near.runs[r];
-    // A convex sequence's minimum: downhill from the last query's, one way or the other.
+    // A convex sequence's minimum: downhill from the last query's, one way or the other; of two
+    // equal ones the later, as the full search takes it.
     int i = near.last[r];
     double d = d2(i);
     if (i > first && d2(i - 1) < d) {
@@ -322,7 +325,7 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, Neighbourhood& near, double
     } else {
       while (i < last) {
         const double e = d2(i + 1);
-        if (!(e < d)) break;
+        if (!(e <= d)) break;
         ++i, d = e;
       }
     }

@@ -170,6 +170,7 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   };
   // The last iteration's value one step along face f from voxel v (local coordinates c); `far`
   // outside the band. A leaf's voxel (x, y, z) is at offset 64x + 8y + z.
+  static_assert(Leaf::LOG2DIM == 3, "leaves of 8³ voxels");
   static constexpr std::array<int, 3> kStride{64, 8, 1};
   auto neighbour = [](const Around& a, openvdb::Index v, const openvdb::Coord& c, std::size_t f, float far) {
     const std::size_t axis = f >> 1;

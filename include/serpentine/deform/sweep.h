@@ -47,10 +47,11 @@ class SweepCurve {
   /// of them is within `reach` of `p`.
   std::optional<Vec3> local(const Vec3& p, const std::vector<int>& candidates, double reach) const;
   /// The samples within `radius` of `centre` for queries within `spread` of it (a leaf of voxels),
-  /// in curve order, in runs of consecutive samples. Where along every run the squared distance
-  /// from any such query is convex (the run's curvature times the farthest distance under 1/2),
-  /// the nearest sample of a run is found by a descent from the run's nearest to the last query:
-  /// two or three distances a query instead of thirty (docs/deformation.md, "Grid deformation").
+  /// in curve order, in runs of consecutive samples. Where along every run the squared distances
+  /// from any such query are a convex sequence (each sample's second difference, against its
+  /// distance from the centre plus the spread), the nearest sample of a run is found by a descent
+  /// from the run's nearest to the last query: two or three distances a query instead of thirty
+  /// (docs/deformation.md, "On VDB grids").
   struct Neighbourhood {
     std::vector<int> candidates;
     std::vector<std::array<int, 2>> runs;  ///< each run's first and last sample
@@ -87,8 +88,9 @@ class SweepCurve {
   CellKey near_lo_{}, near_dims_{};
   std::vector<int> near_first_, near_samples_;
   double chord_ = 0;  ///< the longest distance between consecutive samples
-  /// The curvature from each sample to the next: the turn of their tangents over the step.
-  std::vector<double> turn_;
+  /// Each interior sample's |x_i-1 - 2 x_i + x_i+1| and half the squared lengths of its two steps
+  /// (the certificate of neighbourhood()).
+  std::vector<std::pair<double, double>> bend_;
 };
 
 /// How the structure is laid along its stretch of the snaking curve.
