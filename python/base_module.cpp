@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "numpy_rows.h"
+#include "module_common.h"
 #include "serpentine/core/error.h"
 #include "serpentine/volume/mask_mesh.h"
 
@@ -24,24 +24,10 @@ using serpentine::python::adopt_rows;
 PYBIND11_MODULE(_base, m) {
   m.doc() = "Serpentine's errors and array meshing; use the package serpentine (docs/python.md)";
   m.attr("__version__") = SERPENTINE_VERSION;
-  // Errors carry the program's one-line message. InfeasibleError is an InputError in C++, and so
-  // in Python; _serpentine raises these same classes. Their references are kept for the
-  // interpreter's life: a static py::exception would be released after the interpreter is gone.
-  static PyObject* const input_error =
-      py::exception<InputError>(m, "InputError", PyExc_ValueError).release().ptr();
-  static PyObject* const infeasible_error =
-      py::exception<InfeasibleError>(m, "InfeasibleError", input_error).release().ptr();
-  py::register_local_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const InfeasibleError& e) {
-      PyErr_SetString(infeasible_error, e.what());
-    } catch (const InputError& e) {
-      PyErr_SetString(input_error, e.what());
-    } catch (const Error& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
-    }
-  });
+  // The errors' classes, which _serpentine raises too.
+  PyObject* input_error = py::exception<InputError>(m, "InputError", PyExc_ValueError).release().ptr();
+  serpentine::python::translate_errors(
+      input_error, py::exception<InfeasibleError>(m, "InfeasibleError", input_error).release().ptr());
 
   m.def(
       "mesh_array",

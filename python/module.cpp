@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "numpy_rows.h"
+#include "module_common.h"
 #include "serpentine/core/error.h"
 #include "serpentine/core/log.h"
 #include "serpentine/core/progress.h"
@@ -262,26 +262,12 @@ struct PyIllustration {
 PYBIND11_MODULE(_serpentine, m) {
   m.doc() = "Serpentine's C++ stages; use the package serpentine (docs/python.md)";
   m.attr("__version__") = SERPENTINE_VERSION;
-  // Errors carry the program's one-line message, raised as serpentine._base's classes (the same
-  // classes whichever module raises them). InfeasibleError is an InputError in C++, and so in
-  // Python. Their references are kept for the interpreter's life: a static py::object would be
-  // released after the interpreter is gone.
+  // The errors are serpentine._base's classes, whichever module raises them.
   const py::module_ errors = py::module_::import("serpentine._base");
-  static PyObject* const input_error = py::object(errors.attr("InputError")).release().ptr();
-  static PyObject* const infeasible_error = py::object(errors.attr("InfeasibleError")).release().ptr();
   m.attr("InputError") = errors.attr("InputError");
   m.attr("InfeasibleError") = errors.attr("InfeasibleError");
-  py::register_local_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const InfeasibleError& e) {
-      PyErr_SetString(infeasible_error, e.what());
-    } catch (const InputError& e) {
-      PyErr_SetString(input_error, e.what());
-    } catch (const Error& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
-    }
-  });
+  serpentine::python::translate_errors(py::object(errors.attr("InputError")).release().ptr(),
+                                       py::object(errors.attr("InfeasibleError")).release().ptr());
 
   m.def(
       "set_log_level", [](int verbosity) { set_log_verbosity(verbosity); }, py::arg("verbosity"));

@@ -315,18 +315,17 @@ std::optional<Vec3> SweepCurve::local(const Vec3& p, Neighbourhood& near, double
     // A convex sequence's minimum: downhill from the last query's, one way or the other; of two
     // equal ones the later, as the full search takes it.
     int i = near.last[r];
-    double d = d2(i);
-    if (i > first && d2(i - 1) < d) {
-      for (--i, d = d2(i); i > first;) {
-        const double e = d2(i - 1);
-        if (!(e < d)) break;
-        --i, d = e;
-      }
+    double d = d2(i), down = i > first ? d2(i - 1) : d;
+    if (down < d) {
+      do {
+        --i, d = down;
+        down = i > first ? d2(i - 1) : d;
+      } while (down < d);
     } else {
       while (i < last) {
-        const double e = d2(i + 1);
-        if (!(e <= d)) break;
-        ++i, d = e;
+        const double up = d2(i + 1);
+        if (!(up <= d)) break;
+        ++i, d = up;
       }
     }
     near.last[r] = i;

@@ -144,16 +144,23 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(grid.tree(), 1);  // one auxiliary buffer
   const std::size_t n = leaves.leafCount();
   std::vector<Leaf::NodeMaskType> fixed(n);
-  // Each leaf's six face neighbours' leaves (null: none, no band there).
+  // Each leaf's six face neighbours, by their index in `leaves` (kNone: no leaf, no band there).
   static constexpr std::array<std::array<int, 3>, 6> kFace{
       {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}}};
-  std::vector<std::array<const Leaf*, 6>> around(n);
-  tbb::parallel_for(std::size_t(0), n, [&](std::size_t l) {
-    const openvdb::Coord o = leaves.leaf(l).origin();
-    for (std::size_t f = 0; f < 6; ++f)
-      around[l][f] =
-          grid.tree().probeConstLeaf(o.offsetBy(8 * kFace[f][0], 8 * kFace[f][1], 8 * kFace[f][2]));
-  });
+  constexpr std::size_t kNone = ~std::size_t(0);
+  std::vector<std::array<std::size_t, 6>> around(n);
+  {
+    std::unordered_map<const Leaf*, std::size_t> index;
+    for (std::size_t l = 0; l < n; ++l) index.emplace(&leaves.leaf(l), l);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t l) {
+      const openvdb::Coord o = leaves.leaf(l).origin();
+      for (std::size_t f = 0; f < 6; ++f) {
+        const Leaf* in =
+            grid.tree().probeConstLeaf(o.offsetBy(8 * kFace[f][0], 8 * kFace[f][1], 8 * kFace[f][2]));
+        around[l][f] = in ? index.at(in) : kNone;
+      }
+    });
+  }
   // A leaf's values and value mask, and its six face neighbours' ([6]: the leaf itself; null: no
   // leaf there). Read once a leaf an iteration: the buffers swap between iterations, and a read
   // through LeafBuffer's operator[] checks for out-of-core data every time.
@@ -164,7 +171,7 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   auto around_of = [&](std::size_t l, const Leaf& leaf) {
     Around a;
     for (std::size_t f = 0; f < 7; ++f)
-      if (const Leaf* in = f < 6 ? around[l][f] : &leaf)
+      if (const Leaf* in = f == 6 ? &leaf : around[l][f] == kNone ? nullptr : &leaves.leaf(around[l][f]))
         a.values[f] = in->buffer().data(), a.mask[f] = &in->getValueMask();
     return a;
   };
@@ -227,13 +234,6 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   const int iterations = int(std::ceil(half_width * std::sqrt(3.0))) + 1;
   // A leaf is worked on only while it or a face neighbour moved in the last iteration: otherwise
   // its update reads what it read last time, and gives what it holds (the result is the same).
-  std::vector<std::array<std::size_t, 6>> around_index(n);
-  {
-    std::unordered_map<const Leaf*, std::size_t> index;
-    for (std::size_t l = 0; l < n; ++l) index.emplace(&leaves.leaf(l), l);
-    for (std::size_t l = 0; l < n; ++l)
-      for (std::size_t f = 0; f < 6; ++f) around_index[l][f] = around[l][f] ? index.at(around[l][f]) : l;
-  }
   std::vector<char> moved_last(n, 1), moved(n, 0);
   for (int it = 0; it < iterations; ++it) {
     std::atomic<bool> changed{false};
@@ -244,7 +244,7 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
       std::copy(in, in + Leaf::SIZE, out);
       moved[l] = 0;
       bool stale = moved_last[l];
-      for (std::size_t f = 0; f < 6; ++f) stale |= moved_last[around_index[l][f]] != 0;
+      for (std::size_t k : around[l]) stale |= k != kNone && moved_last[k] != 0;
       if (!stale) return;
       for (auto on = a.mask[6]->beginOn(); on; ++on) {
         const openvdb::Index v = on.pos();

@@ -54,7 +54,7 @@ class FrameTable {
   double length() const { return frames_.back().s; }
   /// The frame at arc length `s`, interpolated between the samples around it; past the ends, the
   /// end frame carried straight along its tangent.
-  Frame at(double s) const;  // inline below: three calls a deformed vertex
+  Frame at(double s) const;  // inline below: two calls a deformed vertex
   /// The frame at the curve's own point at `s`: the sample before `s` carried one double-reflection
   /// step there (exact position and tangent; `arc` is `curve`'s).
   Frame on_curve(const NurbsCurve& curve, const ArcLength& arc, double s) const;
