@@ -87,8 +87,6 @@ TriangleMesh TriangleMesh::subset(const std::vector<int>& keep) const {
   return out;
 }
 
-namespace {
-
 /// Each position's root: the earliest position within `tol` before it, that one's root, or itself
 /// when there is none. Positions are hashed on a grid of cells 256·tol wide, so the positions within
 /// `tol` of one lie in its own cell or, where it is within `tol` of a cell's side, in the cell
@@ -230,6 +228,8 @@ std::vector<int> weld_roots(const std::vector<Vec3>& p, double tol) {
   return earliest;
 }
 
+namespace {
+
 /// Welded vertex ids: 0, 1, ... by each root's first appearance.
 std::vector<int> weld(const std::vector<Vec3>& p, double tol) {
   std::vector<int> id = weld_roots(p, tol);
@@ -297,10 +297,6 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double tol) {
 
 std::vector<int> weld_by_position(const TriangleMesh& mesh, double tolerance) {
   return weld(mesh.positions, tolerance);
-}
-
-std::vector<int> weld_roots(const TriangleMesh& mesh, double tolerance) {
-  return weld_roots(mesh.positions, tolerance);
 }
 
 TriangleMesh welded(const TriangleMesh& mesh, double tolerance) {

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -16,6 +17,7 @@
 #include <tuple>
 
 #include "serpentine/core/error.h"
+#include "serpentine/core/hash.h"
 #include "serpentine/deform/deform.h"
 #include "serpentine/volume/volume.h"
 
@@ -27,64 +29,109 @@ Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
   return (m.positions[std::size_t(t[1])] - a).cross(m.positions[std::size_t(t[2])] - a);
 }
 
-/// Each vertex's sum of the (area-weighted) normals of its triangles, in `sum`. The vertices are
-/// split into ranges, one per part of the pool, and every part runs over all triangles adding only
-/// to its own range's corners: no two parts write to one vertex, and each vertex's sum is in
-/// triangle order as a serial loop has it (deterministic). Triangles mostly join nearby vertex
-/// indices, so little of the cross products is done twice.
-void face_normal_sums(const TriangleMesh& m, std::vector<Vec3>& sum) {
+/// Runs `visit(t, in)` for every triangle t with a corner in each part of the pool's range of
+/// vertices, `in[k]` whether corner k is the part's: the vertices are split into ranges, one per
+/// part, and every part runs over all triangles, so no two parts write to one vertex's value and
+/// each vertex's corners are visited in triangle order, as a serial loop has them (deterministic).
+/// Triangles mostly join nearby vertex indices, so little is done twice.
+template <class Visit>
+void by_vertex_ranges(const TriangleMesh& m, Visit visit) {
   const std::size_t n = m.positions.size();
-  sum.assign(n, Vec3::Zero());
   const std::size_t parts =
       std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
   tbb::parallel_for(std::size_t(0), parts, [&](std::size_t part) {
     const auto lo = int(n * part / parts), hi = int(n * (part + 1) / parts);
     for (const auto& t : m.triangles) {
-      const bool a = t[0] >= lo && t[0] < hi, b = t[1] >= lo && t[1] < hi, c = t[2] >= lo && t[2] < hi;
-      if (!(a || b || c)) continue;
-      const Vec3 normal = face_normal(m, t);
-      if (a) sum[std::size_t(t[0])] += normal;
-      if (b) sum[std::size_t(t[1])] += normal;
-      if (c) sum[std::size_t(t[2])] += normal;
+      const std::array<bool, 3> in{t[0] >= lo && t[0] < hi, t[1] >= lo && t[1] < hi, t[2] >= lo && t[2] < hi};
+      if (in[0] || in[1] || in[2]) visit(t, in);
     }
   });
 }
 
-/// Normals of `out` from its faces, summed over the vertices at one position whose input normals
-/// (in `in`) agree: across UV seams, not across hard edges. The sums are made in `out.normals`
-/// itself; only the vertices welded to another (a seam's, a hard edge's: few) are grouped, by
-/// their roots (an index of every vertex's group was 20 MB of fresh pages a million vertices).
-void seam_aware_normals(const TriangleMesh& in, TriangleMesh& out) {
-  face_normal_sums(out, out.normals);
-  const std::vector<int> root = weld_roots(in);
-  const bool had = in.normals.size() == in.positions.size();
-  // The welded vertices, (root, vertex) by root: each group's members in index order, root first.
+/// The vertices whose normals are summed with others' (docs/deformation.md, "On mesh vertices"):
+/// the copies at one position of a vertex whose triangles do not close around it, as a UV seam, a
+/// hard edge or a flat-shaded cap leave them (an index fan that closes has no other copy to share
+/// its normal with). Grouped, each group's members in index order, with their input normals.
+struct Seams {
+  std::vector<int> vertex;         ///< the groups' members, group after group
+  std::vector<std::size_t> first;  ///< where each group starts in `vertex`, and the end
+  std::vector<Vec3> normal;        ///< each member's input normal, unit; empty when the input has none
+};
+
+/// The vertices of `m` whose triangles do not close around them. At a corner v of triangle
+/// (v, a, b), a comes after v and b before; around a closed, consistently wound fan every neighbour
+/// comes once after and once before, so the sum of h(a) - h(b) over v's corners is zero, h a
+/// bijection of the indices (mix64). An open fan leaves h(first) - h(last), never zero; only several
+/// open fans at one vertex could cancel (a chance of 2^-64). One pass over the triangles instead of
+/// welding every position: the weld was a fifth of a million-vertex deformation.
+std::vector<int> open_vertices(const TriangleMesh& m) {
+  std::vector<std::uint64_t> sum(m.positions.size(), 0);
+  auto h = [](int v) { return mix64(std::uint64_t(std::uint32_t(v))); };
+  by_vertex_ranges(m, [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
+    for (std::size_t k = 0; k < 3; ++k)
+      if (in[k]) sum[std::size_t(t[k])] += h(t[(k + 1) % 3]) - h(t[(k + 2) % 3]);
+  });
+  std::vector<int> open;
+  for (std::size_t v = 0; v < sum.size(); ++v)
+    if (sum[v] != 0) open.push_back(int(v));
+  return open;
+}
+
+Seams find_seams(const TriangleMesh& m) {
+  const std::vector<int> open = open_vertices(m);
+  std::vector<Vec3> at(open.size());
+  for (std::size_t i = 0; i < open.size(); ++i) at[i] = m.positions[std::size_t(open[i])];
+  const std::vector<int> root = weld_roots(at);  // among the open vertices, in their order
+  // The welded ones as (root, member) by root: each group's members in order, root first.
   std::vector<std::pair<int, int>> welded;
-  for (std::size_t v = 0; v < root.size(); ++v)
-    if (std::size_t(root[v]) != v) welded.emplace_back(root[v], int(v));
+  for (std::size_t i = 0; i < root.size(); ++i)
+    if (std::size_t(root[i]) != i) welded.emplace_back(root[i], int(i));
   std::sort(welded.begin(), welded.end());
-  std::vector<std::pair<int, Vec3>> merged;  // each welded vertex's (and root's) summed normal
-  std::vector<int> members;
+  Seams seams;
   for (std::size_t a = 0; a < welded.size();) {
+    seams.first.push_back(seams.vertex.size());
+    seams.vertex.push_back(open[std::size_t(welded[a].first)]);
     std::size_t b = a;
-    members.assign(1, welded[a].first);
-    for (; b < welded.size() && welded[b].first == welded[a].first; ++b) members.push_back(welded[b].second);
-    for (int v : members) {
-      Vec3 n = Vec3::Zero();
-      for (int w : members)
-        if (w == v || !had ||
-            in.normals[std::size_t(v)].normalized().dot(in.normals[std::size_t(w)].normalized()) > 0.999)
-          n += out.normals[std::size_t(w)];
-      merged.emplace_back(v, n);
-    }
+    for (; b < welded.size() && welded[b].first == welded[a].first; ++b)
+      seams.vertex.push_back(open[std::size_t(welded[b].second)]);
     a = b;
   }
-  for (const auto& [v, n] : merged) out.normals[std::size_t(v)] = n;
+  seams.first.push_back(seams.vertex.size());
+  if (m.normals.size() == m.positions.size())
+    for (int v : seams.vertex) seams.normal.push_back(m.normals[std::size_t(v)].normalized());
+  return seams;
+}
+
+/// Normals of `out` from its faces, summed over each seam group's members whose input normals
+/// agree: across UV seams, not across hard edges. The sums are made in `out.normals` itself.
+void seam_aware_normals(const Seams& seams, TriangleMesh& out) {
+  out.normals.assign(out.positions.size(), Vec3::Zero());
+  by_vertex_ranges(out, [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
+    const Vec3 normal = face_normal(out, t);
+    for (std::size_t k = 0; k < 3; ++k)
+      if (in[k]) out.normals[std::size_t(t[k])] += normal;
+  });
+  std::vector<Vec3> merged(seams.vertex.size(), Vec3::Zero());  // each member's summed normal
+  for (std::size_t g = 0; g + 1 < seams.first.size(); ++g)
+    for (std::size_t i = seams.first[g]; i < seams.first[g + 1]; ++i)
+      for (std::size_t j = seams.first[g]; j < seams.first[g + 1]; ++j)
+        if (i == j || seams.normal.empty() || seams.normal[i].dot(seams.normal[j]) > 0.999)
+          merged[i] += out.normals[std::size_t(seams.vertex[j])];
+  for (std::size_t i = 0; i < merged.size(); ++i) out.normals[std::size_t(seams.vertex[i])] = merged[i];
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.normals.size(), 4096), [&](const auto& range) {
     for (std::size_t v = range.begin(); v != range.end(); ++v) {
       Vec3& n = out.normals[v];
       n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
     }
+  });
+}
+
+/// `to[v]` = carry(map, from[v], anchors[v] or swept), in parallel; `to` may be `from`.
+void carry_all(const SweepMap& map, const std::vector<Vec3>& from, const std::vector<Anchor>& anchors,
+               std::vector<Vec3>& to) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, from.size(), 1024), [&](const auto& range) {
+    for (std::size_t v = range.begin(); v != range.end(); ++v)
+      to[v] = carry(map, from[v], v < anchors.size() ? anchors[v] : Anchor{});
   });
 }
 
@@ -115,12 +162,16 @@ TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
   out.colors = mesh.colors;
   out.triangles = mesh.triangles;
   out.positions.resize(mesh.positions.size());  // each written below (Eigen's vectors start unset)
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.positions.size(), 1024), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v)
-      out.positions[v] = carry(map, mesh.positions[v], v < anchors.size() ? anchors[v] : Anchor{});
-  });
-  seam_aware_normals(mesh, out);
+  carry_all(map, mesh.positions, anchors, out.positions);
+  seam_aware_normals(find_seams(mesh), out);
   return out;
+}
+
+TriangleMesh deform_vertices(TriangleMesh&& mesh, const SweepMap& map, const std::vector<Anchor>& anchors) {
+  const Seams seams = find_seams(mesh);  // before the positions and normals are overwritten
+  carry_all(map, mesh.positions, anchors, mesh.positions);
+  seam_aware_normals(seams, mesh);
+  return std::move(mesh);
 }
 
 std::vector<char> folding_vertices(const TriangleMesh& mesh, const SweepMap& map,

@@ -509,7 +509,7 @@ LaidMesh deform_mesh_parts(const StructureSource& source, const SweepMap& shown,
         r.far += carry_folds_rigidly(part.mesh, map, anchor);
       r.laid.mesh.append(part.mesh);
       r.laid.rigid.insert(r.laid.rigid.end(), anchor.begin(), anchor.end());
-      part.mesh = deform_vertices(part.mesh, map, anchor);
+      part.mesh = deform_vertices(std::move(part.mesh), map, anchor);
       after.append(part.mesh);
       r.parts.push_back(std::move(part));
     }

@@ -527,6 +527,50 @@ TEST(MeshDeform, ARigidPartKeepsItsShapeAndTheBentOneDoesNot) {
       1.0);
 }
 
+// Deformed in the mesh's own storage, the same bytes as into a new mesh: positions, normals (the
+// box's hard edges and seams), UVs and triangles.
+TEST(MeshDeform, InPlaceIsTheSameAsIntoANewMesh) {
+  TriangleMesh two = seamed_box(2, 30);
+  TriangleMesh side = seamed_box(1, 4);
+  for (Vec3& p : side.positions) p += Vec3(10, 0, 12);
+  two.append(side);
+  std::vector<Anchor> anchors(two.positions.size());
+  for (std::size_t v = seamed_box(2, 30).positions.size(); v < anchors.size(); ++v)
+    anchors[v] = Anchor{14, 0.5};
+  const std::vector<Vec3> arc{{0, 0, 0}, {0, 0, 10}, {10, 0, 20}, {25, 0, 22}};
+  const SweepMap map = make_map(straight({0, 0, 0}, {0, 0, 30}), clamped_bspline(arc));
+  const TriangleMesh d = deform_vertices(two, map, anchors);
+  TriangleMesh own = two;
+  const TriangleMesh e = deform_vertices(std::move(own), map, anchors);
+  ASSERT_EQ(d.positions.size(), e.positions.size());
+  EXPECT_TRUE(d.positions == e.positions);
+  EXPECT_TRUE(d.normals == e.normals);
+  EXPECT_TRUE(d.uvs == e.uvs);
+  EXPECT_EQ(d.triangles, e.triangles);
+}
+
+// A double-sided shell without normals (a closed surface and its copy wound the other way, at the
+// same positions): each side keeps its own normal. Summed across the two (a weld of every
+// position), they cancel.
+TEST(MeshDeform, ADoubleSidedShellKeepsBothSidesNormals) {
+  const TriangleMesh one = capsule({8, 8, 4}, {8, 8, 26}, 3, {16, 16, 31}).mesh;
+  TriangleMesh shell = one;
+  TriangleMesh back = one;
+  for (auto& t : back.triangles) std::swap(t[1], t[2]);
+  shell.append(back);
+  shell.normals.clear();
+  const std::vector<Vec3> arc{{8, 8, 0}, {8, 8, 10}, {18, 8, 20}, {33, 8, 22}};
+  const SweepMap map = make_map(straight({8, 8, 0}, {8, 8, 30}), clamped_bspline(arc));
+  const TriangleMesh single = deform_vertices(one, map);
+  const TriangleMesh both = deform_vertices(shell, map);
+  const std::size_t n = one.positions.size();
+  double worst = 0;
+  for (std::size_t v = 0; v < n; ++v)
+    worst = std::max({worst, (both.normals[v] - single.normals[v]).norm(),
+                      (both.normals[n + v] + single.normals[v]).norm()});
+  EXPECT_LT(worst, 1e-12);
+}
+
 // A tube twice too thick for a tight bend folds where its inside passes the bend's centre. Carried
 // rigidly where it folds, blended out around, nothing folds, and the places carried wholly rigidly
 // keep their shape (scaled as the cross-section is).

@@ -116,9 +116,9 @@ MeshTopology inspect_topology(const TriangleMesh& mesh, double weld_tolerance = 
 /// For each vertex, its welded vertex: ids 0, 1, ... in order of first appearance, equal for vertices
 /// within `tolerance` of each other. Seams and hard edges become one vertex; attributes are ignored.
 std::vector<int> weld_by_position(const TriangleMesh& mesh, double tolerance = 1e-9);
-/// The same welding as each vertex's root: the first vertex of its welded vertex (itself when it
-/// is the first). Where few vertices are welded (seams), work on the roots' exceptions only.
-std::vector<int> weld_roots(const TriangleMesh& mesh, double tolerance = 1e-9);
+/// The same welding of bare positions, as each one's root: the first position of its welded
+/// vertex (itself when it is the first). Where few are welded (seams), work on the exceptions only.
+std::vector<int> weld_roots(const std::vector<Vec3>& positions, double tolerance = 1e-9);
 
 /// The mesh welded: positions only, each welded vertex once, triangles reindexed (degenerate ones
 /// dropped). What a skeleton or a level set wants from a seamed mesh.

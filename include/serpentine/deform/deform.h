@@ -81,6 +81,10 @@ Vec3 carry(const SweepMap& map, const Vec3& p, const Anchor& anchor);
 /// @param anchors per vertex, or empty: every vertex swept
 TriangleMesh deform_vertices(const TriangleMesh& mesh, const SweepMap& map,
                              const std::vector<Anchor>& anchors = {});
+/// The same, in `mesh`'s own storage (what a modeller's deform modifier does to its copy): no new
+/// positions, triangles or attributes, normals only where `mesh` had none.
+TriangleMesh deform_vertices(TriangleMesh&& mesh, const SweepMap& map,
+                             const std::vector<Anchor>& anchors = {});
 
 /// What the mapping did to a mesh deformed by deform_vertices.
 struct FoldCheck {
