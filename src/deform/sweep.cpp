@@ -116,6 +116,7 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   std::sort(cells.begin(), cells.end(),
             [&](const CellKey& a, const CellKey& b) { return index(a) < index(b); });
   std::vector<std::vector<int>> lists(cells.size());
+  std::vector<char> convex(cells.size(), 0);
   const double half_diagonal = 0.5 * std::sqrt(3.0) * cell_;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 64), [&](const auto& range) {
     for (std::size_t n = range.begin(); n != range.end(); ++n) {
@@ -124,6 +125,16 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
       std::vector<int>& blocks = lists[n];
       for (int i : samples_near(q, d + 2 * half_diagonal))  // in curve order
         if (blocks.empty() || blocks.back() != i / kBlock) blocks.push_back(i / kBlock);
+      // One run of consecutive blocks whose squared distances from every point of the cell are
+      // convex along it (neighbourhood()'s certificate, the cell's half diagonal its spread).
+      bool one = !blocks.empty() && blocks.back() - blocks.front() + 1 == int(blocks.size());
+      const std::size_t first = one ? std::size_t(blocks.front()) * kBlock : 0;
+      const std::size_t last =
+          one ? std::min(table_.frames().size(), std::size_t(blocks.back() + 1) * kBlock) : 0;
+      for (std::size_t i = first + 1; one && i + 1 < last; ++i)
+        one =
+            ((table_.frames()[i].origin - q).norm() + half_diagonal) * bend_[i].first < 0.5 * bend_[i].second;
+      convex[n] = one;
     }
   });
   std::size_t listed = 0;
@@ -133,7 +144,11 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
     return;
   }
   near_first_.assign(total + 1, 0);
-  for (std::size_t n = 0; n < cells.size(); ++n) near_first_[index(cells[n]) + 1] = int(lists[n].size());
+  near_convex_.assign(total, 0);
+  for (std::size_t n = 0; n < cells.size(); ++n) {
+    near_first_[index(cells[n]) + 1] = int(lists[n].size());
+    near_convex_[index(cells[n])] = convex[n];
+  }
   for (std::size_t c = 0; c < total; ++c) near_first_[c + 1] += near_first_[c];
   near_samples_.reserve(std::size_t(near_first_.back()));
   for (auto& list : lists) near_samples_.insert(near_samples_.end(), list.begin(), list.end());
@@ -170,6 +185,32 @@ std::size_t SweepCurve::nearest(const Vec3& p) const {
   const std::vector<Frame>& f = table_.frames();
   const int begin = near_first_[std::size_t(cell)], end = near_first_[std::size_t(cell) + 1];
   const std::size_t count = f.size();
+  // Where the cell's samples are one convex run and the last query's nearest sample (on this
+  // thread) lies in it, downhill from there: the queries of a surface come in order, and the next
+  // one's nearest sample is a step or two away. The minimum of a convex sequence, the first of two
+  // equal ones as below; a cache that changes no result, given up after a few steps.
+  thread_local std::size_t hint = 0;
+  if (near_convex_[std::size_t(cell)]) {
+    const std::size_t first = std::size_t(near_samples_[std::size_t(begin)]) * kBlock;
+    const std::size_t last =
+        std::min(count, std::size_t(near_samples_[std::size_t(end - 1)] + 1) * kBlock) - 1;
+    if (hint >= first && hint <= last) {
+      constexpr int kMaxSteps = 12;
+      std::size_t i = hint;
+      auto d2 = [&](std::size_t j) { return (f[j].origin - p).squaredNorm(); };
+      double d = d2(i);
+      int steps = 0;
+      if (double down; i > first && (down = d2(i - 1)) <= d) {
+        do {
+          --i, d = down, ++steps;
+        } while (i > first && steps < kMaxSteps && (down = d2(i - 1)) <= d);
+      } else {
+        for (double up; i < last && steps < kMaxSteps && (up = d2(i + 1)) < d; ++i, d = up, ++steps) {
+        }
+      }
+      if (steps < kMaxSteps) return hint = i;
+    }
+  }
   auto middle = [&](int block) { return std::min(count - 1, std::size_t(block) * kBlock + kBlock / 2); };
   constexpr int kMaxBlocks = 64;
   std::array<double, kMaxBlocks> to_middle;
@@ -190,7 +231,7 @@ std::size_t SweepCurve::nearest(const Vec3& p) const {
       if (d < best_d) best_d = d, best = i;
     }
   }
-  return best;
+  return hint = best;
 }
 
 std::size_t SweepCurve::nearest_by_rings(const Vec3& p) const {

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
 #include <random>
 
 #include "serpentine/core/atomic_write.h"
@@ -178,6 +179,41 @@ TEST(SweepCurve, ANeighbourhoodsDescentFindsWhatTheFullSearchFinds) {
   EXPECT_GT(convex, 20u);
   EXPECT_GT(other, 20u);
   EXPECT_GT(queries, 40000u);
+}
+
+TEST(SweepCurve, QueriesInOrderAlongASurfaceFindWhatTheFullSearchFinds) {
+  // Rings of points around the neighbourhood test's curve (its hairpin tighter than the rings'
+  // radius), queried in order as a tube's vertices are: local(), whose nearest sample goes downhill
+  // from the last query's where the cell is certified convex, against the full search over every
+  // sample. The same bytes (random radii: no ties between two samples).
+  const NurbsCurve c = clamped_bspline({{0, 0, 0},
+                                        {30, 0, 0},
+                                        {60, 0, 0},
+                                        {70, 20, 0},
+                                        {60, 40, 5},
+                                        {20, 40, 5},
+                                        {10, 30, 5},
+                                        {20, 8, 6},
+                                        {50, 10, 6},
+                                        {56, 10, 6},
+                                        {58, 13, 6},
+                                        {56, 16, 6},
+                                        {40, 16, 6}});
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> radius(0.2, 4.5), angle(0, 2 * kPi);
+  for (double cell : {0.0, 2.0, 8.0}) {
+    const SweepCurve sc(c, 0.25, Vec3(0, 0, 1), cell);
+    std::vector<int> all(sc.frames().size());
+    std::iota(all.begin(), all.end(), 0);
+    const double inf = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < sc.frames().size(); i += 2)
+      for (int k = 0; k < 24; ++k) {
+        const Frame& f = sc.frames()[i];
+        const double r = radius(rng), t = angle(rng);
+        const Vec3 p = f.origin + r * (std::cos(t) * f.normal + std::sin(t) * f.binormal);
+        ASSERT_EQ(sc.local(p), *sc.local(p, all, inf)) << "cell " << cell << ", point " << p.transpose();
+      }
+  }
 }
 
 TEST(SweepMap, ForwardThenInverseIsTheIdentity) {

@@ -87,6 +87,10 @@ class SweepCurve {
   static constexpr int kBlock = 8;
   CellKey near_lo_{}, near_dims_{};
   std::vector<int> near_first_, near_samples_;
+  /// Per cell of the box: its blocks are one run of consecutive samples whose squared distances
+  /// from any point of the cell are convex along it (neighbourhood()'s certificate), so nearest()
+  /// may go downhill from the last query's nearest sample.
+  std::vector<char> near_convex_;
   double chord_ = 0;  ///< the longest distance between consecutive samples
   /// Each interior sample's |x_i-1 - 2 x_i + x_i+1| and half the squared lengths of its two steps
   /// (the certificate of neighbourhood()).
