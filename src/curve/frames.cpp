@@ -69,6 +69,18 @@ FrameTable::FrameTable(std::vector<Frame> frames) : frames_(std::move(frames)) {
   step_ = frames_[1].s - frames_[0].s;
   if (!(step_ > 0)) throw std::invalid_argument("FrameTable: frames at increasing arc length expected");
   inverse_step_ = 1 / step_;
+  auto orthonormal = [](const Frame& f) {
+    return std::abs(f.tangent.squaredNorm() - 1) < 1e-12 && std::abs(f.normal.squaredNorm() - 1) < 1e-12 &&
+           std::abs(f.tangent.dot(f.normal)) < 1e-12;
+  };
+  blend_.resize(frames_.size() - 1);
+  for (std::size_t i = 0; i + 1 < frames_.size(); ++i) {
+    const Frame &a = frames_[i], &b = frames_[i + 1];
+    blend_[i] = orthonormal(a) && orthonormal(b)
+                    ? std::array<double, 3>{1 - a.tangent.dot(b.tangent), 1 - a.normal.dot(b.normal),
+                                            a.normal.dot(b.tangent) + b.normal.dot(a.tangent)}
+                    : std::array<double, 3>{std::nan(""), 0.0, 0.0};
+  }
 }
 
 FrameTable::FrameTable(const NurbsCurve& curve, const ArcLength& arc, int count, const Vec3& hint)

@@ -396,13 +396,19 @@ Vec3 SweepCurve::refine(const Vec3& p, std::size_t i) const {
   auto solve = [&](std::size_t a, double ga, double gb) {  // g(s_a) = ga and g(s_a+1) = gb differ in sign
     const Frame &fa = f[a], &fb = f[a + 1];
     const Vec3 q = p - fa.origin, d = fb.origin - fa.origin, dt = fb.tangent - fa.tangent;
-    // (q - w·d) · (ta + w·dt) = c + w·b + w²·a2: nearly linear (a2 is about step² × curvature).
+    // (q - w·d) · (ta + w·dt) = c + w·b + w²·a2: nearly linear (a2 is about step² × curvature),
+    // with its one root in [0, 1] (g changes sign there). The roots are c / r and r / a2 for
+    // r = -(b + sign(b)·√(b² - 4·a2·c)) / 2, neither a difference of near numbers; the one in
+    // [0, 1] (the nearer, for rounding). One square root and two independent divisions instead of
+    // the chord's root and three Newton steps, each waiting on a division.
     const double a2 = -d.dot(dt), b = q.dot(dt) - d.dot(fa.tangent), c = ga;
-    double w = ga / (ga - gb);  // the chord's root, then Newton's steps on the quadratic
-    for (int it = 0; it < 3; ++it)
-      if (const double slope = b + 2 * a2 * w; slope != 0)
-        w = std::clamp(w - (c + w * (b + a2 * w)) / slope, 0.0, 1.0);
-    return fa.s + w * (fb.s - fa.s);
+    const double r = -0.5 * (b + std::copysign(std::sqrt(std::max(0.0, b * b - 4 * a2 * c)), b));
+    auto off = [&](double w) { return w >= 0 && w <= 1 ? 0.0 : w < 0 ? -w : w > 1 ? w - 1 : inf; };
+    double w = 0, best = inf;
+    for (const double x : {c / r, r / a2})
+      if (off(x) < best) best = off(x), w = x;
+    if (!(best < 1e-9)) w = ga / (ga - gb);  // neither (r or a2 zero): the chord's root
+    return fa.s + std::clamp(w, 0.0, 1.0) * (fb.s - fa.s);
   };
   double s = f[i].s;
   const double gi = g(i);

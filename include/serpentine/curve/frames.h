@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -77,6 +78,10 @@ class FrameTable {
     return true;
   }
   std::vector<Frame> frames_;
+  /// Per segment (samples i, i + 1): 1 - tangent·tangent, 1 - normal·normal and
+  /// a.normal·b.tangent + b.normal·a.tangent; NaN where the samples' frames are not unit and
+  /// orthogonal to 1e-12.
+  std::vector<std::array<double, 3>> blend_;
   double step_ = 1;
   double inverse_step_ = 1;
 };
@@ -89,14 +94,30 @@ inline Frame FrameTable::at(double s) const {
   } else {
     const auto [i, w] = segment(s);
     const Frame &a = frames_[i], &b = frames_[i + 1];
-    f.origin = (1 - w) * a.origin + w * b.origin;
-    f.tangent = (1 - w) * a.tangent + w * b.tangent;
-    if (!scale_to_unit(f.tangent)) f.tangent.normalize();
-    const Vec3 hint = (1 - w) * a.normal + w * b.normal;
-    f.normal = hint - hint.dot(f.tangent) * f.tangent;
-    if (!scale_to_unit(f.normal)) f.normal = orthogonal_to(f.tangent, hint);
+    const double v = 1 - w, vw = v * w;
+    f.origin = v * a.origin + w * b.origin;
+    f.tangent = v * a.tangent + w * b.tangent;
+    const Vec3 hint = v * a.normal + w * b.normal;
+    // The blends' squared lengths from the segment's own dot products, not from the blends: for
+    // unit a and b, |v·a + w·b|² = 1 - 2vw(1 - a·b), and the normal's blend meets the tangent's in
+    // vw·(a.normal·b.tangent + b.normal·a.tangent). The scales then no longer wait for the blends
+    // (a frame took 22 ns, most of it one chain of dependent products).
+    const auto [ct, cn, d] = blend_[i];
+    if (const double et = -2 * vw * ct; std::abs(et) < 1e-3) {
+      const double kt = 1 - et * (0.5 - 0.375 * et), ht = kt * vw * d;
+      f.tangent *= kt;
+      f.normal = hint - ht * f.tangent;
+      if (const double en = -2 * vw * cn - ht * ht; std::abs(en) < 1e-3)
+        f.normal *= 1 - en * (0.5 - 0.375 * en);
+      else
+        f.normal = orthogonal_to(f.tangent, hint);
+    } else {  // a wide turn between samples, or frames not unit and orthogonal (blend_ NaN)
+      if (!scale_to_unit(f.tangent)) f.tangent.normalize();
+      f.normal = hint - hint.dot(f.tangent) * f.tangent;
+      if (!scale_to_unit(f.normal)) f.normal = orthogonal_to(f.tangent, hint);
+    }
     f.binormal = f.tangent.cross(f.normal);
-    f.u = (1 - w) * a.u + w * b.u;
+    f.u = v * a.u + w * b.u;
   }
   f.s = s;
   return f;
