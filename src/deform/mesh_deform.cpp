@@ -17,7 +17,6 @@
 #include <tuple>
 
 #include "serpentine/core/error.h"
-#include "serpentine/core/hash.h"
 #include "serpentine/deform/deform.h"
 #include "serpentine/volume/volume.h"
 
@@ -30,21 +29,27 @@ Vec3 face_normal(const TriangleMesh& m, const std::array<int, 3>& t) {
 }
 
 /// Runs `visit(t, in)` for every triangle t with a corner in each part of the pool's range of
-/// vertices, `in[k]` whether corner k is the part's: the vertices are split into ranges, one per
-/// part, and every part runs over all triangles, so no two parts write to one vertex's value and
-/// each vertex's corners are visited in triangle order, as a serial loop has them (deterministic).
-/// Triangles mostly join nearby vertex indices, so little is done twice.
-template <class Visit>
-void by_vertex_ranges(const TriangleMesh& m, Visit visit) {
-  const std::size_t n = m.positions.size();
-  const std::size_t parts =
-      std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
+/// vertices, `in[k]` whether corner k is the part's, between `begin(lo, hi)` and `end(lo, hi)` on
+/// the part's range: the vertices are split into ranges, one per part, and every part runs over all
+/// triangles, so no two parts write to one vertex's value and each vertex's corners are visited in
+/// triangle order, as a serial loop has them (deterministic). Triangles mostly join nearby vertex
+/// indices, so little is done twice.
+/// (The parts: as many as the pool has threads, at most 8; `end` is also told its part's number.)
+std::size_t vertex_parts() {
+  return std::clamp<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()), 1, 8);
+}
+
+template <class Begin, class Visit, class End>
+void by_vertex_ranges(const TriangleMesh& m, Begin begin, Visit visit, End end) {
+  const std::size_t n = m.positions.size(), parts = vertex_parts();
   tbb::parallel_for(std::size_t(0), parts, [&](std::size_t part) {
     const auto lo = int(n * part / parts), hi = int(n * (part + 1) / parts);
+    begin(lo, hi);
     for (const auto& t : m.triangles) {
       const std::array<bool, 3> in{t[0] >= lo && t[0] < hi, t[1] >= lo && t[1] < hi, t[2] >= lo && t[2] < hi};
       if (in[0] || in[1] || in[2]) visit(t, in);
     }
+    end(lo, hi, part);
   });
 }
 
@@ -58,23 +63,36 @@ struct Seams {
   std::vector<Vec3> normal;        ///< each member's input normal, unit; empty when the input has none
 };
 
-/// The vertices of `m` whose triangles do not close around them. At a corner v of triangle
-/// (v, a, b), a comes after v and b before; around a closed, consistently wound fan every neighbour
-/// comes once after and once before, so the sum of h(a) - h(b) over v's corners is zero, h a
-/// bijection of the indices (mix64). An open fan leaves h(first) - h(last), never zero; only several
-/// open fans at one vertex could cancel (a chance of 2^-64). One pass over the triangles instead of
-/// welding every position: the weld was a fifth of a million-vertex deformation.
+/// The vertices of `m` whose triangles do not close around them, in order. At a corner v of
+/// triangle (v, a, b), a comes after v and b before; around a closed, consistently wound fan every
+/// neighbour comes once after and once before, so the sums over v's corners of a - b and of
+/// a² - b² are zero. One open fan leaves first - last, never zero (indices are under 2^31: the
+/// difference is not a multiple of 2^32); two open fans leave both sums zero only where they join
+/// end to end, into a closed fan; more at one vertex (a non-manifold one) could cancel by chance.
+/// One pass over the triangles, each part collecting its own range: welding every position
+/// instead was a fifth of a million-vertex deformation.
 std::vector<int> open_vertices(const TriangleMesh& m) {
-  std::vector<std::uint64_t> sum(m.positions.size(), 0);
-  auto h = [](int v) { return mix64(std::uint64_t(std::uint32_t(v))); };
-  by_vertex_ranges(m, [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
-    for (std::size_t k = 0; k < 3; ++k)
-      if (in[k]) sum[std::size_t(t[k])] += h(t[(k + 1) % 3]) - h(t[(k + 2) % 3]);
-  });
-  std::vector<int> open;
-  for (std::size_t v = 0; v < sum.size(); ++v)
-    if (sum[v] != 0) open.push_back(int(v));
-  return open;
+  // Both sums wrapped to 32 bits, side by side (8 bytes a vertex).
+  std::vector<std::array<std::uint32_t, 2>> sum(m.positions.size());
+  std::vector<std::vector<int>> open(vertex_parts());
+  by_vertex_ranges(
+      m,
+      [&](int lo, int hi) { std::fill(sum.begin() + lo, sum.begin() + hi, std::array<std::uint32_t, 2>{}); },
+      [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
+        for (std::size_t k = 0; k < 3; ++k)
+          if (in[k]) {
+            const auto a = std::uint32_t(t[(k + 1) % 3]), b = std::uint32_t(t[(k + 2) % 3]);
+            auto& [d, q] = sum[std::size_t(t[k])];
+            d += a - b, q += (a - b) * (a + b);
+          }
+      },
+      [&](int lo, int hi, std::size_t part) {
+        for (int v = lo; v < hi; ++v)
+          if (sum[std::size_t(v)][0] != 0 || sum[std::size_t(v)][1] != 0) open[part].push_back(v);
+      });
+  std::vector<int> all;
+  for (const auto& o : open) all.insert(all.end(), o.begin(), o.end());
+  return all;
 }
 
 Seams find_seams(const TriangleMesh& m) {
@@ -103,27 +121,40 @@ Seams find_seams(const TriangleMesh& m) {
 }
 
 /// Normals of `out` from its faces, summed over each seam group's members whose input normals
-/// agree: across UV seams, not across hard edges. The sums are made in `out.normals` itself.
+/// agree: across UV seams, not across hard edges. The sums are made in `out.normals` itself, each
+/// part of the pool zeroing its range first and normalizing it after (the seams' members after
+/// their merge): no serial fill and no second pass over the normals.
 void seam_aware_normals(const Seams& seams, TriangleMesh& out) {
-  out.normals.assign(out.positions.size(), Vec3::Zero());
-  by_vertex_ranges(out, [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
-    const Vec3 normal = face_normal(out, t);
-    for (std::size_t k = 0; k < 3; ++k)
-      if (in[k]) out.normals[std::size_t(t[k])] += normal;
-  });
+  if (out.normals.size() != out.positions.size()) {
+    out.normals.clear();
+    out.normals.resize(out.positions.size());  // unset (Eigen's vectors): each part zeroes its own
+  }
+  std::vector<int> members = seams.vertex;
+  std::sort(members.begin(), members.end());
+  auto unit = [](Vec3& n) { n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1); };
+  by_vertex_ranges(
+      out,
+      [&](int lo, int hi) { std::fill(out.normals.begin() + lo, out.normals.begin() + hi, Vec3::Zero()); },
+      [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
+        const Vec3 normal = face_normal(out, t);
+        for (std::size_t k = 0; k < 3; ++k)
+          if (in[k]) out.normals[std::size_t(t[k])] += normal;
+      },
+      [&](int lo, int hi, std::size_t) {
+        auto member = std::lower_bound(members.begin(), members.end(), lo);
+        for (int v = lo; v < hi; ++v)
+          if (member != members.end() && *member == v)
+            ++member;  // summed with its group below
+          else
+            unit(out.normals[std::size_t(v)]);
+      });
   std::vector<Vec3> merged(seams.vertex.size(), Vec3::Zero());  // each member's summed normal
   for (std::size_t g = 0; g + 1 < seams.first.size(); ++g)
     for (std::size_t i = seams.first[g]; i < seams.first[g + 1]; ++i)
       for (std::size_t j = seams.first[g]; j < seams.first[g + 1]; ++j)
         if (i == j || seams.normal.empty() || seams.normal[i].dot(seams.normal[j]) > 0.999)
           merged[i] += out.normals[std::size_t(seams.vertex[j])];
-  for (std::size_t i = 0; i < merged.size(); ++i) out.normals[std::size_t(seams.vertex[i])] = merged[i];
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.normals.size(), 4096), [&](const auto& range) {
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      Vec3& n = out.normals[v];
-      n = n.norm() > 0 ? Vec3(n.normalized()) : Vec3(0, 0, 1);
-    }
-  });
+  for (std::size_t i = 0; i < merged.size(); ++i) unit(out.normals[std::size_t(seams.vertex[i])] = merged[i]);
 }
 
 /// `to[v]` = carry(map, from[v], anchors[v] or swept), in parallel; `to` may be `from`.
