@@ -249,11 +249,18 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
       for (auto on = a.mask[6]->beginOn(); on; ++on) {
         const openvdb::Index v = on.pos();
         if (fixed[l].isOn(v)) continue;
-        const openvdb::Coord c = Leaf::offsetToLocalCoord(v);
+        // The neighbours' values straight from the buffers: every voxel outside the band holds
+        // ±kFar since the start (above), so only a missing leaf needs a test.
         std::array<float, 3> m;
-        for (std::size_t axis = 0; axis < 3; ++axis)
-          m[axis] = std::min(std::abs(neighbour(a, v, c, 2 * axis, kFar)),
-                             std::abs(neighbour(a, v, c, 2 * axis + 1, kFar)));
+        for (std::size_t axis = 0; axis < 3; ++axis) {
+          const auto stride = openvdb::Index(kStride[axis]);
+          const openvdb::Index c = (v / stride) & 7;
+          const float* below = a.values[2 * axis];
+          const float* above = a.values[2 * axis + 1];
+          const float lo = c > 0 ? in[v - stride] : below ? below[v + 7 * stride] : kFar;
+          const float hi = c < 7 ? in[v + stride] : above ? above[v - 7 * stride] : kFar;
+          m[axis] = std::min(std::abs(lo), std::abs(hi));
+        }
         // Sorted by three compare-exchanges (std::sort's insertion sort was a call a voxel).
         if (m[1] < m[0]) std::swap(m[0], m[1]);
         if (m[2] < m[1]) std::swap(m[1], m[2]);
@@ -451,22 +458,46 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
   leaves.reserve(field.tree().leafCount());
   for (auto it = field.tree().cbeginLeaf(); it; ++it) leaves.push_back(it.getLeaf());
   std::vector<std::vector<openvdb::Coord>> per_leaf(leaves.size());
+  // Leaf by leaf: a voxel's neighbours from its own buffer or a face neighbour's (a lookup through
+  // an accessor for each of six neighbours was a tenth of a grid deformation).
+  static_assert(Leaf::LOG2DIM == 3, "leaves of 8³ voxels");
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size(), 16), [&](const auto& range) {
     const auto acc = field.getConstAccessor();
-    for (std::size_t n = range.begin(); n != range.end(); ++n)
-      for (auto it = leaves[n]->cbeginValueOn(); it; ++it) {
-        const openvdb::Coord c = it.getCoord();
-        const bool in = *it < 0;
-        bool crossing = false;
-        for (int axis = 0; axis < 3 && !crossing; ++axis)
-          for (int step : {-1, 1}) {
-            openvdb::Coord d = c;
-            d[axis] += step;
-            if ((acc.getValue(d) < 0) != in) crossing = true;
-          }
-        if (crossing)
-          per_leaf[n].push_back(xform->worldToIndexCellCentered(field.transform().indexToWorld(c)));
+    for (std::size_t n = range.begin(); n != range.end(); ++n) {
+      const Leaf& leaf = *leaves[n];
+      const float* values = leaf.buffer().data();
+      std::array<const float*, 6> beside{};  // -x, +x, -y, +y, -z, +z; null: no leaf (a tile)
+      for (int f = 0; f < 6; ++f) {
+        openvdb::Coord o = leaf.origin();
+        o[f >> 1] += (f & 1) ? 8 : -8;
+        if (const Leaf* b = acc.probeConstLeaf(o)) beside[std::size_t(f)] = b->buffer().data();
       }
+      for (auto it = leaf.cbeginValueOn(); it; ++it) {
+        const openvdb::Index v = it.pos();
+        const bool in = values[v] < 0;
+        bool crossing = false;
+        for (int axis = 0; axis < 3 && !crossing; ++axis) {
+          const auto stride = openvdb::Index(64 >> (3 * axis));  // x, y, z: 64, 8, 1
+          const openvdb::Index c = (v / stride) & 7;
+          for (int up = 0; up < 2 && !crossing; ++up) {
+            float value;
+            if (up ? c < 7 : c > 0) {
+              value = values[up ? v + stride : v - stride];
+            } else if (const float* b = beside[std::size_t(2 * axis + up)]) {
+              value = b[up ? v - 7 * stride : v + 7 * stride];
+            } else {
+              openvdb::Coord d = it.getCoord();
+              d[axis] += up ? 1 : -1;
+              value = acc.getValue(d);
+            }
+            crossing = (value < 0) != in;
+          }
+        }
+        if (crossing)
+          per_leaf[n].push_back(
+              xform->worldToIndexCellCentered(field.transform().indexToWorld(it.getCoord())));
+      }
+    }
   });
   std::vector<openvdb::Coord> seeds;
   for (auto& leaf : per_leaf) seeds.insert(seeds.end(), leaf.begin(), leaf.end()), leaf = {};
