@@ -232,9 +232,33 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   leaves.swapLeafBuffer(1);
   if (!crossing) return false;
   const int iterations = int(std::ceil(half_width * std::sqrt(3.0))) + 1;
-  // A leaf is worked on only while it or a face neighbour moved in the last iteration: otherwise
-  // its update reads what it read last time, and gives what it holds (the result is the same).
-  std::vector<char> moved_last(n, 1), moved(n, 0);
+  // A voxel is updated only where a face neighbour moved in the last iteration (the fixed voxels
+  // before the first): otherwise its update reads what it read last time, and gives what it holds
+  // (the result is the same). The moved voxels are a bit mask a leaf, spread to their face
+  // neighbours a 64-bit word (an x slice of 8 × 8) at a time, across the leaf's faces too.
+  using Mask = Leaf::NodeMaskType;
+  using Word = std::uint64_t;
+  static_assert(Mask::WORD_COUNT == 8, "a 64-bit word an x slice");
+  std::vector<Mask> moved_last = fixed, moved(n);
+  auto spread = [&](std::size_t l) {
+    const Mask& own = moved_last[l];
+    auto beside = [&](std::size_t f, openvdb::Index x) {
+      return around[l][f] == kNone ? Word(0) : moved_last[around[l][f]].template getWord<Word>(x);
+    };
+    constexpr Word kNotZ0 = 0xFEFEFEFEFEFEFEFEull, kNotZ7 = 0x7F7F7F7F7F7F7F7Full;
+    constexpr Word kZ0 = 0x0101010101010101ull, kZ7 = 0x8080808080808080ull;
+    Mask out;
+    for (openvdb::Index x = 0; x < 8; ++x) {
+      const Word w = own.template getWord<Word>(x);
+      Word d = (x > 0 ? own.template getWord<Word>(x - 1) : beside(0, 7)) |
+               (x < 7 ? own.template getWord<Word>(x + 1) : beside(1, 0));
+      d |= (w << 8) | (w >> 8) | (beside(2, x) >> 56) | (beside(3, x) << 56);  // y: 8 bits a row
+      d |= ((w << 1) & kNotZ0) | ((w >> 1) & kNotZ7) | ((beside(4, x) & kZ7) >> 7) |
+           ((beside(5, x) & kZ0) << 7);
+      out.template getWord<Word>(x) = d;
+    }
+    return out;
+  };
   for (int it = 0; it < iterations; ++it) {
     std::atomic<bool> changed{false};
     leaves.foreach ([&](Leaf& leaf, std::size_t l) {
@@ -242,13 +266,12 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
       const float* in = a.values[6];
       float* out = leaves.getBuffer(l, 1).data();
       std::copy(in, in + Leaf::SIZE, out);
-      moved[l] = 0;
-      bool stale = moved_last[l];
-      for (std::size_t k : around[l]) stale |= k != kNone && moved_last[k] != 0;
-      if (!stale) return;
-      for (auto on = a.mask[6]->beginOn(); on; ++on) {
+      moved[l].setOff();
+      Mask todo = spread(l);
+      todo &= *a.mask[6];
+      todo -= fixed[l];
+      for (auto on = todo.beginOn(); on; ++on) {
         const openvdb::Index v = on.pos();
-        if (fixed[l].isOn(v)) continue;
         // The neighbours' values straight from the buffers: every voxel outside the band holds
         // ±kFar since the start (above), so only a missing leaf needs a test.
         std::array<float, 3> m;
@@ -261,10 +284,14 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
           const float hi = c < 7 ? in[v + stride] : above ? above[v - 7 * stride] : kFar;
           m[axis] = std::min(std::abs(lo), std::abs(hi));
         }
-        // Sorted by three compare-exchanges (std::sort's insertion sort was a call a voxel).
-        if (m[1] < m[0]) std::swap(m[0], m[1]);
-        if (m[2] < m[1]) std::swap(m[1], m[2]);
-        if (m[1] < m[0]) std::swap(m[0], m[1]);
+        // Sorted by three compare-exchanges as minima and maxima, without branches (std::sort's
+        // insertion sort was a call a voxel, and swaps a mispredicted branch in two).
+        {
+          const float low = std::min(m[0], m[1]), high = std::max(m[0], m[1]);
+          const float middle = std::min(high, m[2]);
+          m[2] = std::max(high, m[2]);
+          m[0] = std::min(low, middle), m[1] = std::max(low, middle);
+        }
         if (!(m[0] < kFar)) continue;
         float u = m[0] + h;
         if (u > m[1]) {
@@ -276,10 +303,10 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
         }
         if (u < std::abs(in[v])) {
           out[v] = in[v] > 0 ? u : -u;
-          moved[l] = 1;
+          moved[l].setOn(v);
         }
       }
-      if (moved[l]) changed = true;
+      if (!moved[l].isOff()) changed = true;
     });
     leaves.swapLeafBuffer(1);
     if (!changed) break;
