@@ -18,7 +18,29 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-using Sampler = openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>;
+
+/// OpenVDB's BoxSampler at index-space point `x`: the same eight values and the same arithmetic,
+/// the values read from one leaf's buffer where they lie in one (7 in 8 along each axis), instead
+/// of eight lookups through the accessor (half of a sampled voxel's time went to them).
+float trilinear(const openvdb::FloatGrid::ConstAccessor& accessor, const openvdb::Vec3d& x) {
+  using Leaf = openvdb::FloatTree::LeafNodeType;
+  static_assert(Leaf::LOG2DIM == 3, "leaves of 8³ voxels");
+  const openvdb::Vec3i i = openvdb::tools::local_util::floorVec3(x);
+  const openvdb::Vec3R uvw = x - i;
+  const openvdb::Coord ijk(i);
+  float data[2][2][2];
+  const Leaf* leaf =
+      (ijk.x() & 7) < 7 && (ijk.y() & 7) < 7 && (ijk.z() & 7) < 7 ? accessor.probeConstLeaf(ijk) : nullptr;
+  if (leaf) {
+    const float* v = leaf->buffer().data() + Leaf::coordToOffset(ijk);
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b)
+        for (int c = 0; c < 2; ++c) data[a][b][c] = v[64 * a + 8 * b + c];
+  } else {
+    openvdb::tools::BoxSampler::getValues(data, accessor, ijk);
+  }
+  return openvdb::tools::BoxSampler::trilinearInterpolation(data, uvw);
+}
 
 }  // namespace
 
@@ -120,12 +142,11 @@ LevelSet deform_level_set(const LevelSet& source, const SweepMap& map, const Gri
   const openvdb::FloatGrid& src = *source.impl().grid;
   const double h = src.voxelSize()[0];
   auto make_field = [&]() -> LocalField {
-    // One accessor per task: the sampler keeps a reference to it.
+    // One accessor per task (it caches the last nodes it visited).
     auto accessor = std::make_shared<openvdb::FloatGrid::ConstAccessor>(src.getConstAccessor());
-    auto sampler = std::make_shared<Sampler>(*accessor, src.transform());
-    return [&map, accessor, sampler](const Vec3& l) {
+    return [&map, &src, accessor](const Vec3& l) {
       const Vec3 p = map.inverse_local(l);
-      return double(sampler->wsSample(openvdb::Vec3d(p.x(), p.y(), p.z())));
+      return double(trilinear(*accessor, src.transform().worldToIndex(openvdb::Vec3d(p.x(), p.y(), p.z()))));
     };
   };
   LevelSet out = sweep_level_set(map.target(), make_field, h, src.background() / h, options, stats);
