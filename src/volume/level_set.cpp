@@ -319,10 +319,12 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
 // `reach` voxels (L-infinity) of `seeds` take the field's value, sweep_band solves the distance
 // out from the voxels next to the zero crossing (their distance interpolated along the axes, as
 // in fast marching), the band is trimmed to `half_width` voxels and the tiles are
-// flood-filled. Every voxel keeps the field's sign, so enclosed cavities stay hollow.
+// flood-filled. Every voxel keeps the field's sign, so enclosed cavities stay hollow. A field
+// sampled on the band's own voxels (`same_voxels`, the grid deformation's) is read leaf by leaf.
 LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
                         const std::function<Sample()>& make_sample,
-                        const openvdb::math::Transform::Ptr& xform, double half_width) {
+                        const openvdb::math::Transform::Ptr& xform, double half_width,
+                        const openvdb::FloatGrid* same_voxels = nullptr) {
   const double h = xform->voxelSize()[0];
   const float background = float(half_width * h);
   auto field = openvdb::FloatGrid::create(background);
@@ -339,6 +341,12 @@ LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
   }
   openvdb::tree::LeafManager<openvdb::FloatTree> leaves(field->tree());
   leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    // A field on the band's own voxels: its leaf at the same place, read as it is.
+    if (const auto* from = same_voxels ? same_voxels->tree().probeConstLeaf(leaf.origin()) : nullptr) {
+      const float* values = from->buffer().data();
+      for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(values[it.pos()]);
+      return;
+    }
     const Sample f = make_sample();
     for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(f(xform->indexToWorld(it.getCoord())));
   });
@@ -550,7 +558,7 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
       };
     return [accessor, sampler](const openvdb::Vec3d& w) { return sampler->wsSample(w); };
   };
-  return band_level_set(seeds, reach, make_sample, xform, half_width);
+  return band_level_set(seeds, reach, make_sample, xform, half_width, aligned ? &field : nullptr);
 }
 
 LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const std::string& source,
