@@ -90,7 +90,7 @@ LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalFiel
     const LocalField value_at = make_field();
     std::size_t count = 0;
     for (std::size_t n = range.begin(); n != range.end(); ++n) {
-      auto leaf = std::make_unique<Leaf>(origins[n], background, false);
+      std::unique_ptr<Leaf> leaf;  // made at its first voxel in reach
       // The target's samples that can be nearest to a voxel of this leaf within reach.
       const openvdb::Vec3d c = xform.indexToWorld(origins[n].asVec3d() + openvdb::Vec3d(3.5));
       const double half_diagonal = 3.5 * std::sqrt(3.0) * h;
@@ -102,24 +102,33 @@ LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalFiel
       const double reach = options.reach + (near_end ? beyond : 0.0) + target.step();
       SweepCurve::Neighbourhood near = target.neighbourhood(centre, reach + half_diagonal, half_diagonal);
       if (near.candidates.empty()) continue;
-      bool any = false;
-      for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
-        const openvdb::Coord ijk = leaf->offsetToGlobalCoord(v);
-        const openvdb::Vec3d w = xform.indexToWorld(ijk);
-        const std::optional<Vec3> local = target.local(Vec3(w.x(), w.y(), w.z()), near, reach);
-        if (!local) continue;
-        const Vec3& l = *local;
-        if (l.x() < options.s_min || l.x() > options.s_max ||
-            l.y() * l.y() + l.z() * l.z() > options.reach * options.reach)  // not hypot: glibc's is slow
-          continue;
-        double value = value_at(l);
-        if (options.clip)
-          value = std::max({value, options.clip->first - l.x(), l.x() - options.clip->second});
-        leaf->setValueOn(v, float(std::clamp(value, -double(background), double(background))));
-        any = true;
-        ++count;
+      // By blocks of 4³ voxels: a block whose centre has no sample within the reach and the
+      // block's half diagonal has no voxel in reach, and is passed over whole (two thirds of the
+      // voxels asked were out of reach, each a descent to find it). Its centre lies within the
+      // leaf's spread, and the samples within that distance of it within the neighbourhood's.
+      const double block_half_diagonal = 1.5 * std::sqrt(3.0) * h;
+      for (int b = 0; b < 8; ++b) {
+        const openvdb::Coord corner = origins[n].offsetBy(4 * (b >> 2), 4 * ((b >> 1) & 1), 4 * (b & 1));
+        const openvdb::Vec3d bc = xform.indexToWorld(corner.asVec3d() + openvdb::Vec3d(1.5));
+        if (!target.local(Vec3(bc.x(), bc.y(), bc.z()), near, reach + block_half_diagonal)) continue;
+        for (int k = 0; k < 64; ++k) {
+          const openvdb::Coord ijk = corner.offsetBy(k >> 4, (k >> 2) & 3, k & 3);
+          const openvdb::Vec3d w = xform.indexToWorld(ijk);
+          const std::optional<Vec3> local = target.local(Vec3(w.x(), w.y(), w.z()), near, reach);
+          if (!local) continue;
+          const Vec3& l = *local;
+          if (l.x() < options.s_min || l.x() > options.s_max ||
+              l.y() * l.y() + l.z() * l.z() > options.reach * options.reach)  // not hypot: glibc's is slow
+            continue;
+          double value = value_at(l);
+          if (options.clip)
+            value = std::max({value, options.clip->first - l.x(), l.x() - options.clip->second});
+          if (!leaf) leaf = std::make_unique<Leaf>(origins[n], background, false);
+          leaf->setValueOn(ijk, float(std::clamp(value, -double(background), double(background))));
+          ++count;
+        }
       }
-      if (any) leaves[n] = leaf.release();
+      if (leaf) leaves[n] = leaf.release();
     }
     sampled += count;
   });
