@@ -68,15 +68,20 @@ LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalFiel
 
   // The leaf nodes that balls of radius `reach` along the target's visited stretch touch.
   std::vector<openvdb::Coord> origins;
+  openvdb::CoordBBox last_box;  // the previous sample's leaves (neighbours mostly share them)
   for (double s = options.s_min; s <= options.s_max + h; s += h) {
     const Vec3 c = target.at(std::min(s, options.s_max)).origin;
     const openvdb::Coord lo = xform.worldToIndexCellCentered(
         openvdb::Vec3d(c.x() - options.reach, c.y() - options.reach, c.z() - options.reach));
     const openvdb::Coord hi = xform.worldToIndexCellCentered(
         openvdb::Vec3d(c.x() + options.reach, c.y() + options.reach, c.z() + options.reach));
-    for (int k = lo.z() & ~7; k <= hi.z(); k += 8)
-      for (int j = lo.y() & ~7; j <= hi.y(); j += 8)
-        for (int i = lo.x() & ~7; i <= hi.x(); i += 8) origins.emplace_back(i, j, k);
+    const openvdb::CoordBBox box(openvdb::Coord(lo.x() & ~7, lo.y() & ~7, lo.z() & ~7),
+                                 openvdb::Coord(hi.x() & ~7, hi.y() & ~7, hi.z() & ~7));
+    if (box == last_box) continue;
+    last_box = box;
+    for (int k = box.min().z(); k <= box.max().z(); k += 8)
+      for (int j = box.min().y(); j <= box.max().y(); j += 8)
+        for (int i = box.min().x(); i <= box.max().x(); i += 8) origins.emplace_back(i, j, k);
   }
   std::sort(origins.begin(), origins.end());
   origins.erase(std::unique(origins.begin(), origins.end()), origins.end());

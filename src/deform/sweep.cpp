@@ -145,6 +145,12 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   }
   near_first_.assign(total + 1, 0);
   near_convex_.assign(total, 0);
+  near_bucket_.assign(total, -1);
+  for (const auto& [key, b] : hash_)
+    if (key != kEmpty) {
+      auto unpack = [&](int shift) { return int((key >> shift) & 0x1fffff) - (1 << 20); };
+      near_bucket_[index({unpack(0), unpack(21), unpack(42)})] = b;
+    }
   for (std::size_t n = 0; n < cells.size(); ++n) {
     near_first_[index(cells[n]) + 1] = int(lists[n].size());
     near_convex_[index(cells[n])] = convex[n];
@@ -155,6 +161,10 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
 }
 
 int SweepCurve::bucket(const CellKey& c) const {
+  if (!near_bucket_.empty()) {  // the dense box holds every occupied cell
+    const std::ptrdiff_t i = near_cell(c);
+    return i < 0 ? -1 : near_bucket_[std::size_t(i)];
+  }
   for (int a = 0; a < 3; ++a)
     if (c[std::size_t(a)] < lo_[std::size_t(a)] || c[std::size_t(a)] > hi_[std::size_t(a)]) return -1;
   const std::uint64_t k = pack(c);

@@ -91,6 +91,8 @@ class SweepCurve {
   /// from any point of the cell are convex along it (neighbourhood()'s certificate), so nearest()
   /// may go downhill from the last query's nearest sample.
   std::vector<char> near_convex_;
+  /// Per cell of the box: its bucket, or -1 (bucket() without the hash; empty with the box).
+  std::vector<int> near_bucket_;
   double chord_ = 0;  ///< the longest distance between consecutive samples
   /// Each interior sample's |x_i-1 - 2 x_i + x_i+1| and half the squared lengths of its two steps
   /// (the certificate of neighbourhood()).
