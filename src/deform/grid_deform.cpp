@@ -54,6 +54,7 @@ GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& pro
   o.reach = profile.r_max * scale + band;
   o.s_min = a - band;
   o.s_max = b + band;
+  o.covers_band = o.half_width + 1 <= band / voxel_size;
   return o;
 }
 
@@ -141,7 +142,8 @@ LevelSet sweep_level_set(const SweepCurve& target, const std::function<LocalFiel
     if (leaf) field->tree().addLeaf(leaf);
   const double sample_s = since(t0);
   const auto t1 = Clock::now();
-  LevelSet out = level_set_from_field(*field, h, options.half_width);
+  LevelSet out = options.covers_band ? level_set_in_place(field, options.half_width)
+                                     : level_set_from_field(*field, h, options.half_width);
   if (stats) {
     stats->leaves = origins.size();
     stats->voxels = sampled;

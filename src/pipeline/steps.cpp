@@ -750,6 +750,7 @@ DeformedStructure deform_structure(const StructureSource& source, const SnakingC
         // Only this section's stretch, cut flat where it meets the next (and the previous) section.
         if (k > first) o.s_min = std::max(o.s_min, a - 2 * h);
         o.s_max = std::min(o.s_max, b + 2 * h);
+        o.covers_band = false;  // two voxels past the cut: the band is dilated from the crossings
         o.clip = std::make_pair(k > first ? a : -std::numeric_limits<double>::infinity(), b);
         DeformedSectionFigures f;
         LevelSet deformed = deform_level_set(grid, shown, o, &f.grid);

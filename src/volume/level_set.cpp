@@ -315,6 +315,37 @@ bool sweep_band(openvdb::FloatGrid& grid, double half_width) {
   return true;
 }
 
+// `field` (negative inside, its active voxels the band) swept into distance in place, the band
+// trimmed to `half_width` voxels and the tiles flood-filled; an empty level set when nothing
+// crosses zero.
+LevelSet swept_band(const openvdb::FloatGrid::Ptr& field, double half_width) {
+  const float background = float(half_width * field->voxelSize()[0]);
+  if (!sweep_band(*field, half_width))
+    return LevelSet(std::make_unique<LevelSet::Impl>(LevelSet::Impl{openvdb::FloatGrid::create(background)}));
+  auto impl = std::make_unique<LevelSet::Impl>();
+  impl->grid = field;  // swept in place, on its own transform
+  // The band: |distance| below half_width voxels. What the sweep did not reach (a seed's band with
+  // no crossing in it) keeps its field's sign at the background. A leaf left with no band voxel
+  // takes its band voxels' side whole: the flood fill would take a leaf without active voxels
+  // from its first voxel, which may lie outside the band and hold the field's background (a
+  // leaf at the band's inner edge then turned outside: a pocket in the structure).
+  openvdb::tree::LeafManager<openvdb::FloatTree> band(impl->grid->tree());
+  band.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
+    std::size_t inside = 0, outside = 0;
+    for (openvdb::Index n = 0; n < leaf.SIZE; ++n)
+      if (const float d = leaf.getValue(n); leaf.isValueOn(n) && !(std::abs(d) < background)) {
+        leaf.setValueOff(n, d < 0 ? -background : background);
+        ++(d < 0 ? inside : outside);
+      }
+    if (leaf.isEmpty() && inside + outside > 0) leaf.fill(inside > outside ? -background : background, false);
+  });
+  impl->grid->tree().root().setBackground(background, false);
+  openvdb::tools::signedFloodFill(impl->grid->tree());
+  openvdb::tools::pruneLevelSet(impl->grid->tree());
+  impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
+  return LevelSet(std::move(impl));
+}
+
 // The narrow band straight from the field (docs/volumes.md, "Level sets"): the cubic voxels within
 // `reach` voxels (L-infinity) of `seeds` take the field's value, sweep_band solves the distance
 // out from the voxels next to the zero crossing (their distance interpolated along the axes, as
@@ -350,30 +381,7 @@ LevelSet band_level_set(const std::vector<openvdb::Coord>& seeds, int reach,
     const Sample f = make_sample();
     for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(f(xform->indexToWorld(it.getCoord())));
   });
-  if (!sweep_band(*field, half_width))
-    return LevelSet(std::make_unique<LevelSet::Impl>(LevelSet::Impl{openvdb::FloatGrid::create(background)}));
-  auto impl = std::make_unique<LevelSet::Impl>();
-  impl->grid = field;  // swept in place, on its own transform
-  // The band: |distance| below half_width voxels. What the sweep did not reach (a seed's band with
-  // no crossing in it) keeps its field's sign at the background. A leaf left with no band voxel
-  // takes its band voxels' side whole: the flood fill would take a leaf without active voxels
-  // from its first voxel, which may lie outside the band and hold the field's background (a
-  // leaf at the band's inner edge then turned outside: a pocket in the structure).
-  openvdb::tree::LeafManager<openvdb::FloatTree> band(impl->grid->tree());
-  band.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, std::size_t) {
-    std::size_t inside = 0, outside = 0;
-    for (openvdb::Index n = 0; n < leaf.SIZE; ++n)
-      if (const float d = leaf.getValue(n); leaf.isValueOn(n) && !(std::abs(d) < background)) {
-        leaf.setValueOff(n, d < 0 ? -background : background);
-        ++(d < 0 ? inside : outside);
-      }
-    if (leaf.isEmpty() && inside + outside > 0) leaf.fill(inside > outside ? -background : background, false);
-  });
-  impl->grid->tree().root().setBackground(background, false);
-  openvdb::tools::signedFloodFill(impl->grid->tree());
-  openvdb::tools::pruneLevelSet(impl->grid->tree());
-  impl->grid->setGridClass(openvdb::GRID_LEVEL_SET);
-  return LevelSet(std::move(impl));
+  return swept_band(field, half_width);
 }
 
 // The reach (L-infinity, in voxels of size h) that covers a band of half_width voxels around a
@@ -559,6 +567,12 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
     return [accessor, sampler](const openvdb::Vec3d& w) { return sampler->wsSample(w); };
   };
   return band_level_set(seeds, reach, make_sample, xform, half_width, aligned ? &field : nullptr);
+}
+
+LevelSet level_set_in_place(openvdb::FloatGrid::Ptr field, double half_width) {
+  ensure_openvdb();
+  field->setGridClass(openvdb::GRID_LEVEL_SET);
+  return swept_band(field, half_width);
 }
 
 LevelSet level_set_from_mesh(const TriangleMesh& mesh, double voxel_size, const std::string& source,

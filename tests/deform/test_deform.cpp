@@ -330,6 +330,34 @@ TEST(SweepDeform, TheDeformedGridIsADistanceAcrossItsBand) {
   }
 }
 
+// Where the visited voxels cover the band (grid_options_for's margins), the band swept in place is
+// the band dilated from the crossings: the same active voxels, the same distance everywhere around,
+// bit for bit; with a cut face too.
+TEST(SweepDeform, TheBandSweptInPlaceIsTheDilatedBand) {
+  const Structure s = bent_capsule();
+  const SweepMap map = bent_map();
+  const RadialProfile profile = radial_profile(map, s.mesh.positions, 1.0);
+  GridDeformOptions in_place = grid_options_for(map, profile, 1.0);
+  ASSERT_TRUE(in_place.covers_band);
+  for (const bool cut : {false, true}) {
+    if (cut) in_place.clip = std::pair{-1e30, 0.5 * map.target().length()};
+    GridDeformOptions dilated = in_place;
+    dilated.covers_band = false;
+    const LevelSet a = deform_level_set(s.level_set, map, in_place),
+                   b = deform_level_set(s.level_set, map, dilated);
+    ASSERT_GT(a.active_voxels(), 1000u);
+    EXPECT_EQ(a.active_voxels(), b.active_voxels());
+    const TriangleMesh m = mesh_level_set(b);
+    const auto [lo, hi] = bounds(m);
+    std::size_t differ = 0, asked = 0;
+    for (double z = std::floor(lo.z()) - 5; z <= hi.z() + 5; ++z)
+      for (double y = std::floor(lo.y()) - 5; y <= hi.y() + 5; ++y)
+        for (double x = std::floor(lo.x()) - 5; x <= hi.x() + 5; ++x, ++asked)
+          differ += a.distance(Vec3(x, y, z)) != b.distance(Vec3(x, y, z));
+    EXPECT_EQ(differ, 0u) << "of " << asked << (cut ? ", cut" : "");
+  }
+}
+
 // Two sections cut where they meet: each closed, and together exactly the uncut structure (no
 // gap, no overlap at the seam).
 TEST(SweepDeform, SectionsMeetWithoutAGap) {

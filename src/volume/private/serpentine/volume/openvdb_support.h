@@ -37,5 +37,10 @@ struct LevelSet::Impl {
 /// flood-filled (docs/volumes.md, "Level sets"). Unlike OpenVDB's levelSetRebuild, enclosed
 /// cavities stay hollow.
 LevelSet level_set_from_field(const openvdb::FloatGrid& field, double voxel_size, double half_width);
+/// The same for a field already on the level set's cubic voxels whose active voxels reach at least
+/// `half_width` + 1 voxels beyond its zero crossing everywhere (its background `half_width` voxels):
+/// those voxels are the band, swept into distance in place (no crossings dilated into a band, no
+/// second grid). The same band voxels as level_set_from_field where the field covers its band.
+LevelSet level_set_in_place(openvdb::FloatGrid::Ptr field, double half_width);
 
 }  // namespace serpentine
