@@ -7,8 +7,9 @@ The same million-vertex tube as bench_deform's BM_VertexDeformMillion (radius 12
 to 516, 1000 x 1000 vertices) bent along the same clamped cubic B-spline (a NURBS of order 4 with
 end points in Blender), deformed along x. Blender evaluates the modifier through its dependency
 graph (the evaluated mesh's copy included; the same with the modifier off is printed too, and
-subtracted); Serpentine's side is bench_deform's BM_VertexDeformMillion (the seam-aware normals
-included). Both use every core.
+subtracted); Serpentine's side is bench_deform's BM_VertexDeformMillion: deform_vertices in the
+mesh's own storage, its copy made untimed as Blender's is subtracted (the seam-aware normals
+included; BM_VertexDeformMillionCopy, into a new mesh, runs beside it). Both use every core.
 
 usage: bench_blender_curve.py --bench-deform BUILD/tests/bench/bench_deform [--blender blender]
                               [--repeat 5]
@@ -87,7 +88,7 @@ def main():
     ap.add_argument("--blender", default="blender")
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    out = subprocess.run([args.bench_deform, "--benchmark_filter=BM_VertexDeformMillion", "--benchmark_format=json"],
+    out = subprocess.run([args.bench_deform, "--benchmark_filter=BM_VertexDeformMillion/", "--benchmark_format=json"],
                          capture_output=True, text=True, check=True)
     ours = json.loads(out.stdout)["benchmarks"][0]["vertices_per_s"]
     print("serpentine deform_vertices     %6.2f M vertices/s" % (ours / 1e6))
