@@ -52,9 +52,23 @@ GridDeformOptions grid_options_for(const SweepMap& map, const RadialProfile& pro
   const double a = map.to_target(profile.s_min), b = map.to_target(profile.s_max);
   for (int i = 0; i <= 200; ++i) scale = std::max(scale, map.scale_at(a + (b - a) * i / 200));
   o.reach = profile.r_max * scale + band;
-  o.s_min = a - band;
-  o.s_max = b + band;
-  o.covers_band = o.half_width + 1 <= band / voxel_size;
+  // Past the structure's ends the band is swept in place when the visited voxels reach half_width
+  // + 1 voxels past its surface in space. On the inside of a bend of curvature κ, at a distance r
+  // from the curve, a margin Δs along the curve is only Δs·(1 - κr) in space: the margin is
+  // widened by that factor, and where a bend at an end is too tight (1 - κr under a quarter) the
+  // band is dilated from the crossings instead.
+  const double r = profile.r_max * scale;
+  double curvature = 0;
+  for (const double end : {a, b})
+    for (int i = 0; i <= 64; ++i) {
+      const double st = end == a ? a - 4 * band * i / 64 : b + 4 * band * i / 64;
+      curvature = std::max(curvature, 1 / map.target().radius_of_curvature(st));
+    }
+  const double shrink = 1 - curvature * r;
+  o.covers_band = shrink >= 0.25 && o.half_width + 1 <= band / voxel_size;
+  const double margin = o.covers_band ? band / shrink : band;
+  o.s_min = a - margin;
+  o.s_max = b + margin;
   return o;
 }
 

@@ -68,27 +68,33 @@ struct Seams {
 /// neighbour comes once after and once before, so the sums over v's corners of a - b and of
 /// a² - b² are zero. One open fan leaves first - last, never zero (indices are under 2^31: the
 /// difference is not a multiple of 2^32); two open fans leave both sums zero only where they join
-/// end to end, into a closed fan; more at one vertex (a non-manifold one) could cancel by chance.
+/// end to end, into a closed fan (the squares summed in 64 bits, where a nonzero sum of two, under
+/// 2^63, does not wrap to zero); more at one vertex (a non-manifold one) could cancel by chance.
 /// One pass over the triangles, each part collecting its own range: welding every position
 /// instead was a fifth of a million-vertex deformation.
 std::vector<int> open_vertices(const TriangleMesh& m) {
-  // Both sums wrapped to 32 bits, side by side (8 bytes a vertex).
-  std::vector<std::array<std::uint32_t, 2>> sum(m.positions.size());
+  // Both sums, wrapped: a - b in 32 bits, a² - b² in 64 (16 bytes a vertex).
+  struct Sums {
+    std::uint32_t difference = 0;
+    std::uint64_t squares = 0;
+  };
+  std::vector<Sums> sum(m.positions.size());
   std::vector<std::vector<int>> open(vertex_parts());
   by_vertex_ranges(
-      m,
-      [&](int lo, int hi) { std::fill(sum.begin() + lo, sum.begin() + hi, std::array<std::uint32_t, 2>{}); },
+      m, [&](int lo, int hi) { std::fill(sum.begin() + lo, sum.begin() + hi, Sums{}); },
       [&](const std::array<int, 3>& t, const std::array<bool, 3>& in) {
         for (std::size_t k = 0; k < 3; ++k)
           if (in[k]) {
-            const auto a = std::uint32_t(t[(k + 1) % 3]), b = std::uint32_t(t[(k + 2) % 3]);
-            auto& [d, q] = sum[std::size_t(t[k])];
-            d += a - b, q += (a - b) * (a + b);
+            const auto a = std::uint64_t(std::uint32_t(t[(k + 1) % 3]));
+            const auto b = std::uint64_t(std::uint32_t(t[(k + 2) % 3]));
+            Sums& s = sum[std::size_t(t[k])];
+            s.difference += std::uint32_t(a - b), s.squares += a * a - b * b;
           }
       },
       [&](int lo, int hi, std::size_t part) {
         for (int v = lo; v < hi; ++v)
-          if (sum[std::size_t(v)][0] != 0 || sum[std::size_t(v)][1] != 0) open[part].push_back(v);
+          if (sum[std::size_t(v)].difference != 0 || sum[std::size_t(v)].squares != 0)
+            open[part].push_back(v);
       });
   std::vector<int> all;
   for (const auto& o : open) all.insert(all.end(), o.begin(), o.end());

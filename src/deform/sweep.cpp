@@ -145,12 +145,11 @@ SweepCurve::SweepCurve(std::vector<Frame> frames, double cell) : table_(std::mov
   }
   near_first_.assign(total + 1, 0);
   near_convex_.assign(total, 0);
+  // Each sample's own cell takes its bucket (from the cells, not from the packed keys, which keep
+  // 21 bits an axis).
   near_bucket_.assign(total, -1);
-  for (const auto& [key, b] : hash_)
-    if (key != kEmpty) {
-      auto unpack = [&](int shift) { return int((key >> shift) & 0x1fffff) - (1 << 20); };
-      near_bucket_[index({unpack(0), unpack(21), unpack(42)})] = b;
-    }
+  for (std::size_t b = 0; b < buckets_.size(); ++b)
+    for (int i : buckets_[b]) near_bucket_[index(frame_cells[std::size_t(i)])] = int(b);
   for (std::size_t n = 0; n < cells.size(); ++n) {
     near_first_[index(cells[n]) + 1] = int(lists[n].size());
     near_convex_[index(cells[n])] = convex[n];

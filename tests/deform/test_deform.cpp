@@ -333,9 +333,7 @@ TEST(SweepDeform, TheDeformedGridIsADistanceAcrossItsBand) {
 // Where the visited voxels cover the band (grid_options_for's margins), the band swept in place is
 // the band dilated from the crossings: the same active voxels, the same distance everywhere around,
 // bit for bit; with a cut face too.
-TEST(SweepDeform, TheBandSweptInPlaceIsTheDilatedBand) {
-  const Structure s = bent_capsule();
-  const SweepMap map = bent_map();
+void expect_in_place_is_dilated(const Structure& s, const SweepMap& map) {
   const RadialProfile profile = radial_profile(map, s.mesh.positions, 1.0);
   GridDeformOptions in_place = grid_options_for(map, profile, 1.0);
   ASSERT_TRUE(in_place.covers_band);
@@ -356,6 +354,30 @@ TEST(SweepDeform, TheBandSweptInPlaceIsTheDilatedBand) {
           differ += a.distance(Vec3(x, y, z)) != b.distance(Vec3(x, y, z));
     EXPECT_EQ(differ, 0u) << "of " << asked << (cut ? ", cut" : "");
   }
+}
+
+TEST(SweepDeform, TheBandSweptInPlaceIsTheDilatedBand) {
+  expect_in_place_is_dilated(bent_capsule(), bent_map());
+  // A flat-ended cylinder whose end lands in a bend of under twice its radius: on the bend's
+  // inside a margin along the curve is a third as much in space, so the margin past the end is
+  // widened.
+  Volume v;
+  v.geometry.dims = {40, 16, 16};
+  v.type = ScalarType::u8;
+  v.values.assign(v.geometry.voxel_count(), 0.0f);
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 16; ++j)
+      for (int i = 4; i <= 35; ++i)
+        v.values[v.index(i, j, k)] = std::hypot(j - 8.0, k - 8.0) <= 4 ? 1.0f : 0.0f;
+  Structure flat;
+  flat.level_set = level_set_from_mask(v);
+  flat.mesh = mesh_level_set(flat.level_set);
+  std::vector<Vec3> turn{{0, 0, 0}, {20, 0, 0}};
+  for (int i = 0; i <= 12; ++i)
+    turn.emplace_back(30 + 5.5 * std::sin(kPi * i / 12), 5.5 - 5.5 * std::cos(kPi * i / 12), 0);
+  SweepOptions o;  // the end a third of the way round the turn, not past the curve's end
+  o.target_s1 = SweepCurve(clamped_bspline(turn), 0.25, Vec3(0, 0, 1)).length() - 0.6 * kPi * 5.5;
+  expect_in_place_is_dilated(flat, make_map(straight({4, 8, 8}, {35, 8, 8}), clamped_bspline(turn), o));
 }
 
 // Two sections cut where they meet: each closed, and together exactly the uncut structure (no
@@ -589,6 +611,21 @@ TEST(MeshDeform, ARigidPartKeepsItsShapeAndTheBentOneDoesNot) {
   EXPECT_GT(
       std::abs((d.positions[0] - d.positions[last]).norm() - (two.positions[0] - two.positions[last]).norm()),
       1.0);
+}
+
+// A vertex with two open fans whose ends' index sums agree and whose squares' sums differ by 2^32
+// (ends 1 and 32769, 98305 and 65537): still open, so welded with its copy and sharing its normal.
+TEST(MeshDeform, AVertexWithTwoOpenFansIsFoundOpen) {
+  TriangleMesh m;
+  const int copy = 98400;
+  for (int i = 0; i <= copy; ++i)
+    m.positions.emplace_back(2 * std::cos(0.001 * i), 2 * std::sin(0.001 * i), 2 + 6.0 * i / copy);
+  m.positions[0] = m.positions[copy] = Vec3(0.5, 0.2, 5);
+  m.triangles = {{0, 1, 32769}, {0, 98305, 65537}, {copy, 40000, 50000}};
+  const SweepMap map = make_map(straight({0, 0, 0}, {0, 0, 10}), straight({0, 0, 0}, {0, 0, 10}));
+  const TriangleMesh d = deform_vertices(m, map);
+  EXPECT_LT((d.normals[0] - d.normals[std::size_t(copy)]).norm(), 1e-12);
+  EXPECT_GT((d.normals[1] - d.normals[std::size_t(copy)]).norm(), 1e-3);  // not everything is one normal
 }
 
 // Deformed in the mesh's own storage, the same bytes as into a new mesh: positions, normals (the

@@ -24,9 +24,10 @@ struct GridDeformOptions {
   /// Keep only target arc lengths in [first, second]: the section's flat cut faces.
   std::optional<std::pair<double, double>> clip;
   double half_width = 3;  ///< of the rebuilt narrow band, voxels
-  /// The visited voxels reach at least half_width + 1 voxels beyond the zero crossing everywhere
-  /// (grid_options_for's four, unless s_min or s_max is moved in): they are the band, swept in
-  /// place, instead of a band dilated from the crossings (docs/deformation.md, "On VDB grids").
+  /// The visited voxels reach at least half_width + 1 voxels beyond the zero crossing everywhere,
+  /// in space (grid_options_for's four, past the ends widened for the bends there; not once
+  /// s_min, s_max or reach is moved in): they are the band, swept in place, instead of a band
+  /// dilated from the crossings (docs/volumes.md, "Level sets").
   bool covers_band = false;
 };
 
