@@ -571,7 +571,6 @@ LevelSet level_set_from_field(const openvdb::FloatGrid& field, double h, double 
 
 LevelSet level_set_in_place(openvdb::FloatGrid::Ptr field, double half_width) {
   ensure_openvdb();
-  field->setGridClass(openvdb::GRID_LEVEL_SET);
   return swept_band(field, half_width);
 }
 

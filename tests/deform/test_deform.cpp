@@ -130,6 +130,23 @@ TEST(SweepCurve, LocalFindsTheNearestPointAgainstEverySample) {
   }
 }
 
+// Straight stretches, gentle bends, a hairpin (radius about 3) and a return near itself.
+NurbsCurve hairpin_curve() {
+  return clamped_bspline({{0, 0, 0},
+                          {30, 0, 0},
+                          {60, 0, 0},
+                          {70, 20, 0},
+                          {60, 40, 5},
+                          {20, 40, 5},
+                          {10, 30, 5},
+                          {20, 8, 6},
+                          {50, 10, 6},
+                          {56, 10, 6},
+                          {58, 13, 6},
+                          {56, 16, 6},
+                          {40, 16, 6}});
+}
+
 TEST(SweepCurve, ANeighbourhoodsDescentFindsWhatTheFullSearchFinds) {
   // Leaves of eight voxels along a curve with straight stretches, gentle bends, a hairpin tighter
   // than the reach (where the squared distance along the curve has two minima) and a return near
@@ -137,19 +154,7 @@ TEST(SweepCurve, ANeighbourhoodsDescentFindsWhatTheFullSearchFinds) {
   // (the descent where it is certified convex) against local() over the same candidates (the
   // coarse and full search) and against the nearest of all samples by brute force. Both kinds of
   // neighbourhood must occur, or the test tests nothing.
-  const NurbsCurve c = clamped_bspline({{0, 0, 0},
-                                        {30, 0, 0},
-                                        {60, 0, 0},
-                                        {70, 20, 0},
-                                        {60, 40, 5},
-                                        {20, 40, 5},
-                                        {10, 30, 5},
-                                        {20, 8, 6},
-                                        {50, 10, 6},
-                                        {56, 10, 6},
-                                        {58, 13, 6},
-                                        {56, 16, 6},
-                                        {40, 16, 6}});
+  const NurbsCurve c = hairpin_curve();
   const SweepCurve sc(c, 0.25, Vec3(0, 0, 1));
   const double h = 0.7, reach = 6, half_diagonal = 3.5 * std::sqrt(3.0) * h;
   std::size_t convex = 0, other = 0, queries = 0;
@@ -186,19 +191,7 @@ TEST(SweepCurve, QueriesInOrderAlongASurfaceFindWhatTheFullSearchFinds) {
   // radius), queried in order as a tube's vertices are: local(), whose nearest sample goes downhill
   // from the last query's where the cell is certified convex, against the full search over every
   // sample. The same bytes (random radii: no ties between two samples).
-  const NurbsCurve c = clamped_bspline({{0, 0, 0},
-                                        {30, 0, 0},
-                                        {60, 0, 0},
-                                        {70, 20, 0},
-                                        {60, 40, 5},
-                                        {20, 40, 5},
-                                        {10, 30, 5},
-                                        {20, 8, 6},
-                                        {50, 10, 6},
-                                        {56, 10, 6},
-                                        {58, 13, 6},
-                                        {56, 16, 6},
-                                        {40, 16, 6}});
+  const NurbsCurve c = hairpin_curve();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> radius(0.2, 4.5), angle(0, 2 * kPi);
   for (double cell : {0.0, 2.0, 8.0}) {

@@ -74,9 +74,11 @@ class FrameTable {
   static bool scale_to_unit(Vec3& v) {
     const double e = v.squaredNorm() - 1;
     if (!(std::abs(e) < 1e-3)) return false;
-    v *= 1 - e * (0.5 - 0.375 * e);
+    v *= unit_scale(e);
     return true;
   }
+  /// 1 / √(1 + e) to e², for |e| under 1e-3.
+  static double unit_scale(double e) { return 1 - e * (0.5 - 0.375 * e); }
   std::vector<Frame> frames_;
   /// Per segment (samples i, i + 1): 1 - tangent·tangent, 1 - normal·normal and
   /// a.normal·b.tangent + b.normal·a.tangent; NaN where the samples' frames are not unit and
@@ -104,11 +106,11 @@ inline Frame FrameTable::at(double s) const {
     // (a frame took 22 ns, most of it one chain of dependent products).
     const auto [ct, cn, d] = blend_[i];
     if (const double et = -2 * vw * ct; std::abs(et) < 1e-3) {
-      const double kt = 1 - et * (0.5 - 0.375 * et), ht = kt * vw * d;
+      const double kt = unit_scale(et), ht = kt * vw * d;
       f.tangent *= kt;
       f.normal = hint - ht * f.tangent;
       if (const double en = -2 * vw * cn - ht * ht; std::abs(en) < 1e-3)
-        f.normal *= 1 - en * (0.5 - 0.375 * en);
+        f.normal *= unit_scale(en);
       else
         f.normal = orthogonal_to(f.tangent, hint);
     } else {  // a wide turn between samples, or frames not unit and orthogonal (blend_ NaN)
